@@ -1,0 +1,2 @@
+add_executable(riser riser.cpp)
+target_link_libraries(riser PRIVATE riser_core riser_ensemble riser_analysis CLI11::CLI11)

@@ -1,0 +1,152 @@
+//! riser: the command line. Sub-commands dispatch to the layers; exit status 0 ok, 1 run failed,
+//! 2 bad input.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "analysis/Analyze.hpp"
+#include "core/run/Runner.hpp"
+#include "core/scene/Scene.hpp"
+#include "core/util/Errors.hpp"
+#include "ensemble/Study.hpp"
+
+namespace {
+
+int usage() {
+  std::puts(
+      "riser: DSMC gas-solid riser simulator and study framework\n\n"
+      "usage: riser <command> [options]   (riser <command> --help for details)\n\n"
+      "commands:\n"
+      "  run SCENE --seed N --out FILE.h5 [--set key.path=value]...   run one realization\n"
+      "  run --resume CKPT --out FILE.h5 [--set run.t_end=...]          continue from a checkpoint\n"
+      "  validate SCENE [--set ...]     check a scene and print it resolved\n"
+      "  scene [NAME]                   list the built-in scenes, or print one\n"
+      "  study plan|run|status|makefile|exec SPEC.json ...   ensembles of realizations\n"
+      "  analyze SPEC.json [--results DIR]                   statistics and reports\n"
+      "  version                        print the program version\n\n"
+      "exit status: 0 ok, 1 run failed, 2 bad input");
+  return 0;
+}
+
+// CLI11 parse failures are bad input: exit 2 (help and version requests exit 0).
+int cliExit(CLI::App& app, const CLI::ParseError& e) {
+  int code = app.exit(e);
+  return code == 0 ? 0 : 2;
+}
+
+int cmdRun(int argc, char** argv) {
+  CLI::App app{"Run one realization of a scene and write its HDF5 output", "riser run"};
+  std::string scene, out, checkpoint, resume;
+  std::uint64_t seed = 1;
+  std::vector<std::string> sets;
+  bool quiet = false;
+  app.add_option("scene", scene, "scene JSON file or built-in name (paper, box, particle)");
+  app.add_option("--seed", seed, "random seed (a realization is a pure function of scene and seed)");
+  app.add_option("--out", out, "output file, must end in .h5 (written as .part, renamed when complete)")->required();
+  app.add_option("--set", sets, "override a scene key: key.path=value (repeatable)");
+  app.add_option("--checkpoint", checkpoint, "checkpoint file (default OUT.h5.ckpt); given: also written at the end");
+  app.add_option("--resume", resume, "continue from this checkpoint instead of starting from SCENE");
+  app.add_flag("--quiet", quiet, "no progress line, no summary");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cliExit(app, e);
+  }
+  riser::RunOptions opt;
+  opt.out = out;
+  opt.checkpoint = checkpoint;
+  opt.checkpointAtEnd = !checkpoint.empty();
+  opt.progress = !quiet;
+  riser::RunResult res;
+  if (!resume.empty()) {
+    if (!scene.empty()) throw riser::SceneError("riser run: give either SCENE or --resume, not both");
+    res = riser::resumeRun(resume, sets, opt);
+  } else {
+    if (scene.empty()) throw riser::SceneError("riser run: a SCENE (file or built-in name) is required");
+    riser::Scene s = riser::loadScene(scene, sets);
+    auto skipped = riser::decideActiveTerms(s).skipped();
+    if (!quiet && !skipped.empty()) {
+      std::fprintf(stderr, "skipping:");
+      for (auto& k : skipped) std::fprintf(stderr, " [%s]", k.c_str());
+      std::fprintf(stderr, "\n");
+    }
+    res = riser::runScene(s, seed, opt);
+  }
+  switch (res.status) {
+    case riser::RunResult::Status::Complete:
+      if (!quiet)
+        std::fprintf(stderr, "done: %lld steps, %lld particle-steps, %.2f s wall, %.3g particle-steps/s -> %s\n",
+                     static_cast<long long>(res.steps), static_cast<long long>(res.particleSteps), res.wallSeconds,
+                     res.wallSeconds > 0 ? res.particleSteps / res.wallSeconds : 0.0, out.c_str());
+      return 0;
+    case riser::RunResult::Status::Interrupted:
+      std::fprintf(stderr, "riser run: %s\n", res.message.c_str());
+      return 128 + res.signal;
+    case riser::RunResult::Status::Failed:
+      std::fprintf(stderr, "riser run: failed: %s (partial output: %s.failed)\n", res.message.c_str(), out.c_str());
+      return 1;
+  }
+  return 1;
+}
+
+int cmdValidate(int argc, char** argv) {
+  CLI::App app{"Validate a scene and print it with defaults filled in", "riser validate"};
+  std::string scene;
+  std::vector<std::string> sets;
+  app.add_option("scene", scene, "scene JSON file or built-in name")->required();
+  app.add_option("--set", sets, "override a scene key: key.path=value (repeatable)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cliExit(app, e);
+  }
+  riser::Scene s = riser::loadScene(scene, sets);
+  std::cout << s.resolved.dump(2) << "\n";
+  std::fprintf(stderr, "%s: valid; alpha = %.6g, %lld steps\n", scene.c_str(), s.alpha(), s.stepCount());
+  return 0;
+}
+
+int cmdScene(int argc, char** argv) {
+  CLI::App app{"List the built-in scenes, or print one resolved (all keys)", "riser scene"};
+  std::string name;
+  app.add_option("name", name, "built-in scene name");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cliExit(app, e);
+  }
+  if (name.empty()) {
+    for (auto& n : riser::builtinSceneNames()) std::cout << n << "\n";
+    return 0;
+  }
+  std::cout << riser::resolveScene(riser::builtinScene(name), name).dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage(), 2;
+  std::string cmd = argv[1];
+  try {
+    if (cmd == "run") return cmdRun(argc - 1, argv + 1);
+    if (cmd == "validate") return cmdValidate(argc - 1, argv + 1);
+    if (cmd == "scene") return cmdScene(argc - 1, argv + 1);
+    if (cmd == "study") return riser::ensemble::studyMain(argc - 1, argv + 1);
+    if (cmd == "analyze") return riser::analysis::analyzeMain(argc - 1, argv + 1);
+    if (cmd == "version" || cmd == "--version") return std::puts(riser::programVersion()), 0;
+    if (cmd == "help" || cmd == "--help" || cmd == "-h") return usage();
+    std::fprintf(stderr, "riser: unknown command '%s'\n", cmd.c_str());
+    usage();
+    return 2;
+  } catch (const riser::SceneError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,560 @@
+//! SIMPLE (Patankar 1980, ch. 6) for the inviscid local-mean gas equations, Eq. 18-19 of
+//! Tanaka et al. 1996:
+//!     d(eps)/dt + div(eps u) = 0
+//!     eps Du/Dt = -(eps/rho_f) grad p + F_p/rho_f
+//!
+//! Discretisation (staggered grid of Simple.hpp, unit depth):
+//! - Momentum is solved divided by the face void fraction eps_f (> 0 after the floor):
+//!       (u - u_old)/dt + (u . grad) u = -(1/rho_f) grad p + F_f / (rho_f eps_f)
+//!   in non-conservative (advective) form, first-order upwind: u_adv+ (u_P - u_W)/h +
+//!   u_adv- (u_E - u_P)/h with the advecting velocity of the previous outer iteration (Picard).
+//!   Backward Euler in time. eps_f = mean of the two cells beside the face (a boundary face takes
+//!   its cell's value); F_f is the mean of the two cell-centred forces. The advecting transverse
+//!   velocity is the mean of the four nearest transverse faces.
+//! - Continuity per cell c, with eps_old = GasState::eps (previous step) and eps_new the input:
+//!       m_c = (eps_new - eps_old) dy dz / dt + sum over faces of eps_f u_f A_f   [m^2/s]
+//!   Scaled continuity residual (the tolerance applies to it):
+//!       r_c = max_c |m_c| / (U dy)
+//!   i.e. the imbalance relative to the superficial inflow through one cell's inlet face.
+//! - Scaled momentum residual, on the face equations before relaxation:
+//!       r_m = max_f |a_P u_f - sum a_nb u_nb - b_f + (grad p)_f / rho_f| / (a_P,f U)
+//!   i.e. the velocity change, relative to U, that the unrelaxed momentum equation would still
+//!   ask for at that face (at the riser's dt: about dt times the unbalanced acceleration).
+//!   Both residuals are evaluated on the state that step() returns, with the exact equations.
+//!   A step is converged when r_c <= tolerance and r_m <= momentum_tolerance.
+//!
+//! Boundary conditions (PHYSICS.md §6):
+//! - inlet z = 0: uz = U / eps(cell) on the inlet face (eps uz = U), uy = 0 on the boundary
+//!   (Dirichlet value half a cell below the first uy row: upwind difference over dz/2);
+//! - outlet z = L: p = 0 on the boundary face; the outlet uz is an unknown whose momentum
+//!   equation uses the pressure difference over dz/2 to the last cell centre; zero normal
+//!   gradient of velocity: a ghost value equal to the face's own, so backflow brings no
+//!   convective transport, and uy in the last row likewise;
+//! - walls y = 0, W: uy = 0; free slip: mirrored (zero-gradient) ghosts for uz.
+//!
+//! SIMPLE outer iteration (Patankar): with the coefficients from the current velocities, (1)
+//! check both residuals, stop if converged; (2) solve the under-relaxed momentum systems
+//!   (a_P/alpha_u) u* = sum a_nb u*_nb + b - grad p / rho + (1 - alpha_u)(a_P/alpha_u) u_prev
+//! by `momentum_sweeps` symmetric Gauss-Seidel sweeps; (3) solve the pressure correction
+//!   sum_f C_f (p'_c - p'_nb) = -m_c(u*),   C_f = eps_f d_f A_f,  d_f = alpha_u / (rho h a_P)
+//! (symmetric positive definite: Dirichlet p' = 0 at the outlet); (4) u = u* + d grad p' and
+//! p += alpha_p p'.
+//!
+//! Factor reuse: the symbolic analysis (AMD ordering, elimination tree) is done once. The numeric
+//! LDLT factor of the correction matrix is kept while every C_f is within refactor_tolerance
+//! (relative) of the values it was built from; it is also refreshed when an iteration with a
+//! stale factor fails to reduce the residual by half. This is legitimate because the factor only
+//! produces the correction; convergence is judged on the exact equations, so a stale factor can
+//! cost iterations but cannot change the converged answer or fake convergence.
+#include "core/gas/Simple.hpp"
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/util/Errors.hpp"
+
+namespace riser::gas {
+
+namespace {
+inline double pos(double x) { return x > 0 ? x : 0; }
+}  // namespace
+
+void GasState::resize(const GasGrid& g) {
+  uy.resize(std::size_t(g.ny + 1) * g.nz, 0.0);
+  uz.resize(std::size_t(g.ny) * (g.nz + 1), 0.0);
+  p.resize(g.cells(), 0.0);
+  eps.resize(g.cells(), 1.0);
+}
+
+struct SimpleSolver::Impl {
+  using SpMat = Eigen::SparseMatrix<double>;
+
+  Impl(const GasGrid& g, const SimpleSettings& s);
+
+  int ny, nz, nc, nfy, nfz;
+  double dy, dz, rho, U;
+  bool closed;
+  double mom_tol;
+
+  // face void fraction and body acceleration F/(rho eps_f) of the current step
+  std::vector<double> epsY, epsZ, accY, accZ;
+  std::vector<double> uyOld, uzOld, uyIt, uzIt;
+  // momentum coefficients: P, W, E, S, N, source b (without pressure)
+  std::vector<double> yP, yW, yE, yS, yN, yB;
+  std::vector<double> zP, zW, zE, zS, zN, zB;
+  std::vector<double> dY, dZ;    // velocity-correction coefficient d_f
+  std::vector<double> cY, cZ;    // correction conductances C_f
+  std::vector<double> cYf, cZf;  // C_f at the last factorization
+  std::vector<double> mass;      // cell imbalance m_c [m^2/s]
+
+  SpMat A;
+  std::vector<int> posDiag, posY1, posY2, posZ1, posZ2;  // value slots in A
+  Eigen::SimplicialLDLT<SpMat> ldlt;
+  bool factored = false;
+  Eigen::VectorXd rhs, sol;
+
+  int fy(int j, int k) const { return k * (ny + 1) + j; }
+  int fz(int j, int k) const { return k * ny + j; }
+  int cell(int j, int k) const { return k * ny + j; }
+  int slot(int r, int c) const {
+    const int* inner = A.innerIndexPtr();
+    const int b = A.outerIndexPtr()[c], e = A.outerIndexPtr()[c + 1];
+    const int* it = std::lower_bound(inner + b, inner + e, r);
+    return int(it - inner);
+  }
+
+  void faceEps(const std::vector<double>& eps, std::vector<double>& ey,
+               std::vector<double>& ez) const;
+  void buildCoefficients(const GasState& s, const std::vector<double>& epsNew, double dt,
+                         double alpha_u);
+  double continuity(const GasState& s, const std::vector<double>& epsNew, double dt, int& worst);
+  double momentumResidual(const GasState& s, int& worst) const;
+  void sweepMomentum(GasState& s, double alpha_u, int sweeps);
+  void assembleAndFactor();
+};
+
+SimpleSolver::Impl::Impl(const GasGrid& g, const SimpleSettings& s)
+    : ny(g.ny),
+      nz(g.nz),
+      nc(g.cells()),
+      nfy((g.ny + 1) * g.nz),
+      nfz(g.ny * (g.nz + 1)),
+      dy(g.dy),
+      dz(g.dz),
+      rho(s.density),
+      U(s.superficial_velocity),
+      closed(s.boundaries == SimpleSettings::Boundaries::ClosedBox),
+      mom_tol(s.momentum_tolerance > 0 ? s.momentum_tolerance : s.tolerance) {
+  for (auto* v : {&epsY, &accY, &uyOld, &uyIt, &yP, &yW, &yE, &yS, &yN, &yB, &dY, &cY, &cYf})
+    v->assign(nfy, 0.0);
+  for (auto* v : {&epsZ, &accZ, &uzOld, &uzIt, &zP, &zW, &zE, &zS, &zN, &zB, &dZ, &cZ, &cZf})
+    v->assign(nfz, 0.0);
+  mass.assign(nc, 0.0);
+  rhs.setZero(nc);
+  sol.setZero(nc);
+
+  // Pattern of the 5-point correction matrix (full symmetric storage; LDLT reads the lower part).
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(5 * nc);
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const int c = cell(j, k);
+      t.emplace_back(c, c, 1.0);
+      if (j > 0) t.emplace_back(c, c - 1, 0.0);
+      if (j < ny - 1) t.emplace_back(c, c + 1, 0.0);
+      if (k > 0) t.emplace_back(c, c - ny, 0.0);
+      if (k < nz - 1) t.emplace_back(c, c + ny, 0.0);
+    }
+  A.resize(nc, nc);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  posDiag.resize(nc);
+  for (int c = 0; c < nc; ++c) posDiag[c] = slot(c, c);
+  posY1.assign(nfy, -1);
+  posY2.assign(nfy, -1);
+  for (int k = 0; k < nz; ++k)
+    for (int j = 1; j < ny; ++j) {
+      const int l = cell(j - 1, k), r = cell(j, k);
+      posY1[fy(j, k)] = slot(l, r);
+      posY2[fy(j, k)] = slot(r, l);
+    }
+  posZ1.assign(nfz, -1);
+  posZ2.assign(nfz, -1);
+  for (int k = 1; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const int b = cell(j, k - 1), a = cell(j, k);
+      posZ1[fz(j, k)] = slot(b, a);
+      posZ2[fz(j, k)] = slot(a, b);
+    }
+  ldlt.analyzePattern(A);  // symbolic analysis once: the pattern never changes
+}
+
+void SimpleSolver::Impl::faceEps(const std::vector<double>& eps, std::vector<double>& ey,
+                                 std::vector<double>& ez) const {
+  for (int k = 0; k < nz; ++k) {
+    ey[fy(0, k)] = eps[cell(0, k)];
+    ey[fy(ny, k)] = eps[cell(ny - 1, k)];
+    for (int j = 1; j < ny; ++j) ey[fy(j, k)] = 0.5 * (eps[cell(j - 1, k)] + eps[cell(j, k)]);
+  }
+  for (int j = 0; j < ny; ++j) {
+    ez[fz(j, 0)] = eps[cell(j, 0)];
+    ez[fz(j, nz)] = eps[cell(j, nz - 1)];
+  }
+  for (int k = 1; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) ez[fz(j, k)] = 0.5 * (eps[cell(j, k - 1)] + eps[cell(j, k)]);
+}
+
+void SimpleSolver::Impl::buildCoefficients(const GasState& s, const std::vector<double>& epsNew,
+                                           double dt, double alpha_u) {
+  const double idt = 1.0 / dt;
+  // uy on interior y-faces j = 1..ny-1
+  for (int k = 0; k < nz; ++k)
+    for (int j = 1; j < ny; ++j) {
+      const int f = fy(j, k);
+      const double v = s.uy[f];
+      const double w = 0.25 * (s.uz[fz(j - 1, k)] + s.uz[fz(j, k)] + s.uz[fz(j - 1, k + 1)] +
+                               s.uz[fz(j, k + 1)]);
+      const double aW = pos(v) / dy, aE = pos(-v) / dy;
+      double aS = 0, aN = 0, extra = 0;
+      if (k > 0)
+        aS = pos(w) / dz;
+      else if (!closed)
+        extra = 2 * pos(w) / dz;  // inlet: uy = 0 on the boundary, dz/2 below
+      if (k < nz - 1) aN = pos(-w) / dz;  // last row: outlet / top wall zero-gradient ghost
+      yW[f] = aW;
+      yE[f] = aE;
+      yS[f] = aS;
+      yN[f] = aN;
+      yP[f] = idt + aW + aE + aS + aN + extra;
+      yB[f] = uyOld[f] * idt + accY[f];
+      dY[f] = alpha_u / (rho * dy * yP[f]);
+      cY[f] = epsY[f] * dY[f] * dz;
+    }
+  // uz on z-faces: k = 1..nz (outlet included) or 1..nz-1 (closed box)
+  const int kmax = closed ? nz - 1 : nz;
+  for (int k = 1; k <= kmax; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const int f = fz(j, k);
+      const double w = s.uz[f];
+      const double v =
+          k < nz ? 0.25 * (s.uy[fy(j, k - 1)] + s.uy[fy(j + 1, k - 1)] + s.uy[fy(j, k)] +
+                           s.uy[fy(j + 1, k)])
+                 : 0.5 * (s.uy[fy(j, nz - 1)] + s.uy[fy(j + 1, nz - 1)]);
+      const double aW = j > 0 ? pos(v) / dy : 0;  // walls: mirrored ghost (free slip)
+      const double aE = j < ny - 1 ? pos(-v) / dy : 0;
+      const double aS = pos(w) / dz;  // k-1 = 0: the inlet value (fixed) or the closed wall (0)
+      const double aN = k < nz ? pos(-w) / dz : 0;  // outlet: zero-gradient ghost
+      const double h = k < nz ? dz : 0.5 * dz;
+      zW[f] = aW;
+      zE[f] = aE;
+      zS[f] = aS;
+      zN[f] = aN;
+      zP[f] = idt + aW + aE + aS + aN;
+      zB[f] = uzOld[f] * idt + accZ[f];
+      dZ[f] = alpha_u / (rho * h * zP[f]);
+      cZ[f] = epsZ[f] * dZ[f] * dy;
+    }
+  (void)epsNew;
+}
+
+double SimpleSolver::Impl::continuity(const GasState& s, const std::vector<double>& epsNew,
+                                      double dt, int& worst) {
+  const double vol = dy * dz / dt;
+  double rmax = -1;
+  worst = -1;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const int c = cell(j, k);
+      const double m = (epsNew[c] - s.eps[c]) * vol +
+                       dy * (epsZ[fz(j, k + 1)] * s.uz[fz(j, k + 1)] -
+                             epsZ[fz(j, k)] * s.uz[fz(j, k)]) +
+                       dz * (epsY[fy(j + 1, k)] * s.uy[fy(j + 1, k)] -
+                             epsY[fy(j, k)] * s.uy[fy(j, k)]);
+      mass[c] = m;
+      const double r = std::abs(m);
+      if (!(r <= rmax)) {  // also catches NaN
+        rmax = r;
+        worst = c;
+      }
+    }
+  return rmax / (U * dy);
+}
+
+double SimpleSolver::Impl::momentumResidual(const GasState& s, int& worst) const {
+  double rmax = -1;
+  worst = -1;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 1; j < ny; ++j) {
+      const int f = fy(j, k);
+      double nb = yW[f] * s.uy[f - 1] + yE[f] * s.uy[f + 1];
+      if (k > 0) nb += yS[f] * s.uy[f - (ny + 1)];
+      if (k < nz - 1) nb += yN[f] * s.uy[f + (ny + 1)];
+      const double gp = (s.p[cell(j, k)] - s.p[cell(j - 1, k)]) / (rho * dy);
+      const double r = std::abs(yP[f] * s.uy[f] - nb - yB[f] + gp) / yP[f];
+      if (!(r <= rmax)) {
+        rmax = r;
+        worst = cell(std::min(j, ny - 1), k);
+      }
+    }
+  const int kmax = closed ? nz - 1 : nz;
+  for (int k = 1; k <= kmax; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const int f = fz(j, k);
+      double nb = zS[f] * s.uz[f - ny];
+      if (j > 0) nb += zW[f] * s.uz[f - 1];
+      if (j < ny - 1) nb += zE[f] * s.uz[f + 1];
+      if (k < nz) nb += zN[f] * s.uz[f + ny];
+      const double gp = k < nz ? (s.p[cell(j, k)] - s.p[cell(j, k - 1)]) / (rho * dz)
+                               : (0.0 - s.p[cell(j, nz - 1)]) / (rho * 0.5 * dz);
+      const double r = std::abs(zP[f] * s.uz[f] - nb - zB[f] + gp) / zP[f];
+      if (!(r <= rmax)) {
+        rmax = r;
+        worst = cell(j, std::min(k, nz - 1));
+      }
+    }
+  if (rmax < 0) rmax = 0;  // no momentum unknowns (cannot happen for ny, nz >= 2)
+  return rmax / U;
+}
+
+void SimpleSolver::Impl::sweepMomentum(GasState& s, double alpha_u, int sweeps) {
+  const double ia = 1.0 / alpha_u, keep = (1.0 - alpha_u) / alpha_u;
+  std::copy(s.uy.begin(), s.uy.end(), uyIt.begin());
+  std::copy(s.uz.begin(), s.uz.end(), uzIt.begin());
+  auto updY = [&](int j, int k) {
+    const int f = fy(j, k);
+    double nb = yW[f] * s.uy[f - 1] + yE[f] * s.uy[f + 1];
+    if (k > 0) nb += yS[f] * s.uy[f - (ny + 1)];
+    if (k < nz - 1) nb += yN[f] * s.uy[f + (ny + 1)];
+    const double gp = (s.p[cell(j, k)] - s.p[cell(j - 1, k)]) / (rho * dy);
+    s.uy[f] = (nb + yB[f] - gp + keep * yP[f] * uyIt[f]) / (ia * yP[f]);
+  };
+  const int kmax = closed ? nz - 1 : nz;
+  auto updZ = [&](int j, int k) {
+    const int f = fz(j, k);
+    double nb = zS[f] * s.uz[f - ny];
+    if (j > 0) nb += zW[f] * s.uz[f - 1];
+    if (j < ny - 1) nb += zE[f] * s.uz[f + 1];
+    if (k < nz) nb += zN[f] * s.uz[f + ny];
+    const double gp = k < nz ? (s.p[cell(j, k)] - s.p[cell(j, k - 1)]) / (rho * dz)
+                             : (0.0 - s.p[cell(j, nz - 1)]) / (rho * 0.5 * dz);
+    s.uz[f] = (nb + zB[f] - gp + keep * zP[f] * uzIt[f]) / (ia * zP[f]);
+  };
+  for (int sw = 0; sw < sweeps; ++sw) {
+    // forward (with the mean flow, upward) then backward: symmetric Gauss-Seidel
+    for (int k = 0; k < nz; ++k)
+      for (int j = 1; j < ny; ++j) updY(j, k);
+    for (int k = nz - 1; k >= 0; --k)
+      for (int j = ny - 1; j >= 1; --j) updY(j, k);
+    for (int k = 1; k <= kmax; ++k)
+      for (int j = 0; j < ny; ++j) updZ(j, k);
+    for (int k = kmax; k >= 1; --k)
+      for (int j = ny - 1; j >= 0; --j) updZ(j, k);
+  }
+}
+
+void SimpleSolver::Impl::assembleAndFactor() {
+  double* val = A.valuePtr();
+  std::fill(val, val + A.nonZeros(), 0.0);
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const int c = cell(j, k);
+      val[posDiag[c]] = cY[fy(j, k)] + cY[fy(j + 1, k)] + cZ[fz(j, k)] + cZ[fz(j, k + 1)];
+    }
+  for (int k = 0; k < nz; ++k)
+    for (int j = 1; j < ny; ++j) {
+      const int f = fy(j, k);
+      val[posY1[f]] = val[posY2[f]] = -cY[f];
+    }
+  for (int k = 1; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const int f = fz(j, k);
+      val[posZ1[f]] = val[posZ2[f]] = -cZ[f];
+    }
+  if (closed) {
+    // pin p' = 0 in cell 0: identity row and column (keeps the matrix symmetric); the neighbours
+    // keep their coupling on the diagonal, i.e. they see a Dirichlet value p'_0 = 0.
+    val[posDiag[0]] = 1.0;
+    if (ny > 1) val[slot(0, 1)] = val[slot(1, 0)] = 0.0;
+    if (nz > 1) val[slot(0, ny)] = val[slot(ny, 0)] = 0.0;
+  }
+  ldlt.factorize(A);
+  if (ldlt.info() != Eigen::Success)
+    throw SolverError("gas: pressure-correction factorization failed (matrix not positive definite)");
+  cYf = cY;
+  cZf = cZ;
+  factored = true;
+}
+
+SimpleSolver::SimpleSolver(const GasGrid& grid, const SimpleSettings& settings)
+    : grid_(grid), set_(settings) {
+  auto bad = [](const std::string& what) { throw SceneError("gas: " + what); };
+  if (grid_.ny < 2 || grid_.nz < 2) bad("grid needs ny >= 2 and nz >= 2 cells");
+  if (!(grid_.dy > 0) || !(grid_.dz > 0)) bad("cell sizes dy, dz must be > 0");
+  if (!(set_.density > 0)) bad("density must be > 0");
+  if (!(set_.superficial_velocity > 0))
+    bad("superficial_velocity must be > 0 (it also scales the residuals)");
+  if (!(set_.eps_min > 0) || set_.eps_min > 1) bad("eps_min must be in (0, 1]");
+  if (!(set_.tolerance > 0)) bad("tolerance must be > 0");
+  if (set_.max_iterations < 1) bad("max_iterations must be >= 1");
+  if (!(set_.relax_velocity > 0 && set_.relax_velocity <= 1)) bad("relax_velocity must be in (0, 1]");
+  if (!(set_.relax_pressure > 0 && set_.relax_pressure <= 1)) bad("relax_pressure must be in (0, 1]");
+  if (set_.momentum_sweeps < 1) bad("momentum_sweeps must be >= 1");
+  if (!(set_.refactor_tolerance >= 0)) bad("refactor_tolerance must be >= 0");
+  impl_ = std::make_shared<Impl>(grid_, set_);
+}
+
+void SimpleSolver::initialise(GasState& s) const {
+  s.resize(grid_);
+  std::fill(s.uy.begin(), s.uy.end(), 0.0);
+  std::fill(s.uz.begin(), s.uz.end(), set_.superficial_velocity);
+  std::fill(s.p.begin(), s.p.end(), 0.0);
+  std::fill(s.eps.begin(), s.eps.end(), 1.0);
+  if (set_.boundaries == SimpleSettings::Boundaries::ClosedBox)
+    std::fill(s.uz.begin(), s.uz.end(), 0.0);
+}
+
+SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
+                                const std::vector<double>& fy, const std::vector<double>& fz,
+                                double dt) {
+  Impl& m = *impl_;
+  const int ny = m.ny, nz = m.nz, nc = m.nc;
+  if (int(epsNew.size()) != nc || int(fy.size()) != nc || int(fz.size()) != nc ||
+      int(s.eps.size()) != nc || int(s.p.size()) != nc || int(s.uy.size()) != m.nfy ||
+      int(s.uz.size()) != m.nfz)
+    throw Error("gas: SimpleSolver::step called with arrays not sized for the grid");
+  if (!(dt > 0)) throw Error("gas: SimpleSolver::step needs dt > 0");
+  for (int c = 0; c < nc; ++c)
+    if (!(epsNew[c] >= set_.eps_min * (1 - 1e-12)) || !(epsNew[c] <= 1 + 1e-12) ||
+        !std::isfinite(fy[c]) || !std::isfinite(fz[c])) {
+      std::ostringstream os;
+      os << "gas: bad input in cell " << c << " (j = " << c % ny << ", k = " << c / ny
+         << "): eps = " << epsNew[c] << " (must be in [eps_min, 1]), F = (" << fy[c] << ", "
+         << fz[c] << ")";
+      throw SolverError(os.str());
+    }
+
+  // Per-step data: face eps, body accelerations, old velocities, boundary values.
+  m.faceEps(epsNew, m.epsY, m.epsZ);
+  for (int k = 0; k < nz; ++k)
+    for (int j = 1; j < ny; ++j) {
+      const int f = m.fy(j, k);
+      m.accY[f] = 0.5 * (fy[m.cell(j - 1, k)] + fy[m.cell(j, k)]) / (m.rho * m.epsY[f]);
+    }
+  for (int k = 1; k <= nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const int f = m.fz(j, k);
+      const double F = k < nz ? 0.5 * (fz[m.cell(j, k - 1)] + fz[m.cell(j, k)])
+                              : fz[m.cell(j, nz - 1)];
+      m.accZ[f] = F / (m.rho * m.epsZ[f]);
+    }
+  for (int k = 0; k < nz; ++k) s.uy[m.fy(0, k)] = s.uy[m.fy(ny, k)] = 0.0;
+  for (int j = 0; j < ny; ++j) {
+    if (m.closed) {
+      s.uz[m.fz(j, 0)] = s.uz[m.fz(j, nz)] = 0.0;
+    } else {
+      s.uz[m.fz(j, 0)] = set_.superficial_velocity / m.epsZ[m.fz(j, 0)];  // eps uz = U
+    }
+  }
+  m.uyOld = s.uy;  // same sizes: no allocation
+  m.uzOld = s.uz;
+
+  const double au = set_.relax_velocity, ap = set_.relax_pressure;
+  SimpleReport rep;
+  bool staleUsed = false;
+  double lastCombined = 0;
+  for (int it = 0;; ++it) {
+    m.buildCoefficients(s, epsNew, dt, au);
+    int wc = -1, wm = -1;
+    const double rc = m.continuity(s, epsNew, dt, wc);
+    const double rm = m.momentumResidual(s, wm);
+    rep.iterations = it;
+    rep.residual = rc;
+    rep.worst_cell = wc;
+    rep.momentum_residual = rm;
+    rep.momentum_worst_cell = wm;
+    if (!std::isfinite(rc) || !std::isfinite(rm)) {
+      std::ostringstream os;
+      os << "gas: non-finite residual after " << it << " SIMPLE iterations (continuity worst cell "
+         << wc << ", momentum worst cell " << wm << ")";
+      throw SolverError(os.str());
+    }
+    if (rc <= set_.tolerance && rm <= m.mom_tol) {
+      rep.converged = true;
+      break;
+    }
+    if (it >= set_.max_iterations) break;
+    // Did the last iteration, done with a stale factor, fail to halve the residual?
+    const double combined = std::max(rc / set_.tolerance, rm / m.mom_tol);
+    const bool stalled = staleUsed && it > 0 && combined > 0.5 * lastCombined;
+    lastCombined = combined;
+
+    m.sweepMomentum(s, au, set_.momentum_sweeps);
+    // d_f and C_f stay those built from the start-of-iteration velocities
+    int dummy;
+    m.continuity(s, epsNew, dt, dummy);  // m.mass <- imbalance of u*
+
+    // Staleness of the factor: largest relative change of a correction coefficient.
+    double stale = 0;
+    if (m.factored) {
+      for (int f = 0; f < m.nfy; ++f)
+        if (m.cYf[f] > 0) stale = std::max(stale, std::abs(m.cY[f] - m.cYf[f]) / m.cYf[f]);
+      for (int f = 0; f < m.nfz; ++f)
+        if (m.cZf[f] > 0) stale = std::max(stale, std::abs(m.cZ[f] - m.cZf[f]) / m.cZf[f]);
+    }
+    const double rtol = set_.refactor_tolerance;
+    const bool refactor = !m.factored || stale > rtol || (stalled && stale > 0.125 * rtol);
+    if (refactor) {
+      m.assembleAndFactor();
+      ++rep.factorizations;
+    }
+    staleUsed = stale > 0 && !refactor;
+
+    for (int c = 0; c < nc; ++c) m.rhs[c] = -m.mass[c];
+    if (m.closed) m.rhs[0] = 0.0;
+    m.sol = m.ldlt.solve(m.rhs);
+    const double* pc = m.sol.data();
+
+    for (int k = 0; k < nz; ++k)
+      for (int j = 1; j < ny; ++j) {
+        const int f = m.fy(j, k);
+        s.uy[f] += m.dY[f] * (pc[m.cell(j - 1, k)] - pc[m.cell(j, k)]);
+      }
+    const int kmax = m.closed ? nz - 1 : nz;
+    for (int k = 1; k <= kmax; ++k)
+      for (int j = 0; j < ny; ++j) {
+        const int f = m.fz(j, k);
+        const double above = k < nz ? pc[m.cell(j, k)] : 0.0;  // outlet: p' = 0
+        s.uz[f] += m.dZ[f] * (pc[m.cell(j, k - 1)] - above);
+      }
+    for (int c = 0; c < nc; ++c) s.p[c] += ap * pc[c];
+  }
+  s.eps = epsNew;  // same size: no allocation
+  return rep;
+}
+
+void SimpleSolver::cellFields(const GasState& s, CellFields& out) const {
+  const int ny = grid_.ny, nz = grid_.nz, nc = grid_.cells();
+  const double dy = grid_.dy, dz = grid_.dz;
+  out.uy.resize(nc);
+  out.uz.resize(nc);
+  out.duzdy.resize(nc);
+  out.curl.resize(nc);
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const int c = k * ny + j;
+      out.uy[c] = 0.5 * (s.uy[k * (ny + 1) + j] + s.uy[k * (ny + 1) + j + 1]);
+      out.uz[c] = 0.5 * (s.uz[k * ny + j] + s.uz[(k + 1) * ny + j]);
+    }
+  // Central differences of the cell-centred values. Boundaries, consistent with the ghosts of
+  // the momentum equations:
+  // - walls (free slip): mirrored ghost uz(-1) = uz(0), so duz/dy = (uz(1) - uz(0)) / (2 dy) in
+  //   the wall cell (the mean of the wall's zero gradient and the gradient one cell in);
+  // - inlet (uy = 0 on z = 0): odd ghost uy(-1) = -uy(0); closed-box bottom/top and the outlet
+  //   (zero normal gradient): mirrored ghost.
+  const bool closed = set_.boundaries == SimpleSettings::Boundaries::ClosedBox;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const int c = k * ny + j;
+      const double uzW = j > 0 ? out.uz[c - 1] : out.uz[c];
+      const double uzE = j < ny - 1 ? out.uz[c + 1] : out.uz[c];
+      const double uyS = k > 0 ? out.uy[c - ny] : (closed ? out.uy[c] : -out.uy[c]);
+      const double uyN = k < nz - 1 ? out.uy[c + ny] : out.uy[c];
+      out.duzdy[c] = (uzE - uzW) / (2 * dy);
+      out.curl[c] = out.duzdy[c] - (uyN - uyS) / (2 * dz);
+    }
+}
+
+void SimpleSolver::faceFluxes(const GasState& s, std::vector<double>& fluxY,
+                              std::vector<double>& fluxZ) const {
+  const Impl& m = *impl_;
+  fluxY.resize(m.nfy);
+  fluxZ.resize(m.nfz);
+  m.faceEps(s.eps, fluxY, fluxZ);
+  for (int f = 0; f < m.nfy; ++f) fluxY[f] *= s.uy[f];
+  for (int f = 0; f < m.nfz; ++f) fluxZ[f] *= s.uz[f];
+}
+
+}  // namespace riser::gas

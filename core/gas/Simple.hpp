@@ -1,0 +1,104 @@
+#pragma once
+//! The gas phase of PHYSICS.md §7: inviscid local-mean equations (Eq. 18-19) on a staggered grid,
+//! advanced one implicit step by SIMPLE (Patankar) with upwind convection. The pressure
+//! correction is symmetric positive definite and solved with Eigen's SimplicialLDLT: the
+//! symbolic analysis is done once (the pattern never changes), the numeric factor is reused
+//! across outer iterations and steps while its coefficients stay within `refactor_tolerance`
+//! of the current ones (an approximate correction operator is legitimate in SIMPLE because
+//! both residuals are always evaluated with the exact discrete equations). Details and the
+//! residual definitions: Simple.cpp.
+//!
+//! Grid: ny x nz cells of dy x dz, cell (j, k) with j across (y) and k along (z), row-major
+//! index c = k * ny + j. Staggered unknowns:
+//!   uy  on y-faces: (ny + 1) x nz, index k * (ny + 1) + j, face j between cells j-1 and j
+//!       (j = 0 and j = ny are the walls: uy = 0, free slip / impermeable)
+//!   uz  on z-faces: ny x (nz + 1), index k * ny + j, face k between cells k-1 and k
+//!       (k = 0 the inlet: eps uz = U; k = nz the outlet: zero gradient)
+//!   p   at cell centres: ny x nz (outlet pressure fixed: p = 0 at z = L)
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace riser::gas {
+
+struct GasGrid {
+  int ny = 20, nz = 100;
+  double dy = 0.004, dz = 0.02;  // [m]
+  int cells() const { return ny * nz; }
+};
+
+struct SimpleSettings {
+  double density = 1.205;            // [kg/m^3] rho_f
+  double superficial_velocity = 5;   // [m/s] U: eps uz at the inlet
+  double eps_min = 0.4;              // [-] floor for the solve (counted by the caller's deposit)
+  double tolerance = 1e-6;           // [-] scaled continuity residual for convergence
+  int max_iterations = 200;          // outer SIMPLE iterations per step
+  double relax_velocity = 0.7;       // [-]
+  double relax_pressure = 0.3;       // [-]
+  //! Scaled momentum residual for convergence (see Simple.cpp); <= 0 means "same as tolerance".
+  double momentum_tolerance = 0;     // [-]
+  //! Symmetric Gauss-Seidel sweeps on each (linearised, under-relaxed) momentum system per outer
+  //! iteration. The systems are strongly diagonally dominant at the riser's CFL (~0.1).
+  int momentum_sweeps = 2;
+  //! Refactor the pressure-correction matrix when any of its face coefficients has moved by more
+  //! than this fraction since the factor was computed (0: refactor every outer iteration, i.e.
+  //! textbook SIMPLE). A stale factor is also refreshed when an iteration stalls.
+  double refactor_tolerance = 0.25;  // [-]
+  //! Boundary conditions. InletOutlet is the riser (PHYSICS.md §6). ClosedBox, for verification
+  //! only (the manufactured solution of VERIFICATION.md has zero normal flux on all four sides):
+  //! z = 0 and z = L are impermeable free-slip walls like y = 0, W, and the pressure level is
+  //! pinned by p' = 0 in cell 0 (p is defined up to a constant).
+  enum class Boundaries { InletOutlet, ClosedBox };
+  Boundaries boundaries = Boundaries::InletOutlet;
+};
+
+//! The gas state carried from step to step (part of a checkpoint).
+struct GasState {
+  std::vector<double> uy, uz, p;  // staggered, see above [m/s], [m/s], [Pa]
+  std::vector<double> eps;        // [-] void fraction at cell centres of the current step (floored)
+  void resize(const GasGrid& g);
+};
+
+struct SimpleReport {
+  int iterations = 0;
+  double residual = 0;  // scaled continuity residual at exit
+  bool converged = false;
+  int worst_cell = -1;  // index of the cell with the largest continuity residual
+  double momentum_residual = 0;  // scaled momentum residual at exit (see Simple.cpp)
+  int momentum_worst_cell = -1;  // cell beside the face with the largest momentum residual
+                                 // (uy face (j, k) -> cell (min(j, ny-1), k); uz face (j, k) -> cell (j, min(k, nz-1)))
+  int factorizations = 0;        // numeric factorizations of the pressure correction this step
+};
+
+//! Cell-centred values seen by particles (nearest-cell interpolation).
+struct CellFields {
+  std::vector<double> uy, uz;   // [m/s]
+  std::vector<double> duzdy;    // [1/s] du_z/dy
+  std::vector<double> curl;     // [1/s] du_z/dy - du_y/dz (x component of curl u)
+};
+
+class SimpleSolver {
+ public:
+  SimpleSolver(const GasGrid& grid, const SimpleSettings& settings);
+  //! Initial state: eps = 1, uz = U everywhere, uy = 0, p = 0.
+  void initialise(GasState& s) const;
+  //! Advance one step of dt. epsNew: floored void fraction (cells); fy, fz: F_p of Eq. 21 per
+  //! unit cell volume [N/m^3] at cell centres. Updates s in place.
+  SimpleReport step(GasState& s, const std::vector<double>& epsNew, const std::vector<double>& fy,
+                    const std::vector<double>& fz, double dt);
+  //! Interpolate the staggered state to cell centres, with gradients for lift and torque.
+  void cellFields(const GasState& s, CellFields& out) const;
+  //! Volume fluxes eps_f u_f per unit face area on the staggered faces [m/s], with the face void
+  //! fraction the solver uses (mean of the two cells; a boundary face takes its cell's eps),
+  //! computed from s.eps. For verification of the discrete continuity equation.
+  void faceFluxes(const GasState& s, std::vector<double>& fluxY, std::vector<double>& fluxZ) const;
+  const GasGrid& grid() const { return grid_; }
+
+ private:
+  GasGrid grid_;
+  SimpleSettings set_;
+  struct Impl;
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace riser::gas

@@ -1,0 +1,45 @@
+#pragma once
+//! Impulsive collision of a rough inelastic sphere with a partner (another particle or a wall),
+//! Eq. 11-15 of Tanaka et al. 1996 with the sign conventions of PHYSICS.md §4:
+//!   n: unit vector from the centre of i toward the contact point;
+//!   G = v_j - v_i; G_c = G - (d/2)(w_i + w_j) x n; g_F = G_c - (G_c.n) n; t = g_F/|g_F|;
+//!   J_n = (1 + e) M (n.G) (< 0 when approaching), J_t = min(-mu J_n, 2/7 M |g_F|);
+//!   v_i* = v_i + J/m, w_i* = w_i + (d/(2I)) n x J;  M = m/2 (particle), m (wall).
+#include <algorithm>
+
+#include "core/physics/Vec3.hpp"
+
+namespace riser::physics {
+
+struct ImpactParams {
+  double restitution;  // [-] e
+  double friction;     // [-] mu_F
+  double reducedMass;  // [kg] M
+  double mass;         // [kg] m
+  double inertia;      // [kg m^2] I
+  double diameter;     // [m] d
+};
+
+//! The impulse J on particle i. Returns zero if the pair does not approach (n.G >= 0).
+inline Vec3 impulse(const ImpactParams& p, Vec3 n, Vec3 G, Vec3 wSum) {
+  double nG = dot(n, G);
+  if (nG >= 0.0) return {};
+  Vec3 Gc = G - (0.5 * p.diameter) * cross(wSum, n);
+  Vec3 gF = Gc - dot(Gc, n) * n;
+  double gFmag = norm(gF);
+  double Jn = (1.0 + p.restitution) * p.reducedMass * nG;
+  Vec3 J = Jn * n;
+  if (gFmag > 0.0) {
+    double Jt = std::min(-p.friction * Jn, (2.0 / 7.0) * p.reducedMass * gFmag);
+    J = J + (Jt / gFmag) * gF;
+  }
+  return J;
+}
+
+//! Apply impulse J to particle i (Eq. 11-12).
+inline void applyImpulse(const ImpactParams& p, Vec3 n, Vec3 J, Vec3& v, Vec3& w) {
+  v = v + (1.0 / p.mass) * J;
+  w = w + (p.diameter / (2.0 * p.inertia)) * cross(n, J);
+}
+
+}  // namespace riser::physics

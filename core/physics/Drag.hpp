@@ -1,0 +1,52 @@
+#pragma once
+//! Morsi & Alexander (1972) standard drag curve, C_D = a1 + a2/Re + a3/Re^2 (PHYSICS.md §3,
+//! Eq. 6 of Tanaka et al. 1996). Bracket convention: each range includes its lower bound,
+//! [lo, hi); so at Re = 1e4 the 1e4..5e4 coefficients apply (0.40702, not 0.41673).
+#include <array>
+
+namespace riser::physics {
+
+struct MorsiAlexander {
+  struct Range {
+    double upper, a1, a2, a3;
+  };
+  static constexpr std::array<Range, 8> ranges{{{0.1, 0.0, 24.0, 0.0},
+                                                {1.0, 3.690, 22.73, 0.0903},
+                                                {10.0, 1.222, 29.1667, -3.8889},
+                                                {100.0, 0.6167, 46.50, -116.67},
+                                                {1000.0, 0.3644, 98.33, -2778.0},
+                                                {5000.0, 0.357, 148.62, -47500.0},
+                                                {10000.0, 0.46, -490.546, 578700.0},
+                                                {1e300, 0.5191, -1662.5, 5416700.0}}};
+
+  static const Range& rangeFor(double re) {
+    for (const auto& r : ranges)
+      if (re < r.upper) return r;
+    return ranges.back();
+  }
+  //! C_D(Re); Re > 0.
+  static double dragCoefficient(double re) {
+    const Range& r = rangeFor(re);
+    return r.a1 + r.a2 / re + r.a3 / (re * re);
+  }
+  //! C_D * Re, finite as Re -> 0 (24 in the Stokes range), so the force needs no division by |u_R|.
+  static double dragTimesRe(double re) {
+    const Range& r = rangeFor(re);
+    return re < 0.1 ? r.a2 : r.a1 * re + r.a2 + r.a3 / re;
+  }
+};
+
+//! Drag force coefficient k with F_drag = k u_R (Eq. 6 first term):
+//! 1/2 rho_f |u_R| A C_D u_R = 1/2 rho_f A (nu/d) (C_D Re) u_R.
+struct DragParams {
+  double rho_f;  // [kg/m^3]
+  double nu;     // [m^2/s]
+  double d;      // [m]
+  double area;   // [m^2] pi d^2 / 4
+};
+inline double dragFactor(const DragParams& p, double speedRel) {
+  double re = speedRel * p.d / p.nu;
+  return 0.5 * p.rho_f * p.area * (p.nu / p.d) * MorsiAlexander::dragTimesRe(re);
+}
+
+}  // namespace riser::physics

@@ -1,0 +1,355 @@
+#include "core/run/Runner.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "core/io/H5.hpp"
+#include "core/util/Errors.hpp"
+
+namespace riser {
+
+const char* programVersion() { return RISER_VERSION; }
+
+namespace {
+
+std::atomic<int> gSignal{0};
+extern "C" void onSignal(int sig) { gSignal.store(sig); }
+
+struct SignalGuard {
+  struct sigaction oldInt {}, oldTerm {};
+  bool active;
+  explicit SignalGuard(bool on) : active(on) {
+    if (!active) return;
+    gSignal.store(0);
+    struct sigaction sa {};
+    sa.sa_handler = onSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &oldInt);
+    sigaction(SIGTERM, &sa, &oldTerm);
+  }
+  ~SignalGuard() {
+    if (!active) return;
+    sigaction(SIGINT, &oldInt, nullptr);
+    sigaction(SIGTERM, &oldTerm, nullptr);
+  }
+};
+
+//! Time series buffered in memory (small) and written whole; part of a checkpoint.
+struct Series {
+  std::vector<double> time, ttr, trot, ke, residual;
+  std::map<std::string, std::vector<std::int64_t>> ints;
+  static constexpr const char* intNames[] = {"step", "particles_in_domain", "injected", "left_top", "left_bottom",
+                                             "collisions", "wall_collisions", "subcycled_cells", "nanbu_violations",
+                                             "floored_cells", "simple_iterations", "unconverged_steps"};
+  void sample(const Simulation& s) {
+    const Counters& c = s.counters();
+    time.push_back(s.time());
+    ttr.push_back(s.temperatureTranslational());
+    trot.push_back(s.temperatureRotational());
+    ke.push_back(s.kineticEnergy());
+    residual.push_back(c.last_simple_residual);
+    std::int64_t vals[] = {s.stepIndex(), static_cast<std::int64_t>(s.particles().size()), c.injected, c.left_top,
+                           c.left_bottom, c.collisions, c.wall_collisions, c.subcycled_cells, c.nanbu_violations,
+                           c.floored_cells, c.last_simple_iterations, c.unconverged_steps};
+    for (std::size_t i = 0; i < std::size(intNames); ++i) ints[intNames[i]].push_back(vals[i]);
+    // Mass balance is exact at every sample: injected = in domain + left top + left bottom.
+    if (c.injected != static_cast<std::int64_t>(s.particles().size()) + c.left_top + c.left_bottom)
+      throw SolverError("step " + std::to_string(s.stepIndex()) + ": mass balance broken (injected " +
+                        std::to_string(c.injected) + " != in domain + left)");
+  }
+  void write(h5::File& f) const {
+    f.write("/series/time", time);
+    f.write("/series/temperature_translational", ttr);
+    f.write("/series/temperature_rotational", trot);
+    f.write("/series/kinetic_energy", ke);
+    f.write("/series/simple_residual", residual);
+    for (auto& [k, v] : ints) f.write("/series/" + k, v);
+  }
+  void read(const h5::File& f) {
+    time = f.readDoubles("/series/time");
+    ttr = f.readDoubles("/series/temperature_translational");
+    trot = f.readDoubles("/series/temperature_rotational");
+    ke = f.readDoubles("/series/kinetic_energy");
+    residual = f.readDoubles("/series/simple_residual");
+    for (auto* k : intNames) ints[k] = f.readInts(std::string("/series/") + k);
+  }
+};
+
+const char* kFieldNames[] = {"solid_fraction", "gas_velocity_y", "gas_velocity_z", "pressure", "particle_velocity_z",
+                             "particle_count"};
+
+struct FieldWriter {
+  std::vector<double> times;
+  void create(h5::File& f, const Scene& s) {
+    const auto& g = s.geometry;
+    for (auto* n : kFieldNames) f.createFrames(std::string("/fields/") + n, g.nz, g.ny);
+    f.writeAttribute("/fields", "width", g.width);
+    f.writeAttribute("/fields", "height", g.height);
+    f.writeAttribute("/fields", "ny", static_cast<std::int64_t>(g.ny));
+    f.writeAttribute("/fields", "nz", static_cast<std::int64_t>(g.nz));
+  }
+  void append(h5::File& f, const Simulation& sim) {
+    FieldFrame fr;
+    sim.fieldFrame(fr);
+    const std::vector<double>* data[] = {&fr.solid_fraction, &fr.gas_velocity_y, &fr.gas_velocity_z, &fr.pressure,
+                                         &fr.particle_velocity_z, &fr.particle_count};
+    for (std::size_t i = 0; i < std::size(kFieldNames); ++i) f.appendFrame(std::string("/fields/") + kFieldNames[i], *data[i]);
+    times.push_back(sim.time());
+  }
+};
+
+void writeXdmf(const std::string& h5path, const Scene& s, const std::vector<double>& times) {
+  const auto& g = s.geometry;
+  std::string file = std::filesystem::path(h5path).filename().string();
+  std::ofstream x(h5path.substr(0, h5path.size() - 3) + ".xmf");
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
+    << "<Grid Name=\"riser\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t t = 0; t < times.size(); ++t) {
+    x << "<Grid Name=\"t" << t << "\" GridType=\"Uniform\">\n<Time Value=\"" << times[t] << "\"/>\n"
+      << "<Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"" << g.nz + 1 << " " << g.ny + 1 << "\"/>\n"
+      << "<Geometry GeometryType=\"ORIGIN_DXDY\">\n<DataItem Dimensions=\"2\" Format=\"XML\">0 0</DataItem>\n"
+      << "<DataItem Dimensions=\"2\" Format=\"XML\">" << g.dz() << " " << g.dy() << "</DataItem>\n</Geometry>\n";
+    for (auto* n : kFieldNames) {
+      x << "<Attribute Name=\"" << n << "\" Center=\"Cell\">\n"
+        << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" << g.nz << " " << g.ny << "\">\n"
+        << "<DataItem Dimensions=\"3 3\" Format=\"XML\">" << t << " 0 0 1 1 1 1 " << g.nz << " " << g.ny << "</DataItem>\n"
+        << "<DataItem Dimensions=\"" << times.size() << " " << g.nz << " " << g.ny << "\" Format=\"HDF\">" << file
+        << ":/fields/" << n << "</DataItem>\n</DataItem>\n</Attribute>\n";
+    }
+    x << "</Grid>\n";
+  }
+  x << "</Grid>\n</Domain>\n</Xdmf>\n";
+}
+
+void writeParticles(h5::File& f, const std::string& group, const ParticleStore& p) {
+  auto arrs = p.arrays();
+  for (std::size_t a = 0; a < arrs.size(); ++a) f.write(group + "/" + ParticleStore::names[a], *arrs[a]);
+}
+void readParticles(const h5::File& f, const std::string& group, ParticleStore& p) {
+  auto arrs = p.arrays();
+  for (std::size_t a = 0; a < arrs.size(); ++a) *arrs[a] = f.readDoubles(group + "/" + ParticleStore::names[a]);
+}
+
+std::string jsonArray(const std::vector<std::string>& v) {
+  nlohmann::json j = v;
+  return j.dump();
+}
+
+void writeRootAttributes(h5::File& f, const Scene& s, std::uint64_t seed, const ActiveTerms& active) {
+  f.writeAttribute("/", "scene", s.resolved.dump());
+  f.writeAttribute("/", "scene_hash", sceneHash(s.resolved));
+  f.writeAttribute("/", "seed", static_cast<std::int64_t>(seed));
+  f.writeAttribute("/", "version", std::string(programVersion()));
+  f.writeAttribute("/", "skipped", jsonArray(active.skipped()));
+  f.writeAttribute("/", "status", std::string("running"));
+}
+
+// Checkpoint: the whole state (step index is the RNG state: all draws are counter-based),
+// series so far and field frames so far.
+void writeCheckpoint(const std::string& path, const Simulation& sim, const Series& series, h5::File* part,
+                     const FieldWriter& fields) {
+  std::string tmp = path + ".tmp";
+  {
+    h5::File f = h5::File::create(tmp);
+    writeRootAttributes(f, sim.scene(), sim.seed(), sim.activeTerms());
+    f.writeAttribute("/", "kind", std::string("riser-checkpoint"));
+    f.writeAttribute("/", "step", static_cast<std::int64_t>(sim.stepIndex()));
+    const Counters& c = sim.counters();
+    std::vector<std::int64_t> ci = {c.injected, c.left_top, c.left_bottom, c.collisions, c.wall_collisions,
+                                    c.subcycled_cells, c.nanbu_violations, c.floored_cells, c.unconverged_steps,
+                                    c.last_simple_iterations};
+    f.write("/state/counters_int", ci);
+    f.write("/state/counters_double", std::vector<double>{c.last_simple_residual, c.worst_simple_residual});
+    writeParticles(f, "/state/particles", sim.particles());
+    const auto& g = sim.gasState();
+    f.write("/state/gas/uy", g.uy);
+    f.write("/state/gas/uz", g.uz);
+    f.write("/state/gas/p", g.p);
+    f.write("/state/gas/eps", g.eps);
+    series.write(f);
+    if (part && part->exists("/fields")) {
+      part->flush();
+      f.copyFrom(*part, "/fields");
+      f.write("/state/field_times", fields.times);
+    }
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+struct Loop {
+  Simulation& sim;
+  const RunOptions& opt;
+  Series series;
+  FieldWriter fields;
+  std::int64_t seriesEvery = 1, fieldEvery = 0, checkpointEvery = 0;
+};
+
+std::int64_t everySteps(double interval, double dt) {
+  if (interval <= 0) return 0;
+  return std::max<std::int64_t>(1, std::llround(interval / dt));
+}
+
+std::string checkpointPath(const RunOptions& opt) { return opt.checkpoint.empty() ? opt.out + ".ckpt" : opt.checkpoint; }
+
+RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWriter fields, const h5::File* resumeFrom) {
+  using clock = std::chrono::steady_clock;
+  const Scene& sc = sim.scene();
+  if (opt.out.size() < 4 || opt.out.substr(opt.out.size() - 3) != ".h5")
+    throw SceneError("--out " + opt.out + ": expected a file name ending in .h5");
+  const std::string part = opt.out + ".part";
+  std::error_code ec;
+  auto parent = std::filesystem::path(opt.out).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
+    throw IoError(opt.out + ": output directory " + parent.string() + " does not exist");
+  std::filesystem::remove(opt.out + ".failed", ec);
+  h5::File f = h5::File::create(part);
+  writeRootAttributes(f, sc, sim.seed(), sim.activeTerms());
+  const std::int64_t steps = sc.stepCount();
+  const std::int64_t seriesEvery = std::max<std::int64_t>(1, everySteps(sc.output.series_interval, sc.numerics.dt));
+  const std::int64_t fieldEvery = everySteps(sc.output.field_interval, sc.numerics.dt);
+  const std::int64_t ckptEvery = everySteps(sc.output.checkpoint_interval, sc.numerics.dt);
+  if (fieldEvery > 0) {
+    if (resumeFrom && resumeFrom->exists("/fields")) {
+      f.copyFrom(*resumeFrom, "/fields");
+      fields.times = resumeFrom->readDoubles("/state/field_times");
+    } else {
+      fields.create(f, sc);
+    }
+  }
+  SignalGuard guard(opt.handleSignals);
+  RunResult res;
+  auto t0 = clock::now();
+  auto lastProgress = t0;
+  const bool tty = opt.progress && isatty(STDERR_FILENO);
+  std::int64_t particleSteps = 0;
+  auto regularOutput = [&]() {
+    const std::int64_t k = sim.stepIndex();
+    if (k % seriesEvery == 0) series.sample(sim);
+    if (fieldEvery > 0 && k % fieldEvery == 0) fields.append(f, sim);
+  };
+  auto finishFailed = [&](const std::string& msg) {
+    res.status = RunResult::Status::Failed;
+    res.message = msg;
+    try {
+      series.write(f);
+      if (fieldEvery > 0) f.write("/fields/time", fields.times);
+      f.writeAttribute("/", "status", std::string("failed"));
+      f.writeAttribute("/", "error", msg);
+      f.writeAttribute("/", "steps", static_cast<std::int64_t>(sim.stepIndex()));
+      f.close();
+      std::filesystem::rename(part, opt.out + ".failed");
+    } catch (const std::exception&) {
+    }
+    return res;
+  };
+  try {
+    if (!resumeFrom) {
+      sim.checkFinite();
+      regularOutput();
+    }
+    while (sim.stepIndex() < steps) {
+      particleSteps += static_cast<std::int64_t>(sim.particles().size());
+      sim.step();
+      if (opt.afterStep) opt.afterStep(sim);
+      if (sim.stepIndex() % seriesEvery == 0 || sim.stepIndex() == steps) sim.checkFinite();
+      regularOutput();
+      if (ckptEvery > 0 && sim.stepIndex() % ckptEvery == 0 && sim.stepIndex() < steps)
+        writeCheckpoint(checkpointPath(opt), sim, series, &f, fields);
+      if (int sig = gSignal.load()) {
+        writeCheckpoint(checkpointPath(opt), sim, series, &f, fields);
+        res.status = RunResult::Status::Interrupted;
+        res.signal = sig;
+        res.steps = sim.stepIndex();
+        res.message = "interrupted by signal " + std::to_string(sig) + " at step " + std::to_string(sim.stepIndex()) +
+                      " (t = " + std::to_string(sim.time()) + " s); checkpoint written to " + checkpointPath(opt) +
+                      "; continue with: riser run --resume " + checkpointPath(opt) + " --out " + opt.out;
+        f.writeAttribute("/", "status", std::string("interrupted"));
+        f.close();  // FILE.h5.part stays: it never counts as finished
+        return res;
+      }
+      if (tty) {
+        auto now = clock::now();
+        if (now - lastProgress > std::chrono::seconds(1)) {
+          lastProgress = now;
+          double el = std::chrono::duration<double>(now - t0).count();
+          double frac = double(sim.stepIndex()) / steps;
+          std::fprintf(stderr, "\rt = %.3f / %.3f s  particles %zu  %.0f s left   ", sim.time(), sc.run.t_end,
+                       sim.particles().size(), el / std::max(frac, 1e-9) * (1 - frac));
+        }
+      }
+    }
+    if (opt.checkpointAtEnd) writeCheckpoint(checkpointPath(opt), sim, series, &f, fields);
+    // The end is always sampled, after the checkpoint so that a resumed run's series equals an
+    // uninterrupted one.
+    if (sim.stepIndex() % seriesEvery != 0) series.sample(sim);
+    if (tty) std::fprintf(stderr, "\n");
+  } catch (const SolverError& e) {
+    return finishFailed(e.what());
+  } catch (const IoError& e) {
+    return finishFailed(e.what());
+  }
+  res.wallSeconds = std::chrono::duration<double>(clock::now() - t0).count();
+  res.steps = sim.stepIndex();
+  res.particleSteps = particleSteps;
+  series.write(f);
+  if (fieldEvery > 0) f.write("/fields/time", fields.times);
+  if (sc.output.final_particles) writeParticles(f, "/particles/final", sim.particles());
+  f.writeAttribute("/", "steps", static_cast<std::int64_t>(sim.stepIndex()));
+  f.writeAttribute("/", "wall_time", res.wallSeconds);
+  f.writeAttribute("/", "status", std::string("complete"));
+  f.close();
+  if (fieldEvery > 0) writeXdmf(opt.out, sc, fields.times);
+  std::filesystem::rename(part, opt.out);
+  return res;
+}
+
+}  // namespace
+
+RunResult runScene(const Scene& scene, std::uint64_t seed, const RunOptions& opt) {
+  Simulation sim(scene, seed);
+  return drive(sim, opt, Series{}, FieldWriter{}, nullptr);
+}
+
+RunResult resumeRun(const std::string& checkpoint, const std::vector<std::string>& overrides, const RunOptions& opt) {
+  h5::File ck = h5::File::openRead(checkpoint);
+  if (!ck.hasAttribute("/", "kind") || ck.readStringAttribute("/", "kind") != "riser-checkpoint")
+    throw SceneError(checkpoint + ": not a riser checkpoint");
+  nlohmann::json doc = parseJsonText(ck.readStringAttribute("/", "scene"), checkpoint + "@scene");
+  for (auto& o : overrides) applyOverride(doc, o);
+  Scene scene = parseScene(resolveScene(doc, checkpoint));
+  auto seed = static_cast<std::uint64_t>(ck.readIntAttribute("/", "seed"));
+  Simulation sim(scene, seed);
+  Simulation::State st;
+  st.step = ck.readIntAttribute("/", "step");
+  auto ci = ck.readInts("/state/counters_int");
+  auto cd = ck.readDoubles("/state/counters_double");
+  if (ci.size() != 10 || cd.size() != 2) throw IoError(checkpoint + ": corrupt counters");
+  Counters& c = st.counters;
+  c.injected = ci[0], c.left_top = ci[1], c.left_bottom = ci[2], c.collisions = ci[3], c.wall_collisions = ci[4];
+  c.subcycled_cells = ci[5], c.nanbu_violations = ci[6], c.floored_cells = ci[7], c.unconverged_steps = ci[8];
+  c.last_simple_iterations = ci[9];
+  c.last_simple_residual = cd[0], c.worst_simple_residual = cd[1];
+  readParticles(ck, "/state/particles", st.particles);
+  st.gas.uy = ck.readDoubles("/state/gas/uy");
+  st.gas.uz = ck.readDoubles("/state/gas/uz");
+  st.gas.p = ck.readDoubles("/state/gas/p");
+  st.gas.eps = ck.readDoubles("/state/gas/eps");
+  sim.restoreState(st);
+  Series series;
+  series.read(ck);
+  if (st.step >= scene.stepCount())
+    throw SceneError(checkpoint + ": the checkpoint is at step " + std::to_string(st.step) + " (t = " +
+                     std::to_string(sim.time()) + " s), not before run.t_end; raise it with --set run.t_end=...");
+  return drive(sim, opt, series, FieldWriter{}, &ck);
+}
+
+}  // namespace riser

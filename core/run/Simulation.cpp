@@ -1,0 +1,702 @@
+#include "core/run/Simulation.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <utility>
+
+#include "core/physics/Collision.hpp"
+#include "core/physics/Drag.hpp"
+#include "core/physics/Lift.hpp"
+#include "core/physics/Torque.hpp"
+#include "core/util/Errors.hpp"
+
+namespace riser {
+
+using physics::ImpactParams;
+
+// ---------------------------------------------------------------------------------------------
+// Which terms are active
+
+ActiveTerms decideActiveTerms(const Scene& s) {
+  ActiveTerms t;
+  const bool gasPresent = s.gas.model != GasModel::Off;
+  t.fluid = gasPresent && s.physics.drag != DragLaw::Off;
+  t.field = t.fluid && s.gas.model == GasModel::Simple;
+  t.walls = s.kind != SceneKind::Box;
+  t.inlet = s.kind == SceneKind::Riser;
+  t.collisions = s.physics.collisions && s.kind != SceneKind::Particle;
+  // Angular velocity can leave zero only through friction (particle or wall), an initial spin,
+  // or the torque of a gas with vorticity; otherwise rotation, Magnus and torque are exactly zero.
+  bool initialSpin = s.kind == SceneKind::Particle &&
+                     (s.particle.spin[0] != 0 || s.particle.spin[1] != 0 || s.particle.spin[2] != 0);
+  bool frictionSpin = (t.collisions && s.particles.friction > 0) || (t.walls && s.walls.friction > 0);
+  bool vorticitySpin = t.field && s.physics.torque;
+  t.spin = initialSpin || frictionSpin || vorticitySpin;
+  t.magnus = t.fluid && t.spin && s.physics.magnus;
+  t.torque = t.fluid && t.spin && s.physics.torque;
+  t.saffman = t.field && s.physics.saffman;  // uniform gas: du_z/dy = 0
+  t.gasSolve = s.gas.model == GasModel::Simple && s.gas.coupling == Coupling::TwoWay;
+  t.gasOnce = s.gas.model == GasModel::Simple && s.gas.coupling == Coupling::OneWay;
+  t.fieldOutput = s.output.field_interval > 0;
+  return t;
+}
+
+std::vector<std::string> ActiveTerms::skipped() const {
+  std::vector<std::string> out;
+  if (!fluid) out.push_back("fluid forces (no gas or drag off)");
+  if (fluid && !field) out.push_back("gas field lookup and gradients (uniform gas)");
+  if (!spin) out.push_back("rotation (no spin source: no friction, no initial spin, no vorticity)");
+  if (spin && !magnus) out.push_back("Magnus lift");
+  if (spin && !torque) out.push_back("rotational torque");
+  if (fluid && !saffman) out.push_back("Saffman lift");
+  if (!collisions) out.push_back("DSMC collisions");
+  if (!gasSolve && !gasOnce) out.push_back("gas solve");
+  if (gasOnce) out.push_back("per-step gas solve (one-way coupling: solved once)");
+  if (!walls) out.push_back("walls (periodic box)");
+  if (!inlet) out.push_back("inlet");
+  if (!fieldOutput) out.push_back("field output deposit");
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Construction and initial state
+
+Simulation::Simulation(const Scene& scene, std::uint64_t seed)
+    : scene_(scene), seed_(seed), rng_(seed), active_(decideActiveTerms(scene)) {
+  if (scene_.stepCount() >= (1LL << 40)) throw SceneError("scene: /run/t_end: too many steps (>= 2^40)");
+  const auto& g = scene_.geometry;
+  grid_ = {g.ny, g.nz, g.dy(), g.dz()};
+  const int cells = grid_.cells();
+  cellStart_.assign(cells + 1, 0);
+  cellCount_.assign(cells, 0);
+  forceY_.assign(cells, 0.0);
+  forceZ_.assign(cells, 0.0);
+  epsRaw_.assign(cells, 1.0);
+  epsFloored_.assign(cells, 1.0);
+  fpY_.assign(cells, 0.0);
+  fpZ_.assign(cells, 0.0);
+  fields_.uy.assign(cells, 0.0);
+  fields_.uz.assign(cells, 0.0);
+  fields_.duzdy.assign(cells, 0.0);
+  fields_.curl.assign(cells, 0.0);
+  if (scene_.gas.model == GasModel::Uniform) {
+    std::fill(fields_.uy.begin(), fields_.uy.end(), scene_.gas.uniform_velocity[0]);
+    std::fill(fields_.uz.begin(), fields_.uz.end(), scene_.gas.uniform_velocity[1]);
+  }
+  if (scene_.gas.model == GasModel::Simple) {
+    gas::SimpleSettings set;
+    set.density = scene_.gas.density;
+    set.superficial_velocity = scene_.gas.superficial_velocity;
+    set.eps_min = scene_.gas.eps_min;
+    set.tolerance = scene_.gas.tolerance;
+    set.max_iterations = scene_.gas.max_iterations;
+    set.relax_velocity = scene_.gas.relax_velocity;
+    set.relax_pressure = scene_.gas.relax_pressure;
+    solver_ = std::make_unique<gas::SimpleSolver>(grid_, set);
+    solver_->initialise(gas_);
+    refreshCellFields();
+  }
+  initialiseParticles();
+  sortIntoCells();
+}
+
+void Simulation::initialiseParticles() {
+  if (scene_.kind == SceneKind::Particle) {
+    const auto& sp = scene_.particle;
+    p_.push(sp.position[0], sp.position[1], sp.velocity[0], sp.velocity[1], sp.velocity[2], sp.spin[0], sp.spin[1],
+            sp.spin[2]);
+    c_.injected = 1;
+  } else if (scene_.kind == SceneKind::Box) {
+    // Uniform positions, Maxwellian velocities with variance T/m per component (Box-Muller on
+    // counter-based uniforms), the mean removed so the box has zero momentum.
+    const int n = scene_.box.particles;
+    const double sigma = std::sqrt(scene_.box.temperature / scene_.particles.mass());
+    const double W = scene_.geometry.width, L = scene_.geometry.height;
+    p_.reserve(n);
+    double mean[3] = {0, 0, 0};
+    for (int i = 0; i < n; ++i) {
+      auto pos = rng_.uniform2(Stream::Initial, 0, static_cast<std::uint32_t>(i), 0);
+      auto a = rng_.uniform2(Stream::Initial, 0, static_cast<std::uint32_t>(i), 1);
+      auto b = rng_.uniform2(Stream::Initial, 0, static_cast<std::uint32_t>(i), 2);
+      double r1 = std::sqrt(-2.0 * std::log(1.0 - a[0])), r2 = std::sqrt(-2.0 * std::log(1.0 - b[0]));
+      double v[3] = {sigma * r1 * std::cos(2 * std::numbers::pi * a[1]), sigma * r1 * std::sin(2 * std::numbers::pi * a[1]),
+                     sigma * r2 * std::cos(2 * std::numbers::pi * b[1])};
+      p_.push(pos[0] * W, pos[1] * L, v[0], v[1], v[2]);
+      for (int k = 0; k < 3; ++k) mean[k] += v[k];
+    }
+    for (int i = 0; i < n; ++i) {
+      p_.vx[i] -= mean[0] / n;
+      p_.vy[i] -= mean[1] / n;
+      p_.vz[i] -= mean[2] / n;
+    }
+    c_.injected = n;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// One step
+
+void Simulation::step() {
+  if (active_.inlet) inject();
+  move();
+  sortIntoCells();
+  if (active_.collisions) {
+    if (scene_.numerics.collision_scheme == CollisionScheme::Nanbu)
+      collideNanbu();
+    else
+      collideNtc();
+  }
+  ++step_;
+  depositAndSolveGas();
+}
+
+void Simulation::inject() {
+  // PHYSICS.md §6: y uniform on [d/2, W - d/2], z uniform on [0, V_i dt], velocity (0, 0, V_i)
+  // plus v'_i in a uniformly random 3-D direction, no rotation.
+  const auto& in = scene_.inlet;
+  const double d = scene_.particles.diameter, W = scene_.geometry.width, dt = scene_.numerics.dt;
+  for (int j = 0; j < in.particles_per_step; ++j) {
+    auto pos = rng_.uniform2(Stream::Inject, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(j), 0);
+    auto dir = rng_.uniform2(Stream::Inject, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(j), 1);
+    double cz = 2.0 * dir[0] - 1.0, sz = std::sqrt(std::max(0.0, 1.0 - cz * cz));
+    double phi = 2.0 * std::numbers::pi * dir[1];
+    double f = in.fluctuation;
+    p_.push(0.5 * d + pos[0] * (W - d), pos[1] * in.mean_velocity * dt, f * sz * std::cos(phi), f * sz * std::sin(phi),
+            in.mean_velocity + f * cz);
+  }
+  c_.injected += in.particles_per_step;
+}
+
+namespace {
+
+// Compile-time variants of the free-flight kernel: bits of the mask select the terms.
+constexpr unsigned kFluid = 1, kField = 2, kSpin = 4, kMagnus = 8, kTorque = 16, kSaffman = 32, kWalls = 64;
+
+constexpr unsigned normaliseMask(unsigned m) {
+  if (!(m & kFluid)) m &= ~(kField | kMagnus | kTorque | kSaffman);
+  if (!(m & kSpin)) m &= ~(kMagnus | kTorque);
+  if (!(m & kField)) m &= ~kSaffman;
+  return m;
+}
+
+struct MoveContext {
+  ParticleStore* p;
+  std::int32_t* forceCell;
+  double* forceY;
+  double* forceZ;
+  const double *uy, *uz, *duzdy, *curl;  // cell-centred gas fields
+  double uniformUy, uniformUz;
+  int ny, nz;
+  double dy, dz, W, L, d, m, I, dt, gy, gz;
+  physics::DragParams drag;
+  physics::LiftParams lift;
+  physics::TorqueParams torque;
+  ImpactParams wall;
+  std::int64_t leftTop = 0, leftBottom = 0, wallHits = 0;
+};
+
+inline int cellOf(double y, double z, double dy, double dz, int ny, int nz) {
+  int j = static_cast<int>(y / dy), k = static_cast<int>(z / dz);
+  j = std::clamp(j, 0, ny - 1);
+  k = std::clamp(k, 0, nz - 1);
+  return k * ny + j;
+}
+
+// Smallest t in (0, tmax] with y0 + v t + a t^2 / 2 = yb, or -1 if none.
+inline double crossingTime(double y0, double v, double a, double yb, double tmax) {
+  double c = y0 - yb;
+  double best = -1.0;
+  auto consider = [&](double t) {
+    if (t > 0.0 && t <= tmax && (best < 0.0 || t < best)) best = t;
+  };
+  if (a == 0.0) {
+    if (v != 0.0) consider(-c / v);
+    return best;
+  }
+  double disc = v * v - 2.0 * a * c;
+  if (disc < 0.0) return -1.0;
+  double sq = std::sqrt(disc);
+  // Numerically stable roots of (a/2) t^2 + v t + c = 0.
+  double q = -(v + std::copysign(sq, v));
+  if (q != 0.0) {
+    consider(q / (0.5 * a));
+    consider(c / q);
+  } else {
+    consider(std::sqrt(-2.0 * c / a));
+  }
+  return best;
+}
+
+template <unsigned M>
+void moveKernel(MoveContext& cx) {
+  ParticleStore& p = *cx.p;
+  const std::size_t n = p.size();
+  const double dt = cx.dt, m = cx.m, I = cx.I;
+  const double ylo = 0.5 * cx.d, yhi = cx.W - 0.5 * cx.d;
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 v{p.vx[i], p.vy[i], p.vz[i]};
+    Vec3 w{p.wx[i], p.wy[i], p.wz[i]};
+    Vec3 a{0.0, cx.gy, cx.gz};
+    Vec3 aw{};
+    if constexpr (M & kFluid) {
+      int c = cellOf(p.y[i], p.z[i], cx.dy, cx.dz, cx.ny, cx.nz);
+      double ugy, ugz;
+      if constexpr (M & kField) {
+        ugy = cx.uy[c];
+        ugz = cx.uz[c];
+      } else {
+        ugy = cx.uniformUy;
+        ugz = cx.uniformUz;
+      }
+      Vec3 uR{-v.x, ugy - v.y, ugz - v.z};
+      double uRmag = norm(uR);
+      Vec3 F = physics::dragFactor(cx.drag, uRmag) * uR;  // Eq. 6, drag
+      if constexpr (M & kSpin) {
+        Vec3 wR = w;
+        if constexpr (M & kField) wR.x -= 0.5 * cx.curl[c];  // Eq. 7
+        if constexpr (M & kMagnus) F = F + physics::magnusForce(cx.lift, uR, uRmag, wR);
+        if constexpr (M & kTorque) aw = (-physics::torqueFactor(cx.torque, norm(wR)) / I) * wR;  // Eq. 10
+      }
+      if constexpr (M & kSaffman) F.y += physics::saffmanForceY(cx.lift, uR.z, cx.duzdy[c]);  // Eq. 9
+      a = a + (1.0 / m) * F;
+      cx.forceCell[i] = c;
+      cx.forceY[c] += F.y;
+      cx.forceZ[c] += F.z;
+    }
+    // The paper's explicit step: velocity by forward Euler, position with the mean of old and
+    // new velocity (exact for constant acceleration, so ballistic flight has no step error).
+    Vec3 v1 = v + dt * a;
+    double y1 = p.y[i] + 0.5 * dt * (v.y + v1.y);
+    double z1 = p.z[i] + 0.5 * dt * (v.z + v1.z);
+    Vec3 w1 = w;
+    if constexpr (M & kSpin) w1 = w + dt * aw;
+    if constexpr (M & kWalls) {
+      if (y1 < ylo || y1 > yhi) {
+        // The path crosses a wall: find the contact time on the constant-acceleration path,
+        // apply the impulse there (Eq. 11-15 with M = m), continue for the rest of the step.
+        double yc = p.y[i], zc = p.z[i], trem = dt;
+        Vec3 vc = v, wc = w;
+        for (int bounce = 0; bounce < 16; ++bounce) {
+          double yb = (y1 < ylo) ? ylo : yhi;
+          double tc = crossingTime(yc, vc.y, a.y, yb, trem);
+          if (tc < 0.0) tc = trem;  // grazing round-off: treat as contact at the end
+          zc += vc.z * tc + 0.5 * a.z * tc * tc;
+          vc = vc + tc * a;
+          if constexpr (M & kSpin) wc = wc + tc * aw;
+          yc = yb;
+          trem -= tc;
+          Vec3 nrm{0.0, yb == ylo ? -1.0 : 1.0, 0.0};
+          Vec3 J = physics::impulse(cx.wall, nrm, Vec3{-vc.x, -vc.y, -vc.z}, wc);
+          if (J.y != 0.0) {
+            ++cx.wallHits;
+            vc = vc + (1.0 / m) * J;
+            if constexpr (M & kSpin) wc = wc + (cx.d / (2.0 * I)) * cross(nrm, J);
+          }
+          y1 = yc + vc.y * trem + 0.5 * a.y * trem * trem;
+          z1 = zc + vc.z * trem + 0.5 * a.z * trem * trem;
+          v1 = vc + trem * a;
+          if constexpr (M & kSpin) w1 = wc + trem * aw;
+          if (y1 >= ylo && y1 <= yhi) break;
+          if (trem <= 0.0 || bounce == 15) {  // resting contact: stay on the wall
+            y1 = std::clamp(y1, ylo, yhi);
+            if ((yb == ylo && v1.y < 0) || (yb == yhi && v1.y > 0)) v1.y = 0.0;
+            break;
+          }
+        }
+      }
+    } else {
+      y1 -= cx.W * std::floor(y1 / cx.W);  // periodic box
+      z1 -= cx.L * std::floor(z1 / cx.L);
+    }
+    p.y[i] = y1;
+    p.z[i] = z1;
+    p.vx[i] = v1.x, p.vy[i] = v1.y, p.vz[i] = v1.z;
+    if constexpr (M & kSpin) p.wx[i] = w1.x, p.wy[i] = w1.y, p.wz[i] = w1.z;
+  }
+}
+
+using MoveFn = void (*)(MoveContext&);
+template <std::size_t... Is>
+constexpr std::array<MoveFn, sizeof...(Is)> makeMoveTable(std::index_sequence<Is...>) {
+  return {&moveKernel<normaliseMask(static_cast<unsigned>(Is))>...};
+}
+constexpr auto moveTable = makeMoveTable(std::make_index_sequence<128>{});
+
+}  // namespace
+
+void Simulation::move() {
+  const auto& s = scene_;
+  const double d = s.particles.diameter;
+  MoveContext cx;
+  cx.p = &p_;
+  forceCell_.resize(p_.size());
+  std::fill(forceY_.begin(), forceY_.end(), 0.0);
+  std::fill(forceZ_.begin(), forceZ_.end(), 0.0);
+  cx.forceCell = forceCell_.data();
+  cx.forceY = forceY_.data();
+  cx.forceZ = forceZ_.data();
+  cx.uy = fields_.uy.data();
+  cx.uz = fields_.uz.data();
+  cx.duzdy = fields_.duzdy.data();
+  cx.curl = fields_.curl.data();
+  cx.uniformUy = s.gas.uniform_velocity[0];
+  cx.uniformUz = s.gas.uniform_velocity[1];
+  cx.ny = grid_.ny, cx.nz = grid_.nz, cx.dy = grid_.dy, cx.dz = grid_.dz;
+  cx.W = s.geometry.width, cx.L = s.geometry.height, cx.d = d;
+  cx.m = s.particles.mass(), cx.I = s.particles.inertia(), cx.dt = s.numerics.dt;
+  cx.gy = s.physics.gravity[0], cx.gz = s.physics.gravity[1];
+  const double area = std::numbers::pi * d * d / 4.0;
+  cx.drag = {s.gas.density, s.gas.kinematic_viscosity, d, area};
+  cx.lift = {s.gas.density, s.gas.mu(), d, area};
+  cx.torque = {s.gas.density, s.gas.kinematic_viscosity, d};
+  cx.wall = {s.walls.restitution, s.walls.friction, cx.m, cx.m, cx.I, d};
+  unsigned mask = (active_.fluid ? kFluid : 0) | (active_.field ? kField : 0) | (active_.spin ? kSpin : 0) |
+                  (active_.magnus ? kMagnus : 0) | (active_.torque ? kTorque : 0) |
+                  (active_.saffman ? kSaffman : 0) | (active_.walls ? kWalls : 0);
+  moveTable[mask](cx);
+  c_.wall_collisions += cx.wallHits;
+}
+
+void Simulation::sortIntoCells() {
+  // Counting sort by collision cell that also drops particles that left through the top or the
+  // bottom (counted exactly). Stable, so the order is a function of the previous order only.
+  const std::size_t n = p_.size();
+  const int cells = grid_.cells();
+  const double L = scene_.geometry.height;
+  cell_.resize(n);
+  std::fill(cellCount_.begin(), cellCount_.end(), 0);
+  std::int64_t top = 0, bottom = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double z = p_.z[i];
+    if (z > L) {
+      cell_[i] = -1, ++top;
+    } else if (z < 0.0) {
+      cell_[i] = -1, ++bottom;
+    } else {
+      int c = cellOf(p_.y[i], z, grid_.dy, grid_.dz, grid_.ny, grid_.nz);
+      cell_[i] = c;
+      ++cellCount_[c];
+    }
+  }
+  c_.left_top += top;
+  c_.left_bottom += bottom;
+  cellStart_[0] = 0;
+  for (int c = 0; c < cells; ++c) cellStart_[c + 1] = cellStart_[c] + cellCount_[c];
+  const std::size_t kept = static_cast<std::size_t>(cellStart_[cells]);
+  scratch_.resize(kept);
+  std::vector<std::int32_t> next(cellStart_.begin(), cellStart_.end() - 1);
+  std::vector<std::int32_t> dest(n);
+  for (std::size_t i = 0; i < n; ++i) dest[i] = cell_[i] < 0 ? -1 : next[cell_[i]]++;
+  auto src = p_.arrays();
+  auto dst = scratch_.arrays();
+  for (std::size_t a = 0; a < src.size(); ++a) {
+    const double* s = src[a]->data();
+    double* d = dst[a]->data();
+    for (std::size_t i = 0; i < n; ++i)
+      if (dest[i] >= 0) d[dest[i]] = s[i];
+  }
+  std::swap(p_, scratch_);
+}
+
+namespace {
+// Unit vector n from i toward the contact point for a hard-sphere collision with relative
+// velocity g = v_i - v_k: impact point uniform over the cross-section disc (sin theta = sqrt(R1),
+// azimuth 2 pi R2) about the direction of g (PHYSICS.md §5 Decision).
+inline Vec3 contactNormal(Vec3 g, double gmag, double r1, double r2) {
+  Vec3 e = (1.0 / gmag) * g;
+  // Any unit vector orthogonal to e: cross with the axis least aligned with e.
+  Vec3 ref = std::fabs(e.x) < 0.6 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+  Vec3 e1 = cross(e, ref);
+  e1 = (1.0 / norm(e1)) * e1;
+  Vec3 e2 = cross(e, e1);
+  double st = std::sqrt(r1), ct = std::sqrt(1.0 - r1);
+  double phi = 2.0 * std::numbers::pi * r2;
+  return ct * e + (st * std::cos(phi)) * e1 + (st * std::sin(phi)) * e2;
+}
+}  // namespace
+
+void Simulation::collideNanbu() {
+  // Modified Nanbu (Illner-Neunzert), PHYSICS.md §5: each particle i draws R, candidate
+  // k = floor(R N); collides if k != i and R > (k+1)/N - P_ik, and only i is updated. Partners are
+  // read from the velocities before this (sub-)step, so the result does not depend on the order
+  // in which particles are visited.
+  const auto& s = scene_;
+  const int cells = grid_.cells();
+  const double d = s.particles.diameter, m = s.particles.mass(), I = s.particles.inertia();
+  const double nOverN = s.numberDensityPerSimulated();  // Eq. 17
+  const double base = nOverN * std::numbers::pi * d * d * s.numerics.dt;  // Eq. 2 without |g|
+  const ImpactParams pair{s.particles.restitution, s.particles.friction, 0.5 * m, m, I, d};
+  const bool spin = active_.spin;
+  for (auto& v : cv_) v.resize(0);
+  for (int c = 0; c < cells; ++c) {
+    const int N = cellCount_[c];
+    if (N < 2) continue;
+    if (N >= (1 << 20)) throw SolverError("step " + std::to_string(step_) + ": cell " + std::to_string(c) + " holds " + std::to_string(N) + " particles (limit 2^20)");
+    const int o = cellStart_[c];
+    // Upper bound of |g_ij| over the cell: twice the largest speed about the cell mean.
+    double mean[3] = {0, 0, 0};
+    for (int q = 0; q < N; ++q) mean[0] += p_.vx[o + q], mean[1] += p_.vy[o + q], mean[2] += p_.vz[o + q];
+    for (double& x : mean) x /= N;
+    double c2max = 0;
+    for (int q = 0; q < N; ++q) {
+      double ax = p_.vx[o + q] - mean[0], ay = p_.vy[o + q] - mean[1], az = p_.vz[o + q] - mean[2];
+      c2max = std::max(c2max, ax * ax + ay * ay + az * az);
+    }
+    const double gBound = 2.0 * std::sqrt(c2max);
+    int sub = 1;
+    if (s.numerics.subcycling) {
+      double worst = N * base * gBound;  // N P_ij bound; must be <= 1
+      if (worst > 1.0) {
+        sub = static_cast<int>(std::ceil(worst));
+        if (sub > s.numerics.max_subcycles)
+          throw SolverError("step " + std::to_string(step_) + ": collision cell " + std::to_string(c) + " needs " +
+                            std::to_string(sub) + " sub-cycles to keep P_ij <= 1/N (numerics.max_subcycles = " +
+                            std::to_string(s.numerics.max_subcycles) + "); reduce numerics.dt");
+        ++c_.subcycled_cells;
+      }
+    }
+    const double baseSub = base / sub;
+    const double invN = 1.0 / N;
+    for (auto& v : cv_) v.resize(N);
+    for (int k = 0; k < sub; ++k) {
+      for (int q = 0; q < N; ++q) {
+        cv_[0][q] = p_.vx[o + q], cv_[1][q] = p_.vy[o + q], cv_[2][q] = p_.vz[o + q];
+        cv_[3][q] = p_.wx[o + q], cv_[4][q] = p_.wy[o + q], cv_[5][q] = p_.wz[o + q];
+      }
+      for (int i = 0; i < N; ++i) {
+        const std::uint32_t ctrB = (static_cast<std::uint32_t>(k) << 20) | static_cast<std::uint32_t>(i);
+        auto blk = rng_.block(Stream::Candidate, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c), ctrB);
+        const double R = CounterRng::uniform(blk[0], blk[1]);
+        const int kk = std::min(static_cast<int>(R * N), N - 1);
+        if (kk == i) continue;
+        Vec3 vi{cv_[0][i], cv_[1][i], cv_[2][i]}, vk{cv_[0][kk], cv_[1][kk], cv_[2][kk]};
+        Vec3 g = vi - vk;
+        double gmag = norm(g);
+        double P = baseSub * gmag;
+        if (P > invN) ++c_.nanbu_violations;
+        if (!(R > (kk + 1) * invN - P)) continue;
+        auto geo = rng_.uniform2(Stream::Geometry, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c), ctrB);
+        Vec3 n = contactNormal(g, gmag, geo[0], geo[1]);
+        Vec3 wi{cv_[3][i], cv_[4][i], cv_[5][i]}, wk{cv_[3][kk], cv_[4][kk], cv_[5][kk]};
+        Vec3 J = physics::impulse(pair, n, vk - vi, spin ? wi + wk : Vec3{});
+        Vec3 vnew = vi + (1.0 / m) * J;
+        p_.vx[o + i] = vnew.x, p_.vy[o + i] = vnew.y, p_.vz[o + i] = vnew.z;
+        if (spin) {
+          Vec3 wnew = wi + (d / (2.0 * I)) * cross(n, J);
+          p_.wx[o + i] = wnew.x, p_.wy[o + i] = wnew.y, p_.wz[o + i] = wnew.z;
+        }
+        ++c_.collisions;
+      }
+    }
+  }
+}
+
+void Simulation::collideNtc() {
+  // Bird's no-time-counter scheme with pair updates: N(N-1)/2 (n/N) pi d^2 g_max dt candidate
+  // pairs per cell (stochastically rounded), each accepted with probability |g|/g_max. g_max is
+  // an upper bound (twice the largest speed about the cell mean), so the rejection is exact.
+  const auto& s = scene_;
+  const int cells = grid_.cells();
+  const double d = s.particles.diameter, m = s.particles.mass(), I = s.particles.inertia();
+  const double base = s.numberDensityPerSimulated() * std::numbers::pi * d * d * s.numerics.dt;
+  const ImpactParams pair{s.particles.restitution, s.particles.friction, 0.5 * m, m, I, d};
+  const bool spin = active_.spin;
+  for (int c = 0; c < cells; ++c) {
+    const int N = cellCount_[c];
+    if (N < 2) continue;
+    const int o = cellStart_[c];
+    double mean[3] = {0, 0, 0};
+    for (int q = 0; q < N; ++q) mean[0] += p_.vx[o + q], mean[1] += p_.vy[o + q], mean[2] += p_.vz[o + q];
+    for (double& x : mean) x /= N;
+    double c2max = 0;
+    for (int q = 0; q < N; ++q) {
+      double ax = p_.vx[o + q] - mean[0], ay = p_.vy[o + q] - mean[1], az = p_.vz[o + q] - mean[2];
+      c2max = std::max(c2max, ax * ax + ay * ay + az * az);
+    }
+    const double gmax = 2.0 * std::sqrt(c2max);
+    if (gmax == 0.0) continue;
+    const double expected = 0.5 * N * (N - 1.0) * base * gmax;
+    auto r0 = rng_.uniform2(Stream::NtcPair, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c), 0xffffffffu);
+    const double candidates = std::floor(expected + r0[0]);
+    if (candidates > 4e9) throw SolverError("step " + std::to_string(step_) + ": NTC cell " + std::to_string(c) + " needs too many candidate pairs; reduce numerics.dt");
+    const auto nc = static_cast<std::uint32_t>(candidates);
+    for (std::uint32_t q = 0; q < nc; ++q) {
+      auto blk = rng_.block(Stream::NtcPair, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c), q);
+      int i = std::min(static_cast<int>(CounterRng::uniform(blk[0], blk[1]) * N), N - 1);
+      int j = (i + 1 + std::min(static_cast<int>(CounterRng::uniform(blk[2], blk[3]) * (N - 1)), N - 2)) % N;
+      auto acc = rng_.block(Stream::NtcGeometry, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c), q);
+      Vec3 vi{p_.vx[o + i], p_.vy[o + i], p_.vz[o + i]}, vj{p_.vx[o + j], p_.vy[o + j], p_.vz[o + j]};
+      Vec3 g = vi - vj;
+      double gmag = norm(g);
+      if (!(CounterRng::uniform(acc[0], acc[1]) * gmax < gmag)) continue;
+      // Geometry from the two remaining words of the acceptance block plus one more block.
+      auto geo = rng_.uniform2(Stream::NtcGeometry, static_cast<std::uint64_t>(step_) ^ (1ULL << 39), static_cast<std::uint32_t>(c), q);
+      Vec3 n = contactNormal(g, gmag, geo[0], geo[1]);
+      Vec3 wi{p_.wx[o + i], p_.wy[o + i], p_.wz[o + i]}, wj{p_.wx[o + j], p_.wy[o + j], p_.wz[o + j]};
+      Vec3 J = physics::impulse(pair, n, vj - vi, spin ? wi + wj : Vec3{});
+      Vec3 vi1 = vi + (1.0 / m) * J, vj1 = vj - (1.0 / m) * J;
+      p_.vx[o + i] = vi1.x, p_.vy[o + i] = vi1.y, p_.vz[o + i] = vi1.z;
+      p_.vx[o + j] = vj1.x, p_.vy[o + j] = vj1.y, p_.vz[o + j] = vj1.z;
+      if (spin) {
+        // Partner: normal -n, impulse -J, so its spin changes by (d/2I)(-n) x (-J) = (d/2I) n x J.
+        Vec3 dw = (d / (2.0 * I)) * cross(n, J);
+        Vec3 wi1 = wi + dw, wj1 = wj + dw;
+        p_.wx[o + i] = wi1.x, p_.wy[o + i] = wi1.y, p_.wz[o + i] = wi1.z;
+        p_.wx[o + j] = wj1.x, p_.wy[o + j] = wj1.y, p_.wz[o + j] = wj1.z;
+      }
+      c_.collisions += 2;
+    }
+  }
+}
+
+void Simulation::depositAndSolveGas() {
+  if (!solver_) return;
+  const int cells = grid_.cells();
+  const double cellVol = grid_.dy * grid_.dz;  // unit depth
+  const double alpha = scene_.alpha();
+  const double vp = scene_.particles.volume();
+  // Eq. 20 (nearest cell, counts after the move) and Eq. 21 (reaction of the fluid forces, in
+  // the cell where each force acted).
+  std::int64_t floored = 0;
+  for (int c = 0; c < cells; ++c) {
+    double eps = 1.0 - alpha * cellCount_[c] * vp / cellVol;
+    epsRaw_[c] = eps;
+    if (eps < scene_.gas.eps_min) {
+      ++floored;
+      eps = scene_.gas.eps_min;
+    }
+    epsFloored_[c] = eps;
+    fpY_[c] = -(alpha / cellVol) * forceY_[c];
+    fpZ_[c] = -(alpha / cellVol) * forceZ_[c];
+  }
+  if (!active_.gasSolve) {
+    if (!active_.gasOnce || gasSolvedOnce_) return;
+    // One-way coupling: the gas is solved once, for an empty channel, and frozen.
+    std::fill(epsFloored_.begin(), epsFloored_.end(), 1.0);
+    std::fill(fpY_.begin(), fpY_.end(), 0.0);
+    std::fill(fpZ_.begin(), fpZ_.end(), 0.0);
+    floored = 0;
+  }
+  c_.floored_cells += floored;
+  gas::SimpleReport rep = solver_->step(gas_, epsFloored_, fpY_, fpZ_, scene_.numerics.dt);
+  gasSolvedOnce_ = true;
+  c_.last_simple_iterations = rep.iterations;
+  c_.last_simple_residual = rep.residual;
+  c_.worst_simple_residual = std::max(c_.worst_simple_residual, rep.residual);
+  if (!rep.converged) {
+    ++c_.unconverged_steps;
+    if (c_.unconverged_steps > scene_.gas.max_unconverged_steps) {
+      int j = rep.worst_cell % grid_.ny, k = rep.worst_cell / grid_.ny;
+      std::ostringstream os;
+      os << "step " << step_ << ": SIMPLE did not converge (" << rep.iterations << " iterations, residual "
+         << rep.residual << " > tolerance " << scene_.gas.tolerance << ", worst cell " << rep.worst_cell << " = (j "
+         << j << ", k " << k << ")); " << c_.unconverged_steps << " non-converged steps exceed gas.max_unconverged_steps = "
+         << scene_.gas.max_unconverged_steps;
+      throw SolverError(os.str());
+    }
+  }
+  refreshCellFields();
+}
+
+void Simulation::refreshCellFields() {
+  if (solver_) solver_->cellFields(gas_, fields_);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Diagnostics
+
+double Simulation::temperatureTranslational() const {
+  const std::size_t n = p_.size();
+  if (n == 0) return 0.0;
+  double s[3] = {0, 0, 0}, s2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    s[0] += p_.vx[i], s[1] += p_.vy[i], s[2] += p_.vz[i];
+    s2 += p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
+  }
+  double mean2 = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) / (double(n) * n);
+  return scene_.particles.mass() / 3.0 * std::max(0.0, s2 / n - mean2);
+}
+
+double Simulation::temperatureRotational() const {
+  const std::size_t n = p_.size();
+  if (n == 0) return 0.0;
+  double s[3] = {0, 0, 0}, s2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    s[0] += p_.wx[i], s[1] += p_.wy[i], s[2] += p_.wz[i];
+    s2 += p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i];
+  }
+  double mean2 = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) / (double(n) * n);
+  return scene_.particles.inertia() / 3.0 * std::max(0.0, s2 / n - mean2);
+}
+
+double Simulation::kineticEnergy() const {
+  double e = 0;
+  const double m = scene_.particles.mass(), I = scene_.particles.inertia();
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    e += 0.5 * m * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]) +
+         0.5 * I * (p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i]);
+  return e;
+}
+
+void Simulation::fieldFrame(FieldFrame& f) const {
+  const int cells = grid_.cells();
+  const double cellVol = grid_.dy * grid_.dz, alpha = scene_.alpha(), vp = scene_.particles.volume();
+  f.solid_fraction.assign(cells, 0.0);
+  f.particle_count.assign(cells, 0.0);
+  f.particle_velocity_z.assign(cells, 0.0);
+  for (int c = 0; c < cells; ++c) {
+    f.solid_fraction[c] = alpha * cellCount_[c] * vp / cellVol;  // 1 - eps of Eq. 20, unfloored
+    f.particle_count[c] = cellCount_[c];
+    double s = 0;
+    for (int q = cellStart_[c]; q < cellStart_[c] + cellCount_[c]; ++q) s += p_.vz[q];
+    f.particle_velocity_z[c] = cellCount_[c] > 0 ? s / cellCount_[c] : 0.0;
+  }
+  f.gas_velocity_y = fields_.uy;
+  f.gas_velocity_z = fields_.uz;
+  f.pressure = solver_ ? gas_.p : std::vector<double>(cells, 0.0);
+  if (f.pressure.size() != static_cast<std::size_t>(cells)) f.pressure.assign(cells, 0.0);
+}
+
+void Simulation::checkFinite() const {
+  static const char* names[8] = {"y", "z", "vx", "vy", "vz", "wx", "wy", "wz"};
+  auto arrs = p_.arrays();
+  for (std::size_t a = 0; a < arrs.size(); ++a)
+    for (std::size_t i = 0; i < arrs[a]->size(); ++i)
+      if (!std::isfinite((*arrs[a])[i])) {
+        std::ostringstream os;
+        os << "step " << step_ << " (t = " << time() << " s): particle " << i << " has non-finite " << names[a] << " = "
+           << (*arrs[a])[i];
+        throw SolverError(os.str());
+      }
+  if (!solver_) return;
+  auto checkGas = [&](const std::vector<double>& v, const char* what, int stride) {
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i])) {
+        std::ostringstream os;
+        os << "step " << step_ << " (t = " << time() << " s): gas " << what << " is " << v[i] << " at index " << i
+           << " (j " << (i % stride) << ", k " << (i / stride) << ")";
+        throw SolverError(os.str());
+      }
+  };
+  checkGas(gas_.uy, "velocity u_y", grid_.ny + 1);
+  checkGas(gas_.uz, "velocity u_z", grid_.ny);
+  checkGas(gas_.p, "pressure", grid_.ny);
+}
+
+void Simulation::restoreState(const State& s) {
+  step_ = s.step;
+  c_ = s.counters;
+  p_ = s.particles;
+  if (solver_) {
+    gas_ = s.gas;
+    gasSolvedOnce_ = step_ > 0;
+    refreshCellFields();
+  }
+  sortIntoCells();  // particles are stored sorted; this rebuilds the cell index without reordering
+}
+
+}  // namespace riser

@@ -1,0 +1,118 @@
+#pragma once
+//! The step loop of PHYSICS.md §8: inject, free flight (fluid force, gravity, walls, outflow),
+//! sort into cells, DSMC collisions, eps and F_p on the fluid cells, gas step, diagnostics.
+//! A Simulation is a pure function of (scene, seed): no global state, counter-based RNG.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/gas/Simple.hpp"
+#include "core/particles/ParticleStore.hpp"
+#include "core/particles/Rng.hpp"
+#include "core/scene/Scene.hpp"
+
+namespace riser {
+
+//! Cumulative counters of a run (all exact integers; see docs/OUTPUT.md).
+struct Counters {
+  std::int64_t injected = 0, left_top = 0, left_bottom = 0;
+  std::int64_t collisions = 0, wall_collisions = 0;
+  std::int64_t subcycled_cells = 0, nanbu_violations = 0;
+  std::int64_t floored_cells = 0, unconverged_steps = 0;
+  std::int64_t last_simple_iterations = 0;
+  double last_simple_residual = 0;
+  double worst_simple_residual = 0;
+};
+
+//! What the scene lets the step loop skip (issue 5, "skip what a scene doesn't need").
+struct ActiveTerms {
+  bool fluid = true;       // any fluid force (gas not off, drag on)
+  bool field = true;       // spatially varying gas field (else uniform: no lookup, no gradients)
+  bool spin = true;        // angular velocity can become non-zero
+  bool magnus = true, torque = true, saffman = true;
+  bool walls = true;       // else periodic box
+  bool collisions = true;
+  bool gasSolve = true;    // SIMPLE every step (two-way)
+  bool gasOnce = false;    // one-way: SIMPLE once at the start
+  bool inlet = true;
+  bool fieldOutput = true;
+  std::vector<std::string> skipped() const;  // human-readable list of skipped terms
+};
+ActiveTerms decideActiveTerms(const Scene& s);
+
+//! Per-cell diagnostic frame for field output ([z][y] row-major, ny x nz).
+struct FieldFrame {
+  std::vector<double> solid_fraction, gas_velocity_y, gas_velocity_z, pressure, particle_velocity_z, particle_count;
+};
+
+class Simulation {
+ public:
+  Simulation(const Scene& scene, std::uint64_t seed);
+  //! Override the active-term decision (tests compare pruned and full paths bitwise).
+  void setActiveTerms(const ActiveTerms& t) { active_ = t; }
+  const ActiveTerms& activeTerms() const { return active_; }
+
+  void step();  //!< one full time step
+  std::int64_t stepIndex() const { return step_; }
+  double time() const { return static_cast<double>(step_) * scene_.numerics.dt; }
+  const Scene& scene() const { return scene_; }
+  std::uint64_t seed() const { return seed_; }
+
+  const ParticleStore& particles() const { return p_; }
+  ParticleStore& mutableParticles() { return p_; }  //!< for tests and fault injection
+  const Counters& counters() const { return c_; }
+  const gas::GasState& gasState() const { return gas_; }
+  gas::GasState& mutableGasState() { return gas_; }
+
+  double temperatureTranslational() const;  //!< [J] (m/3) <|v - <v>|^2>
+  double temperatureRotational() const;     //!< [J] (I/3) <|w - <w>|^2>
+  double kineticEnergy() const;             //!< [J] per simulated particle, summed
+  void fieldFrame(FieldFrame& f) const;
+  //! Throws SolverError naming the step, the particle or cell and the quantity if any state is
+  //! not finite.
+  void checkFinite() const;
+
+  //! Full state for checkpoints: particles, counters, step, gas.
+  struct State {
+    std::int64_t step;
+    Counters counters;
+    ParticleStore particles;
+    gas::GasState gas;
+  };
+  State saveState() const { return {step_, c_, p_, gas_}; }
+  void restoreState(const State& s);
+
+ private:
+  void initialiseParticles();
+  void inject();
+  void move();
+  void sortIntoCells();
+  void collideNanbu();
+  void collideNtc();
+  void depositAndSolveGas();
+  void refreshCellFields();
+
+  Scene scene_;
+  std::uint64_t seed_;
+  CounterRng rng_;
+  ActiveTerms active_;
+  std::int64_t step_ = 0;
+  Counters c_;
+  ParticleStore p_, scratch_;
+  std::vector<std::int32_t> cell_;        // per particle: collision cell after the move, -1 if gone
+  std::vector<std::int32_t> forceCell_;   // per particle: cell where its fluid force acted
+  std::vector<std::int32_t> cellStart_, cellCount_;
+  std::vector<double> forceY_, forceZ_;   // per cell: sum of fluid forces on its particles [N]
+  // gas
+  gas::GasGrid grid_;
+  std::unique_ptr<gas::SimpleSolver> solver_;
+  gas::GasState gas_;
+  gas::CellFields fields_;
+  std::vector<double> epsRaw_, epsFloored_, fpY_, fpZ_;
+  bool gasSolvedOnce_ = false;
+  // DSMC scratch
+  std::vector<double> cv_[6];
+};
+
+}  // namespace riser

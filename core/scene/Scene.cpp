@@ -1,0 +1,402 @@
+#include "core/scene/Scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "core/util/Errors.hpp"
+
+namespace riser {
+
+using nlohmann::json;
+
+double ParticleParams::volume() const { return std::numbers::pi * diameter * diameter * diameter / 6.0; }
+double ParticleParams::mass() const { return density * volume(); }
+double ParticleParams::inertia() const { return mass() * diameter * diameter / 10.0; }
+
+double Scene::alpha() const {
+  switch (kind) {
+    case SceneKind::Riser:  // Eq. 16: Q_p = alpha m N_IN / (W dt)
+      return inlet.solids_mass_flux * geometry.width * numerics.dt /
+             (particles.mass() * inlet.particles_per_step);
+    case SceneKind::Box:  // phi = alpha N V_p / (W L)
+      return box.solid_fraction * geometry.width * geometry.height / (particles.volume() * box.particles);
+    case SceneKind::Particle:
+      return 1.0;
+  }
+  return 1.0;
+}
+
+long long Scene::stepCount() const {
+  // Round to the nearest step so that t_end = k dt reaches exactly k steps despite round-off.
+  return static_cast<long long>(std::llround(run.t_end / numerics.dt));
+}
+
+const json& defaultSceneJson() {
+  static const json d = json::parse(R"({
+    "kind": "riser",
+    "geometry": {"width": 0.080, "height": 2.0, "cells": [20, 100]},
+    "gas": {"model": "simple", "superficial_velocity": 5.0, "density": 1.205,
+            "kinematic_viscosity": 1.515e-5, "uniform_velocity": [0.0, 0.0],
+            "coupling": "two_way", "weighting": "nearest", "eps_min": 0.4,
+            "tolerance": 1e-6, "max_iterations": 200, "max_unconverged_steps": 50,
+            "relax_velocity": 0.7, "relax_pressure": 0.3},
+    "particles": {"diameter": 0.0005, "density": 2620.0, "restitution": 0.94, "friction": 0.28},
+    "walls": {"restitution": 0.94, "friction": 0.28},
+    "inlet": {"solids_mass_flux": 25.0, "particles_per_step": 25, "mean_velocity": 0.4,
+              "fluctuation": 0.2},
+    "physics": {"gravity": [0.0, -9.81], "drag": "morsi_alexander", "magnus": true,
+                "saffman": true, "torque": true, "collisions": true},
+    "numerics": {"dt": 0.0005, "collision_scheme": "nanbu", "subcycling": true,
+                 "max_subcycles": 1024, "integrator": "euler"},
+    "run": {"t_end": 10.0},
+    "output": {"series_interval": 0.01, "field_interval": 0.05, "checkpoint_interval": 0.0,
+               "final_particles": true},
+    "box": {"particles": 10000, "solid_fraction": 0.01, "temperature": 1e-9},
+    "particle": {"position": [0.04, 1.0], "velocity": [0.0, 0.0, 0.0], "spin": [0.0, 0.0, 0.0]}
+  })");
+  return d;
+}
+
+std::vector<std::string> builtinSceneNames() { return {"paper", "box", "particle"}; }
+
+json builtinScene(const std::string& name) {
+  if (name == "paper") return json::object();  // the defaults are the paper's riser
+  if (name == "box")
+    return json::parse(R"({"kind": "box", "geometry": {"width": 0.1, "height": 0.1, "cells": [1, 1]},
+      "gas": {"model": "off"}, "physics": {"gravity": [0.0, 0.0]},
+      "numerics": {"dt": 0.001}, "run": {"t_end": 0.5},
+      "output": {"series_interval": 0.005, "field_interval": 0.0}})");
+  if (name == "particle")
+    return json::parse(R"({"kind": "particle", "gas": {"model": "off"},
+      "physics": {"collisions": false}, "numerics": {"dt": 0.0005}, "run": {"t_end": 2.0},
+      "output": {"series_interval": 0.0005, "field_interval": 0.0}})");
+  std::string list;
+  for (auto& n : builtinSceneNames()) list += (list.empty() ? "" : ", ") + n;
+  throw SceneError("unknown built-in scene '" + name + "'; valid scenes: " + list);
+}
+
+static size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string closestKey(const std::string& key, const std::vector<std::string>& candidates) {
+  std::string best;
+  size_t bestD = std::max<size_t>(3, key.size() / 3) + 1;
+  for (auto& c : candidates) {
+    size_t d = editDistance(key, c);
+    if (d < bestD) bestD = d, best = c;
+  }
+  return best;
+}
+
+static std::string typeName(const json& v) {
+  if (v.is_boolean()) return "a boolean";
+  if (v.is_number()) return "a number";
+  if (v.is_string()) return "a string";
+  if (v.is_array()) return "an array";
+  if (v.is_object()) return "an object";
+  return "null";
+}
+
+static std::string shortDump(const json& v) {
+  std::string s = v.dump();
+  return s.size() > 40 ? s.substr(0, 37) + "..." : s;
+}
+
+// Merge `user` onto `base` (a copy of the defaults), where the defaults define allowed keys.
+static void mergeChecked(json& base, const json& user, const std::string& pointer, const std::string& origin) {
+  if (!user.is_object())
+    throw SceneError(origin + ": " + (pointer.empty() ? "/" : pointer) + ": expected an object, got " +
+                     typeName(user));
+  for (auto it = user.begin(); it != user.end(); ++it) {
+    std::string path = pointer + "/" + it.key();
+    if (!base.contains(it.key())) {
+      std::vector<std::string> keys;
+      for (auto b = base.begin(); b != base.end(); ++b) keys.push_back(b.key());
+      std::string hint = closestKey(it.key(), keys);
+      std::string all;
+      for (auto& k : keys) all += (all.empty() ? "" : ", ") + k;
+      throw SceneError(origin + ": " + path + ": unknown key" +
+                       (hint.empty() ? "" : " (did you mean '" + hint + "'?)") + "; allowed here: " + all);
+    }
+    json& slot = base[it.key()];
+    const json& val = it.value();
+    if (slot.is_object()) {
+      mergeChecked(slot, val, path, origin);
+    } else if (slot.is_array()) {
+      if (!val.is_array() || val.size() != slot.size())
+        throw SceneError(origin + ": " + path + ": expected an array of " + std::to_string(slot.size()) +
+                         " " + (slot[0].is_number_integer() ? "integers" : "numbers") + ", got " + shortDump(val));
+      for (size_t i = 0; i < val.size(); ++i) {
+        bool wantInt = slot[i].is_number_integer();
+        bool ok = wantInt ? (val[i].is_number_integer() ||
+                             (val[i].is_number_float() && std::floor(val[i].get<double>()) == val[i].get<double>()))
+                          : val[i].is_number();
+        if (!ok)
+          throw SceneError(origin + ": " + path + "/" + std::to_string(i) + ": expected " +
+                           (wantInt ? "an integer" : "a number") + ", got " + shortDump(val[i]));
+        slot[i] = wantInt ? json(static_cast<long long>(val[i].get<double>())) : json(val[i].get<double>());
+      }
+    } else if (slot.is_boolean()) {
+      if (!val.is_boolean()) throw SceneError(origin + ": " + path + ": expected true or false, got " + shortDump(val));
+      slot = val;
+    } else if (slot.is_number_integer()) {
+      if (!(val.is_number_integer() ||
+            (val.is_number_float() && std::isfinite(val.get<double>()) && std::floor(val.get<double>()) == val.get<double>())))
+        throw SceneError(origin + ": " + path + ": expected an integer, got " + shortDump(val));
+      slot = static_cast<long long>(val.get<double>());
+    } else if (slot.is_number()) {
+      if (!val.is_number()) throw SceneError(origin + ": " + path + ": expected a number, got " + shortDump(val));
+      slot = val.get<double>();
+    } else if (slot.is_string()) {
+      if (!val.is_string()) throw SceneError(origin + ": " + path + ": expected a string, got " + shortDump(val));
+      slot = val;
+    }
+  }
+}
+
+json resolveScene(const json& user, const std::string& origin) {
+  json base = defaultSceneJson();
+  mergeChecked(base, user, "", origin);
+  return base;
+}
+
+void applyOverride(json& doc, const std::string& assignment) {
+  auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw SceneError("--set " + assignment + ": expected key.path=value");
+  std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  json value;
+  try {
+    value = json::parse(text);
+  } catch (const json::exception&) {
+    value = text;  // a bare word such as ntc is a string
+  }
+  json* node = &doc;
+  std::string pointer;
+  std::stringstream ss(key);
+  std::string part;
+  std::vector<std::string> parts;
+  while (std::getline(ss, part, '.')) parts.push_back(part);
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (parts[i].empty()) throw SceneError("--set " + assignment + ": empty component in key '" + key + "'");
+    pointer += "/" + parts[i];
+    if (!node->is_object()) throw SceneError("--set " + assignment + ": " + pointer + " is not an object");
+    if (i + 1 == parts.size())
+      (*node)[parts[i]] = value;
+    else
+      node = &(*node)[parts[i]];
+  }
+}
+
+namespace {
+// Typed, range-checked reads of a resolved document; messages name the JSON pointer.
+struct Reader {
+  const json& doc;
+  const json& at(const std::string& ptr) const { return doc.at(json::json_pointer(ptr)); }
+  [[noreturn]] void bad(const std::string& ptr, const std::string& expected, const json& got) const {
+    throw SceneError("scene: " + ptr + ": expected " + expected + ", got " + shortDump(got));
+  }
+  double number(const std::string& ptr, double lo, double hi, bool loOpen, bool hiOpen, const std::string& desc) const {
+    const json& v = at(ptr);
+    double x = v.get<double>();
+    bool ok = std::isfinite(x) && (loOpen ? x > lo : x >= lo) && (hiOpen ? x < hi : x <= hi);
+    if (!ok) bad(ptr, desc, v);
+    return x;
+  }
+  double positive(const std::string& ptr) const { return number(ptr, 0.0, HUGE_VAL, true, true, "a positive number"); }
+  double nonNegative(const std::string& ptr) const {
+    return number(ptr, 0.0, HUGE_VAL, false, true, "a number >= 0");
+  }
+  double unit(const std::string& ptr) const { return number(ptr, 0.0, 1.0, false, false, "a number in [0, 1]"); }
+  long long integer(const std::string& ptr, long long lo, long long hi) const {
+    const json& v = at(ptr);
+    long long x = v.get<long long>();
+    if (x < lo || x > hi) bad(ptr, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", v);
+    return x;
+  }
+  bool boolean(const std::string& ptr) const { return at(ptr).get<bool>(); }
+  template <typename E>
+  E choice(const std::string& ptr, std::initializer_list<std::pair<const char*, E>> options) const {
+    const json& v = at(ptr);
+    std::string s = v.get<std::string>();
+    std::string list;
+    for (auto& [name, e] : options) {
+      if (s == name) return e;
+      list += std::string(list.empty() ? "" : " | ") + "\"" + name + "\"";
+    }
+    bad(ptr, "one of " + list, v);
+  }
+};
+}  // namespace
+
+Scene parseScene(const json& doc) {
+  Reader r{doc};
+  Scene s;
+  s.resolved = doc;
+  s.kind = r.choice<SceneKind>("/kind", {{"riser", SceneKind::Riser}, {"box", SceneKind::Box}, {"particle", SceneKind::Particle}});
+
+  s.geometry.width = r.positive("/geometry/width");
+  s.geometry.height = r.positive("/geometry/height");
+  s.geometry.ny = static_cast<int>(r.integer("/geometry/cells/0", 1, 4096));
+  s.geometry.nz = static_cast<int>(r.integer("/geometry/cells/1", 1, 65536));
+
+  auto& g = s.gas;
+  g.model = r.choice<GasModel>("/gas/model", {{"simple", GasModel::Simple}, {"uniform", GasModel::Uniform}, {"off", GasModel::Off}});
+  g.superficial_velocity = r.number("/gas/superficial_velocity", 0.0, 1000.0, false, false, "a number in [0, 1000] m/s");
+  g.density = r.positive("/gas/density");
+  g.kinematic_viscosity = r.positive("/gas/kinematic_viscosity");
+  for (int i = 0; i < 2; ++i)
+    g.uniform_velocity[i] = r.number("/gas/uniform_velocity/" + std::to_string(i), -1000, 1000, false, false,
+                                     "a number in [-1000, 1000] m/s");
+  g.coupling = r.choice<Coupling>("/gas/coupling", {{"two_way", Coupling::TwoWay}, {"one_way", Coupling::OneWay}});
+  // Cloud-in-cell weighting is not implemented yet: only the paper's nearest-cell counts.
+  g.weighting = r.choice<Weighting>("/gas/weighting", {{"nearest", Weighting::Nearest}});
+  g.eps_min = r.number("/gas/eps_min", 0.0, 1.0, true, true, "a number in (0, 1)");
+  g.tolerance = r.number("/gas/tolerance", 0.0, 1.0, true, true, "a number in (0, 1)");
+  g.max_iterations = static_cast<int>(r.integer("/gas/max_iterations", 1, 100000));
+  g.max_unconverged_steps = static_cast<int>(r.integer("/gas/max_unconverged_steps", 0, 1LL << 40));
+  g.relax_velocity = r.number("/gas/relax_velocity", 0.0, 1.0, true, false, "a number in (0, 1]");
+  g.relax_pressure = r.number("/gas/relax_pressure", 0.0, 1.0, true, false, "a number in (0, 1]");
+
+  auto& p = s.particles;
+  p.diameter = r.positive("/particles/diameter");
+  p.density = r.positive("/particles/density");
+  p.restitution = r.unit("/particles/restitution");
+  p.friction = r.nonNegative("/particles/friction");
+
+  s.walls.restitution = r.unit("/walls/restitution");
+  s.walls.friction = r.nonNegative("/walls/friction");
+
+  auto& in = s.inlet;
+  in.solids_mass_flux = r.positive("/inlet/solids_mass_flux");
+  in.particles_per_step = static_cast<int>(r.integer("/inlet/particles_per_step", 1, 10000000));
+  in.mean_velocity = r.number("/inlet/mean_velocity", 0.0, 1000.0, true, false, "a positive number (upward) in m/s");
+  in.fluctuation = r.nonNegative("/inlet/fluctuation");
+
+  auto& ph = s.physics;
+  for (int i = 0; i < 2; ++i)
+    ph.gravity[i] = r.number("/physics/gravity/" + std::to_string(i), -1000, 1000, false, false, "a number in [-1000, 1000]");
+  ph.drag = r.choice<DragLaw>("/physics/drag", {{"morsi_alexander", DragLaw::MorsiAlexander}, {"off", DragLaw::Off}});
+  ph.magnus = r.boolean("/physics/magnus");
+  ph.saffman = r.boolean("/physics/saffman");
+  ph.torque = r.boolean("/physics/torque");
+  ph.collisions = r.boolean("/physics/collisions");
+
+  auto& nu = s.numerics;
+  nu.dt = r.positive("/numerics/dt");
+  nu.collision_scheme =
+      r.choice<CollisionScheme>("/numerics/collision_scheme", {{"nanbu", CollisionScheme::Nanbu}, {"ntc", CollisionScheme::Ntc}});
+  nu.subcycling = r.boolean("/numerics/subcycling");
+  nu.max_subcycles = static_cast<int>(r.integer("/numerics/max_subcycles", 1, 1 << 20));
+  // Only the paper's explicit step is implemented so far (issue 4 adds the others).
+  nu.integrator = r.choice<Integrator>("/numerics/integrator", {{"euler", Integrator::Euler}});
+
+  s.run.t_end = r.positive("/run/t_end");
+  auto& o = s.output;
+  o.series_interval = r.nonNegative("/output/series_interval");
+  o.field_interval = r.nonNegative("/output/field_interval");
+  o.checkpoint_interval = r.nonNegative("/output/checkpoint_interval");
+  o.final_particles = r.boolean("/output/final_particles");
+
+  s.box.particles = static_cast<int>(r.integer("/box/particles", 1, 100000000));
+  s.box.solid_fraction = r.number("/box/solid_fraction", 0.0, 0.5, true, false, "a number in (0, 0.5]");
+  s.box.temperature = r.positive("/box/temperature");
+  for (int i = 0; i < 2; ++i) s.particle.position[i] = r.at("/particle/position/" + std::to_string(i)).get<double>();
+  for (int i = 0; i < 3; ++i) {
+    s.particle.velocity[i] = r.number("/particle/velocity/" + std::to_string(i), -1e4, 1e4, false, false, "a number in [-1e4, 1e4] m/s");
+    s.particle.spin[i] = r.number("/particle/spin/" + std::to_string(i), -1e7, 1e7, false, false, "a number in [-1e7, 1e7] rad/s");
+  }
+
+  // Checks across fields, before anything runs.
+  const auto& geo = s.geometry;
+  if (geo.width <= p.diameter)
+    throw SceneError("scene: /geometry/width: expected a width larger than /particles/diameter (" +
+                     shortDump(doc["particles"]["diameter"]) + " m), got " + shortDump(doc["geometry"]["width"]));
+  if (geo.dy() < p.diameter || geo.dz() < p.diameter)
+    throw SceneError("scene: /geometry/cells: cells of " + std::to_string(geo.dy()) + " x " + std::to_string(geo.dz()) +
+                     " m are smaller than a particle diameter; expected fewer cells");
+  if (s.run.t_end < nu.dt)
+    throw SceneError("scene: /run/t_end: expected at least one step (>= /numerics/dt = " +
+                     shortDump(doc["numerics"]["dt"]) + "), got " + shortDump(doc["run"]["t_end"]));
+  if (s.kind == SceneKind::Riser) {
+    // A particle must not cross more than one collision cell per step on average at the inlet
+    // velocity; a larger dt is refused here rather than silently wrong.
+    if (in.mean_velocity * nu.dt > geo.dz())
+      throw SceneError("scene: /numerics/dt: inlet particles would cross more than one cell per step "
+                       "(V_i dt > dz); expected dt <= " + std::to_string(geo.dz() / in.mean_velocity));
+  }
+  if (s.kind == SceneKind::Box) {
+    if (g.model != GasModel::Off)
+      throw SceneError("scene: /gas/model: the periodic box has no gas phase; expected \"off\", got " + shortDump(doc["gas"]["model"]));
+    if (ph.gravity[0] != 0.0 || ph.gravity[1] != 0.0)
+      throw SceneError("scene: /physics/gravity: the periodic box has no gravity; expected [0, 0], got " +
+                       shortDump(doc["physics"]["gravity"]));
+    ph.walls = false;
+  }
+  if (s.kind == SceneKind::Particle) {
+    if (g.model == GasModel::Simple)
+      throw SceneError("scene: /gas/model: a single particle cannot drive the gas solve; expected \"off\" or \"uniform\"");
+    double y = s.particle.position[0], z = s.particle.position[1];
+    if (!(y >= p.diameter / 2 && y <= geo.width - p.diameter / 2))
+      throw SceneError("scene: /particle/position/0: expected y in [d/2, W - d/2], got " + shortDump(doc["particle"]["position"][0]));
+    if (!(z >= 0 && z <= geo.height))
+      throw SceneError("scene: /particle/position/1: expected z in [0, L], got " + shortDump(doc["particle"]["position"][1]));
+  }
+  return s;
+}
+
+json parseJsonText(const std::string& text, const std::string& origin) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    std::string what = e.what();
+    auto p = what.find("parse error");
+    throw SceneError(origin + ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)));
+  }
+}
+
+json readJsonFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path + ": cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw SceneError(path + ": cannot read file");
+  return parseJsonText(ss.str(), path);
+}
+
+Scene loadScene(const std::string& fileOrName, const std::vector<std::string>& overrides) {
+  json user;
+  std::string origin = fileOrName;
+  auto names = builtinSceneNames();
+  if (std::find(names.begin(), names.end(), fileOrName) != names.end())
+    user = builtinScene(fileOrName);
+  else
+    user = readJsonFile(fileOrName);
+  if (!user.is_object()) throw SceneError(origin + ": expected a JSON object at the top level");
+  json resolved = resolveScene(user, origin);
+  for (auto& o : overrides) {
+    json patch = json::object();
+    applyOverride(patch, o);
+    mergeChecked(resolved, patch, "", "--set " + o);
+  }
+  return parseScene(resolved);
+}
+
+}  // namespace riser
+
+#include "core/util/Hash.hpp"
+namespace riser {
+std::string sceneHash(const nlohmann::json& resolved) { return hex16(fnv1a64(resolved.dump())); }
+}  // namespace riser
