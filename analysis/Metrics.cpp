@@ -1,0 +1,357 @@
+#include "analysis/Metrics.hpp"
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/io/H5.hpp"
+
+namespace riser::analysis {
+
+using nlohmann::json;
+
+std::pair<int, int> developedRows(int nz, double height, const DevelopedRegion& d) {
+  double dz = height / nz;
+  int b = nz, e = 0;
+  for (int iz = 0; iz < nz; ++iz) {
+    double z = (iz + 0.5) * dz;
+    if (z >= d.z_min && z <= d.z_max) {
+      b = std::min(b, iz);
+      e = std::max(e, iz + 1);
+    }
+  }
+  if (e <= b) return {0, 0};
+  return {b, e};
+}
+
+namespace {
+
+int sizeBin(int cells) {
+  int k = 0;
+  while ((2 << k) <= cells && k < kSizeBins - 1) ++k;
+  return k;
+}
+
+json corrJson(const Correlation& c) {
+  return {{"n", c.n}, {"tau", c.tau}, {"n_eff", c.n_eff}, {"se_mean", c.se_mean}, {"se_batch", c.se_batch},
+          {"batches", c.batches}};
+}
+Correlation corrFrom(const json& j) {
+  Correlation c;
+  c.n = j.at("n").get<std::size_t>();
+  c.tau = j.at("tau").get<double>();
+  c.n_eff = j.at("n_eff").get<double>();
+  c.se_mean = j.at("se_mean").get<double>();
+  c.se_batch = j.at("se_batch").get<double>();
+  c.batches = j.at("batches").get<std::size_t>();
+  return c;
+}
+
+}  // namespace
+
+json RealizationMetrics::toJson() const {
+  const auto& c = clusters;
+  return {{"scene_hash", scene_hash},
+          {"seed", seed},
+          {"grid", {{"ny", ny}, {"nz", nz}, {"width", width}, {"height", height}}},
+          {"frames_total", frames_total},
+          {"frames_used", frames_used},
+          {"rows", {row_begin, row_end}},
+          {"t_first", t_first},
+          {"t_last", t_last},
+          {"mean_c", mean_c},
+          {"holdup_channel", holdup_channel},
+          {"rms_abs", rms_abs},
+          {"rms_rel", rms_rel},
+          {"variance_series", corrJson(variance_series)},
+          {"rms_se", rms_se},
+          {"rms_rel_se", rms_rel_se},
+          {"rms_se_batch", rms_se_batch},
+          {"mass_balance",
+           {{"ok", mass.ok},
+            {"samples", mass.samples},
+            {"max_discrepancy", mass.max_discrepancy},
+            {"injected", mass.injected},
+            {"particles_in_domain", mass.in_domain},
+            {"left_top", mass.left_top},
+            {"left_bottom", mass.left_bottom}}},
+          {"clusters",
+           {{"threshold", c.threshold},
+            {"snapshots", c.snapshots},
+            {"total", c.total},
+            {"per_snapshot", c.per_snapshot},
+            {"mean_cells", c.mean_cells},
+            {"mean_area", c.mean_area},
+            {"mean_solids", c.mean_solids},
+            {"solids_in_clusters", c.solids_in_clusters},
+            {"wall_share", c.wall_share},
+            {"mean_y_over_w", c.mean_y_over_w},
+            {"mean_aspect", c.mean_aspect},
+            {"mean_v_index", c.mean_v_index},
+            {"largest_area", c.largest_area},
+            {"wall_strands", c.wall_strands},
+            {"v_shaped", c.v_shaped},
+            {"other", c.other},
+            {"size_hist", c.size_hist},
+            {"position_hist", c.position_hist}}}};
+}
+
+RealizationMetrics RealizationMetrics::fromJson(const json& j) {
+  RealizationMetrics m;
+  m.scene_hash = j.at("scene_hash").get<std::string>();
+  m.seed = j.at("seed").get<long long>();
+  m.ny = j.at("grid").at("ny").get<int>();
+  m.nz = j.at("grid").at("nz").get<int>();
+  m.width = j.at("grid").at("width").get<double>();
+  m.height = j.at("grid").at("height").get<double>();
+  m.frames_total = j.at("frames_total").get<long long>();
+  m.frames_used = j.at("frames_used").get<long long>();
+  m.row_begin = j.at("rows").at(0).get<int>();
+  m.row_end = j.at("rows").at(1).get<int>();
+  m.t_first = j.at("t_first").get<double>();
+  m.t_last = j.at("t_last").get<double>();
+  m.mean_c = j.at("mean_c").get<double>();
+  m.holdup_channel = j.at("holdup_channel").get<double>();
+  m.rms_abs = j.at("rms_abs").get<double>();
+  m.rms_rel = j.at("rms_rel").get<double>();
+  m.variance_series = corrFrom(j.at("variance_series"));
+  m.rms_se = j.at("rms_se").get<double>();
+  m.rms_rel_se = j.at("rms_rel_se").get<double>();
+  m.rms_se_batch = j.at("rms_se_batch").get<double>();
+  const json& mb = j.at("mass_balance");
+  m.mass.ok = mb.at("ok").get<bool>();
+  m.mass.samples = mb.at("samples").get<long long>();
+  m.mass.max_discrepancy = mb.at("max_discrepancy").get<long long>();
+  m.mass.injected = mb.at("injected").get<long long>();
+  m.mass.in_domain = mb.at("particles_in_domain").get<long long>();
+  m.mass.left_top = mb.at("left_top").get<long long>();
+  m.mass.left_bottom = mb.at("left_bottom").get<long long>();
+  const json& c = j.at("clusters");
+  auto& s = m.clusters;
+  s.threshold = c.at("threshold").get<double>();
+  s.snapshots = c.at("snapshots").get<long long>();
+  s.total = c.at("total").get<long long>();
+  s.per_snapshot = c.at("per_snapshot").get<double>();
+  s.mean_cells = c.at("mean_cells").get<double>();
+  s.mean_area = c.at("mean_area").get<double>();
+  s.mean_solids = c.at("mean_solids").get<double>();
+  s.solids_in_clusters = c.at("solids_in_clusters").get<double>();
+  s.wall_share = c.at("wall_share").get<double>();
+  s.mean_y_over_w = c.at("mean_y_over_w").get<double>();
+  s.mean_aspect = c.at("mean_aspect").get<double>();
+  s.mean_v_index = c.at("mean_v_index").get<double>();
+  s.largest_area = c.at("largest_area").get<double>();
+  s.wall_strands = c.at("wall_strands").get<long long>();
+  s.v_shaped = c.at("v_shaped").get<long long>();
+  s.other = c.at("other").get<long long>();
+  s.size_hist = c.at("size_hist").get<std::vector<long long>>();
+  s.position_hist = c.at("position_hist").get<std::vector<long long>>();
+  if (s.size_hist.size() != kSizeBins || s.position_hist.size() != kPositionBins)
+    throw std::runtime_error("histogram size mismatch");
+  return m;
+}
+
+RealizationMetrics computeMetrics(const std::string& path, const AnalysisSettings& settings) {
+  h5::File f = h5::File::openRead(path);
+  RealizationMetrics m;
+  if (!f.hasAttribute("/", "status")) throw RealizationRejected(path + ": no 'status' attribute");
+  std::string status = f.readStringAttribute("/", "status");
+  if (status != "complete") throw RealizationRejected(path + ": status is '" + status + "', not 'complete'");
+  if (!f.hasAttribute("/", "scene_hash")) throw RealizationRejected(path + ": no 'scene_hash' attribute");
+  m.scene_hash = f.readStringAttribute("/", "scene_hash");
+  m.seed = f.hasAttribute("/", "seed") ? f.readIntAttribute("/", "seed") : 0;
+
+  // Mass balance over every series sample.
+  auto injected = f.readInts("/series/injected");
+  auto inDomain = f.readInts("/series/particles_in_domain");
+  auto leftTop = f.readInts("/series/left_top");
+  auto leftBottom = f.readInts("/series/left_bottom");
+  if (injected.size() != inDomain.size() || injected.size() != leftTop.size() || injected.size() != leftBottom.size())
+    throw RealizationRejected(path + ": /series datasets have different lengths");
+  m.mass.samples = static_cast<long long>(injected.size());
+  for (std::size_t i = 0; i < injected.size(); ++i) {
+    long long d = std::llabs(injected[i] - inDomain[i] - leftTop[i] - leftBottom[i]);
+    m.mass.max_discrepancy = std::max(m.mass.max_discrepancy, d);
+  }
+  m.mass.ok = m.mass.max_discrepancy == 0;
+  if (!injected.empty()) {
+    m.mass.injected = injected.back();
+    m.mass.in_domain = inDomain.back();
+    m.mass.left_top = leftTop.back();
+    m.mass.left_bottom = leftBottom.back();
+  }
+  if (!m.mass.ok && settings.exclude_mass_imbalance)
+    throw RealizationRejected(path + ": mass balance violated (max |injected - in_domain - left_top - left_bottom| = " +
+                              std::to_string(m.mass.max_discrepancy) + ")");
+
+  auto dims = f.shape("/fields/solid_fraction");
+  if (dims.size() != 3) throw RealizationRejected(path + ": /fields/solid_fraction is not [time, z, y]");
+  auto times = f.readDoubles("/fields/time");
+  if (times.size() != dims[0])
+    throw RealizationRejected(path + ": /fields/time has " + std::to_string(times.size()) + " entries, " +
+                              "/fields/solid_fraction " + std::to_string(dims[0]) + " frames");
+  FieldGrid g;
+  g.nz = static_cast<int>(dims[1]);
+  g.ny = static_cast<int>(dims[2]);
+  if (f.hasAttribute("/fields", "width") && f.hasAttribute("/fields", "height")) {
+    g.width = f.readDoubleAttribute("/fields", "width");
+    g.height = f.readDoubleAttribute("/fields", "height");
+  } else {
+    throw RealizationRejected(path + ": /fields lacks the width/height attributes");
+  }
+  if (!(g.width > 0 && g.height > 0 && g.ny > 0 && g.nz > 0))
+    throw RealizationRejected(path + ": empty or degenerate field grid");
+  m.ny = g.ny;
+  m.nz = g.nz;
+  m.width = g.width;
+  m.height = g.height;
+  m.frames_total = static_cast<long long>(dims[0]);
+  auto [rb, re] = developedRows(g.nz, g.height, settings.developed);
+  if (re <= rb) throw RealizationRejected(path + ": no cell centre inside the developed height range");
+  m.row_begin = rb;
+  m.row_end = re;
+
+  std::vector<std::vector<double>> frames;
+  std::vector<double> frameTimes;
+  for (std::size_t t = 0; t < times.size(); ++t) {
+    if (times[t] + 1e-12 < settings.developed.t_discard) continue;
+    frames.push_back(f.readFrame("/fields/solid_fraction", t));
+    frameTimes.push_back(times[t]);
+  }
+  if (frames.empty())
+    throw RealizationRejected(path + ": no snapshot with t >= t_discard = " +
+                              std::to_string(settings.developed.t_discard) + " s");
+  m.frames_used = static_cast<long long>(frames.size());
+  m.t_first = frameTimes.front();
+  m.t_last = frameTimes.back();
+  const int ny = g.ny;
+  const std::size_t cellsPerFrame = static_cast<std::size_t>(re - rb) * ny;
+
+  long double sum = 0, sumAll = 0;
+  for (const auto& fr : frames) {
+    for (int iz = rb; iz < re; ++iz)
+      for (int iy = 0; iy < ny; ++iy) sum += fr[iz * ny + iy];
+    for (double v : fr) sumAll += v;
+    for (double v : fr)
+      if (!std::isfinite(v)) throw RealizationRejected(path + ": non-finite solid fraction");
+  }
+  m.mean_c = static_cast<double>(sum / (cellsPerFrame * frames.size()));
+  m.holdup_channel = static_cast<double>(sumAll / (static_cast<double>(g.ny) * g.nz * frames.size()));
+
+  std::vector<double> s(frames.size());
+  for (std::size_t t = 0; t < frames.size(); ++t) {
+    long double acc = 0;
+    for (int iz = rb; iz < re; ++iz)
+      for (int iy = 0; iy < ny; ++iy) {
+        double d = frames[t][iz * ny + iy] - m.mean_c;
+        acc += d * d;
+      }
+    s[t] = static_cast<double>(acc / cellsPerFrame);
+  }
+  double ms = mean(s);
+  m.rms_abs = std::sqrt(ms);
+  m.rms_rel = m.mean_c > 0 ? m.rms_abs / m.mean_c : 0.0;
+  m.variance_series = correlation(s);
+  if (m.rms_abs > 0) {
+    m.rms_se = m.variance_series.se_mean / (2 * m.rms_abs);
+    m.rms_se_batch = m.variance_series.se_batch / (2 * m.rms_abs);
+  }
+  m.rms_rel_se = m.mean_c > 0 ? m.rms_se / m.mean_c : 0.0;
+
+  // Clusters.
+  auto& cs = m.clusters;
+  cs.threshold = settings.cluster.threshold >= 0 ? settings.cluster.threshold
+                                                 : settings.cluster.threshold_factor * m.mean_c;
+  cs.snapshots = m.frames_used;
+  double sumCells = 0, sumArea = 0, sumSolids = 0, sumWallSolids = 0, sumY = 0, sumAspect = 0, sumV = 0;
+  long long nV = 0;
+  double solidsTotal = 0, solidsInClusters = 0;
+  const double cellArea = g.dy() * g.dz();
+  for (const auto& fr : frames) {
+    auto cl = findClusters(fr, g, rb, re, cs.threshold, settings.cluster);
+    for (int iz = rb; iz < re; ++iz)
+      for (int iy = 0; iy < ny; ++iy) solidsTotal += fr[iz * ny + iy] * cellArea;
+    for (const auto& c : cl) {
+      ++cs.total;
+      sumCells += c.cells;
+      sumArea += c.area;
+      sumSolids += c.solids;
+      sumWallSolids += c.wall_share * c.solids;
+      sumY += c.y_over_w;
+      sumAspect += c.aspect;
+      if (c.columns >= 3) {
+        sumV += c.v_index;
+        ++nV;
+      }
+      solidsInClusters += c.solids;
+      cs.largest_area = std::max(cs.largest_area, c.area);
+      if (c.kind == ClusterKind::WallStrand) ++cs.wall_strands;
+      else if (c.kind == ClusterKind::VShaped) ++cs.v_shaped;
+      else ++cs.other;
+      ++cs.size_hist[sizeBin(c.cells)];
+      int pb = std::min(kPositionBins - 1, std::max(0, static_cast<int>(std::floor(c.y_over_w * kPositionBins))));
+      ++cs.position_hist[pb];
+    }
+  }
+  cs.per_snapshot = static_cast<double>(cs.total) / cs.snapshots;
+  if (cs.total > 0) {
+    cs.mean_cells = sumCells / cs.total;
+    cs.mean_area = sumArea / cs.total;
+    cs.mean_solids = sumSolids / cs.total;
+    cs.wall_share = sumSolids > 0 ? sumWallSolids / sumSolids : 0.0;
+    cs.mean_y_over_w = sumY / cs.total;
+    cs.mean_aspect = sumAspect / cs.total;
+  }
+  cs.mean_v_index = nV > 0 ? sumV / nV : 0.0;
+  cs.solids_in_clusters = solidsTotal > 0 ? solidsInClusters / solidsTotal : 0.0;
+  return m;
+}
+
+namespace {
+json fileKey(const std::string& path, const AnalysisSettings& settings) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) throw IoError(path + ": no such file");
+  long long mtimeNs = static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
+  return {{"size", static_cast<long long>(st.st_size)}, {"mtime_ns", mtimeNs}, {"settings_hash", settings.hash()},
+          {"metrics_version", kMetricsVersion}};
+}
+}  // namespace
+
+RealizationMetrics cachedMetrics(const std::string& path, const std::string& cachePath,
+                                 const AnalysisSettings& settings, bool* fromCache) {
+  json key = fileKey(path, settings);
+  if (fromCache) *fromCache = false;
+  {
+    std::ifstream in(cachePath);
+    if (in) {
+      try {
+        json j = json::parse(in);
+        if (j.at("key") == key) {
+          auto m = RealizationMetrics::fromJson(j.at("metrics"));
+          if (fromCache) *fromCache = true;
+          return m;
+        }
+      } catch (const std::exception&) {
+        // A damaged cache is recomputed, never trusted.
+      }
+    }
+  }
+  RealizationMetrics m = computeMetrics(path, settings);
+  json j = {{"key", key}, {"file", path}, {"metrics", m.toJson()}};
+  std::string tmp = cachePath + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw IoError(cachePath + ": cannot write the metrics cache");
+    out << j.dump(1) << "\n";
+    if (!out) throw IoError(cachePath + ": cannot write the metrics cache");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, cachePath, ec);
+  if (ec) throw IoError(cachePath + ": cannot rename the metrics cache: " + ec.message());
+  return m;
+}
+
+}  // namespace riser::analysis

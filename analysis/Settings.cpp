@@ -1,0 +1,159 @@
+#include "analysis/Settings.hpp"
+
+#include <cmath>
+#include <set>
+
+#include "core/util/Errors.hpp"
+#include "core/util/Hash.hpp"
+
+namespace riser::analysis {
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void bad(const std::string& origin, const std::string& path, const std::string& what) {
+  throw SceneError(origin + ": " + path + ": " + what);
+}
+
+void checkKeys(const json& obj, const std::set<std::string>& allowed, const std::string& origin,
+               const std::string& path) {
+  if (!obj.is_object()) bad(origin, path, "expected an object");
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    if (!allowed.count(it.key())) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      bad(origin, path + "/" + it.key(), "unknown key (allowed: " + list + ")");
+    }
+  }
+}
+
+double getNumber(const json& obj, const std::string& key, double def, double lo, double hi,
+                 const std::string& origin, const std::string& path) {
+  if (!obj.contains(key)) return def;
+  const json& v = obj.at(key);
+  if (!v.is_number()) bad(origin, path + "/" + key, "expected a number");
+  double x = v.get<double>();
+  if (!(x >= lo && x <= hi))
+    bad(origin, path + "/" + key, "expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                      "], got " + v.dump());
+  return x;
+}
+
+long long getInt(const json& obj, const std::string& key, long long def, long long lo, long long hi,
+                 const std::string& origin, const std::string& path) {
+  if (!obj.contains(key)) return def;
+  const json& v = obj.at(key);
+  if (!v.is_number_integer()) bad(origin, path + "/" + key, "expected an integer");
+  long long x = v.get<long long>();
+  if (x < lo || x > hi)
+    bad(origin, path + "/" + key,
+        "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + v.dump());
+  return x;
+}
+
+}  // namespace
+
+AnalysisSettings parseSettings(const json& analysis, const json& developed, const std::string& origin) {
+  AnalysisSettings s;
+  const double inf = std::numeric_limits<double>::infinity();
+  if (!developed.is_null()) {
+    checkKeys(developed, {"t_discard", "z_min", "z_max"}, origin, "/developed");
+    s.developed.given = true;
+    s.developed.t_discard = getNumber(developed, "t_discard", 0.0, 0.0, inf, origin, "/developed");
+    s.developed.z_min = getNumber(developed, "z_min", 0.0, 0.0, inf, origin, "/developed");
+    s.developed.z_max = getNumber(developed, "z_max", inf, 0.0, inf, origin, "/developed");
+    if (s.developed.z_max <= s.developed.z_min) bad(origin, "/developed/z_max", "must be greater than z_min");
+  }
+  if (analysis.is_null()) return s;
+  const std::string a = "/analysis";
+  checkKeys(analysis,
+            {"velocity_key", "confidence", "significance", "cluster", "unstable", "bootstrap", "sequence_frames",
+             "exclude_mass_imbalance"},
+            origin, a);
+  if (analysis.contains("velocity_key")) {
+    if (!analysis["velocity_key"].is_string()) bad(origin, a + "/velocity_key", "expected a string");
+    s.velocity_key = analysis["velocity_key"].get<std::string>();
+  }
+  s.confidence = getNumber(analysis, "confidence", s.confidence, 0.5, 0.999, origin, a);
+  s.significance = getNumber(analysis, "significance", s.significance, 1e-6, 0.5, origin, a);
+  s.sequence_frames = static_cast<int>(getInt(analysis, "sequence_frames", s.sequence_frames, 1, 64, origin, a));
+  if (analysis.contains("exclude_mass_imbalance")) {
+    if (!analysis["exclude_mass_imbalance"].is_boolean()) bad(origin, a + "/exclude_mass_imbalance", "expected a boolean");
+    s.exclude_mass_imbalance = analysis["exclude_mass_imbalance"].get<bool>();
+  }
+  if (analysis.contains("cluster")) {
+    const json& c = analysis["cluster"];
+    const std::string p = a + "/cluster";
+    checkKeys(c,
+              {"threshold_factor", "threshold", "connectivity", "min_cells", "wall_band", "wall_share_min",
+               "central_band", "v_index_min"},
+              origin, p);
+    auto& cs = s.cluster;
+    cs.threshold_factor = getNumber(c, "threshold_factor", cs.threshold_factor, 1e-9, 1e9, origin, p);
+    if (c.contains("threshold") && !c["threshold"].is_null())
+      cs.threshold = getNumber(c, "threshold", cs.threshold, 0.0, 1.0, origin, p);
+    cs.connectivity = static_cast<int>(getInt(c, "connectivity", cs.connectivity, 4, 8, origin, p));
+    if (cs.connectivity != 4 && cs.connectivity != 8) bad(origin, p + "/connectivity", "expected 4 or 8");
+    cs.min_cells = static_cast<int>(getInt(c, "min_cells", cs.min_cells, 1, 1000000, origin, p));
+    cs.wall_band = getNumber(c, "wall_band", cs.wall_band, 0.0, 0.5, origin, p);
+    cs.wall_share_min = getNumber(c, "wall_share_min", cs.wall_share_min, 0.0, 1.0, origin, p);
+    cs.central_band = getNumber(c, "central_band", cs.central_band, 0.0, 0.5, origin, p);
+    cs.v_index_min = getNumber(c, "v_index_min", cs.v_index_min, -1e9, 1e9, origin, p);
+  }
+  if (analysis.contains("unstable")) {
+    const json& u = analysis["unstable"];
+    const std::string p = a + "/unstable";
+    checkKeys(u, {"metric", "threshold"}, origin, p);
+    if (u.contains("metric")) {
+      if (!u["metric"].is_string()) bad(origin, p + "/metric", "expected a string");
+      s.unstable.metric = u["metric"].get<std::string>();
+      if (s.unstable.metric != "rms_relative" && s.unstable.metric != "rms_absolute")
+        bad(origin, p + "/metric", "unknown metric '" + s.unstable.metric + "' (valid: rms_relative, rms_absolute)");
+    }
+    s.unstable.threshold = getNumber(u, "threshold", s.unstable.threshold, 0.0, inf, origin, p);
+  }
+  if (analysis.contains("bootstrap")) {
+    const json& b = analysis["bootstrap"];
+    const std::string p = a + "/bootstrap";
+    checkKeys(b, {"resamples", "uc_resamples", "seed"}, origin, p);
+    s.bootstrap_resamples = static_cast<int>(getInt(b, "resamples", s.bootstrap_resamples, 50, 1000000, origin, p));
+    s.uc_resamples = static_cast<int>(getInt(b, "uc_resamples", s.uc_resamples, 50, 1000000, origin, p));
+    s.bootstrap_seed = static_cast<std::uint64_t>(
+        getInt(b, "seed", static_cast<long long>(s.bootstrap_seed), 0, (1LL << 62), origin, p));
+  }
+  return s;
+}
+
+nlohmann::json AnalysisSettings::toJson() const {
+  json j;
+  j["developed"] = {{"t_discard", developed.t_discard},
+                    {"z_min", developed.z_min},
+                    {"z_max", std::isfinite(developed.z_max) ? json(developed.z_max) : json(nullptr)},
+                    {"given", developed.given}};
+  j["cluster"] = {{"threshold_factor", cluster.threshold_factor},
+                  {"threshold", cluster.threshold >= 0 ? json(cluster.threshold) : json(nullptr)},
+                  {"connectivity", cluster.connectivity},
+                  {"min_cells", cluster.min_cells},
+                  {"wall_band", cluster.wall_band},
+                  {"wall_share_min", cluster.wall_share_min},
+                  {"central_band", cluster.central_band},
+                  {"v_index_min", cluster.v_index_min}};
+  j["unstable"] = {{"metric", unstable.metric}, {"threshold", unstable.threshold}};
+  j["velocity_key"] = velocity_key;
+  j["confidence"] = confidence;
+  j["significance"] = significance;
+  j["bootstrap"] = {{"resamples", bootstrap_resamples}, {"uc_resamples", uc_resamples}, {"seed", bootstrap_seed}};
+  j["sequence_frames"] = sequence_frames;
+  j["exclude_mass_imbalance"] = exclude_mass_imbalance;
+  return j;
+}
+
+std::string AnalysisSettings::hash() const {
+  // Only what changes per-realization metrics enters the cache key.
+  json j = toJson();
+  json k = {{"developed", j["developed"]}, {"cluster", j["cluster"]}, {"version", kMetricsVersion}};
+  k["developed"].erase("given");
+  return hex16(fnv1a64(k.dump()));
+}
+
+}  // namespace riser::analysis
