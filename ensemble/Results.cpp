@@ -1,0 +1,202 @@
+#include "ensemble/Results.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/util/Errors.hpp"
+
+namespace riser::ensemble {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+const char* statusName(Status s) {
+  switch (s) {
+    case Status::Missing: return "missing";
+    case Status::Running: return "running";
+    case Status::Done: return "done";
+    case Status::Failed: return "failed";
+  }
+  return "missing";
+}
+
+StudyDir::StudyDir(const std::string& results, const std::string& name)
+    : root((results.empty() ? std::string("results") : results) + "/" + name) {
+  while (root.find("//") != std::string::npos) root.replace(root.find("//"), 2, "/");
+}
+
+std::string hostName() {
+  char buf[256] = {0};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+std::string isoNow() {
+  std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+double monotonicSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void writeJsonAtomic(const std::string& path, const json& j) {
+  std::string tmp = path + ".tmp." + std::to_string(getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw IoError(tmp + ": cannot write");
+    out << j.dump(1) << "\n";
+    out.flush();
+    if (!out) throw IoError(tmp + ": write failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw IoError(path + ": cannot rename from " + tmp + ": " + std::strerror(errno));
+  }
+}
+
+json readJsonOrNull(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return nullptr;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    return json::parse(ss.str());
+  } catch (const json::exception&) {
+    return nullptr;
+  }
+}
+
+static bool processAlive(long pid) {
+  if (pid <= 0) return false;
+  return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+RealizationState scanOne(const Plan& plan, const Realization& r, const StudyDir& dir) {
+  RealizationState st;
+  json rec = readJsonOrNull(dir.record(r.id));
+  if (!rec.is_object()) return st;
+  st.attempts = rec.value("attempt", 0);
+  const auto& pt = plan.points[r.point];
+  // A record of another scene or seed (cannot happen with hashed ids, but never trust a stale file).
+  if (rec.value("scene_hash", "") != pt.scene_hash || rec.value("seed", std::uint64_t{0}) != r.seed) return st;
+  std::string status = rec.value("status", "");
+  if (status == "done") {
+    struct stat sb{};
+    bool ok = ::stat(dir.h5(r.id).c_str(), &sb) == 0 && rec.value("exit_status", -1) == 0 &&
+              rec.value("h5_size", std::int64_t{-1}) == static_cast<std::int64_t>(sb.st_size);
+    if (ok) {
+      st.status = Status::Done;
+      st.wall_time = rec.value("wall_time", -1.0);
+    }
+    return st;
+  }
+  if (status == "failed") {
+    st.status = Status::Failed;
+    st.error = rec.value("error", "failed (no message recorded)");
+    st.wall_time = rec.value("wall_time", -1.0);
+    return st;
+  }
+  if (status == "running") {
+    struct stat sb{};
+    bool fresh = ::stat(dir.record(r.id).c_str(), &sb) == 0 &&
+                 std::difftime(std::time(nullptr), sb.st_mtime) < kStaleSeconds;
+    bool here = rec.value("host", "") == hostName();
+    if (fresh && (!here || processAlive(rec.value("pid", 0L)))) st.status = Status::Running;
+  }
+  return st;
+}
+
+std::vector<RealizationState> scanAll(const Plan& plan, const StudyDir& dir) {
+  std::vector<RealizationState> out;
+  out.reserve(plan.realizations.size());
+  for (auto& r : plan.realizations) out.push_back(scanOne(plan, r, dir));
+  return out;
+}
+
+void prepareDir(const Plan& plan, const StudyDir& dir) {
+  std::error_code ec;
+  fs::create_directories(dir.runs(), ec);
+  if (ec) throw IoError(dir.runs() + ": cannot create: " + ec.message());
+  json spec = json::parse(plan.spec.raw.dump());
+  if (readJsonOrNull(dir.root + "/spec.json") != spec) writeJsonAtomic(dir.root + "/spec.json", spec);
+}
+
+json indexJson(const Plan& plan, const std::vector<RealizationState>& states) {
+  json idx;
+  idx["name"] = plan.spec.name;
+  idx["program_version"] = RISER_VERSION;
+  idx["developed"] = {{"t_discard", plan.developed.t_discard},
+                      {"z_min", plan.developed.z_min},
+                      {"z_max", plan.developed.z_max}};
+  idx["analysis"] = plan.spec.analysis;
+  idx["grid_keys"] = plan.grid_keys;
+  idx["seeds"] = {{"count", plan.spec.seed_count}, {"root", plan.spec.seed_root}};
+  idx["updated"] = isoNow();
+  json points = json::array();
+  for (auto& p : plan.points) {
+    json j = {{"point_id", p.point_id}, {"values", p.values}, {"scene_hash", p.scene_hash}};
+    if (!p.derived.empty()) j["derived"] = p.derived;
+    points.push_back(j);
+  }
+  idx["points"] = points;
+  json reals = json::array();
+  json counts = {{"done", 0}, {"running", 0}, {"failed", 0}, {"missing", 0}};
+  for (std::size_t i = 0; i < plan.realizations.size(); ++i) {
+    auto& r = plan.realizations[i];
+    auto& p = plan.points[r.point];
+    const char* s = statusName(states[i].status);
+    counts[s] = counts[s].get<int>() + 1;
+    json j = {{"id", r.id},       {"point_id", p.point_id},     {"seed_index", r.seed_index},
+              {"seed", r.seed},   {"values", p.values},         {"scene_hash", p.scene_hash},
+              {"path", r.path()}, {"status", s}};
+    if (states[i].status == Status::Failed) j["error"] = states[i].error;
+    if (states[i].wall_time >= 0) j["wall_time"] = states[i].wall_time;
+    reals.push_back(j);
+  }
+  idx["counts"] = counts;
+  idx["realizations"] = reals;
+  return idx;
+}
+
+namespace {
+// Holds an exclusive flock on the study directory for its lifetime: index writers serialise.
+struct DirLock {
+  int fd;
+  explicit DirLock(const std::string& path) : fd(::open(path.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {
+    if (fd >= 0) ::flock(fd, LOCK_EX);
+  }
+  ~DirLock() {
+    if (fd >= 0) ::close(fd);
+  }
+  DirLock(const DirLock&) = delete;
+  DirLock& operator=(const DirLock&) = delete;
+};
+}  // namespace
+
+void writeIndex(const Plan& plan, const StudyDir& dir, const std::vector<RealizationState>& states) {
+  DirLock lock(dir.root);
+  writeJsonAtomic(dir.index(), indexJson(plan, states));
+}
+
+void rescanAndWriteIndex(const Plan& plan, const StudyDir& dir) {
+  DirLock lock(dir.root);
+  writeJsonAtomic(dir.index(), indexJson(plan, scanAll(plan, dir)));
+}
+
+}  // namespace riser::ensemble

@@ -1,0 +1,64 @@
+#pragma once
+//! The results directory of a study (docs/STUDY_LAYOUT.md): per-realization provenance records,
+//! the status of each realization as read from the files, and the study index.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "ensemble/Spec.hpp"
+
+namespace riser::ensemble {
+
+enum class Status { Missing, Running, Done, Failed };
+const char* statusName(Status s);
+
+//! What the files say about one realization.
+struct RealizationState {
+  Status status = Status::Missing;
+  std::string error;       //!< when failed
+  double wall_time = -1;   //!< [s] when done or failed
+  int attempts = 0;        //!< runs started so far (from the record)
+};
+
+//! Paths inside DIR/<name>/.
+struct StudyDir {
+  std::string root;  //!< DIR/<name>
+  StudyDir(const std::string& results, const std::string& name);
+  std::string runs() const { return root + "/runs"; }
+  std::string h5(const std::string& id) const { return runs() + "/" + id + ".h5"; }
+  std::string record(const std::string& id) const { return runs() + "/" + id + ".json"; }
+  std::string log(const std::string& id) const { return runs() + "/" + id + ".log"; }
+  std::string sceneFile(const std::string& id) const { return runs() + "/" + id + ".scene.json"; }
+  std::string index() const { return root + "/index.json"; }
+};
+
+//! Status from the files: done only if the HDF5 file exists and the record says exit 0 for this
+//! scene hash and seed and the file's size is the one verified at completion; running only if
+//! the record says so and its heartbeat is fresh (and, on this host, its process is alive).
+RealizationState scanOne(const Plan& plan, const Realization& r, const StudyDir& dir);
+std::vector<RealizationState> scanAll(const Plan& plan, const StudyDir& dir);
+
+//! Creates DIR/<name>/runs and writes spec.json (the spec as given).
+void prepareDir(const Plan& plan, const StudyDir& dir);
+//! index.json from the given states, written to a temporary name and renamed.
+void writeIndex(const Plan& plan, const StudyDir& dir, const std::vector<RealizationState>& states);
+//! Rescans and rewrites index.json while holding an exclusive lock on the study directory, so
+//! concurrent writers (make -j) serialise and the last one sees every record.
+void rescanAndWriteIndex(const Plan& plan, const StudyDir& dir);
+nlohmann::json indexJson(const Plan& plan, const std::vector<RealizationState>& states);
+
+//! JSON helpers: atomic write (tmp + rename), read (null when absent or unreadable).
+void writeJsonAtomic(const std::string& path, const nlohmann::json& j);
+nlohmann::json readJsonOrNull(const std::string& path);
+
+//! Host name and UTC time stamps for records.
+std::string hostName();
+std::string isoNow();
+double monotonicSeconds();
+
+//! How often a running realization's record is touched, and when a silent one counts as gone.
+constexpr double kHeartbeatSeconds = 20.0;
+constexpr double kStaleSeconds = 120.0;
+
+}  // namespace riser::ensemble

@@ -1,0 +1,531 @@
+#include "ensemble/Spec.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/scene/Scene.hpp"
+#include "core/util/Errors.hpp"
+#include "core/util/Hash.hpp"
+
+namespace riser::ensemble {
+
+using nlohmann::json;
+using nlohmann::ordered_json;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string shortDump(const json& v) {
+  std::string s = v.dump();
+  return s.size() > 60 ? s.substr(0, 57) + "..." : s;
+}
+
+template <typename J>
+std::string typeName(const J& v) {
+  if (v.is_null()) return "null";
+  if (v.is_boolean()) return "a boolean";
+  if (v.is_number()) return "a number";
+  if (v.is_string()) return "a string";
+  if (v.is_array()) return "an array";
+  return "an object";
+}
+
+// JSON pointer component escaping (RFC 6901), for messages.
+std::string esc(const std::string& key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
+}
+
+void collectLeaves(const json& node, const std::string& prefix, std::vector<std::string>& out) {
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it.value().is_object()) collectLeaves(it.value(), key, out);
+    else out.push_back(key);
+  }
+}
+
+const json* defaultLeaf(const std::string& dotted) {
+  const json& d = defaultSceneJson();
+  json::json_pointer p(pointerOf(dotted));
+  if (!d.contains(p)) return nullptr;
+  const json& v = d.at(p);
+  return v.is_object() ? nullptr : &v;
+}
+
+// What a value for this scene leaf must look like, as a phrase for messages ("a number").
+std::string expectedOf(const json& leaf, bool plural) {
+  if (leaf.is_boolean()) return plural ? "booleans" : "true or false";
+  if (leaf.is_number_integer()) return plural ? "integers" : "an integer";
+  if (leaf.is_number()) return plural ? "numbers" : "a number";
+  if (leaf.is_string()) return plural ? "strings" : "a string";
+  std::string elem = !leaf.empty() && leaf[0].is_number_integer() ? "integers" : "numbers";
+  return plural ? "arrays of " + std::to_string(leaf.size()) + " " + elem
+                : "an array of " + std::to_string(leaf.size()) + " " + elem;
+}
+
+bool integral(const json& v) {
+  return v.is_number_integer() || (v.is_number_float() && std::isfinite(v.get<double>()) &&
+                                   std::floor(v.get<double>()) == v.get<double>());
+}
+
+bool matchesLeaf(const json& leaf, const json& v) {
+  if (leaf.is_boolean()) return v.is_boolean();
+  if (leaf.is_number_integer()) return integral(v);
+  if (leaf.is_number()) return v.is_number();
+  if (leaf.is_string()) return v.is_string();
+  if (leaf.is_array()) {
+    if (!v.is_array() || v.size() != leaf.size()) return false;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!matchesLeaf(leaf[i], v[i])) return false;
+    return true;
+  }
+  return false;
+}
+
+struct Ctx {
+  std::string origin;
+  [[noreturn]] void fail(const std::string& path, const std::string& msg) const {
+    throw SceneError(origin + ": " + (path.empty() ? "/" : path) + ": " + msg);
+  }
+};
+
+// Checks that `key` names a scene leaf; the error names the spec path and the closest key.
+const json& requireSceneKey(const Ctx& c, const std::string& path, const std::string& key) {
+  if (const json* leaf = defaultLeaf(key)) return *leaf;
+  const json& d = defaultSceneJson();
+  json::json_pointer p(pointerOf(key));
+  if (!key.empty() && d.contains(p))
+    c.fail(path, "'" + key + "' is a group of scene keys, not a value; name one of its members (e.g. '" + key + "." +
+                     d.at(p).begin().key() + "')");
+  std::string hint = closestKey(key, sceneLeafKeys());
+  c.fail(path, "'" + key + "' is not a scene key" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+}
+
+json toJson(const ordered_json& o) { return json::parse(o.dump()); }
+
+std::uint64_t readUnsigned(const Ctx& c, const std::string& path, const ordered_json& v, std::uint64_t lo,
+                           std::uint64_t hi) {
+  bool ok = v.is_number_unsigned() || (v.is_number_integer() && v.get<long long>() >= 0) ||
+            (v.is_number_float() && v.get<double>() >= 0 && integral(toJson(v)) && v.get<double>() < 9.2e18);
+  std::uint64_t x = 0;
+  if (ok) x = v.is_number_float() ? static_cast<std::uint64_t>(v.get<double>()) : v.get<std::uint64_t>();
+  if (!ok || x < lo || x > hi)
+    c.fail(path, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                     shortDump(toJson(v)));
+  return x;
+}
+
+double readNumber(const Ctx& c, const std::string& path, const ordered_json& v, double lo, const std::string& desc) {
+  if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < lo)
+    c.fail(path, "expected " + desc + ", got " + shortDump(toJson(v)));
+  return v.get<double>();
+}
+
+void requireObject(const Ctx& c, const std::string& path, const ordered_json& v) {
+  if (!v.is_object()) c.fail(path, "expected an object, got " + typeName(v));
+}
+
+void checkKeys(const Ctx& c, const std::string& path, const ordered_json& obj, const std::vector<std::string>& allowed) {
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    if (std::find(allowed.begin(), allowed.end(), it.key()) != allowed.end()) continue;
+    std::string hint = closestKey(it.key(), allowed), all;
+    for (auto& k : allowed)
+      if (k[0] != '$') all += (all.empty() ? "" : ", ") + k;
+    c.fail(path + "/" + esc(it.key()), "unknown key" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
+                                           "; allowed here: " + all);
+  }
+}
+
+// Canonical form of a value for a leaf: what resolveScene would store (integers as integers,
+// other numbers as doubles), so that 5 and 5.0 are one grid point.
+json canonical(const json& leaf, const json& v) {
+  if (leaf.is_number_integer()) return json(static_cast<long long>(v.get<double>()));
+  if (leaf.is_number_float()) return json(v.get<double>());
+  if (leaf.is_array()) {
+    json out = json::array();
+    for (std::size_t i = 0; i < v.size(); ++i) out.push_back(canonical(leaf[i], v[i]));
+    return out;
+  }
+  return v;
+}
+
+void assign(json& user, const std::string& dotted, const json& value) {
+  json::json_pointer p(pointerOf(dotted));
+  user[p] = value;  // creates the intermediate objects
+}
+
+}  // namespace
+
+std::string pointerOf(const std::string& dotted) {
+  std::string p;
+  std::stringstream ss(dotted);
+  std::string part;
+  while (std::getline(ss, part, '.')) p += "/" + esc(part);
+  return p;
+}
+
+const std::vector<std::string>& sceneLeafKeys() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k;
+    collectLeaves(defaultSceneJson(), "", k);
+    return k;
+  }();
+  return keys;
+}
+
+std::string describeValues(const json& values) {
+  std::string s;
+  for (auto it = values.begin(); it != values.end(); ++it) s += (s.empty() ? "" : ", ") + it.key() + "=" + it.value().dump();
+  return s.empty() ? "(base scene)" : s;
+}
+
+std::string pointId(const json& values) { return hex16(fnv1a64("riser.point:" + values.dump())); }
+
+std::uint64_t realizationSeed(std::uint64_t root, const std::string& point_id, int seed_index) {
+  return hashCombine(root, fnv1a64(point_id) + static_cast<std::uint64_t>(seed_index)) & 0x7fffffffffffffffULL;
+}
+
+std::string realizationId(const std::string& scene_hash, std::uint64_t seed) {
+  return hex16(hashCombine(fnv1a64(scene_hash), seed));
+}
+
+const Realization* Plan::find(const std::string& id) const {
+  for (auto& r : realizations)
+    if (r.id == id) return &r;
+  return nullptr;
+}
+
+StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const std::string& base_dir) {
+  Ctx c{origin};
+  StudySpec s;
+  s.origin = origin;
+  s.base_dir = base_dir;
+  s.raw = doc;
+  if (!doc.is_object()) c.fail("", "expected a JSON object at the top level, got " + typeName(doc));
+  checkKeys(c, "", doc, {"$schema", "name", "description", "scene", "set", "grid", "points", "rules", "seeds",
+                         "developed", "analysis"});
+
+  // name: used as a directory name.
+  if (!doc.contains("name")) c.fail("/name", "missing; expected the study name (letters, digits, '_', '-', '.')");
+  const auto& name = doc["name"];
+  bool nameOk = name.is_string() && !name.get<std::string>().empty() && name.get<std::string>()[0] != '.';
+  if (nameOk)
+    for (char ch : name.get<std::string>())
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.')) nameOk = false;
+  if (!nameOk) c.fail("/name", "expected a non-empty string of letters, digits, '_', '-', '.', got " + shortDump(toJson(name)));
+  s.name = name.get<std::string>();
+
+  // scene: built-in name, a path (relative to the spec's directory), or an inline document.
+  if (!doc.contains("scene")) c.fail("/scene", "missing; expected a built-in scene name, a path or an inline scene object");
+  const auto& sc = doc["scene"];
+  if (sc.is_object()) {
+    s.scene_user = toJson(sc);
+    s.scene_origin = "inline";
+  } else if (sc.is_string()) {
+    std::string v = sc.get<std::string>();
+    auto names = builtinSceneNames();
+    if (std::find(names.begin(), names.end(), v) != names.end()) {
+      s.scene_user = builtinScene(v);
+      s.scene_origin = v;
+    } else {
+      fs::path p = v;
+      if (p.is_relative()) p = fs::path(base_dir) / p;
+      if (!fs::exists(p)) {
+        std::string list;
+        for (auto& n : names) list += (list.empty() ? "" : ", ") + n;
+        c.fail("/scene", "'" + v + "' is neither a built-in scene (" + list + ") nor a file (looked for " + p.string() + ")");
+      }
+      try {
+        s.scene_user = readJsonFile(p.string());
+      } catch (const SceneError& e) {
+        c.fail("/scene", e.what());
+      }
+      if (!s.scene_user.is_object()) c.fail("/scene", p.string() + ": expected a JSON object");
+      s.scene_origin = p.string();
+    }
+  } else {
+    c.fail("/scene", "expected a built-in scene name, a path or an inline scene object, got " + typeName(sc));
+  }
+
+  // set: dotted key -> value.
+  if (doc.contains("set")) {
+    const auto& set = doc["set"];
+    requireObject(c, "/set", set);
+    for (auto it = set.begin(); it != set.end(); ++it) {
+      std::string path = "/set/" + esc(it.key());
+      const json& leaf = requireSceneKey(c, path, it.key());
+      json v = toJson(it.value());
+      if (!matchesLeaf(leaf, v)) c.fail(path, "expected " + expectedOf(leaf, false) + ", got " + shortDump(v));
+      s.set.emplace_back(it.key(), canonical(leaf, v));
+    }
+  }
+
+  // grid: cartesian product, keys in file order.
+  std::set<std::string> gridKeys;
+  if (doc.contains("grid")) {
+    const auto& grid = doc["grid"];
+    requireObject(c, "/grid", grid);
+    for (auto it = grid.begin(); it != grid.end(); ++it) {
+      std::string path = "/grid/" + esc(it.key());
+      const json& leaf = requireSceneKey(c, path, it.key());
+      if (!it.value().is_array() || it.value().empty())
+        c.fail(path, "expected a non-empty array of " + expectedOf(leaf, true) + ", got " + shortDump(toJson(it.value())));
+      std::vector<json> vals;
+      for (std::size_t i = 0; i < it.value().size(); ++i) {
+        json v = toJson(it.value()[i]);
+        if (!matchesLeaf(leaf, v))
+          c.fail(path + "/" + std::to_string(i), "expected " + expectedOf(leaf, false) + ", got " + shortDump(v));
+        v = canonical(leaf, v);
+        if (std::find(vals.begin(), vals.end(), v) != vals.end())
+          c.fail(path + "/" + std::to_string(i), "duplicate value " + v.dump());
+        vals.push_back(v);
+      }
+      s.grid.emplace_back(it.key(), std::move(vals));
+      gridKeys.insert(it.key());
+    }
+  }
+
+  // points: an explicit list, combined with the grid as a product; every point names the same keys.
+  if (doc.contains("points")) {
+    const auto& pts = doc["points"];
+    if (!pts.is_array() || pts.empty())
+      c.fail("/points", "expected a non-empty array of objects (scene key -> value), got " + shortDump(toJson(pts)));
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      std::string ppath = "/points/" + std::to_string(i);
+      requireObject(c, ppath, pts[i]);
+      if (pts[i].empty()) c.fail(ppath, "expected at least one scene key");
+      std::vector<Assignment> point;
+      std::vector<std::string> keys;
+      for (auto it = pts[i].begin(); it != pts[i].end(); ++it) {
+        std::string path = ppath + "/" + esc(it.key());
+        const json& leaf = requireSceneKey(c, path, it.key());
+        if (gridKeys.count(it.key())) c.fail(path, "'" + it.key() + "' is also a grid key; use one or the other");
+        json v = toJson(it.value());
+        if (!matchesLeaf(leaf, v)) c.fail(path, "expected " + expectedOf(leaf, false) + ", got " + shortDump(v));
+        point.emplace_back(it.key(), canonical(leaf, v));
+        keys.push_back(it.key());
+      }
+      std::sort(keys.begin(), keys.end());
+      if (i == 0) {
+        s.point_keys = keys;
+      } else if (keys != s.point_keys) {
+        std::string want;
+        for (auto& k : s.point_keys) want += (want.empty() ? "" : ", ") + k;
+        c.fail(ppath, "expected the same keys as /points/0 (" + want + ")");
+      }
+      s.points.push_back(std::move(point));
+    }
+  }
+
+  // rules: derived values.
+  if (doc.contains("rules")) {
+    const auto& rules = doc["rules"];
+    requireObject(c, "/rules", rules);
+    checkKeys(c, "/rules", rules, {"inlet_count"});
+    if (rules.contains("inlet_count")) {
+      const auto& r = rules["inlet_count"];
+      if (r.is_string() && r.get<std::string>() == "paper") {
+        s.inlet_rule = InletCountRule{};
+      } else if (r.is_string() && r.get<std::string>() == "off") {
+        s.inlet_rule.enabled = false;
+      } else if (r.is_object()) {
+        checkKeys(c, "/rules/inlet_count", r, {"threshold", "below", "from"});
+        for (const char* k : {"threshold", "below", "from"})
+          if (!r.contains(k)) c.fail(std::string("/rules/inlet_count/") + k, "missing");
+        s.inlet_rule.threshold = readNumber(c, "/rules/inlet_count/threshold", r["threshold"], 0.0, "a number >= 0 [m/s]");
+        s.inlet_rule.below = static_cast<int>(readUnsigned(c, "/rules/inlet_count/below", r["below"], 1, 10000000));
+        s.inlet_rule.from = static_cast<int>(readUnsigned(c, "/rules/inlet_count/from", r["from"], 1, 10000000));
+      } else {
+        c.fail("/rules/inlet_count",
+               "expected \"paper\", \"off\" or {\"threshold\": U, \"below\": n, \"from\": n}, got " + shortDump(toJson(r)));
+      }
+    }
+  }
+
+  // seeds
+  if (doc.contains("seeds")) {
+    const auto& seeds = doc["seeds"];
+    requireObject(c, "/seeds", seeds);
+    checkKeys(c, "/seeds", seeds, {"count", "root"});
+    if (!seeds.contains("count")) c.fail("/seeds/count", "missing; expected the number of seeds per grid point");
+    s.seed_count = static_cast<int>(readUnsigned(c, "/seeds/count", seeds["count"], 1, 1000000));
+    if (seeds.contains("root"))
+      s.seed_root = readUnsigned(c, "/seeds/root", seeds["root"], 0, 0x7fffffffffffffffULL);
+  }
+
+  // developed region
+  if (doc.contains("developed")) {
+    const auto& dv = doc["developed"];
+    requireObject(c, "/developed", dv);
+    checkKeys(c, "/developed", dv, {"t_discard", "z_min", "z_max"});
+    if (dv.contains("t_discard")) s.developed.t_discard = readNumber(c, "/developed/t_discard", dv["t_discard"], 0.0, "a number >= 0 [s]");
+    if (dv.contains("z_min")) s.developed.z_min = readNumber(c, "/developed/z_min", dv["z_min"], 0.0, "a number >= 0 [m]");
+    if (dv.contains("z_max")) {
+      s.developed.z_max = readNumber(c, "/developed/z_max", dv["z_max"], 0.0, "a number > /developed/z_min [m]");
+      if (s.developed.z_max <= s.developed.z_min)
+        c.fail("/developed/z_max", "expected a number > /developed/z_min (" + std::to_string(s.developed.z_min) +
+                                       "), got " + shortDump(toJson(dv["z_max"])));
+      s.developed_z_max_given = true;
+    }
+  }
+
+  if (doc.contains("analysis")) {
+    requireObject(c, "/analysis", doc["analysis"]);
+    s.analysis = toJson(doc["analysis"]);
+  }
+  return s;
+}
+
+StudySpec loadSpec(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path + ": cannot open the study spec");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  ordered_json doc;
+  try {
+    doc = ordered_json::parse(ss.str());
+  } catch (const nlohmann::json::parse_error& e) {
+    std::string what = e.what();
+    auto p = what.find("parse error");
+    throw SceneError(path + ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)));
+  }
+  fs::path dir = fs::path(path).parent_path();
+  return parseSpec(doc, path, dir.empty() ? "." : dir.string());
+}
+
+namespace {
+
+// Maps a parseScene message ("scene: /a/b: expected ...") to the spec path that set /a/b.
+[[noreturn]] void rethrowForPoint(const StudySpec& s, const SceneError& e, const std::vector<Assignment>& assigned,
+                                  const std::vector<std::string>& assigned_paths, const json& values) {
+  std::string msg = e.what();
+  std::string ptr;
+  if (msg.rfind("scene: /", 0) == 0) {
+    auto end = msg.find(": ", 7);
+    if (end != std::string::npos) ptr = msg.substr(7, end - 7), msg = msg.substr(end + 2);
+  }
+  for (std::size_t i = assigned.size(); i-- > 0;)  // the last assignment of a key wins
+    if (!ptr.empty() && pointerOf(assigned[i].first) == ptr)
+      throw SceneError(s.origin + ": " + assigned_paths[i] + ": " + msg + " (scene " + ptr + "; point " +
+                       describeValues(values) + ")");
+  throw SceneError(s.origin + ": point " + describeValues(values) + ": " + (ptr.empty() ? "" : ptr + ": ") + msg);
+}
+
+}  // namespace
+
+Plan expand(const StudySpec& s) {
+  Plan plan;
+  plan.spec = s;
+  for (auto& [k, v] : s.grid) plan.grid_keys.push_back(k);
+  for (auto& k : s.point_keys) plan.grid_keys.push_back(k);
+
+  // The base scene must resolve on its own (so errors in it are named as such).
+  json base;
+  try {
+    base = resolveScene(s.scene_user, s.scene_origin);
+  } catch (const SceneError& e) {
+    throw SceneError(s.origin + ": /scene: " + e.what());
+  }
+
+  bool rule_applies = s.inlet_rule.enabled && base.at("kind") == "riser" &&
+                      !s.scene_user.contains(json::json_pointer("/inlet/particles_per_step"));
+  for (auto& [k, v] : s.set) rule_applies = rule_applies && k != "inlet.particles_per_step";
+  for (auto& k : plan.grid_keys) rule_applies = rule_applies && k != "inlet.particles_per_step";
+
+  // Cartesian product (first grid key outermost), times the explicit points.
+  std::vector<std::size_t> idx(s.grid.size(), 0);
+  std::size_t n_explicit = s.points.empty() ? 1 : s.points.size();
+  std::set<std::string> seen;
+  for (bool more = true; more;) {
+    for (std::size_t e = 0; e < n_explicit; ++e) {
+      std::vector<Assignment> assigned = s.set;
+      std::vector<std::string> paths;
+      for (auto& [k, v] : s.set) paths.push_back("/set/" + esc(k));
+      for (std::size_t g = 0; g < s.grid.size(); ++g) {
+        assigned.emplace_back(s.grid[g].first, s.grid[g].second[idx[g]]);
+        paths.push_back("/grid/" + esc(s.grid[g].first) + "/" + std::to_string(idx[g]));
+      }
+      if (!s.points.empty())
+        for (auto& [k, v] : s.points[e]) {
+          assigned.emplace_back(k, v);
+          paths.push_back("/points/" + std::to_string(e) + "/" + esc(k));
+        }
+      json user = s.scene_user;
+      for (auto& [k, v] : assigned) assign(user, k, v);
+
+      Point pt;
+      pt.values = json::object();
+      pt.derived = json::object();
+      json resolved;
+      try {
+        resolved = resolveScene(user, s.origin);
+        for (auto& k : plan.grid_keys) pt.values[k] = resolved.at(json::json_pointer(pointerOf(k)));
+        if (rule_applies) {
+          double u = resolved.at("gas").at("superficial_velocity").get<double>();
+          int n_in = u < s.inlet_rule.threshold ? s.inlet_rule.below : s.inlet_rule.from;
+          resolved["inlet"]["particles_per_step"] = n_in;
+          pt.derived["inlet.particles_per_step"] = n_in;
+        }
+        parseScene(resolved);
+      } catch (const SceneError& e) {
+        rethrowForPoint(s, e, assigned, paths, pt.values);
+      }
+      pt.scene = resolved;
+      pt.scene_hash = sceneHash(resolved);
+      pt.point_id = pointId(pt.values);
+      if (!seen.insert(pt.point_id).second)
+        throw SceneError(s.origin + ": point " + describeValues(pt.values) + " appears twice");
+      plan.points.push_back(std::move(pt));
+    }
+    // next grid index (last key fastest)
+    more = false;
+    for (std::size_t g = s.grid.size(); g-- > 0;) {
+      if (++idx[g] < s.grid[g].second.size()) {
+        more = true;
+        break;
+      }
+      idx[g] = 0;
+    }
+  }
+
+  // Developed region: must lie inside every point's run and channel.
+  plan.developed = s.developed;
+  double min_height = HUGE_VAL;
+  for (auto& p : plan.points) {
+    double t_end = p.scene["run"]["t_end"].get<double>();
+    double h = p.scene["geometry"]["height"].get<double>();
+    min_height = std::min(min_height, h);
+    if (s.developed.t_discard >= t_end)
+      throw SceneError(s.origin + ": /developed/t_discard: expected less than run.t_end (" + json(t_end).dump() +
+                       " s at point " + describeValues(p.values) + "), got " + json(s.developed.t_discard).dump());
+    if (s.developed_z_max_given && s.developed.z_max > h)
+      throw SceneError(s.origin + ": /developed/z_max: expected at most geometry.height (" + json(h).dump() +
+                       " m at point " + describeValues(p.values) + "), got " + json(s.developed.z_max).dump());
+    if (s.developed.z_min >= h)
+      throw SceneError(s.origin + ": /developed/z_min: expected less than geometry.height (" + json(h).dump() +
+                       " m), got " + json(s.developed.z_min).dump());
+  }
+  if (!s.developed_z_max_given) plan.developed.z_max = min_height;
+
+  for (std::size_t p = 0; p < plan.points.size(); ++p)
+    for (int k = 0; k < s.seed_count; ++k) {
+      Realization r;
+      r.point = p;
+      r.seed_index = k;
+      r.seed = realizationSeed(s.seed_root, plan.points[p].point_id, k);
+      r.id = realizationId(plan.points[p].scene_hash, r.seed);
+      plan.realizations.push_back(r);
+    }
+  return plan;
+}
+
+}  // namespace riser::ensemble

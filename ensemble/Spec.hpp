@@ -1,0 +1,96 @@
+#pragma once
+//! A study spec (one JSON document) and its expansion into realizations. Validated once, at
+//! load: every error names the spec file and the JSON path, and every grid point's scene is
+//! resolved and range-checked before anything runs. Formats: docs/ENSEMBLE.md; ids and seeds:
+//! docs/DETERMINISM.md.
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace riser::ensemble {
+
+//! The paper's rule for the inlet count: N_IN = below for U < threshold, `from` for U >= threshold.
+struct InletCountRule {
+  bool enabled = true;
+  double threshold = 8.0;  // [m/s]
+  int below = 25;
+  int from = 50;
+};
+
+//! The developed region that analysis uses (passed through to index.json).
+struct Developed {
+  double t_discard = 0.0;  // [s]
+  double z_min = 0.0;      // [m]
+  double z_max = 0.0;      // [m]; 0 in the spec means "the channel height"
+};
+
+//! One key -> value assignment, dotted scene key (`gas.superficial_velocity`).
+using Assignment = std::pair<std::string, nlohmann::json>;
+
+struct StudySpec {
+  std::string origin;    //!< the spec file as given on the command line (prefixes messages)
+  std::string base_dir;  //!< directory relative scene paths are taken from
+  nlohmann::json raw;    //!< the document as given
+  std::string name;
+  nlohmann::json scene_user;  //!< the base scene document before resolution (built-in, file or inline)
+  std::string scene_origin;   //!< "paper", a path, or "inline"
+  std::vector<Assignment> set;
+  std::vector<std::pair<std::string, std::vector<nlohmann::json>>> grid;  //!< in file order
+  std::vector<std::string> point_keys;                                    //!< keys of `points`
+  std::vector<std::vector<Assignment>> points;
+  InletCountRule inlet_rule;
+  int seed_count = 1;
+  std::uint64_t seed_root = 0;
+  Developed developed;
+  bool developed_z_max_given = false;
+  nlohmann::json analysis = nlohmann::json::object();
+};
+
+struct Point {
+  std::string point_id;    //!< hex16 of the canonical grid coordinates (docs/DETERMINISM.md)
+  nlohmann::json values;   //!< grid key -> value, as resolved (5 and 5.0 are the same point)
+  nlohmann::json derived;  //!< keys set by derived rules, e.g. {"inlet.particles_per_step": 50}
+  nlohmann::json scene;    //!< the resolved scene
+  std::string scene_hash;  //!< riser::sceneHash(scene)
+};
+
+struct Realization {
+  std::string id;  //!< hex16(hashCombine(fnv1a64(scene_hash), seed))
+  std::size_t point = 0;
+  int seed_index = 0;
+  std::uint64_t seed = 0;  //!< < 2^63
+  std::string path() const { return "runs/" + id + ".h5"; }
+};
+
+struct Plan {
+  StudySpec spec;
+  std::vector<std::string> grid_keys;  //!< grid keys then point keys
+  std::vector<Point> points;
+  std::vector<Realization> realizations;
+  Developed developed;  //!< with z_max filled in
+  const Realization* find(const std::string& id) const;
+};
+
+//! Parse and check a spec document; throws riser::SceneError naming `origin` and the JSON path.
+StudySpec parseSpec(const nlohmann::ordered_json& doc, const std::string& origin, const std::string& base_dir);
+StudySpec loadSpec(const std::string& path);
+//! Expand to points and realizations; resolves and validates every point's scene.
+Plan expand(const StudySpec& spec);
+inline Plan loadPlan(const std::string& path) { return expand(loadSpec(path)); }
+
+//! Seed and id derivation (docs/DETERMINISM.md).
+std::string pointId(const nlohmann::json& values);
+std::uint64_t realizationSeed(std::uint64_t root, const std::string& point_id, int seed_index);
+std::string realizationId(const std::string& scene_hash, std::uint64_t seed);
+
+//! Every leaf key of the scene, dotted (`gas.superficial_velocity`); arrays are leaves.
+const std::vector<std::string>& sceneLeafKeys();
+//! The JSON pointer of a dotted key.
+std::string pointerOf(const std::string& dotted);
+//! "gas.superficial_velocity=5, particles.restitution=0.9" (for messages and listings).
+std::string describeValues(const nlohmann::json& values);
+
+}  // namespace riser::ensemble

@@ -1,0 +1,268 @@
+#include "ensemble/Study.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "core/util/Errors.hpp"
+#include "ensemble/Generate.hpp"
+#include "ensemble/Mpi.hpp"
+#include "ensemble/Results.hpp"
+#include "ensemble/Runner.hpp"
+#include "ensemble/Spec.hpp"
+
+namespace riser::ensemble {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Options {
+  std::string spec;
+  std::string results = "results";
+  std::string id;
+  std::string what;
+  int jobs = 1;
+  int max_parallel = 0;
+  bool mpi = false;
+  bool retry_failed = false;
+  bool quiet = false;
+  bool as_json = false;
+};
+
+std::string absolute(const std::string& p) { return fs::absolute(p).lexically_normal().string(); }
+
+std::string fmtSeconds(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  long t = std::lround(s);
+  char buf[32];
+  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  else std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
+  return buf;
+}
+
+int cmdPlan(const Options& o) {
+  Plan plan = loadPlan(o.spec);
+  StudyDir dir(o.results, plan.spec.name);
+  if (o.as_json) {
+    json j = indexJson(plan, std::vector<RealizationState>(plan.realizations.size()));
+    j.erase("counts");
+    j.erase("updated");
+    for (auto& r : j["realizations"]) r.erase("status");
+    std::cout << j.dump(1) << "\n";
+    return 0;
+  }
+  std::printf("study %s: %zu point%s x %d seed%s = %zu realizations -> %s\n", plan.spec.name.c_str(), plan.points.size(),
+              plan.points.size() == 1 ? "" : "s", plan.spec.seed_count, plan.spec.seed_count == 1 ? "" : "s",
+              plan.realizations.size(), dir.root.c_str());
+  std::printf("%-16s  %-16s  %5s  %-19s  %s\n", "id", "point_id", "seed#", "seed", "path | values");
+  for (auto& r : plan.realizations) {
+    auto& p = plan.points[r.point];
+    std::string derived = p.derived.empty() ? "" : " (derived: " + describeValues(p.derived) + ")";
+    std::printf("%-16s  %-16s  %5d  %-19llu  %s | %s%s\n", r.id.c_str(), p.point_id.c_str(), r.seed_index,
+                static_cast<unsigned long long>(r.seed), (dir.root + "/" + r.path()).c_str(),
+                describeValues(p.values).c_str(), derived.c_str());
+  }
+  return 0;
+}
+
+int cmdRun(const Options& o) {
+  if (o.mpi) return runMpi(o.spec, o.results, PoolOptions{o.jobs, o.retry_failed, o.quiet});
+  Plan plan = loadPlan(o.spec);
+  StudyDir dir(o.results, plan.spec.name);
+  return runLocal(plan, dir, PoolOptions{o.jobs, o.retry_failed, o.quiet}, riserExecutable());
+}
+
+int cmdStatus(const Options& o) {
+  Plan plan = loadPlan(o.spec);
+  StudyDir dir(o.results, plan.spec.name);
+  auto states = scanAll(plan, dir);
+  if (o.as_json) {
+    std::cout << indexJson(plan, states).dump(1) << "\n";
+    return 0;
+  }
+  std::size_t n[4] = {0, 0, 0, 0};
+  double wall = 0;
+  std::size_t walls = 0;
+  for (auto& s : states) {
+    ++n[static_cast<int>(s.status)];
+    if (s.status == Status::Done && s.wall_time >= 0) wall += s.wall_time, ++walls;
+  }
+  std::size_t done = n[static_cast<int>(Status::Done)], running = n[static_cast<int>(Status::Running)],
+              failed = n[static_cast<int>(Status::Failed)], missing = n[static_cast<int>(Status::Missing)];
+  std::printf("study %s: %zu realizations (%zu points x %d seeds) in %s\n", plan.spec.name.c_str(), states.size(),
+              plan.points.size(), plan.spec.seed_count, dir.root.c_str());
+  std::printf("  done %zu   running %zu   failed %zu   missing %zu\n", done, running, failed, missing);
+  for (std::size_t p = 0; p < plan.points.size(); ++p) {
+    std::size_t d = 0, t = 0;
+    for (std::size_t i = 0; i < states.size(); ++i)
+      if (plan.realizations[i].point == p) ++t, d += states[i].status == Status::Done;
+    std::printf("  %-16s %3zu/%-3zu %s\n", plan.points[p].point_id.c_str(), d, t, describeValues(plan.points[p].values).c_str());
+  }
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    auto& r = plan.realizations[i];
+    if (states[i].status == Status::Failed)
+      std::printf("  failed  %s (%s, seed #%d): %s\n", r.id.c_str(), describeValues(plan.points[r.point].values).c_str(),
+                  r.seed_index, states[i].error.c_str());
+    else if (states[i].status == Status::Running)
+      std::printf("  running %s (%s, seed #%d)\n", r.id.c_str(), describeValues(plan.points[r.point].values).c_str(),
+                  r.seed_index);
+  }
+  std::size_t left = missing + running;
+  if (left == 0) {
+    std::printf("  time left: 0:00%s\n", failed ? " (failed ones are retried only with --retry-failed)" : "");
+  } else if (walls == 0) {
+    std::printf("  time left: unknown (no realization done yet)\n");
+  } else {
+    double mean = wall / static_cast<double>(walls);
+    int jobs = o.jobs < 1 ? 1 : o.jobs;
+    std::printf("  time left: ~%s with %d job%s (mean %.2f s per realization over %zu done)\n",
+                fmtSeconds(mean * static_cast<double>(left) / jobs).c_str(), jobs, jobs == 1 ? "" : "s", mean, walls);
+  }
+  return 0;
+}
+
+GenerateContext context(const Options& o) { return {absolute(o.spec), absolute(o.results), riserExecutable()}; }
+
+int cmdMakefile(const Options& o) {
+  Plan plan = loadPlan(o.spec);
+  GenerateContext ctx = context(o);
+  StudyDir dir(ctx.results, plan.spec.name);
+  prepareDir(plan, dir);
+  auto states = scanAll(plan, dir);
+  std::string path = dir.root + "/Makefile.generated";
+  std::string text = makefileText(plan, dir, ctx, states);
+  std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << text;
+    if (!out) throw IoError(tmp + ": cannot write");
+  }
+  fs::rename(tmp, path);
+  writeIndex(plan, dir, states);
+  std::printf("%s\n", path.c_str());
+  return 0;
+}
+
+int cmdSlurm(const Options& o) {
+  Plan plan = loadPlan(o.spec);
+  GenerateContext ctx = context(o);
+  StudyDir dir(ctx.results, plan.spec.name);
+  prepareDir(plan, dir);
+  auto states = scanAll(plan, dir);
+  std::string path = dir.root + "/slurm.sh";
+  {
+    std::ofstream out(path, std::ios::trunc);
+    out << slurmText(plan, dir, ctx, states, o.max_parallel);
+    if (!out) throw IoError(path + ": cannot write");
+  }
+  fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
+  std::printf("%s\n", path.c_str());
+  return 0;
+}
+
+int cmdExec(const Options& o) {
+  Plan plan = loadPlan(o.spec);
+  StudyDir dir(o.results, plan.spec.name);
+  const Realization* r = plan.find(o.id);
+  if (!r)
+    throw SceneError("--id " + o.id + ": no such realization in study '" + plan.spec.name + "' (`riser study plan " +
+                     o.spec + "` lists them)");
+  auto index = static_cast<std::size_t>(r - plan.realizations.data());
+  prepareDir(plan, dir);
+  RealizationState st = scanOne(plan, *r, dir);
+  if (st.status == Status::Done) {
+    if (!o.quiet) std::fprintf(stderr, "riser study exec: %s is already done\n", r->id.c_str());
+    return 0;
+  }
+  if (st.status == Status::Running) {
+    std::fprintf(stderr, "riser study exec: %s is running in another process; not started twice\n", r->id.c_str());
+    return 1;
+  }
+  if (st.status == Status::Failed && !o.retry_failed) {
+    std::fprintf(stderr, "riser study exec: %s failed earlier: %s\n  (retry with --retry-failed; make: RETRY=1)\n",
+                 r->id.c_str(), st.error.c_str());
+    return 1;
+  }
+  st = runBlocking(plan, index, dir, riserExecutable());
+  rescanAndWriteIndex(plan, dir);
+  if (st.status != Status::Done) {
+    std::fprintf(stderr, "riser study exec: %s (%s, seed #%d) failed: %s\n", r->id.c_str(),
+                 describeValues(plan.points[r->point].values).c_str(), r->seed_index, st.error.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+int cmdSchema(const Options& o) {
+  if (o.what != "scene") throw SceneError("schema: expected 'scene', got '" + o.what + "'");
+  std::cout << sceneSchema().dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int studyMain(int argc, char** argv) {
+  CLI::App app{"Study specs -> realizations -> execution (local pool, make, MPI). See docs/ENSEMBLE.md.", "riser study"};
+  app.require_subcommand(1);
+  Options o;
+  auto addSpec = [&](CLI::App* c) {
+    c->add_option("spec", o.spec, "study spec (JSON)")->required();
+    c->add_option("--results", o.results, "results root; the study lives in RESULTS/<name>/")->capture_default_str();
+  };
+  auto* plan = app.add_subcommand("plan", "list the realizations: ids, seeds, paths (runs nothing)");
+  addSpec(plan);
+  plan->add_flag("--json", o.as_json, "print the plan as JSON");
+  auto* run = app.add_subcommand("run", "run every missing realization (local pool, or MPI with --mpi)");
+  addSpec(run);
+  run->add_option("--jobs,-j", o.jobs, "parallel realizations (local pool)")->check(CLI::PositiveNumber);
+  run->add_flag("--mpi", o.mpi, "use MPI: rank 0 hands out realizations to the other ranks");
+  run->add_flag("--retry-failed", o.retry_failed, "also rerun realizations that failed before");
+  run->add_flag("--quiet,-q", o.quiet, "no progress line");
+  auto* status = app.add_subcommand("status", "done / running / failed / missing and the time left");
+  addSpec(status);
+  status->add_flag("--json", o.as_json, "print the index as JSON");
+  status->add_option("--jobs,-j", o.jobs, "jobs assumed for the time estimate")->check(CLI::PositiveNumber);
+  auto* makefile = app.add_subcommand("makefile", "write RESULTS/<name>/Makefile.generated and print its path");
+  addSpec(makefile);
+  auto* exec = app.add_subcommand("exec", "run one realization (what make targets and Slurm tasks call)");
+  addSpec(exec);
+  exec->add_option("--id", o.id, "realization id (from `plan`)")->required();
+  exec->add_flag("--retry-failed", o.retry_failed, "run it even if it failed before");
+  exec->add_flag("--quiet,-q", o.quiet, "say nothing when it is already done");
+  auto* slurm = app.add_subcommand("slurm", "write RESULTS/<name>/slurm.sh, a job array over what is not done");
+  addSpec(slurm);
+  slurm->add_option("--max-parallel", o.max_parallel, "array throttle (%N); 0 = none");
+  auto* schema = app.add_subcommand("schema", "print a JSON Schema ('scene')");
+  schema->add_option("what", o.what, "scene")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    if (*plan) return cmdPlan(o);
+    if (*run) return cmdRun(o);
+    if (*status) return cmdStatus(o);
+    if (*makefile) return cmdMakefile(o);
+    if (*exec) return cmdExec(o);
+    if (*slurm) return cmdSlurm(o);
+    if (*schema) return cmdSchema(o);
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "riser study: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "riser study: %s\n", e.what());
+    return 1;
+  }
+  return 2;
+}
+
+}  // namespace riser::ensemble
