@@ -1,0 +1,89 @@
+#include "analysis/Analyze.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "analysis/Report.hpp"
+#include "analysis/Study.hpp"
+#include "core/util/Errors.hpp"
+
+namespace riser::analysis {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw SceneError(p.string() + ": cannot open");
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw SceneError(p.string() + ": not valid JSON: " + e.what());
+  }
+}
+
+}  // namespace
+
+int analyzeMain(int argc, char** argv) {
+  CLI::App app{"Analyse a study's realizations and write its report", "riser analyze"};
+  std::string specPath, resultsDir = "results";
+  bool quiet = false;
+  app.add_option("spec", specPath, "study spec (JSON); only its name (and analysis/developed) are read")->required();
+  app.add_option("--results", resultsDir, "results root directory (default: results)");
+  app.add_flag("--quiet", quiet, "no progress output");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  std::ostream nullStream(nullptr);
+  std::ostream& log = quiet ? nullStream : std::cerr;
+  try {
+    json spec = readJson(specPath);
+    if (!spec.is_object()) throw SceneError(specPath + ": expected a JSON object");
+    if (!spec.contains("name") || !spec["name"].is_string() || spec["name"].get<std::string>().empty())
+      throw SceneError(specPath + ": /name: missing or not a non-empty string");
+    const std::string name = spec["name"].get<std::string>();
+    if (name.find('/') != std::string::npos || name == "." || name == "..")
+      throw SceneError(specPath + ": /name: must be a plain directory name, got '" + name + "'");
+    fs::path studyDir = fs::path(resultsDir) / name;
+    fs::path indexPath = studyDir / "index.json";
+    if (!fs::exists(indexPath))
+      throw SceneError(indexPath.string() + ": no study index (run `riser study plan/run " + specPath + "` first)");
+    json index = readJson(indexPath);
+    if (!index.is_object()) throw SceneError(indexPath.string() + ": expected a JSON object");
+    // The index carries what the ensemble resolved; the spec is the fallback.
+    std::string aOrigin = indexPath.string(), dOrigin = indexPath.string();
+    json analysis = index.value("analysis", json(nullptr));
+    if (analysis.is_null() || (analysis.is_object() && analysis.empty() && spec.contains("analysis"))) {
+      analysis = spec.value("analysis", json(nullptr));
+      aOrigin = specPath;
+    }
+    json developed = index.value("developed", json(nullptr));
+    if (developed.is_null()) {
+      developed = spec.value("developed", json(nullptr));
+      dOrigin = specPath;
+    }
+    AnalysisSettings settings = parseSettings(json(nullptr), developed, dOrigin);
+    AnalysisSettings a = parseSettings(analysis, json(nullptr), aOrigin);
+    a.developed = settings.developed;
+    StudyResult result = analyzeStudy(studyDir.string(), index, a, log);
+    ReportOutcome out = writeReport(result, studyDir.string(), log);
+    std::cout << (fs::path(out.dir) / "report.html").string() << "\n";
+    return 0;
+  } catch (const SceneError& e) {
+    std::cerr << "riser analyze: bad input: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "riser analyze: error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace riser::analysis

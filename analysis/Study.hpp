@@ -1,0 +1,98 @@
+#pragma once
+//! A study's results directory (docs/STUDY_LAYOUT.md) -> per-realization metrics -> per-point
+//! statistics, pooled cluster histograms and the critical velocity per group of grid points.
+//! Reads index.json and the realization files only; never runs the simulator or the ensemble.
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/CriticalVelocity.hpp"
+#include "analysis/Metrics.hpp"
+#include "analysis/Settings.hpp"
+#include "analysis/Stats.hpp"
+
+namespace riser::analysis {
+
+struct IndexEntry {
+  std::string id, point_id, scene_hash, path, status, error;
+  int seed_index = 0;
+  long long seed = 0;
+  nlohmann::json values;
+};
+
+struct IncludedRealization {
+  IndexEntry entry;
+  RealizationMetrics metrics;
+  bool from_cache = false;
+  double velocity = 0.0;  //!< values[velocity_key], NaN when the key is not in the values
+  bool unstable = false;
+};
+
+struct ExcludedRealization {
+  IndexEntry entry;
+  std::string reason;
+};
+
+//! Mean, sd and intervals of one metric at one grid point.
+struct MetricSummary {
+  std::string name;
+  Summary s;
+};
+
+struct PointResult {
+  std::string point_id, scene_hash;
+  nlohmann::json values;
+  double velocity = 0.0;
+  std::size_t planned = 0;            //!< realizations of this point in the index
+  std::vector<std::size_t> members;   //!< indices into StudyResult::included
+  std::vector<MetricSummary> metrics;
+  double unstable_fraction = 0.0;
+  //! Pooled histograms: per bin the mean over realizations of clusters per snapshot, and its
+  //! standard error over realizations.
+  std::vector<double> size_mean, size_se, position_mean, position_se;
+  std::vector<long long> size_total, position_total;
+  std::optional<std::size_t> representative;  //!< lowest seed_index among members
+};
+
+struct GroupResult {
+  nlohmann::json fixed;               //!< values of the grid keys other than the velocity key
+  std::vector<std::size_t> points;    //!< indices into StudyResult::points
+  std::vector<CriticalVelocity> uc;   //!< hinge, logistic
+};
+
+struct StudyCounts {
+  std::size_t planned = 0, done = 0, failed = 0, missing = 0, running = 0, excluded = 0, included = 0,
+              from_cache = 0;
+};
+
+struct StudyResult {
+  std::string name, program_version;
+  AnalysisSettings settings;
+  std::vector<std::string> grid_keys;
+  bool velocity_in_grid = false;
+  StudyCounts counts;
+  std::vector<IncludedRealization> included;
+  std::vector<ExcludedRealization> excluded;
+  std::vector<IndexEntry> failed, not_done;  //!< failed runs; missing or still running
+  std::vector<PointResult> points;
+  std::vector<GroupResult> groups;
+  std::vector<std::string> warnings;
+  nlohmann::json toJson() const;
+};
+
+//! Parses index.json content; throws SceneError naming `origin` and the JSON path.
+std::vector<IndexEntry> parseIndexRealizations(const nlohmann::json& index, const std::string& origin);
+
+//! The whole study analysis; `studyDir` is results/<name>. Progress lines go to `log`.
+StudyResult analyzeStudy(const std::string& studyDir, const nlohmann::json& index, const AnalysisSettings& settings,
+                         std::ostream& log);
+
+//! Names of the per-point metrics, in table order.
+const std::vector<std::string>& pointMetricNames();
+//! The value of a named per-point metric for one realization.
+double metricValue(const RealizationMetrics& m, const std::string& name);
+
+}  // namespace riser::analysis

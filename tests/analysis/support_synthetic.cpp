@@ -1,0 +1,69 @@
+#include "support_synthetic.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <random>
+
+#include "core/io/H5.hpp"
+
+namespace synth {
+
+void writeRealization(const std::string& path, const Run& r) {
+  auto f = riser::h5::File::create(path);
+  f.writeAttribute("/", "scene", std::string("{\"synthetic\":true}"));
+  f.writeAttribute("/", "scene_hash", r.scene_hash);
+  f.writeAttribute("/", "seed", static_cast<std::int64_t>(r.seed));
+  f.writeAttribute("/", "version", std::string("test"));
+  f.writeAttribute("/", "status", r.status);
+  std::vector<double> st;
+  std::vector<std::int64_t> inj, dom, top, bot;
+  for (int k = 0; k <= 10; ++k) {
+    st.push_back(0.1 * k);
+    inj.push_back(100 * k);
+    dom.push_back(60 * k);
+    top.push_back(30 * k);
+    bot.push_back(10 * k + ((!r.mass_ok && k == 7) ? 1 : 0));
+  }
+  f.write("/series/time", st);
+  f.write("/series/injected", inj);
+  f.write("/series/particles_in_domain", dom);
+  f.write("/series/left_top", top);
+  f.write("/series/left_bottom", bot);
+  if (!r.with_fields) return;
+  f.ensureGroup("/fields");
+  f.writeAttribute("/fields", "width", r.width);
+  f.writeAttribute("/fields", "height", r.height);
+  f.writeAttribute("/fields", "ny", static_cast<std::int64_t>(r.ny));
+  f.writeAttribute("/fields", "nz", static_cast<std::int64_t>(r.nz));
+  f.createFrames("/fields/solid_fraction", r.nz, r.ny);
+  for (std::size_t t = 0; t < r.times.size(); ++t) {
+    std::vector<double> fr(static_cast<std::size_t>(r.nz) * r.ny);
+    for (int iz = 0; iz < r.nz; ++iz)
+      for (int iy = 0; iy < r.ny; ++iy) fr[iz * r.ny + iy] = r.field(static_cast<int>(t), iz, iy);
+    f.appendFrame("/fields/solid_fraction", fr);
+  }
+  f.write("/fields/time", r.times);
+}
+
+TempDir::TempDir() {
+  static std::atomic<int> n{0};
+  path = std::filesystem::temp_directory_path() /
+         ("riser-ana-test-" + std::to_string(getpid()) + "-" + std::to_string(n++));
+  std::filesystem::remove_all(path);
+  std::filesystem::create_directories(path);
+}
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path, ec);
+}
+
+std::vector<std::vector<double>> readField(const std::string& path) {
+  auto f = riser::h5::File::openRead(path);
+  auto dims = f.shape("/fields/solid_fraction");
+  std::vector<std::vector<double>> out;
+  for (hsize_t t = 0; t < dims[0]; ++t) out.push_back(f.readFrame("/fields/solid_fraction", t));
+  return out;
+}
+
+}  // namespace synth
