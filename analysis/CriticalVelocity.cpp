@@ -516,12 +516,30 @@ CriticalVelocity logisticCriticalVelocity(const std::vector<double>& u, const st
   r.estimate = l.u50;
   r.ci_lo = lo;
   r.ci_hi = hi;
-  char buf[256];
+  char buf[512];
   std::snprintf(buf, sizeof buf,
                 "transition supported: P(unstable) falls with U (LR = %.3g, p = %.2g) and crosses 1/2 inside the "
                 "sampled range",
                 l.lr_stat, l.p_value);
   r.decision = buf;
+  // Complete separation: every unstable realization lies below every stable one. Every resample is
+  // separated the same way, so the bootstrap collapses; the grid only resolves U_c to the gap.
+  double maxUnstable = -inf, minStable = inf;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    if (unstable[i]) maxUnstable = std::max(maxUnstable, u[i]);
+    else minStable = std::min(minStable, u[i]);
+  }
+  r.fit["separated"] = maxUnstable < minStable;
+  if (maxUnstable < minStable) {
+    r.ci_lo = maxUnstable;
+    r.ci_hi = minStable;
+    std::snprintf(buf, sizeof buf,
+                  "transition supported (LR = %.3g, p = %.2g), but the data are completely separated: every "
+                  "realization at U <= %g is unstable and every one at U >= %g stable, so the grid resolves U_c only "
+                  "to that gap, which is reported as the interval",
+                  l.lr_stat, l.p_value, maxUnstable, minStable);
+    r.decision = buf;
+  }
   return r;
 }
 

@@ -54,6 +54,8 @@ std::string valuesLabel(const json& v) {
   return s.empty() ? "(single point)" : s;
 }
 
+std::string groupLabel(const json& v) { return v.empty() ? "all points" : valuesLabel(v); }
+
 void writeText(const fs::path& p, const std::string& text) {
   fs::path tmp = p;
   tmp += ".tmp";
@@ -112,7 +114,7 @@ class Plotter {
       return;
     }
     std::ostringstream s;
-    s << "set terminal " << gp_.terminal() << " " << body.substr(0, body.find('\n')) << "\n";
+    s << "set terminal " << gp_.terminal() << " " << body.substr(0, body.find('\n')) << " noenhanced\n";
     s << "set output '" << out.string() << "'\n" << body.substr(body.find('\n') + 1) << "\nunset output\n";
     writeText(script, s.str());
     std::string err;
@@ -146,7 +148,7 @@ class Plotter {
     b << "size 900,600\n";
     b << "set xlabel 'superficial gas velocity U [m/s]'\nset ylabel '" << (rel ? "relative RMS of c (RMS / mean)" : "RMS of c")
       << "'\nset grid\nset key top right\n";
-    b << "set title \"RMS of the solid-concentration fluctuation, developed region (" << valuesLabel(g.fixed) << ")\"\n";
+    b << "set title \"RMS of the solid-concentration fluctuation, developed region (" << groupLabel(g.fixed) << ")\"\n";
     const auto& h = g.uc[0];
     const auto& l = g.uc[1];
     std::string extra;
@@ -167,7 +169,7 @@ class Plotter {
         << (h.supported ? "hinge fit, U_c (band: 95% CI)" : "hinge fit (not significant)") << "'";
     }
     if (l.supported) b << ", NaN with lines lc rgb '#c0504d' dt 2 lw 2 title 'logistic U_{1/2} (band: 95% CI)'";
-    run("rms_vs_u" + tag, "RMS of the solid-concentration fluctuation vs U (" + valuesLabel(g.fixed) +
+    run("rms_vs_u" + tag, "RMS of the solid-concentration fluctuation vs U (" + groupLabel(g.fixed) +
                                "): realizations (grey), means with 95 % Student-t intervals, the hinge fit, and U_c with its "
                                "bootstrap interval where the data support a transition.",
         b.str());
@@ -194,7 +196,7 @@ class Plotter {
     }
     b << ", 0.5 with lines dt 3 lc rgb 'gray' notitle";
     run("unstable_fraction" + tag, "Fraction of unstable realizations per grid point and the logistic fit (" +
-                                       valuesLabel(g.fixed) + ").",
+                                       groupLabel(g.fixed) + ").",
         b.str());
   }
 
@@ -276,18 +278,18 @@ class Plotter {
     const int n = static_cast<int>(fr.size());
     std::ostringstream b;
     b << "size " << std::max(420, 120 * n + 160) << ",900\n";
-    b << "set multiplot layout 1," << n << " title \"" << title << "\"\n";
+    b << "set multiplot layout 1," << n << " title \"" << title << " (colour: solid fraction)\" margins 0.06,0.86,0.08,0.9 spacing 0.02,0\n";
     b << "set palette defined (0 'white', 0.25 '#a0c4ff', 0.6 '#1f4e9e', 1 'black')\nset cbrange [0:" << cmax << "]\n";
     b << "set xrange [0:" << m.width * 1000 << "]\nset yrange [0:" << m.height << "]\nset xtics " << num(m.width * 1000 / 2, 3)
-      << " font ',8'\nset ytics font ',8'\nset lmargin 4\nset rmargin 1\nunset colorbox\nset xlabel 'y [mm]' font ',8'\n";
+      << " font ',8'\nset ytics font ',8'\nunset colorbox\nset xlabel 'y [mm]' font ',8'\n";
     const double dy = m.width * 1000 / m.ny, dz = m.height / m.nz;
     for (int k = 0; k < n; ++k) {
       fs::path f = data_ / (prefix + std::to_string(k) + ".dat");
       writeMatrix(f, fr[k], m.nz, m.ny);
-      if (k == n - 1) b << "set colorbox user origin graph 1.02, graph 0.3 size 0.02,0.4\nset rmargin 9\n";
+      if (k == n - 1) b << "set colorbox user origin screen 0.9, screen 0.3 size screen 0.025, screen 0.4\n";
       b << "set title \"" << titles[k] << "\" font ',9'\n";
       if (k == 0) b << "set ylabel 'z [m]' font ',8'\n";
-      else b << "unset ylabel\n";
+      else b << "unset ylabel\nset format y ''\n";
       b << "plot '" << f.string() << "' matrix using (($1+0.5)*" << dy << "):(($2+0.5)*" << dz << "):3 with image notitle\n";
     }
     b << "unset multiplot";
@@ -484,9 +486,9 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
     for (const auto& g : r.groups)
       for (const auto& u : g.uc) {
         std::string est = u.supported && u.estimate ? num(*u.estimate) : "none";
-        md << "| " << valuesLabel(g.fixed) << " | " << u.method << " | " << est << " | " << ciUc(u) << " | " << u.decision
+        md << "| " << groupLabel(g.fixed) << " | " << u.method << " | " << est << " | " << ciUc(u) << " | " << u.decision
            << " |\n";
-        html << "<tr><td>" << htmlEscape(valuesLabel(g.fixed)) << "</td><td>" << u.method << "</td><td>" << est
+        html << "<tr><td>" << htmlEscape(groupLabel(g.fixed)) << "</td><td>" << u.method << "</td><td>" << est
              << "</td><td>" << ciUc(u) << "</td><td" << (u.supported ? "" : " class=\"no\"") << ">"
              << htmlEscape(u.decision) << "</td></tr>\n";
       }

@@ -1,0 +1,301 @@
+// A synthetic study in the layout of docs/STUDY_LAYOUT.md through analyzeMain: report files,
+// images referenced by the HTML, corrupt/foreign/failed realizations listed and never averaged,
+// every per-point number recomputed from the realizations, bad input exit codes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/Analyze.hpp"
+#include "analysis/Stats.hpp"
+#include "core/util/Hash.hpp"
+#include "support_synthetic.hpp"
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<double> kVelocities = {4.0, 5.0, 6.0, 7.0, 8.0, 9.0};
+const int kSeeds = 4;
+
+double amplitude(double u) { return u < 6.0 ? 0.3 + 0.25 * (6.0 - u) : 0.3 - 0.01 * (u - 6.0); }
+
+struct Study {
+  fs::path root, dir, spec;
+  std::set<std::string> corrupt;  // ids that must be excluded
+};
+
+int runAnalyze(const std::vector<std::string>& args) {
+  std::vector<std::string> a = {"analyze"};
+  a.insert(a.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& s : a) argv.push_back(s.data());
+  return riser::analysis::analyzeMain(static_cast<int>(argv.size()), argv.data());
+}
+
+Study makeStudy(const fs::path& root) {
+  Study s;
+  s.root = root;
+  s.dir = root / "demo";
+  fs::create_directories(s.dir / "runs");
+  s.spec = root / "demo.json";
+  json spec = {{"name", "demo"}};
+  std::ofstream(s.spec) << spec.dump();
+  json index = {{"name", "demo"},
+                {"program_version", "test"},
+                {"developed", {{"t_discard", 0.2}, {"z_min", 0.4}, {"z_max", 1.8}}},
+                {"analysis",
+                 {{"unstable", {{"metric", "rms_relative"}, {"threshold", 0.5}}},
+                  {"cluster", {{"threshold_factor", 1.3}}},
+                  {"bootstrap", {{"resamples", 400}, {"uc_resamples", 300}, {"seed", 5}}}}},
+                {"grid_keys", {"gas.superficial_velocity"}},
+                {"points", json::array()},
+                {"realizations", json::array()}};
+  riser::analysis::Rng rng(99);
+  for (std::size_t k = 0; k < kVelocities.size(); ++k) {
+    double u = kVelocities[k];
+    std::string pid = riser::hex16(riser::fnv1a64("p" + std::to_string(k)));
+    std::string sh = riser::hex16(riser::fnv1a64("scene" + std::to_string(k)));
+    index["points"].push_back({{"point_id", pid}, {"values", {{"gas.superficial_velocity", u}}}, {"scene_hash", sh}});
+    for (int si = 0; si < kSeeds + 1; ++si) {
+      std::string id = riser::hex16(riser::fnv1a64(pid + std::to_string(si)));
+      long long seed = 1000 + 10 * static_cast<long long>(k) + si;
+      json e = {{"id", id}, {"point_id", pid}, {"seed_index", si}, {"seed", seed},
+                {"values", {{"gas.superficial_velocity", u}}}, {"scene_hash", sh},
+                {"path", "runs/" + id + ".h5"}, {"status", "done"}};
+      synth::Run r;
+      r.ny = 10;
+      r.nz = 40;
+      r.scene_hash = sh;
+      r.seed = seed;
+      for (int t = 0; t <= 12; ++t) r.times.push_back(0.05 * t);
+      double a = std::max(0.05, amplitude(u) + rng.gaussian(0.03));
+      // Per-cell noise of relative amplitude a plus a dense wall strand that drifts down.
+      std::vector<double> noise(13 * 40 * 10);
+      for (auto& v : noise) v = rng.uniform() * 2 - 1;
+      r.field = [a, noise](int t, int iz, int iy) {
+        double c = 0.02 * (1 + a * 1.7 * noise[(t * 40 + iz) * 10 + iy]);
+        if (iy < 2 && iz >= 20 - t && iz < 28 - t) c += 0.02 * a;
+        return c;
+      };
+      // Seed index kSeeds of some points is broken in a different way each.
+      if (si == kSeeds) {
+        if (k == 0) { r.scene_hash = "ffffffffffffffff"; s.corrupt.insert(id); }   // foreign file
+        else if (k == 1) { r.status = "failed"; s.corrupt.insert(id); }          // not complete
+        else if (k == 2) { r.with_fields = false; s.corrupt.insert(id); }        // missing dataset
+        else if (k == 3) { s.corrupt.insert(id); }                               // truncated below
+        else if (k == 4) { e["status"] = "failed"; e["error"] = "SolverError: boom"; }
+        else { e["status"] = "missing"; }
+      }
+      if (e["status"] == "done") {
+        synth::writeRealization((s.dir / e["path"].get<std::string>()).string(), r);
+        if (k == 3 && si == kSeeds) {
+          fs::path p = s.dir / e["path"].get<std::string>();
+          fs::resize_file(p, fs::file_size(p) / 3);
+        }
+      }
+      index["realizations"].push_back(e);
+    }
+  }
+  std::ofstream(s.dir / "index.json") << index.dump(1);
+  return s;
+}
+
+json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+double recomputeRms(const fs::path& file, bool relative) {
+  // Independent of the library: straight from the HDF5 frames and the developed region.
+  auto frames = synth::readField(file.string());
+  std::vector<double> times;
+  for (int t = 0; t <= 12; ++t) times.push_back(0.05 * t);
+  double sum = 0, n = 0;
+  std::vector<const std::vector<double>*> used;
+  for (std::size_t t = 0; t < frames.size(); ++t)
+    if (times[t] >= 0.2 - 1e-12) used.push_back(&frames[t]);
+  auto inside = [](int iz) { double z = (iz + 0.5) * 0.05; return z >= 0.4 && z <= 1.8; };
+  for (auto* f : used)
+    for (int iz = 0; iz < 40; ++iz)
+      if (inside(iz))
+        for (int iy = 0; iy < 10; ++iy) { sum += (*f)[iz * 10 + iy]; n += 1; }
+  double m = sum / n, ss = 0;
+  for (auto* f : used)
+    for (int iz = 0; iz < 40; ++iz)
+      if (inside(iz))
+        for (int iy = 0; iy < 10; ++iy) ss += ((*f)[iz * 10 + iy] - m) * ((*f)[iz * 10 + iy] - m);
+  double rms = std::sqrt(ss / n);
+  return relative ? rms / m : rms;
+}
+
+}  // namespace
+
+TEST(Report, SyntheticStudyEndToEnd) {
+  synth::TempDir tmp;
+  Study s = makeStudy(tmp.path);
+  ASSERT_EQ(runAnalyze({s.spec.string(), "--results", s.root.string(), "--quiet"}), 0);
+  fs::path rep = s.dir / "report";
+  for (const char* f : {"report.md", "report.html", "report.json"}) EXPECT_TRUE(fs::exists(rep / f)) << f;
+
+  // The HTML opens with its images: every <img src> exists beside it and is a PNG.
+  std::ifstream hin(rep / "report.html");
+  std::string html((std::istreambuf_iterator<char>(hin)), {});
+  std::regex img("<img src=\"([^\"]+)\"");
+  int images = 0;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), img); it != std::sregex_iterator(); ++it) {
+    fs::path p = rep / (*it)[1].str();
+    ASSERT_TRUE(fs::exists(p)) << p;
+    std::ifstream png(p, std::ios::binary);
+    char sig[4] = {};
+    png.read(sig, 4);
+    EXPECT_EQ(std::string(sig + 1, 3), "PNG") << p;
+    ++images;
+  }
+  json j = readJson(rep / "report.json");
+  if (j["gnuplot"]["available"].get<bool>()) {
+    EXPECT_GE(images, 6);  // rms_vs_u, unstable_fraction, 2 histograms, snapshots, sequence
+    for (const char* f : {"rms_vs_u.png", "cluster_sizes.png", "snapshots.png", "sequence.png"})
+      EXPECT_TRUE(fs::exists(rep / f)) << f;
+  } else {
+    EXPECT_NE(html.find("No plots: gnuplot"), std::string::npos);
+  }
+
+  // Counts: 6 x 5 planned; one foreign, one failed-status file, one without fields, one truncated
+  // (excluded); one failed run, one missing.
+  EXPECT_EQ(j["counts"]["planned"], 30);
+  EXPECT_EQ(j["counts"]["excluded"], 4);
+  EXPECT_EQ(j["counts"]["failed"], 1);
+  EXPECT_EQ(j["counts"]["missing"], 1);
+  EXPECT_EQ(j["counts"]["included"], 24);
+  std::set<std::string> excluded;
+  for (const auto& e : j["excluded"]) {
+    excluded.insert(e["id"].get<std::string>());
+    EXPECT_FALSE(e["reason"].get<std::string>().empty());
+  }
+  EXPECT_EQ(excluded, s.corrupt);
+  bool sawHash = false;
+  for (const auto& e : j["excluded"])
+    if (e["reason"].get<std::string>().find("scene_hash") != std::string::npos) sawHash = true;
+  EXPECT_TRUE(sawHash);
+  std::ifstream min(rep / "report.md");
+  std::string md((std::istreambuf_iterator<char>(min)), {});
+  EXPECT_NE(md.find("4 excluded"), std::string::npos);
+  EXPECT_NE(md.find("1 failed"), std::string::npos);
+  EXPECT_NE(md.find("1 missing"), std::string::npos);
+  for (const auto& id : s.corrupt) EXPECT_NE(md.find(id), std::string::npos) << id;
+
+  // Traceability: each realization's RMS from the raw file, each point's mean/sd/t-interval from
+  // the realizations listed for it, and no excluded id among them.
+  std::map<std::string, json> byId;
+  for (const auto& r : j["realizations"]) {
+    std::string id = r["id"];
+    byId[id] = r;
+    EXPECT_FALSE(excluded.count(id));
+    double rms = recomputeRms(s.dir / r["path"].get<std::string>(), false);
+    EXPECT_NEAR(r["metrics"]["rms_abs"].get<double>(), rms, 1e-12 * std::max(1.0, rms));
+    EXPECT_NEAR(r["metrics"]["rms_rel"].get<double>(), recomputeRms(s.dir / r["path"].get<std::string>(), true), 1e-10);
+  }
+  ASSERT_EQ(j["points"].size(), kVelocities.size());
+  for (const auto& p : j["points"]) {
+    std::vector<double> x;
+    for (const auto& id : p["realizations"]) {
+      ASSERT_TRUE(byId.count(id.get<std::string>()));
+      x.push_back(byId[id]["metrics"]["rms_abs"].get<double>());
+    }
+    EXPECT_EQ(x.size(), 4u);
+    const auto& m = p["metrics"]["rms_abs"];
+    EXPECT_EQ(m["n"], x.size());
+    EXPECT_NEAR(m["mean"].get<double>(), riser::analysis::mean(x), 1e-14);
+    EXPECT_NEAR(m["sd"].get<double>(), riser::analysis::sampleSd(x), 1e-14);
+    auto t = riser::analysis::studentInterval(x, 0.95);
+    EXPECT_NEAR(m["t_ci"][0].get<double>(), t->lo, 1e-14);
+    EXPECT_NEAR(m["t_ci"][1].get<double>(), t->hi, 1e-14);
+    EXPECT_LE(m["bootstrap_ci"][0].get<double>(), m["mean"].get<double>());
+    EXPECT_GE(m["bootstrap_ci"][1].get<double>(), m["mean"].get<double>());
+    // Pooled histogram: totals are the sums of the realizations' bins.
+    for (int b = 0; b < 12; ++b) {
+      long long tot = 0;
+      for (const auto& id : p["realizations"]) tot += byId[id]["metrics"]["clusters"]["size_hist"][b].get<long long>();
+      EXPECT_EQ(p["cluster_size_histogram"]["total"][b].get<long long>(), tot);
+    }
+    int unstable = 0;
+    for (const auto& id : p["realizations"]) unstable += byId[id]["unstable"].get<bool>() ? 1 : 0;
+    EXPECT_NEAR(p["unstable_fraction"].get<double>(), unstable / 4.0, 1e-15);
+  }
+  // The synthetic transition sits at U = 6 with rel. RMS ~ amplitude: the hinge must find it.
+  ASSERT_EQ(j["groups"].size(), 1u);
+  const auto& hinge = j["groups"][0]["critical_velocity"][0];
+  EXPECT_EQ(hinge["method"], "hinge");
+  EXPECT_TRUE(hinge["supported"].get<bool>()) << hinge["decision"];
+  EXPECT_NEAR(hinge["estimate"].get<double>(), 6.0, 0.5);
+
+  // Second run: metrics come from the cache and the numbers are identical.
+  ASSERT_EQ(runAnalyze({s.spec.string(), "--results", s.root.string(), "--quiet"}), 0);
+  json j2 = readJson(rep / "report.json");
+  EXPECT_EQ(j2["counts"]["metrics_from_cache"], 24);
+  EXPECT_EQ(j2["points"], j["points"]);
+  EXPECT_EQ(j2["groups"], j["groups"]);
+}
+
+TEST(Report, NoGnuplotIsReportedNotFatal) {
+  synth::TempDir tmp;
+  Study s = makeStudy(tmp.path);
+  setenv("RISER_GNUPLOT", "/nonexistent/gnuplot", 1);
+  int rc = runAnalyze({s.spec.string(), "--results", s.root.string(), "--quiet"});
+  unsetenv("RISER_GNUPLOT");
+  ASSERT_EQ(rc, 0);
+  std::ifstream hin(s.dir / "report" / "report.html");
+  std::string html((std::istreambuf_iterator<char>(hin)), {});
+  EXPECT_EQ(html.find("<img"), std::string::npos);
+  EXPECT_NE(html.find("No plots: gnuplot not found"), std::string::npos);
+}
+
+TEST(Report, NoTransitionIsSaidNotNumbered) {
+  synth::TempDir tmp;
+  Study s = makeStudy(tmp.path);
+  // Threshold above every realization: all stable; logistic must say so and give no number.
+  json idx = readJson(s.dir / "index.json");
+  idx["analysis"]["unstable"]["threshold"] = 100.0;
+  std::ofstream(s.dir / "index.json") << idx.dump();
+  ASSERT_EQ(runAnalyze({s.spec.string(), "--results", s.root.string(), "--quiet"}), 0);
+  json j = readJson(s.dir / "report" / "report.json");
+  const auto& lg = j["groups"][0]["critical_velocity"][1];
+  EXPECT_EQ(lg["method"], "logistic");
+  EXPECT_FALSE(lg["supported"].get<bool>());
+  EXPECT_TRUE(lg["estimate"].is_null());
+  EXPECT_NE(lg["decision"].get<std::string>().find("are stable"), std::string::npos);
+}
+
+TEST(Report, BadInputExitsTwo) {
+  synth::TempDir tmp;
+  Study s = makeStudy(tmp.path);
+  EXPECT_EQ(runAnalyze({(tmp.path / "nope.json").string()}), 2);
+  std::ofstream(tmp.path / "noname.json") << "{}";
+  EXPECT_EQ(runAnalyze({(tmp.path / "noname.json").string(), "--results", s.root.string()}), 2);
+  std::ofstream(tmp.path / "other.json") << R"({"name": "other"})";
+  EXPECT_EQ(runAnalyze({(tmp.path / "other.json").string(), "--results", s.root.string()}), 2);  // no index
+  json idx = readJson(s.dir / "index.json");
+  idx["analysis"]["cluster"]["conectivity"] = 4;
+  std::ofstream(s.dir / "index.json") << idx.dump();
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(runAnalyze({s.spec.string(), "--results", s.root.string()}), 2);
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("/analysis/cluster/conectivity"), std::string::npos) << err;
+  EXPECT_NE(err.find("index.json"), std::string::npos) << err;
+  idx["analysis"]["cluster"].erase("conectivity");
+  idx["realizations"][0].erase("path");
+  std::ofstream(s.dir / "index.json") << idx.dump();
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(runAnalyze({s.spec.string(), "--results", s.root.string()}), 2);
+  err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("/realizations/0/path"), std::string::npos) << err;
+  EXPECT_EQ(runAnalyze({"--bogus"}), 2);
+}
