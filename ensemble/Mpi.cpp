@@ -95,7 +95,7 @@ int manager(const Plan& plan, const StudyDir& dir, const PoolOptions& opt, int w
   return summarize(plan, dir, states, opt.quiet);
 }
 
-int worker(const Plan& plan, const StudyDir& dir, const std::string& exe) {
+int worker(const Plan& plan, const StudyDir& dir, const std::string& exe, int rank) {
   int msg[2] = {-1, 0};
   for (;;) {
     MPI_Send(msg, 2, MPI_INT, 0, kTagRequest, MPI_COMM_WORLD);
@@ -107,7 +107,7 @@ int worker(const Plan& plan, const StudyDir& dir, const std::string& exe) {
     if (task < 0) return 0;
     RealizationState rs;
     try {
-      rs = runBlocking(plan, static_cast<std::size_t>(task), dir, exe);
+      rs = runBlocking(plan, static_cast<std::size_t>(task), dir, exe, nlohmann::json{{"mpi_rank", rank}});
     } catch (const std::exception& e) {
       // Could not even start (fork, disk): the manager records it as failed from the message.
       std::fprintf(stderr, "riser study (MPI worker): %s\n", e.what());
@@ -139,7 +139,7 @@ int runMpi(const std::string& spec_path, const std::string& results, const PoolO
     } else if (rank == 0) {
       code = manager(plan, dir, opt, size - 1);
     } else {
-      code = worker(plan, dir, exe);
+      code = worker(plan, dir, exe, rank);
     }
   } catch (const SceneError& e) {
     if (rank == 0) std::fprintf(stderr, "riser study: %s\n", e.what());

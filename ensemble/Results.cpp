@@ -82,9 +82,24 @@ json readJsonOrNull(const std::string& path) {
   }
 }
 
-static bool processAlive(long pid) {
+// Alive and still the run of this realization: a zombie (a reaper-less PID 1 in containers
+// leaves killed children unreaped) is dead, and a reused pid runs some other command.
+static bool processAlive(long pid, const std::string& id) {
   if (pid <= 0) return false;
-  return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+  if (!(kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM)) return false;
+  std::string proc = "/proc/" + std::to_string(pid);
+  std::ifstream stat(proc + "/stat");
+  std::string line;
+  if (std::getline(stat, line)) {
+    auto close = line.rfind(')');
+    if (close != std::string::npos && close + 2 < line.size() && (line[close + 2] == 'Z' || line[close + 2] == 'X'))
+      return false;
+  }
+  std::ifstream cmd(proc + "/cmdline", std::ios::binary);
+  if (!cmd) return true;  // no /proc: trust kill()
+  std::stringstream ss;
+  ss << cmd.rdbuf();
+  return ss.str().find(id) != std::string::npos;
 }
 
 RealizationState scanOne(const Plan& plan, const Realization& r, const StudyDir& dir) {
@@ -117,7 +132,7 @@ RealizationState scanOne(const Plan& plan, const Realization& r, const StudyDir&
     bool fresh = ::stat(dir.record(r.id).c_str(), &sb) == 0 &&
                  std::difftime(std::time(nullptr), sb.st_mtime) < kStaleSeconds;
     bool here = rec.value("host", "") == hostName();
-    if (fresh && (!here || processAlive(rec.value("pid", 0L)))) st.status = Status::Running;
+    if (fresh && (!here || processAlive(rec.value("pid", 0L), r.id))) st.status = Status::Running;
   }
   return st;
 }

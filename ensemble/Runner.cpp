@@ -85,7 +85,7 @@ std::string verifyResult(const std::string& path, const std::string& scene_hash,
 
 }  // namespace
 
-Launch launch(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe) {
+Launch launch(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe, const json& extra) {
   const Realization& r = plan.realizations[index];
   const Point& p = plan.points[r.point];
   Launch l;
@@ -115,6 +115,7 @@ Launch launch(const Plan& plan, std::size_t index, const StudyDir& dir, const st
               {"command", args},
               {"status", "running"}};
   if (!p.derived.empty()) l.record["derived"] = p.derived;
+  l.record.update(extra);
   if (old.is_object() && old.value("status", "") == "failed") l.record["previous_error"] = old.value("error", "");
 
   std::vector<char*> argv;
@@ -198,8 +199,9 @@ RealizationState finish(const Plan& plan, Launch& l, int ws, const StudyDir& dir
   return st;
 }
 
-RealizationState runBlocking(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe) {
-  Launch l = launch(plan, index, dir, exe);
+RealizationState runBlocking(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe,
+                             const json& extra) {
+  Launch l = launch(plan, index, dir, exe, extra);
   int ws = 0;
   for (;;) {
     pid_t w = waitpid(l.pid, &ws, WNOHANG);

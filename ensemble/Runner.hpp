@@ -27,7 +27,8 @@ struct Launch {
 //! `riser run SCENE --seed S --out runs/<id>.h5 --quiet` with stdout/stderr to runs/<id>.log.
 //! The child gets SIGKILL if this process dies (PR_SET_PDEATHSIG), so a killed runner leaves no
 //! orphan that would later finish a file nobody records.
-Launch launch(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe);
+Launch launch(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe,
+              const nlohmann::json& extra = nlohmann::json::object());
 //! Verifies the result after the child exited (wait status from waitpid) and writes the final
 //! record: done only when exit 0, runs/<id>.h5 exists with status "complete" and the expected
 //! scene_hash and seed; otherwise failed with the error (from the log or the check).
@@ -35,7 +36,9 @@ RealizationState finish(const Plan& plan, Launch& l, int wait_status, const Stud
 //! Touches the record so other processes see it is alive.
 void heartbeat(const StudyDir& dir, Launch& l);
 //! launch + wait (with heartbeats) + finish.
-RealizationState runBlocking(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe);
+//! `extra` is merged into the record (the MPI worker adds its rank).
+RealizationState runBlocking(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe,
+                             const nlohmann::json& extra = nlohmann::json::object());
 
 //! Live progress line on stderr (\r-refreshed on a terminal, one line per event otherwise).
 class Progress {

@@ -215,8 +215,14 @@ TEST(Plan, ErrorsNameThePathAndWhatWasExpected) {
   EXPECT_EQ(errorOf(R"({"name": "d", "scene": "paper", "grid": {"particles.restitution": [0.9, 1.3]}})"),
             "t.json: /grid/particles.restitution/1: expected a number in [0, 1], got 1.3 "
             "(scene /particles/restitution; point particles.restitution=1.3)");
-  EXPECT_NE(errorOf(R"({"name": "d", "scene": "paper", "set": {"geometry.cells": [20, 10000]}})").find("t.json: point"),
+  EXPECT_NE(errorOf(R"({"name": "d", "scene": "paper", "set": {"geometry.cells": [20, 10000]}})")
+                .find("t.json: /set/geometry.cells: cells of "),
             std::string::npos);
+  // A check across fields that no assignment of the spec names: the point and the scene path.
+  EXPECT_NE(errorOf(R"({"name": "d", "scene": "paper", "grid": {"particles.diameter": [0.0005, 0.09]}})")
+                .find("t.json: point particles.diameter=0.09: /geometry/width: expected a width larger than"),
+            std::string::npos)
+      << errorOf(R"({"name": "d", "scene": "paper", "grid": {"particles.diameter": [0.0005, 0.09]}})");
   // Top-level keys, seeds, developed region, names.
   EXPECT_EQ(errorOf(R"({"name": "d", "scene": "paper", "seed": {"count": 2}})"),
             "t.json: /seed: unknown key (did you mean 'seeds'?); allowed here: name, description, scene, set, grid, "
@@ -250,7 +256,10 @@ TEST(Plan, ShippedStudiesAllExpand) {
     Plan p;
     ASSERT_NO_THROW(p = loadPlan(e.path().string()));
     auto it = expected.find(e.path().filename().string());
-    if (it != expected.end()) EXPECT_EQ(p.realizations.size(), it->second), ++seen;
+    if (it != expected.end()) {
+      EXPECT_EQ(p.realizations.size(), it->second);
+      ++seen;
+    }
   }
   EXPECT_EQ(seen, expected.size());
   Plan fig4 = loadPlan(RISER_SOURCE_DIR "/studies/fig4_velocity.json");

@@ -1,0 +1,200 @@
+#pragma once
+// Helpers for the ensemble tests that drive the real `riser` executable (RISER_BIN) on tiny scenes.
+#include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace ens_test {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+//! A scratch directory removed at the end (kept when RISER_KEEP_SCRATCH is set).
+struct Scratch {
+  fs::path dir;
+  explicit Scratch(const std::string& name) {
+    dir = fs::temp_directory_path() / ("riser-ens-" + name + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~Scratch() {
+    if (!std::getenv("RISER_KEEP_SCRATCH")) fs::remove_all(dir);
+  }
+  std::string path(const std::string& rel) const { return (dir / rel).string(); }
+};
+
+struct Result {
+  int rc = -1;
+  std::string out;  // stdout and stderr together
+};
+
+//! Runs a shell command line, capturing stdout+stderr.
+inline Result sh(const std::string& cmd) {
+  Result r;
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  int st = ::pclose(p);
+  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  return r;
+}
+
+inline std::string q(const std::string& s) { return "'" + s + "'"; }
+inline std::string riser() { return q(RISER_BIN); }
+
+//! A tiny study: the paper's riser on a 4 x 20 grid with a uniform gas, `t_end` seconds.
+inline json tinySpec(const std::string& name, double t_end, std::vector<double> u, int seeds, int root = 11) {
+  return {{"name", name},
+          {"scene", "paper"},
+          {"set",
+           {{"geometry.cells", {4, 20}},
+            {"gas.model", "uniform"},
+            {"gas.uniform_velocity", {0.0, 5.0}},
+            {"run.t_end", t_end},
+            {"output.field_interval", 0.01}}},
+          {"grid", {{"gas.superficial_velocity", u}}},
+          {"seeds", {{"count", seeds}, {"root", root}}},
+          {"developed", {{"t_discard", 0.0}, {"z_min", 0.0}, {"z_max", 2.0}}}};
+}
+
+inline std::string writeSpec(const Scratch& s, const std::string& file, const json& spec) {
+  std::string p = s.path(file);
+  std::ofstream(p) << spec.dump(1);
+  return p;
+}
+
+inline json readJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  try {
+    return json::parse(in);
+  } catch (...) {
+    return nullptr;
+  }
+}
+
+//! Lines of `text` containing `needle`.
+inline std::vector<std::string> linesWith(const std::string& text, const std::string& needle) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string line;
+  while (std::getline(ss, line))
+    if (line.find(needle) != std::string::npos) out.push_back(line);
+  return out;
+}
+
+// ---- bitwise comparison of every dataset of two HDF5 files --------------------------------
+
+inline herr_t collectNames(hid_t, const char* name, const H5L_info_t*, void* data) {
+  static_cast<std::vector<std::string>*>(data)->push_back(name);
+  return 0;
+}
+
+//! The stored bytes of every dataset, by path (variable-length strings as their text).
+inline std::map<std::string, std::string> datasetBytes(const std::string& path) {
+  std::map<std::string, std::string> out;
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return out;
+  std::vector<std::string> names;
+  H5Lvisit(f, H5_INDEX_NAME, H5_ITER_INC, collectNames, &names);
+  for (auto& n : names) {
+    hid_t o = H5Oopen(f, n.c_str(), H5P_DEFAULT);
+    if (o < 0) continue;
+    if (H5Iget_type(o) == H5I_DATASET) {
+      hid_t t = H5Dget_type(o), sp = H5Dget_space(o);
+      hssize_t count = H5Sget_simple_extent_npoints(sp);
+      std::string bytes;
+      if (H5Tget_class(t) == H5T_STRING && H5Tis_variable_str(t) > 0) {
+        std::vector<char*> v(static_cast<std::size_t>(count));
+        hid_t mt = H5Tcopy(H5T_C_S1);
+        H5Tset_size(mt, H5T_VARIABLE);
+        if (count > 0 && H5Dread(o, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0) {
+          for (auto* c : v) bytes += std::string(c ? c : "") + '\0';
+          H5Dvlen_reclaim(mt, sp, H5P_DEFAULT, v.data());
+        }
+        H5Tclose(mt);
+      } else {
+        bytes.resize(static_cast<std::size_t>(count) * H5Tget_size(t));
+        if (count > 0) H5Dread(o, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data());
+      }
+      out["/" + n] = bytes;
+      H5Tclose(t);
+      H5Sclose(sp);
+    }
+    H5Oclose(o);
+  }
+  H5Fclose(f);
+  return out;
+}
+
+//! "" when both files hold the same datasets with identical bytes; else what differs.
+inline std::string compareDatasets(const std::string& a, const std::string& b) {
+  auto da = datasetBytes(a), db = datasetBytes(b);
+  if (da.empty()) return a + ": no datasets (or unreadable)";
+  if (db.empty()) return b + ": no datasets (or unreadable)";
+  std::string diff;
+  for (auto& [k, v] : da) {
+    auto it = db.find(k);
+    if (it == db.end()) diff += k + " only in " + a + "; ";
+    else if (it->second != v) diff += k + " differs; ";
+  }
+  for (auto& [k, v] : db)
+    if (!da.count(k)) diff += k + " only in " + b + "; ";
+  return diff;
+}
+
+//! Compares every realization of two result directories of the same study.
+inline std::string compareStudies(const std::string& dirA, const std::string& dirB, const json& index) {
+  std::string diff;
+  for (auto& r : index["realizations"]) {
+    std::string rel = r["path"].get<std::string>();
+    std::string d = compareDatasets(dirA + "/" + rel, dirB + "/" + rel);
+    if (!d.empty()) diff += rel + ": " + d + "\n";
+  }
+  return diff;
+}
+
+//! Starts a command (argv) in the background; returns its pid.
+inline pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
+  pid_t pid = fork();
+  if (pid == 0) {
+    std::FILE* f = std::freopen(log.c_str(), "w", stderr);
+    (void)f;
+    dup2(2, 1);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+inline std::size_t countFiles(const std::string& dir, const std::string& suffix) {
+  std::size_t n = 0;
+  std::error_code ec;
+  for (auto& e : fs::directory_iterator(dir, ec)) {
+    std::string s = e.path().filename().string();
+    if (s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0) ++n;
+  }
+  return n;
+}
+
+}  // namespace ens_test
