@@ -39,6 +39,7 @@ Aggregate aggregate(const std::vector<double>& u, const std::vector<double>& y) 
 
 //! Solves the k x k system m x = r (k <= 4) by Gaussian elimination with partial pivoting.
 bool solveSmall(int k, double m[4][4], double r[4], double x[4]) {
+  for (int i = 0; i < 4; ++i) x[i] = 0.0;
   for (int c = 0; c < k; ++c) {
     int p = c;
     for (int i = c + 1; i < k; ++i)
@@ -130,7 +131,7 @@ HingeFit fitHingeAggregate(const Aggregate& a) {
     return h;
   }
   bool ok = false;
-  double line[4];
+  double line[4] = {};
   h.sse_line = a.within + weightedFit(a, 2, [](double u, double* f) { f[0] = 1; f[1] = u; }, line, &ok);
   if (!ok) {
     h.why = "degenerate design";
@@ -145,7 +146,7 @@ HingeFit fitHingeAggregate(const Aggregate& a) {
   for (int i = 0; i <= grid; ++i) cand.push_back(lo + (hi - lo) * i / grid);
   double best = std::numeric_limits<double>::infinity(), bx[4] = {};
   for (double c : cand) {
-    double coef[4];
+    double coef[4] = {};
     double sse = weightedFit(
         a, 3, [c](double u, double* f) { f[0] = 1; f[1] = std::min(u - c, 0.0); f[2] = std::max(u - c, 0.0); }, coef,
         &ok);
