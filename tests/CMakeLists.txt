@@ -22,6 +22,5 @@ foreach(_src ${_test_sources})
   endif()
   target_compile_definitions(${_target} PRIVATE
     RISER_BIN="$<TARGET_FILE:riser>" RISER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(${_target} riser)
   gtest_discover_tests(${_target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${_layer} TIMEOUT 600)
 endforeach()

@@ -20,26 +20,38 @@ struct ImpactParams {
   double diameter;     // [m] d
 };
 
-//! The impulse J on particle i. Returns zero if the pair does not approach (n.G >= 0).
-inline Vec3 impulse(const ImpactParams& p, Vec3 n, Vec3 G, Vec3 wSum) {
+//! The impulse on particle i, split into its normal and tangential parts (J = normal + tangential).
+struct Impulse {
+  Vec3 normal, tangential;
+  Vec3 total() const { return normal + tangential; }
+};
+
+//! The impulse on particle i (Eq. 13-15). Zero if the pair does not approach (n.G >= 0).
+inline Impulse impulse(const ImpactParams& p, Vec3 n, Vec3 G, Vec3 wSum) {
   double nG = dot(n, G);
   if (nG >= 0.0) return {};
   Vec3 Gc = G - (0.5 * p.diameter) * cross(wSum, n);
   Vec3 gF = Gc - dot(Gc, n) * n;
   double gFmag = norm(gF);
   double Jn = (1.0 + p.restitution) * p.reducedMass * nG;
-  Vec3 J = Jn * n;
+  Impulse J{Jn * n, {}};
   if (gFmag > 0.0) {
     double Jt = std::min(-p.friction * Jn, (2.0 / 7.0) * p.reducedMass * gFmag);
-    J = J + (Jt / gFmag) * gF;
+    J.tangential = (Jt / gFmag) * gF;
   }
   return J;
 }
 
+//! Spin change of particle i (Eq. 12). n x J uses the tangential part only: n x n = 0 exactly
+//! in exact arithmetic, and dropping it keeps spins bitwise untouched when mu = 0.
+inline Vec3 spinChange(const ImpactParams& p, Vec3 n, const Impulse& J) {
+  return (p.diameter / (2.0 * p.inertia)) * cross(n, J.tangential);
+}
+
 //! Apply impulse J to particle i (Eq. 11-12).
-inline void applyImpulse(const ImpactParams& p, Vec3 n, Vec3 J, Vec3& v, Vec3& w) {
-  v = v + (1.0 / p.mass) * J;
-  w = w + (p.diameter / (2.0 * p.inertia)) * cross(n, J);
+inline void applyImpulse(const ImpactParams& p, Vec3 n, const Impulse& J, Vec3& v, Vec3& w) {
+  v = v + (1.0 / p.mass) * J.total();
+  w = w + spinChange(p, n, J);
 }
 
 }  // namespace riser::physics

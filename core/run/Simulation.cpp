@@ -221,7 +221,7 @@ inline double crossingTime(double y0, double v, double a, double yb, double tmax
   if (disc < 0.0) return -1.0;
   double sq = std::sqrt(disc);
   // Numerically stable roots of (a/2) t^2 + v t + c = 0.
-  double q = -(v + std::copysign(sq, v));
+  double q = -0.5 * (v + std::copysign(sq, v));
   if (q != 0.0) {
     consider(q / (0.5 * a));
     consider(c / q);
@@ -290,11 +290,11 @@ void moveKernel(MoveContext& cx) {
           yc = yb;
           trem -= tc;
           Vec3 nrm{0.0, yb == ylo ? -1.0 : 1.0, 0.0};
-          Vec3 J = physics::impulse(cx.wall, nrm, Vec3{-vc.x, -vc.y, -vc.z}, wc);
-          if (J.y != 0.0) {
+          physics::Impulse J = physics::impulse(cx.wall, nrm, Vec3{-vc.x, -vc.y, -vc.z}, wc);
+          if (J.normal.y != 0.0) {
             ++cx.wallHits;
-            vc = vc + (1.0 / m) * J;
-            if constexpr (M & kSpin) wc = wc + (cx.d / (2.0 * I)) * cross(nrm, J);
+            vc = vc + (1.0 / m) * J.total();
+            if constexpr (M & kSpin) wc = wc + physics::spinChange(cx.wall, nrm, J);
           }
           y1 = yc + vc.y * trem + 0.5 * a.y * trem * trem;
           z1 = zc + vc.z * trem + 0.5 * a.z * trem * trem;
@@ -431,7 +431,6 @@ void Simulation::collideNanbu() {
   const double base = nOverN * std::numbers::pi * d * d * s.numerics.dt;  // Eq. 2 without |g|
   const ImpactParams pair{s.particles.restitution, s.particles.friction, 0.5 * m, m, I, d};
   const bool spin = active_.spin;
-  for (auto& v : cv_) v.resize(0);
   for (int c = 0; c < cells; ++c) {
     const int N = cellCount_[c];
     if (N < 2) continue;
@@ -461,19 +460,19 @@ void Simulation::collideNanbu() {
     }
     const double baseSub = base / sub;
     const double invN = 1.0 / N;
-    for (auto& v : cv_) v.resize(N);
+    cellCopy_.resize(N);
     for (int k = 0; k < sub; ++k) {
-      for (int q = 0; q < N; ++q) {
-        cv_[0][q] = p_.vx[o + q], cv_[1][q] = p_.vy[o + q], cv_[2][q] = p_.vz[o + q];
-        cv_[3][q] = p_.wx[o + q], cv_[4][q] = p_.wy[o + q], cv_[5][q] = p_.wz[o + q];
-      }
+      for (int q = 0; q < N; ++q)
+        cellCopy_[q] = {p_.vx[o + q], p_.vy[o + q], p_.vz[o + q], p_.wx[o + q], p_.wy[o + q], p_.wz[o + q]};
       for (int i = 0; i < N; ++i) {
         const std::uint32_t ctrB = (static_cast<std::uint32_t>(k) << 20) | static_cast<std::uint32_t>(i);
         auto blk = rng_.block(Stream::Candidate, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c), ctrB);
         const double R = CounterRng::uniform(blk[0], blk[1]);
         const int kk = std::min(static_cast<int>(R * N), N - 1);
         if (kk == i) continue;
-        Vec3 vi{cv_[0][i], cv_[1][i], cv_[2][i]}, vk{cv_[0][kk], cv_[1][kk], cv_[2][kk]};
+        const CellVelocity& a = cellCopy_[i];
+        const CellVelocity& b = cellCopy_[kk];
+        Vec3 vi{a.v[0], a.v[1], a.v[2]}, vk{b.v[0], b.v[1], b.v[2]};
         Vec3 g = vi - vk;
         double gmag = norm(g);
         double P = baseSub * gmag;
@@ -481,12 +480,12 @@ void Simulation::collideNanbu() {
         if (!(R > (kk + 1) * invN - P)) continue;
         auto geo = rng_.uniform2(Stream::Geometry, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c), ctrB);
         Vec3 n = contactNormal(g, gmag, geo[0], geo[1]);
-        Vec3 wi{cv_[3][i], cv_[4][i], cv_[5][i]}, wk{cv_[3][kk], cv_[4][kk], cv_[5][kk]};
-        Vec3 J = physics::impulse(pair, n, vk - vi, spin ? wi + wk : Vec3{});
-        Vec3 vnew = vi + (1.0 / m) * J;
+        Vec3 wi{a.w[0], a.w[1], a.w[2]}, wk{b.w[0], b.w[1], b.w[2]};
+        physics::Impulse J = physics::impulse(pair, n, vk - vi, spin ? wi + wk : Vec3{});
+        Vec3 vnew = vi + (1.0 / m) * J.total();
         p_.vx[o + i] = vnew.x, p_.vy[o + i] = vnew.y, p_.vz[o + i] = vnew.z;
         if (spin) {
-          Vec3 wnew = wi + (d / (2.0 * I)) * cross(n, J);
+          Vec3 wnew = wi + physics::spinChange(pair, n, J);
           p_.wx[o + i] = wnew.x, p_.wy[o + i] = wnew.y, p_.wz[o + i] = wnew.z;
         }
         ++c_.collisions;
@@ -537,13 +536,13 @@ void Simulation::collideNtc() {
       auto geo = rng_.uniform2(Stream::NtcGeometry, static_cast<std::uint64_t>(step_) ^ (1ULL << 39), static_cast<std::uint32_t>(c), q);
       Vec3 n = contactNormal(g, gmag, geo[0], geo[1]);
       Vec3 wi{p_.wx[o + i], p_.wy[o + i], p_.wz[o + i]}, wj{p_.wx[o + j], p_.wy[o + j], p_.wz[o + j]};
-      Vec3 J = physics::impulse(pair, n, vj - vi, spin ? wi + wj : Vec3{});
-      Vec3 vi1 = vi + (1.0 / m) * J, vj1 = vj - (1.0 / m) * J;
+      physics::Impulse J = physics::impulse(pair, n, vj - vi, spin ? wi + wj : Vec3{});
+      Vec3 vi1 = vi + (1.0 / m) * J.total(), vj1 = vj - (1.0 / m) * J.total();
       p_.vx[o + i] = vi1.x, p_.vy[o + i] = vi1.y, p_.vz[o + i] = vi1.z;
       p_.vx[o + j] = vj1.x, p_.vy[o + j] = vj1.y, p_.vz[o + j] = vj1.z;
       if (spin) {
         // Partner: normal -n, impulse -J, so its spin changes by (d/2I)(-n) x (-J) = (d/2I) n x J.
-        Vec3 dw = (d / (2.0 * I)) * cross(n, J);
+        Vec3 dw = physics::spinChange(pair, n, J);
         Vec3 wi1 = wi + dw, wj1 = wj + dw;
         p_.wx[o + i] = wi1.x, p_.wy[o + i] = wi1.y, p_.wz[o + i] = wi1.z;
         p_.wx[o + j] = wj1.x, p_.wy[o + j] = wj1.y, p_.wz[o + j] = wj1.z;

@@ -112,7 +112,10 @@ class Simulation {
   std::vector<double> epsRaw_, epsFloored_, fpY_, fpZ_;
   bool gasSolvedOnce_ = false;
   // DSMC scratch
-  std::vector<double> cv_[6];
+  struct CellVelocity {
+    double v[3], w[3];
+  };
+  std::vector<CellVelocity> cellCopy_;  // a cell's velocities before the (sub-)step, one cache line each
 };
 
 }  // namespace riser

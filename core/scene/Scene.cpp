@@ -192,6 +192,7 @@ void applyOverride(json& doc, const std::string& assignment) {
   for (size_t i = 0; i < parts.size(); ++i) {
     if (parts[i].empty()) throw SceneError("--set " + assignment + ": empty component in key '" + key + "'");
     pointer += "/" + parts[i];
+    if (node->is_null()) *node = json::object();
     if (!node->is_object()) throw SceneError("--set " + assignment + ": " + pointer + " is not an object");
     if (i + 1 == parts.size())
       (*node)[parts[i]] = value;
