@@ -511,6 +511,10 @@ SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
       }
     for (int c = 0; c < nc; ++c) s.p[c] += ap * pc[c];
   }
+  if (!rep.converged)
+    rep.failing_cell = rep.residual / set_.tolerance >= rep.momentum_residual / m.mom_tol
+                           ? rep.worst_cell
+                           : rep.momentum_worst_cell;
   s.eps = epsNew;  // same size: no allocation
   return rep;
 }

@@ -68,6 +68,10 @@ struct SimpleReport {
   int momentum_worst_cell = -1;  // cell beside the face with the largest momentum residual
                                  // (uy face (j, k) -> cell (min(j, ny-1), k); uz face (j, k) -> cell (j, min(k, nz-1)))
   int factorizations = 0;        // numeric factorizations of the pressure correction this step
+  //! Converged means residual <= tolerance and momentum_residual <= momentum_tolerance. For a
+  //! step that did not converge: the worst cell of the criterion furthest above its tolerance
+  //! (the cell to name in a failure message); -1 when converged.
+  int failing_cell = -1;
 };
 
 //! Cell-centred values seen by particles (nearest-cell interpolation).
