@@ -52,7 +52,9 @@ TEST(EndToEnd, TinyStudyPlanRunAnalyze) {
   EXPECT_EQ(c["included"].get<int>() + c["excluded"].get<int>() + c["failed"].get<int>() + c["missing"].get<int>() +
                 c["running"].get<int>(),
             c["planned"].get<int>());
-  if (runRc == 0) EXPECT_EQ(c["failed"], 0);
+  if (runRc == 0) {
+    EXPECT_EQ(c["failed"], 0);
+  }
   ASSERT_GT(c["included"].get<int>(), 0) << "no realization could be analysed: " << j["excluded"].dump(1);
 
   // Every per-realization RMS from the raw file and the developed region the report states.
@@ -96,7 +98,9 @@ TEST(EndToEnd, TinyStudyPlanRunAnalyze) {
   // Two velocities only: U_c cannot be assessed, and no number is printed for it.
   for (const auto& g : j["groups"])
     for (const auto& u : g["critical_velocity"])
-      if (!u["supported"].get<bool>()) EXPECT_TRUE(u["estimate"].is_null());
+      if (!u["supported"].get<bool>()) {
+        EXPECT_TRUE(u["estimate"].is_null());
+      }
   std::ifstream hin(rep / "report.html");
   std::string html((std::istreambuf_iterator<char>(hin)), {});
   std::size_t pos = 0;
