@@ -49,6 +49,7 @@ std::string valuesLabel(const json& v) {
     std::string k = it.key();
     auto p = k.rfind('.');
     std::string shortKey = p == std::string::npos ? k : k.substr(p + 1);
+    if (shortKey == "superficial_velocity") shortKey = "U";
     s += (s.empty() ? "" : ", ") + shortKey + "=" + (it->is_number() ? num(it->get<double>()) : it->dump());
   }
   return s.empty() ? "(single point)" : s;
