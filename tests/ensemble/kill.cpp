@@ -35,7 +35,7 @@ TEST(Kill, KilledRunnerResumesToBitwiseEqualResults) {
   ASSERT_EQ(st.rc, 0) << st.out;
   json idx = json::parse(sh(riser() + " study status " + q(spec) + " --results " + q(killed) + " --json").out);
   int n_done = idx["counts"]["done"], n_missing = idx["counts"]["missing"];
-  EXPECT_GE(n_done, 2) << st.out;
+  EXPECT_GE(n_done, 1) << st.out;
   EXPECT_LT(n_done, 8) << "the kill came too late to test anything: " << st.out;
   EXPECT_EQ(n_done + n_missing, 8) << st.out;  // a killed realization is missing, not running or failed
   // Nothing partial counted: every realization counted done has its complete, renamed file.

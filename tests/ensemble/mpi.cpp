@@ -38,3 +38,16 @@ TEST(Mpi, ThreeRanksEqualTheLocalRunnerBitwise) {
   EXPECT_EQ(again.rc, 0) << again.out;
   EXPECT_NE(again.out.find("running 0 of 12"), std::string::npos) << again.out;
 }
+
+TEST(Mpi, BadSpecIsExit2OnEveryRankAndPrintedOnce) {
+  if (sh("command -v mpirun").rc != 0) GTEST_SKIP() << "mpirun not found (install openmpi-bin)";
+  Scratch s("mpibad");
+  json spec = tinySpec("pb", 0.02, {5.0}, 1);
+  spec["grid"]["particles.restitution"] = {1.5};
+  std::string path = writeSpec(s, "pb.json", spec);
+  auto r = sh("mpirun --allow-run-as-root --oversubscribe -np 2 " + riser() + " study run " + q(path) + " --results " +
+              q(s.path("res")) + " --mpi");
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_EQ(linesWith(r.out, "/grid/particles.restitution/0: expected a number in [0, 1]").size(), 1u) << r.out;
+  EXPECT_FALSE(fs::exists(s.path("res")));
+}
