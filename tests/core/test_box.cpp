@@ -36,7 +36,7 @@ double omegaC(double n, double d, double T, double m) { return 4 * n * d * d * s
 
 // One cell holding all particles, so the number per cell is exactly N.
 BoxRun runBox(const std::string& scheme, double e, int N, std::uint64_t seed, double dtOmega, double tEndOmega,
-              bool subcycling = true) {
+              bool subcycling = true, const std::string& cells = "[1,1]") {
   Scene probe = scene("box", {});
   const double m = probe.particles.mass(), d = probe.particles.diameter, phi = 0.01;
   const double n = phi / probe.particles.volume();
@@ -50,7 +50,7 @@ BoxRun runBox(const std::string& scheme, double e, int N, std::uint64_t seed, do
   Scene s = scene("box", {"numerics.collision_scheme=\"" + scheme + "\"", "particles.restitution=" + num(e),
                           "particles.friction=0", "box.particles=" + std::to_string(N), "box.solid_fraction=0.01",
                           "box.temperature=" + num(m * kTheta), "numerics.dt=" + dts, "run.t_end=" + ts,
-                          "output.series_interval=0", std::string("numerics.subcycling=") + (subcycling ? "true" : "false")});
+                          "output.series_interval=0", "geometry.cells=" + cells, std::string("numerics.subcycling=") + (subcycling ? "true" : "false")});
   TempDir dir;
   auto out = runToFile(dir, "box.h5", s, seed);
   h5::File f = h5::File::openRead(out);
@@ -167,13 +167,15 @@ TEST(BoxHaff, NtcRestitution05) {
 }
 
 // Haff's law with Nanbu (one-sided updates): the mean over 8 seeds at 10^5 particles within 3 %.
+// 10 x 10 collision cells of about 1000 particles keep partner look-ups in cache; the box (17
+// mean free paths) is small enough that the homogeneous cooling state stays homogeneous to 5 t0.
 // The Sonine correction of the cooling rate, (1 + 3 a2 / 16), is reported rather than folded in.
 void checkNanbuHaff(double e, double dtOmega) {
   const double t0w = 6.0 / (1 - e * e);
   double sum = 0;
   const int seeds = 8;
   for (int k = 0; k < seeds; ++k) {
-    BoxRun r = runBox("nanbu", e, 100000, 100 + k, dtOmega, 5 * t0w);
+    BoxRun r = runBox("nanbu", e, 100000, 100 + k, dtOmega, 5 * t0w, true, "[10,10]");
     sum += (r.T.back() / r.T.front()) / haffRatio(e, r.time.back(), r.omega0);
   }
   double mean = sum / seeds;

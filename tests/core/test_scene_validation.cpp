@@ -1,0 +1,79 @@
+// Bad scenes through the CLI: exit status 2, a message naming the JSON path (or the file), and
+// nothing written (issue 2 acceptance; STYLE.md "Config validated once").
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "support_run.hpp"
+
+using namespace riser::test;
+
+namespace {
+struct BadScene {
+  const char* name;
+  const char* json;      // file contents (nullptr: use `sets` on the paper scene)
+  const char* sets;      // extra CLI arguments
+  const char* expected;  // substring the message must contain
+};
+
+const BadScene kBad[] = {
+    {"malformed JSON", "{\"geometry\": {\"width\": 0.08,}", "", "malformed JSON"},
+    {"truncated file", "{\"geometry\": {\"width\": 0.0", "", "malformed JSON"},
+    {"top level not an object", "[1, 2, 3]", "", "expected a JSON object"},
+    {"unknown key", "{\"geometry\": {\"widht\": 0.08}}", "", "/geometry/widht: unknown key (did you mean 'width'?)"},
+    {"unknown section", "{\"particle_s\": {}}", "", "/particle_s: unknown key"},
+    {"wrong type", "{\"particles\": {\"diameter\": \"half a mm\"}}", "", "/particles/diameter: expected a number"},
+    {"negative diameter", "{\"particles\": {\"diameter\": -0.0005}}", "", "/particles/diameter: expected a positive number"},
+    {"restitution above 1", "{\"particles\": {\"restitution\": 1.3}}", "", "/particles/restitution: expected a number in [0, 1]"},
+    {"negative friction", "{\"walls\": {\"friction\": -0.1}}", "", "/walls/friction: expected a number >= 0"},
+    {"width smaller than d", "{\"geometry\": {\"width\": 0.0004}}", "", "/geometry/width"},
+    {"dt zero", "{\"numerics\": {\"dt\": 0}}", "", "/numerics/dt: expected a positive number"},
+    {"dt negative", "{\"numerics\": {\"dt\": -1e-4}}", "", "/numerics/dt"},
+    {"cells not integers", "{\"geometry\": {\"cells\": [20.5, 100]}}", "", "/geometry/cells/0: expected an integer"},
+    {"cells wrong length", "{\"geometry\": {\"cells\": [20]}}", "", "/geometry/cells: expected an array of 2"},
+    {"cells too fine for d", "{\"geometry\": {\"cells\": [400, 100]}}", "", "/geometry/cells"},
+    {"N_IN zero", "{\"inlet\": {\"particles_per_step\": 0}}", "", "/inlet/particles_per_step"},
+    {"unknown collision scheme", "{\"numerics\": {\"collision_scheme\": \"bird\"}}", "", "\"nanbu\" | \"ntc\""},
+    {"boolean expected", "{\"physics\": {\"magnus\": 1}}", "", "/physics/magnus: expected true or false"},
+    {"box with gas", "{\"kind\": \"box\"}", "", "/gas/model"},
+    {"t_end below dt", "{\"run\": {\"t_end\": 1e-5}}", "", "/run/t_end"},
+    {"dt too large for the inlet", "{\"numerics\": {\"dt\": 0.1}}", "", "/numerics/dt"},
+    {"bad override", nullptr, "--set particles.restitution=1.5", "/particles/restitution"},
+    {"override unknown key", nullptr, "--set gas.velocity=5", "/gas/velocity: unknown key"},
+    {"override NaN", nullptr, "--set numerics.dt=nan", "/numerics/dt: expected a number"},
+    {"missing file", nullptr, "", "cannot open file"},
+};
+}  // namespace
+
+TEST(SceneValidation, BadScenesExit2NamingThePath) {
+  TempDir dir;
+  int n = 0;
+  for (const auto& b : kBad) {
+    std::string scenePath;
+    if (b.json) {
+      scenePath = dir.file("bad" + std::to_string(n) + ".json");
+      std::ofstream(scenePath) << b.json;
+    } else {
+      scenePath = std::string(b.sets).empty() ? dir.file("does-not-exist.json") : "paper";
+    }
+    std::string out = dir.file("out" + std::to_string(n) + ".h5");
+    std::string err;
+    int rc = runCli("run " + scenePath + " --seed 1 --out " + out + " " + b.sets, &err);
+    EXPECT_EQ(rc, 2) << b.name << ": " << err;
+    EXPECT_NE(err.find(b.expected), std::string::npos) << b.name << ": message was: " << err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << b.name;
+    EXPECT_FALSE(std::filesystem::exists(out + ".part")) << b.name;
+    // `riser validate` agrees.
+    EXPECT_EQ(runCli("validate " + scenePath + " " + b.sets), 2) << b.name;
+    ++n;
+  }
+  EXPECT_GE(n, 15);
+}
+
+TEST(SceneValidation, BuiltinScenesAreValid) {
+  for (const char* name : {"paper", "box", "particle"}) EXPECT_EQ(runCli(std::string("validate ") + name), 0) << name;
+  std::string err;
+  EXPECT_EQ(runCli("scene nosuch", &err), 2);
+  EXPECT_NE(err.find("valid scenes: paper, box, particle"), std::string::npos) << err;
+}
