@@ -300,27 +300,40 @@ double SimpleSolver::Impl::momentumResidual(const GasState& s, int& worst) const
 }
 
 void SimpleSolver::Impl::sweepMomentum(GasState& s, double alpha_u, int sweeps) {
-  const double ia = 1.0 / alpha_u, keep = (1.0 - alpha_u) / alpha_u;
-  std::copy(s.uy.begin(), s.uy.end(), uyIt.begin());
-  std::copy(s.uz.begin(), s.uz.end(), uzIt.begin());
+  // Right-hand sides, fixed during the sweeps (pressure, source, relaxation term), stored in
+  // uyIt / uzIt: (a_P/alpha) u = sum a_nb u_nb + rhs.
+  const double keep = (1.0 - alpha_u) / alpha_u;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 1; j < ny; ++j) {
+      const int f = fy(j, k);
+      const double gp = (s.p[cell(j, k)] - s.p[cell(j - 1, k)]) / (rho * dy);
+      uyIt[f] = yB[f] - gp + keep * yP[f] * s.uy[f];
+    }
+  const int kmax = closed ? nz - 1 : nz;
+  for (int k = 1; k <= kmax; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const int f = fz(j, k);
+      const double gp = k < nz ? (s.p[cell(j, k)] - s.p[cell(j, k - 1)]) / (rho * dz)
+                               : (0.0 - s.p[cell(j, nz - 1)]) / (rho * 0.5 * dz);
+      uzIt[f] = zB[f] - gp + keep * zP[f] * s.uz[f];
+    }
+  // Boundary neighbours carry a zero coefficient (or a fixed boundary value), so reading them
+  // is harmless except past the array ends: the first/last rows are guarded.
+  double* uy = s.uy.data();
+  double* uz = s.uz.data();
+  const int sy = ny + 1;
   auto updY = [&](int j, int k) {
     const int f = fy(j, k);
-    double nb = yW[f] * s.uy[f - 1] + yE[f] * s.uy[f + 1];
-    if (k > 0) nb += yS[f] * s.uy[f - (ny + 1)];
-    if (k < nz - 1) nb += yN[f] * s.uy[f + (ny + 1)];
-    const double gp = (s.p[cell(j, k)] - s.p[cell(j - 1, k)]) / (rho * dy);
-    s.uy[f] = (nb + yB[f] - gp + keep * yP[f] * uyIt[f]) / (ia * yP[f]);
+    double nb = yW[f] * uy[f - 1] + yE[f] * uy[f + 1];
+    if (k > 0) nb += yS[f] * uy[f - sy];
+    if (k < nz - 1) nb += yN[f] * uy[f + sy];
+    uy[f] = alpha_u * (nb + uyIt[f]) / yP[f];
   };
-  const int kmax = closed ? nz - 1 : nz;
   auto updZ = [&](int j, int k) {
     const int f = fz(j, k);
-    double nb = zS[f] * s.uz[f - ny];
-    if (j > 0) nb += zW[f] * s.uz[f - 1];
-    if (j < ny - 1) nb += zE[f] * s.uz[f + 1];
-    if (k < nz) nb += zN[f] * s.uz[f + ny];
-    const double gp = k < nz ? (s.p[cell(j, k)] - s.p[cell(j, k - 1)]) / (rho * dz)
-                             : (0.0 - s.p[cell(j, nz - 1)]) / (rho * 0.5 * dz);
-    s.uz[f] = (nb + zB[f] - gp + keep * zP[f] * uzIt[f]) / (ia * zP[f]);
+    double nb = zS[f] * uz[f - ny] + zW[f] * uz[f - (j > 0)] + zE[f] * uz[f + (j < ny - 1)];
+    if (k < nz) nb += zN[f] * uz[f + ny];
+    uz[f] = alpha_u * (nb + uzIt[f]) / zP[f];
   };
   for (int sw = 0; sw < sweeps; ++sw) {
     // forward (with the mean flow, upward) then backward: symmetric Gauss-Seidel
@@ -362,7 +375,9 @@ void SimpleSolver::Impl::assembleAndFactor() {
   }
   ldlt.factorize(A);
   if (ldlt.info() != Eigen::Success)
-    throw SolverError("gas: pressure-correction factorization failed (matrix not positive definite)");
+    throw SolverError(
+        "gas: pressure-correction factorization failed: SIMPLE diverged (non-finite coefficients); "
+        "lower relax_velocity / relax_pressure or dt");
   cYf = cY;
   cZf = cZ;
   factored = true;

@@ -39,7 +39,7 @@ struct SimpleSettings {
   double momentum_tolerance = 0;     // [-]
   //! Symmetric Gauss-Seidel sweeps on each (linearised, under-relaxed) momentum system per outer
   //! iteration. The systems are strongly diagonally dominant at the riser's CFL (~0.1).
-  int momentum_sweeps = 2;
+  int momentum_sweeps = 1;
   //! Refactor the pressure-correction matrix when any of its face coefficients has moved by more
   //! than this fraction since the factor was computed (0: refactor every outer iteration, i.e.
   //! textbook SIMPLE). A stale factor is also refreshed when an iteration stalls.

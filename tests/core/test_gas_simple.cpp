@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <numbers>
 #include <random>
@@ -339,4 +340,209 @@ TEST(GasSimple, ManufacturedPressureConsistency) {
     std::printf("[mms-1step] observed order of p %d -> %d: %.3f\n", grids[i - 1], grids[i], op);
     EXPECT_GE(op, 0.9);
   }
+}
+
+namespace {
+
+//! A synthetic riser load on the paper's 20 x 100 grid (no particles in this unit test): a dense
+//! blob (eps down to 0.85) moving up at 1 m/s and swaying across, on a background eps(z), with
+//! the drag reaction of particles moving at (0, v_p) with a linearised drag that holds them up
+//! at a slip of v_t: F_p = -(1 - eps) rho_p g (u_gas - v_particle) / v_t, evaluated from the
+//! gas field of the previous step (as the step loop does). Optionally per-cell shot noise like
+//! nearest-cell counts of ~37 simulated particles (one particle is d eps = 1.9e-4), as an AR(1)
+//! process with a step-to-step change of about 4e-4.
+//! (Note for the coupling: this explicit drag reaction relaxes the gas at the rate
+//! (1 - eps) rho_p / (eps rho_f tau_p), tau_p = v_t / g = 0.39 s; that exceeds 2/dt = 4000/s
+//! for a solid fraction above about 0.4, so the dense floored cells are where explicit two-way
+//! coupling at dt = 5e-4 can go unstable.)
+struct RiserLoad {
+  GasGrid g;
+  std::vector<double> eps, fy, fz, noise;
+  std::mt19937_64 rng{12345};
+  std::normal_distribution<double> normal{0.0, 1.0};
+  explicit RiserLoad(const GasGrid& grid)
+      : g(grid), eps(g.cells()), fy(g.cells()), fz(g.cells()), noise(g.cells(), 0.0) {}
+  void at(double t, bool withNoise, const CellFields& gas) {
+    const double W = g.ny * g.dy, L = g.nz * g.dz;
+    const double y0 = W * (0.5 + 0.25 * std::sin(2 * kPi * 2 * t)), z0 = 0.4 + 1.0 * t;
+    const double rho_p = 2620, grav = 9.81, vt = 3.83, vp = 1.0;
+    for (int k = 0; k < g.nz; ++k)
+      for (int j = 0; j < g.ny; ++j) {
+        const int c = k * g.ny + j;
+        const double y = (j + 0.5) * g.dy, z = (k + 0.5) * g.dz;
+        const double r2 = std::pow((y - y0) / 0.015, 2) + std::pow((z - z0) / 0.1, 2);
+        if (withNoise) {
+          const double rho = 0.945;  // sqrt(2 (1 - rho)) * sigma ~ 4e-4 per step
+          noise[c] = rho * noise[c] + std::sqrt(1 - rho * rho) * 1.2e-3 * normal(rng);
+        }
+        eps[c] = std::clamp(0.97 - 0.02 * z / L - 0.12 * std::exp(-r2) + noise[c], 0.4, 1.0);
+        const double beta = (1 - eps[c]) * rho_p * grav / vt;
+        fz[c] = -beta * (gas.uz[c] - vp);
+        fy[c] = -beta * gas.uy[c];
+      }
+  }
+};
+}  // namespace
+
+// Reference: VERIFICATION.md "Gas phase", mass: the discrete continuity residual after each
+// converged SIMPLE step is below the stated tolerance. eps changes in time (storage term), the
+// residual is recomputed here from the returned state (faceFluxes) and the two eps, independently
+// of the solver's own report, and must agree with it.
+TEST(GasSimple, TransientContinuityResidualPerStep) {
+  const GasGrid g;
+  SimpleSettings set;
+  SimpleSolver solver(g, set);
+  GasState s;
+  solver.initialise(s);
+  RiserLoad load(g);
+  CellFields gas;
+  solver.cellFields(s, gas);
+  load.at(0, false, gas);
+  s.eps = load.eps;
+  const double dt = 5e-4;
+  int worstStep = -1, iterations = 0, maxIterations = 0, factorizations = 0;
+  double worst = 0;
+  const int steps = 600;  // 0.3 s: the blob moves 0.3 m and sways 1.2 periods
+  for (int n = 1; n <= steps; ++n) {
+    const std::vector<double> epsOld = s.eps;
+    solver.cellFields(s, gas);
+    load.at(n * dt, false, gas);
+    const SimpleReport r = solver.step(s, load.eps, load.fy, load.fz, dt);
+    ASSERT_TRUE(r.converged) << "step " << n << ": residual " << r.residual << " (cell "
+                             << r.worst_cell << "), momentum " << r.momentum_residual;
+    const double mine = continuityResidual(solver, s, epsOld, dt, set.superficial_velocity);
+    ASSERT_LE(mine, set.tolerance) << "step " << n;
+    ASSERT_NEAR(mine, r.residual, 1e-9 * set.tolerance + 1e-6 * r.residual) << "step " << n;
+    if (mine > worst) {
+      worst = mine;
+      worstStep = n;
+    }
+    iterations += r.iterations;
+    maxIterations = std::max(maxIterations, r.iterations);
+    factorizations += r.factorizations;
+  }
+  std::printf("[transient] %d steps: worst continuity residual %.2e (step %d), mean %.2f / max %d "
+              "SIMPLE iterations, %d factorizations\n",
+              steps, worst, worstStep, double(iterations) / steps, maxIterations, factorizations);
+  // the storage term was real: the gas must have been pushed around by the moving blob
+  double uyMax = 0;
+  for (double v : s.uy) uyMax = std::max(uyMax, std::abs(v));
+  EXPECT_GT(uyMax, 0.01);
+}
+
+// Cost on the riser grid (the brief: well under 1 ms per step in a developed flow). Developed
+// synthetic flow with shot noise: warm up, then time. A printout only, no timed assertion; wall
+// and process CPU time both (the test machine is shared). Run with the default relaxation and
+// with alpha_u = alpha_p = 0.8, which suits the riser's CFL of about 0.1 (see the report).
+TEST(GasSimple, RiserStepTiming) {
+  for (const double relax : {-1.0, 0.8}) {
+    const GasGrid g;
+    SimpleSettings set;
+    if (relax > 0) set.relax_velocity = set.relax_pressure = relax;
+    SimpleSolver solver(g, set);
+    GasState s;
+    solver.initialise(s);
+    RiserLoad load(g);
+    CellFields gas;
+    solver.cellFields(s, gas);
+    load.at(0, true, gas);
+    s.eps = load.eps;
+    const double dt = 5e-4;
+    for (int n = 1; n <= 200; ++n) {
+      solver.cellFields(s, gas);
+      load.at(n * dt, true, gas);
+      ASSERT_TRUE(solver.step(s, load.eps, load.fy, load.fz, dt).converged) << "warm-up " << n;
+    }
+    const int steps = 1000;
+    int iterations = 0, maxIterations = 0, factorizations = 0;
+    double seconds = 0, cpu = 0;
+    for (int n = 201; n <= 200 + steps; ++n) {
+      solver.cellFields(s, gas);
+      load.at(n * dt, true, gas);
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::clock_t c0 = std::clock();
+      const SimpleReport r = solver.step(s, load.eps, load.fy, load.fz, dt);
+      cpu += double(std::clock() - c0) / CLOCKS_PER_SEC;
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ASSERT_TRUE(r.converged) << "step " << n;
+      iterations += r.iterations;
+      maxIterations = std::max(maxIterations, r.iterations);
+      factorizations += r.factorizations;
+    }
+    std::printf("[timing] 20x100, dt 5e-4, relax %.1f/%.1f, developed synthetic flow with shot "
+                "noise: %.0f us wall, %.0f us CPU per step, mean %.2f / max %d SIMPLE iterations, "
+                "%d factorizations in %d steps\n",
+                set.relax_velocity, set.relax_pressure, 1e6 * seconds / steps, 1e6 * cpu / steps,
+                double(iterations) / steps, maxIterations, factorizations, steps);
+  }
+}
+
+// Reference: VERIFICATION.md "Gas phase": a non-converged step is reported, never passed
+// silently. A dense blob appears at once in a plug flow (hard: the gas must be pushed out of it
+// within one step) and the iteration limit is 2.
+TEST(GasSimple, IterationLimitIsReportedNotConverged) {
+  const GasGrid g;
+  SimpleSettings set;
+  set.max_iterations = 2;
+  SimpleSolver solver(g, set);
+  GasState s;
+  solver.initialise(s);
+  std::vector<double> eps(g.cells(), 1.0), zero(g.cells(), 0.0);
+  const int jc = 5, kc = 60;  // blob centre
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      eps[k * g.ny + j] = 1 - 0.5 * std::exp(-std::pow((j - jc) / 2.0, 2) - std::pow((k - kc) / 2.0, 2));
+  const std::vector<double> epsOld = s.eps;
+  const SimpleReport r = solver.step(s, eps, zero, zero, 5e-4);
+  std::printf("[limit] iterations %d, converged %d, continuity %.3e (cell %d), momentum %.3e "
+              "(cell %d), failing cell %d\n",
+              r.iterations, int(r.converged), r.residual, r.worst_cell, r.momentum_residual,
+              r.momentum_worst_cell, r.failing_cell);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.iterations, 2);
+  EXPECT_TRUE(r.residual > set.tolerance || r.momentum_residual > set.tolerance);
+  // the residual reported is that of the returned state
+  EXPECT_NEAR(continuityResidual(solver, s, epsOld, 5e-4, set.superficial_velocity), r.residual,
+              1e-9 * r.residual + 1e-15);
+  // the failing cell is in or next to the blob
+  ASSERT_GE(r.failing_cell, 0);
+  EXPECT_LE(std::abs(r.failing_cell % g.ny - jc), 4);
+  EXPECT_LE(std::abs(r.failing_cell / g.ny - kc), 4);
+  // and with the default limit the same step converges
+  SimpleSettings relaxed;
+  SimpleSolver solver2(g, relaxed);
+  GasState s2;
+  solver2.initialise(s2);
+  const SimpleReport r2 = solver2.step(s2, eps, zero, zero, 5e-4);
+  EXPECT_TRUE(r2.converged) << r2.residual << " " << r2.momentum_residual;
+  std::printf("[limit] default limit: converged after %d iterations\n", r2.iterations);
+}
+
+// Reference: Simple.hpp / Simple.cpp cellFields: face averages, central differences, mirrored
+// (free-slip) ghosts at the walls, odd ghost for uy at the inlet. Hand-set linear fields.
+TEST(GasSimple, CellFieldsGradientsAndCurl) {
+  const GasGrid g{6, 8, 0.01, 0.02};
+  SimpleSolver solver(g, SimpleSettings{});
+  GasState s;
+  solver.initialise(s);
+  const double a = 30.0, b = -7.0;  // uz = 5 + a y, uy = b z (uy at the walls left at b z too)
+  for (int k = 0; k <= g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j) s.uz[k * g.ny + j] = 5 + a * (j + 0.5) * g.dy;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j <= g.ny; ++j) s.uy[k * (g.ny + 1) + j] = b * (k + 0.5) * g.dz;
+  CellFields f;
+  solver.cellFields(s, f);
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j) {
+      const int c = k * g.ny + j;
+      EXPECT_NEAR(f.uz[c], 5 + a * (j + 0.5) * g.dy, 1e-12);
+      EXPECT_NEAR(f.uy[c], b * (k + 0.5) * g.dz, 1e-12);
+      // wall cells: mirrored ghost halves the one-sided gradient
+      const double dUz = (j == 0 || j == g.ny - 1) ? 0.5 * a : a;
+      EXPECT_NEAR(f.duzdy[c], dUz, 1e-9) << j << " " << k;
+      // inlet row: odd ghost (uy = 0 at z = 0): (uy(1) + uy(0)) / (2 dz) = b; top row:
+      // mirrored ghost: b / 2
+      const double dUy = k == g.nz - 1 ? 0.5 * b : b;
+      EXPECT_NEAR(f.curl[c], dUz - dUy, 1e-9) << j << " " << k;
+    }
 }
