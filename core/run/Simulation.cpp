@@ -9,7 +9,9 @@
 #include <utility>
 
 #include "core/physics/Collision.hpp"
+#include "core/physics/CvodeIntegrator.hpp"
 #include "core/physics/Drag.hpp"
+#include "core/physics/Integrators.hpp"
 #include "core/physics/Lift.hpp"
 #include "core/physics/Torque.hpp"
 #include "core/util/Errors.hpp"
@@ -196,6 +198,7 @@ struct MoveContext {
   physics::LiftParams lift;
   physics::TorqueParams torque;
   ImpactParams wall;
+  physics::CvodeIntegrator* cvode = nullptr;
   std::int64_t leftTop = 0, leftBottom = 0, wallHits = 0;
 };
 
@@ -231,51 +234,98 @@ inline double crossingTime(double y0, double v, double a, double yb, double tmax
   return best;
 }
 
+// The fluid force and torque on one particle (Eq. 5-10), with the gas state of its cell frozen.
 template <unsigned M>
+struct LocalForces {
+  const MoveContext& cx;
+  double ugy = 0, ugz = 0, duzdy = 0, curl = 0;
+  LocalForces(const MoveContext& c, int cell) : cx(c) {
+    if constexpr (M & kField) {
+      ugy = cx.uy[cell], ugz = cx.uz[cell], duzdy = cx.duzdy[cell], curl = cx.curl[cell];
+    } else {
+      ugy = cx.uniformUy, ugz = cx.uniformUz;
+    }
+  }
+  double mass() const { return cx.m; }
+  double inertia() const { return cx.I; }
+  Vec3 gravity() const { return {0.0, cx.gy, cx.gz}; }
+  Vec3 gasVelocity() const { return {0.0, ugy, ugz}; }
+  Vec3 halfVorticity() const { return {0.5 * curl, 0.0, 0.0}; }
+  physics::ForceEval eval(Vec3 v, Vec3 w) const {
+    physics::ForceEval e;
+    e.a = gravity();
+    if constexpr (M & kFluid) {
+      Vec3 uR{-v.x, ugy - v.y, ugz - v.z};
+      double uRmag = norm(uR);
+      e.kd = physics::dragFactor(cx.drag, uRmag);
+      Vec3 F = e.kd * uR;  // Eq. 6, drag
+      if constexpr (M & kSpin) {
+        Vec3 wR = w;
+        if constexpr (M & kField) wR.x -= 0.5 * curl;  // Eq. 7
+        if constexpr (M & kMagnus) F = F + physics::magnusForce(cx.lift, uR, uRmag, wR);
+        if constexpr (M & kTorque) {
+          e.kt = physics::torqueFactor(cx.torque, norm(wR));
+          e.aw = (-e.kt / cx.I) * wR;  // Eq. 10
+        }
+      }
+      if constexpr (M & kSaffman) F.y += physics::saffmanForceY(cx.lift, uR.z, duzdy);  // Eq. 9
+      e.a = e.a + (1.0 / cx.m) * F;
+      e.F = F;
+    }
+    return e;
+  }
+};
+
+template <unsigned M>
+void cvodeRhs(const double* y, double* ydot, void* ctx) {
+  const auto& f = *static_cast<const LocalForces<M>*>(ctx);
+  physics::ForceEval e = f.eval(Vec3{y[0], y[1], y[2]}, Vec3{y[3], y[4], y[5]});
+  ydot[0] = e.a.x, ydot[1] = e.a.y, ydot[2] = e.a.z, ydot[3] = e.aw.x, ydot[4] = e.aw.y, ydot[5] = e.aw.z;
+}
+
+template <unsigned M, Integrator Int>
 void moveKernel(MoveContext& cx) {
   ParticleStore& p = *cx.p;
   const std::size_t n = p.size();
-  const double dt = cx.dt, m = cx.m, I = cx.I;
+  const double dt = cx.dt, m = cx.m;
   const double ylo = 0.5 * cx.d, yhi = cx.W - 0.5 * cx.d;
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 v{p.vx[i], p.vy[i], p.vz[i]};
     Vec3 w{p.wx[i], p.wy[i], p.wz[i]};
-    Vec3 a{0.0, cx.gy, cx.gz};
-    Vec3 aw{};
-    if constexpr (M & kFluid) {
-      int c = cellOf(p.y[i], p.z[i], cx.dy, cx.dz, cx.ny, cx.nz);
-      double ugy, ugz;
-      if constexpr (M & kField) {
-        ugy = cx.uy[c];
-        ugz = cx.uz[c];
-      } else {
-        ugy = cx.uniformUy;
-        ugz = cx.uniformUz;
-      }
-      Vec3 uR{-v.x, ugy - v.y, ugz - v.z};
-      double uRmag = norm(uR);
-      Vec3 F = physics::dragFactor(cx.drag, uRmag) * uR;  // Eq. 6, drag
-      if constexpr (M & kSpin) {
-        Vec3 wR = w;
-        if constexpr (M & kField) wR.x -= 0.5 * cx.curl[c];  // Eq. 7
-        if constexpr (M & kMagnus) F = F + physics::magnusForce(cx.lift, uR, uRmag, wR);
-        if constexpr (M & kTorque) aw = (-physics::torqueFactor(cx.torque, norm(wR)) / I) * wR;  // Eq. 10
-      }
-      if constexpr (M & kSaffman) F.y += physics::saffmanForceY(cx.lift, uR.z, cx.duzdy[c]);  // Eq. 9
-      a = a + (1.0 / m) * F;
-      cx.forceCell[i] = c;
-      cx.forceY[c] += F.y;
-      cx.forceZ[c] += F.z;
+    const int c = (M & kFluid) ? cellOf(p.y[i], p.z[i], cx.dy, cx.dz, cx.ny, cx.nz) : 0;
+    const LocalForces<M> forces(cx, c);
+    physics::StepResult r;
+    if constexpr (Int == Integrator::Euler) {
+      r = physics::stepEuler(forces, v, w, dt);
+    } else if constexpr (Int == Integrator::SemiImplicit) {
+      r = physics::stepSemiImplicit(forces, v, w, dt);
+    } else if constexpr (Int == Integrator::Rk2) {
+      r = physics::stepRk2(forces, v, w, dt);
+    } else if constexpr (Int == Integrator::Exponential) {
+      r = physics::stepExponential(forces, v, w, dt);
+    } else {
+      double y[6] = {v.x, v.y, v.z, w.x, w.y, w.z};
+      cx.cvode->advance(&cvodeRhs<M>, const_cast<LocalForces<M>*>(&forces), y, dt);
+      r.v1 = {y[0], y[1], y[2]};
+      r.w1 = {y[3], y[4], y[5]};
+      r = physics::withMeanAcceleration(r, v, w, dt);
+      r.F = m * (r.a - forces.gravity());
     }
-    // The paper's explicit step: velocity by forward Euler, position with the mean of old and
-    // new velocity (exact for constant acceleration, so ballistic flight has no step error).
-    Vec3 v1 = v + dt * a;
+    if constexpr (M & kFluid) {
+      cx.forceCell[i] = c;
+      cx.forceY[c] += r.F.y;
+      cx.forceZ[c] += r.F.z;
+    }
+    // Position with the mean of old and new velocity: exact for constant acceleration, so
+    // ballistic flight has no step error. Walls use the step's mean acceleration.
+    Vec3 v1 = r.v1;
     double y1 = p.y[i] + 0.5 * dt * (v.y + v1.y);
     double z1 = p.z[i] + 0.5 * dt * (v.z + v1.z);
     Vec3 w1 = w;
-    if constexpr (M & kSpin) w1 = w + dt * aw;
+    if constexpr (M & kSpin) w1 = r.w1;
     if constexpr (M & kWalls) {
       if (y1 < ylo || y1 > yhi) {
+        const Vec3 a = r.a, aw = r.aw;
         // The path crosses a wall: find the contact time on the constant-acceleration path,
         // apply the impulse there (Eq. 11-15 with M = m), continue for the rest of the step.
         double yc = p.y[i], zc = p.z[i], trem = dt;
@@ -320,11 +370,17 @@ void moveKernel(MoveContext& cx) {
 }
 
 using MoveFn = void (*)(MoveContext&);
-template <std::size_t... Is>
+template <Integrator Int, std::size_t... Is>
 constexpr std::array<MoveFn, sizeof...(Is)> makeMoveTable(std::index_sequence<Is...>) {
-  return {&moveKernel<normaliseMask(static_cast<unsigned>(Is))>...};
+  return {&moveKernel<normaliseMask(static_cast<unsigned>(Is)), Int>...};
 }
-constexpr auto moveTable = makeMoveTable(std::make_index_sequence<128>{});
+// One table per integrator; each entry is the kernel for the normalised mask of active terms.
+constexpr std::array<std::array<MoveFn, 128>, 5> moveTables = {
+    makeMoveTable<Integrator::Euler>(std::make_index_sequence<128>{}),
+    makeMoveTable<Integrator::SemiImplicit>(std::make_index_sequence<128>{}),
+    makeMoveTable<Integrator::Rk2>(std::make_index_sequence<128>{}),
+    makeMoveTable<Integrator::Exponential>(std::make_index_sequence<128>{}),
+    makeMoveTable<Integrator::Cvode>(std::make_index_sequence<128>{})};
 
 }  // namespace
 
@@ -357,7 +413,10 @@ void Simulation::move() {
   unsigned mask = (active_.fluid ? kFluid : 0) | (active_.field ? kField : 0) | (active_.spin ? kSpin : 0) |
                   (active_.magnus ? kMagnus : 0) | (active_.torque ? kTorque : 0) |
                   (active_.saffman ? kSaffman : 0) | (active_.walls ? kWalls : 0);
-  moveTable[mask](cx);
+  if (s.numerics.integrator == Integrator::Cvode && !cvode_)
+    cvode_ = std::make_unique<physics::CvodeIntegrator>(s.numerics.rtol, 1e-12, 1e-9);
+  cx.cvode = cvode_.get();
+  moveTables[static_cast<int>(s.numerics.integrator)][mask](cx);
   c_.wall_collisions += cx.wallHits;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/gas/Simple.hpp"
+#include "core/physics/CvodeIntegrator.hpp"
 #include "core/particles/ParticleStore.hpp"
 #include "core/particles/Rng.hpp"
 #include "core/scene/Scene.hpp"
@@ -111,6 +112,7 @@ class Simulation {
   gas::CellFields fields_;
   std::vector<double> epsRaw_, epsFloored_, fpY_, fpZ_;
   bool gasSolvedOnce_ = false;
+  std::unique_ptr<physics::CvodeIntegrator> cvode_;
   // DSMC scratch
   struct CellVelocity {
     double v[3], w[3];

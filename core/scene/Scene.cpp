@@ -50,7 +50,7 @@ const json& defaultSceneJson() {
     "physics": {"gravity": [0.0, -9.81], "drag": "morsi_alexander", "magnus": true,
                 "saffman": true, "torque": true, "collisions": true},
     "numerics": {"dt": 0.0005, "collision_scheme": "nanbu", "subcycling": true,
-                 "max_subcycles": 1024, "integrator": "euler"},
+                 "max_subcycles": 1024, "integrator": "euler", "rtol": 1e-8},
     "run": {"t_end": 10.0},
     "output": {"series_interval": 0.01, "field_interval": 0.05, "checkpoint_interval": 0.0,
                "final_particles": true},
@@ -301,8 +301,12 @@ Scene parseScene(const json& doc) {
       r.choice<CollisionScheme>("/numerics/collision_scheme", {{"nanbu", CollisionScheme::Nanbu}, {"ntc", CollisionScheme::Ntc}});
   nu.subcycling = r.boolean("/numerics/subcycling");
   nu.max_subcycles = static_cast<int>(r.integer("/numerics/max_subcycles", 1, 1 << 20));
-  // Only the paper's explicit step is implemented so far (issue 4 adds the others).
-  nu.integrator = r.choice<Integrator>("/numerics/integrator", {{"euler", Integrator::Euler}});
+  nu.integrator = r.choice<Integrator>("/numerics/integrator", {{"euler", Integrator::Euler},
+                                                                {"semi_implicit", Integrator::SemiImplicit},
+                                                                {"rk2", Integrator::Rk2},
+                                                                {"exponential", Integrator::Exponential},
+                                                                {"cvode", Integrator::Cvode}});
+  nu.rtol = r.number("/numerics/rtol", 0.0, 1e-2, true, false, "a number in (0, 1e-2]");
 
   s.run.t_end = r.positive("/run/t_end");
   auto& o = s.output;

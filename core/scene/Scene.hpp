@@ -17,7 +17,7 @@ enum class Coupling { TwoWay, OneWay };
 enum class Weighting { Nearest, CloudInCell };
 enum class DragLaw { MorsiAlexander, Off };
 enum class CollisionScheme { Nanbu, Ntc };
-enum class Integrator { Euler, SemiImplicit, Rk2, Exponential };
+enum class Integrator { Euler = 0, SemiImplicit = 1, Rk2 = 2, Exponential = 3, Cvode = 4 };
 
 struct Geometry {
   double width = 0.080;   // [m] channel width W (y)
@@ -82,6 +82,7 @@ struct Numerics {
   bool subcycling = true;   // per-cell sub-cycling when P_ij > 1/N (Nanbu)
   int max_subcycles = 1024; // refuse (SolverError) beyond this many sub-steps in one cell
   Integrator integrator = Integrator::Euler;
+  double rtol = 1e-8;  // [-] relative tolerance of the cvode integrator
 };
 
 struct RunParams {
