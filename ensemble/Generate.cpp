@@ -65,13 +65,17 @@ std::string slurmText(const Plan& plan, const StudyDir& dir, const GenerateConte
     << ids.size() << " realizations not yet done.\n"
     << "# Submit with: sbatch " << dir.root << "/slurm.sh   (regenerate after a partial run to skip finished ones)\n"
     << "#SBATCH --job-name=riser-" << plan.spec.name << "\n";
-  if (!ids.empty())
-    s << "#SBATCH --array=0-" << ids.size() - 1 << (max_parallel > 0 ? "%" + std::to_string(max_parallel) : "") << "\n";
+  if (!ids.empty()) {
+    s << "#SBATCH --array=0-" << ids.size() - 1;
+    if (max_parallel > 0) s << '%' << max_parallel;
+    s << "\n";
+  }
   s << "#SBATCH --ntasks=1\n"
     << "#SBATCH --cpus-per-task=1\n"
     << "#SBATCH --open-mode=append\n"
     << "#SBATCH --output=" << dir.root << "/slurm-%A.out\n"
     << "set -euo pipefail\n"
+    << (ids.empty() ? "echo 'riser study: every realization is done; nothing to submit'; exit 0\n" : "")
     << "RISER=${RISER:-" << shq(ctx.exe) << "}\n"
     << "IDS=(";
   for (std::size_t i = 0; i < ids.size(); ++i) s << (i % 4 == 0 ? "\n  " : " ") << ids[i];

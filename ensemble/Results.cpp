@@ -33,7 +33,11 @@ const char* statusName(Status s) {
 
 StudyDir::StudyDir(const std::string& results, const std::string& name)
     : root((results.empty() ? std::string("results") : results) + "/" + name) {
-  while (root.find("//") != std::string::npos) root.replace(root.find("//"), 2, "/");
+  // Collapse repeated slashes (a results root given with a trailing '/').
+  std::string out;
+  for (char c : root)
+    if (!(c == '/' && !out.empty() && out.back() == '/')) out.push_back(c);
+  root = out;
 }
 
 std::string hostName() {

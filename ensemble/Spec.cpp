@@ -169,7 +169,10 @@ std::string pointerOf(const std::string& dotted) {
   std::string p;
   std::stringstream ss(dotted);
   std::string part;
-  while (std::getline(ss, part, '.')) p += "/" + esc(part);
+  while (std::getline(ss, part, '.')) {
+    p.push_back('/');
+    p += esc(part);
+  }
   return p;
 }
 
