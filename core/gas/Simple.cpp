@@ -43,7 +43,12 @@
 //! Factor reuse: the symbolic analysis (AMD ordering, elimination tree) is done once. The numeric
 //! LDLT factor of the correction matrix is kept while every C_f is within refactor_tolerance
 //! (relative) of the values it was built from; it is also refreshed when an iteration with a
-//! stale factor fails to reduce the residual by half. This is legitimate because the factor only
+//! stale factor (off by more than refactor_tolerance / 8) failed to halve the residual.
+//! Measured on the riser grid in a developed flow: the factor then lasts for hundreds of steps
+//! (eps and the convective part of a_P move little; 1/dt dominates a_P at CFL ~0.1).
+//! Relaxation: Patankar's steady-state pair (0.7 / 0.3, the defaults) is robust at any CFL but
+//! slow at the riser's CFL ~0.1 (26 iterations per step measured vs 7 with 0.8 / 0.8); 1 / 1
+//! diverges for CFL >> 1. See test_gas_simple.cpp, RiserStepTiming. This is legitimate because the factor only
 //! produces the correction; convergence is judged on the exact equations, so a stale factor can
 //! cost iterations but cannot change the converged answer or fake convergence.
 #include "core/gas/Simple.hpp"
