@@ -388,6 +388,28 @@ void SimpleSolver::Impl::assembleAndFactor() {
   factored = true;
 }
 
+std::vector<double> SimpleSolver::factorState() const {
+  const Impl& m = *impl_;
+  if (!m.factored) return {};
+  std::vector<double> out(m.cYf);
+  out.insert(out.end(), m.cZf.begin(), m.cZf.end());
+  return out;
+}
+
+void SimpleSolver::restoreFactorState(const std::vector<double>& state) {
+  Impl& m = *impl_;
+  if (state.empty()) {
+    m.factored = false;
+    return;
+  }
+  if (state.size() != static_cast<std::size_t>(m.nfy + m.nfz))
+    throw SolverError("gas: checkpointed factor state has " + std::to_string(state.size()) + " values, expected " +
+                      std::to_string(m.nfy + m.nfz));
+  m.cY.assign(state.begin(), state.begin() + m.nfy);
+  m.cZ.assign(state.begin() + m.nfy, state.end());
+  m.assembleAndFactor();
+}
+
 SimpleSolver::SimpleSolver(const GasGrid& grid, const SimpleSettings& settings)
     : grid_(grid), set_(settings) {
   auto bad = [](const std::string& what) { throw SceneError("gas: " + what); };

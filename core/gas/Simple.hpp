@@ -97,6 +97,11 @@ class SimpleSolver {
   //! computed from s.eps. For verification of the discrete continuity equation.
   void faceFluxes(const GasState& s, std::vector<double>& fluxY, std::vector<double>& fluxZ) const;
   const GasGrid& grid() const { return grid_; }
+  //! The solver's memory beyond GasState: the correction conductances the current factor was
+  //! built from (empty if none). A checkpoint stores it so that a resumed run reuses the same
+  //! factor and stays bitwise identical to an uninterrupted one.
+  std::vector<double> factorState() const;
+  void restoreFactorState(const std::vector<double>& state);
 
  private:
   GasGrid grid_;

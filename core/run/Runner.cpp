@@ -175,6 +175,7 @@ void writeCheckpoint(const std::string& path, const Simulation& sim, const Serie
     f.write("/state/gas/uz", g.uz);
     f.write("/state/gas/p", g.p);
     f.write("/state/gas/eps", g.eps);
+    f.write("/state/gas/factor", sim.gasFactorState());
     series.write(f);
     if (part && part->exists("/fields")) {
       part->flush();
@@ -225,6 +226,7 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
       fields.create(f, sc);
     }
   }
+  if (opt.beforeStart) opt.beforeStart(sim);
   SignalGuard guard(opt.handleSignals);
   RunResult res;
   auto t0 = clock::now();
@@ -343,6 +345,7 @@ RunResult resumeRun(const std::string& checkpoint, const std::vector<std::string
   st.gas.uz = ck.readDoubles("/state/gas/uz");
   st.gas.p = ck.readDoubles("/state/gas/p");
   st.gas.eps = ck.readDoubles("/state/gas/eps");
+  st.gasFactor = ck.readDoubles("/state/gas/factor");
   sim.restoreState(st);
   Series series;
   series.read(ck);

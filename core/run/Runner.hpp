@@ -16,7 +16,8 @@ struct RunOptions {
   bool checkpointAtEnd = false;       //!< also write a checkpoint when the run completes
   bool progress = true;               //!< progress line on a terminal
   bool handleSignals = true;          //!< SIGINT/SIGTERM -> checkpoint and stop
-  std::function<void(Simulation&)> afterStep;  //!< test hook (fault injection), called after each step
+  std::function<void(Simulation&)> afterStep;    //!< test hook (fault injection), called after each step
+  std::function<void(Simulation&)> beforeStart;  //!< test hook, called once before step 0 (or the resumed step)
 };
 
 struct RunResult {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -143,17 +144,33 @@ void Simulation::initialiseParticles() {
 // One step
 
 void Simulation::step() {
+  using clock = std::chrono::steady_clock;
+  auto t0 = clock::now();
+  auto lap = [&](double& acc) {
+    auto t = clock::now();
+    acc += std::chrono::duration<double>(t - t0).count();
+    t0 = t;
+  };
   if (active_.inlet) inject();
+  lap(times_.inject);
   move();
+  lap(times_.move);
   sortIntoCells();
+  lap(times_.sort);
   if (active_.collisions) {
     if (scene_.numerics.collision_scheme == CollisionScheme::Nanbu)
       collideNanbu();
     else
       collideNtc();
   }
+  lap(times_.collide);
   ++step_;
-  depositAndSolveGas();
+  if (solver_) {
+    if (active_.gasSolve) deposit();  // one-way coupling: the gas never sees the particles
+    lap(times_.deposit);
+    solveGas();
+    lap(times_.gas);
+  }
 }
 
 void Simulation::inject() {
@@ -611,8 +628,7 @@ void Simulation::collideNtc() {
   }
 }
 
-void Simulation::depositAndSolveGas() {
-  if (!solver_) return;
+void Simulation::deposit() {
   const int cells = grid_.cells();
   const double cellVol = grid_.dy * grid_.dz;  // unit depth
   const double alpha = scene_.alpha();
@@ -631,6 +647,11 @@ void Simulation::depositAndSolveGas() {
     fpY_[c] = -(alpha / cellVol) * forceY_[c];
     fpZ_[c] = -(alpha / cellVol) * forceZ_[c];
   }
+  flooredThisStep_ = floored;
+}
+
+void Simulation::solveGas() {
+  std::int64_t floored = flooredThisStep_;
   if (!active_.gasSolve) {
     if (!active_.gasOnce || gasSolvedOnce_) return;
     // One-way coupling: the gas is solved once, for an empty channel, and frozen.
@@ -648,10 +669,12 @@ void Simulation::depositAndSolveGas() {
   if (!rep.converged) {
     ++c_.unconverged_steps;
     if (c_.unconverged_steps > scene_.gas.max_unconverged_steps) {
-      int j = rep.worst_cell % grid_.ny, k = rep.worst_cell / grid_.ny;
+      const int cell = rep.failing_cell >= 0 ? rep.failing_cell : rep.worst_cell;
+      int j = cell % grid_.ny, k = cell / grid_.ny;
       std::ostringstream os;
-      os << "step " << step_ << ": SIMPLE did not converge (" << rep.iterations << " iterations, residual "
-         << rep.residual << " > tolerance " << scene_.gas.tolerance << ", worst cell " << rep.worst_cell << " = (j "
+      os << "step " << step_ << ": SIMPLE did not converge (" << rep.iterations << " iterations, continuity residual "
+         << rep.residual << ", momentum residual " << rep.momentum_residual << ", tolerance " << scene_.gas.tolerance
+         << ", failing cell " << cell << " = (j "
          << j << ", k " << k << ")); " << c_.unconverged_steps << " non-converged steps exceed gas.max_unconverged_steps = "
          << scene_.gas.max_unconverged_steps;
       throw SolverError(os.str());
@@ -751,6 +774,7 @@ void Simulation::restoreState(const State& s) {
   p_ = s.particles;
   if (solver_) {
     gas_ = s.gas;
+    solver_->restoreFactorState(s.gasFactor);
     gasSolvedOnce_ = step_ > 0;
     refreshCellFields();
   }

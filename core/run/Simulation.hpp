@@ -47,6 +47,11 @@ struct FieldFrame {
   std::vector<double> solid_fraction, gas_velocity_y, gas_velocity_z, pressure, particle_velocity_z, particle_count;
 };
 
+//! Wall time spent per phase of the step [s], accumulated (for the benchmark breakdown).
+struct PhaseTimes {
+  double inject = 0, move = 0, sort = 0, collide = 0, deposit = 0, gas = 0;
+};
+
 class Simulation {
  public:
   Simulation(const Scene& scene, std::uint64_t seed);
@@ -63,6 +68,8 @@ class Simulation {
   const ParticleStore& particles() const { return p_; }
   ParticleStore& mutableParticles() { return p_; }  //!< for tests and fault injection
   const Counters& counters() const { return c_; }
+  const PhaseTimes& phaseTimes() const { return times_; }
+  void resetPhaseTimes() { times_ = {}; }
   const gas::GasState& gasState() const { return gas_; }
   gas::GasState& mutableGasState() { return gas_; }
 
@@ -80,8 +87,10 @@ class Simulation {
     Counters counters;
     ParticleStore particles;
     gas::GasState gas;
+    std::vector<double> gasFactor;  //!< SimpleSolver::factorState()
   };
-  State saveState() const { return {step_, c_, p_, gas_}; }
+  std::vector<double> gasFactorState() const { return solver_ ? solver_->factorState() : std::vector<double>{}; }
+  State saveState() const { return {step_, c_, p_, gas_, gasFactorState()}; }
   void restoreState(const State& s);
 
  private:
@@ -91,7 +100,8 @@ class Simulation {
   void sortIntoCells();
   void collideNanbu();
   void collideNtc();
-  void depositAndSolveGas();
+  void deposit();
+  void solveGas();
   void refreshCellFields();
 
   Scene scene_;
@@ -100,6 +110,7 @@ class Simulation {
   ActiveTerms active_;
   std::int64_t step_ = 0;
   Counters c_;
+  PhaseTimes times_;
   ParticleStore p_, scratch_;
   std::vector<std::int32_t> cell_;        // per particle: collision cell after the move, -1 if gone
   std::vector<std::int32_t> forceCell_;   // per particle: cell where its fluid force acted
@@ -112,6 +123,7 @@ class Simulation {
   gas::CellFields fields_;
   std::vector<double> epsRaw_, epsFloored_, fpY_, fpZ_;
   bool gasSolvedOnce_ = false;
+  std::int64_t flooredThisStep_ = 0;
   std::unique_ptr<physics::CvodeIntegrator> cvode_;
   // DSMC scratch
   struct CellVelocity {

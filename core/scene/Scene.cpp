@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -110,8 +111,25 @@ static std::string typeName(const json& v) {
 }
 
 static std::string shortDump(const json& v) {
-  std::string s = v.dump();
+  // `replace`: a --set value is raw command-line text and may hold invalid UTF-8 (fuzz finding).
+  std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
   return s.size() > 40 ? s.substr(0, 37) + "..." : s;
+}
+
+// An integer value as long long, or false when it is not an integer or beyond long long's range
+// (a float such as 1e300 or an unsigned above 2^63 - 1 would make the cast undefined; fuzz finding).
+static bool asInteger(const json& v, long long& out) {
+  if (v.is_number_unsigned()) {
+    if (v.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<long long>::max())) return false;
+    out = static_cast<long long>(v.get<std::uint64_t>());
+    return true;
+  }
+  if (v.is_number_integer()) return out = v.get<long long>(), true;
+  if (!v.is_number_float()) return false;
+  double x = v.get<double>();
+  if (!std::isfinite(x) || std::floor(x) != x || std::fabs(x) >= 9.2e18) return false;
+  out = static_cast<long long>(x);
+  return true;
 }
 
 // Merge `user` onto `base` (a copy of the defaults), where the defaults define allowed keys.
@@ -140,22 +158,20 @@ static void mergeChecked(json& base, const json& user, const std::string& pointe
                          " " + (slot[0].is_number_integer() ? "integers" : "numbers") + ", got " + shortDump(val));
       for (size_t i = 0; i < val.size(); ++i) {
         bool wantInt = slot[i].is_number_integer();
-        bool ok = wantInt ? (val[i].is_number_integer() ||
-                             (val[i].is_number_float() && std::floor(val[i].get<double>()) == val[i].get<double>()))
-                          : val[i].is_number();
+        long long n = 0;
+        bool ok = wantInt ? asInteger(val[i], n) : val[i].is_number();
         if (!ok)
           throw SceneError(origin + ": " + path + "/" + std::to_string(i) + ": expected " +
                            (wantInt ? "an integer" : "a number") + ", got " + shortDump(val[i]));
-        slot[i] = wantInt ? json(static_cast<long long>(val[i].get<double>())) : json(val[i].get<double>());
+        slot[i] = wantInt ? json(n) : json(val[i].get<double>());
       }
     } else if (slot.is_boolean()) {
       if (!val.is_boolean()) throw SceneError(origin + ": " + path + ": expected true or false, got " + shortDump(val));
       slot = val;
     } else if (slot.is_number_integer()) {
-      if (!(val.is_number_integer() ||
-            (val.is_number_float() && std::isfinite(val.get<double>()) && std::floor(val.get<double>()) == val.get<double>())))
-        throw SceneError(origin + ": " + path + ": expected an integer, got " + shortDump(val));
-      slot = static_cast<long long>(val.get<double>());
+      long long n = 0;
+      if (!asInteger(val, n)) throw SceneError(origin + ": " + path + ": expected an integer, got " + shortDump(val));
+      slot = n;
     } else if (slot.is_number()) {
       if (!val.is_number()) throw SceneError(origin + ": " + path + ": expected a number, got " + shortDump(val));
       slot = val.get<double>();
@@ -335,6 +351,11 @@ Scene parseScene(const json& doc) {
   if (s.run.t_end < nu.dt)
     throw SceneError("scene: /run/t_end: expected at least one step (>= /numerics/dt = " +
                      shortDump(doc["numerics"]["dt"]) + "), got " + shortDump(doc["run"]["t_end"]));
+  // stepCount() rounds t_end / dt to long long: bound it so the count is exact and representable
+  // (t_end = 1e300 used to read as -2^63 steps and "complete" at once; fuzz finding).
+  if (!(s.run.t_end / nu.dt <= 1e12))
+    throw SceneError("scene: /run/t_end: expected at most 1e12 steps of /numerics/dt (" + shortDump(doc["numerics"]["dt"]) +
+                     " s), got " + shortDump(doc["run"]["t_end"]));
   if (s.kind == SceneKind::Riser) {
     // A particle must not cross more than one collision cell per step on average at the inlet
     // velocity; a larger dt is refused here rather than silently wrong.
@@ -369,6 +390,11 @@ json parseJsonText(const std::string& text, const std::string& origin) {
     std::string what = e.what();
     auto p = what.find("parse error");
     throw SceneError(origin + ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)));
+  } catch (const json::out_of_range& e) {  // a number literal beyond double range, e.g. 1e999 (fuzz finding)
+    std::string what = e.what();
+    auto p = what.find("number overflow");
+    throw SceneError(origin + ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)) +
+                     "; expected a finite number");
   }
 }
 

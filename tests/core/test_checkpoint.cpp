@@ -1,0 +1,66 @@
+// Checkpoint and resume (issue 3): run to T, checkpoint, resume to 2T equals an uninterrupted 2T
+// run bitwise, for every dataset (VERIFICATION.md "Whole riser: Resume").
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "support_compare.hpp"
+#include "support_run.hpp"
+
+using namespace riser;
+using namespace riser::test;
+
+namespace {
+void checkResume(const std::vector<std::string>& sets, double half) {
+  TempDir dir;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "run.t_end=%.17g", half);
+  std::vector<std::string> first = sets, full = sets;
+  first.push_back(buf);
+  std::snprintf(buf, sizeof buf, "run.t_end=%.17g", 2 * half);
+  full.push_back(buf);
+  std::string fullOut = runToFile(dir, "full.h5", scene("paper", full), 77);
+  RunOptions opt;
+  opt.checkpoint = dir.file("half.ckpt");
+  opt.checkpointAtEnd = true;
+  runToFile(dir, "half.h5", scene("paper", first), 77, opt);
+  ASSERT_TRUE(std::filesystem::exists(opt.checkpoint));
+  RunOptions ropt;
+  ropt.out = dir.file("resumed.h5");
+  ropt.progress = false;
+  ropt.handleSignals = false;
+  RunResult r = resumeRun(opt.checkpoint, {buf}, ropt);
+  ASSERT_EQ(r.status, RunResult::Status::Complete) << r.message;
+  int n = expectSameDatasets(fullOut, ropt.out);
+  EXPECT_GE(n, 25);
+}
+}  // namespace
+
+// The paper's riser (two-way SIMPLE gas, Nanbu, full physics) on a coarse grid: 0.4 s + 0.4 s.
+TEST(Checkpoint, ResumeEqualsUninterruptedRiser) {
+  checkResume({"geometry.cells=[10,50]", "output.field_interval=0.05", "output.series_interval=0.0125"}, 0.4);
+}
+
+// A checkpoint interval that does not divide the run, NTC, series sampled off the step grid.
+TEST(Checkpoint, ResumeEqualsUninterruptedNtc) {
+  checkResume({"geometry.cells=[10,50]", "numerics.collision_scheme=\"ntc\"", "output.field_interval=0.03",
+               "output.series_interval=0.007", "output.checkpoint_interval=0.11"},
+              0.25);
+}
+
+// Resuming past the end is refused with a message naming the key to raise.
+TEST(Checkpoint, ResumeAtEndIsRefused) {
+  TempDir dir;
+  RunOptions opt;
+  opt.checkpoint = dir.file("c.ckpt");
+  opt.checkpointAtEnd = true;
+  runToFile(dir, "a.h5", scene("paper", {"geometry.cells=[10,50]", "run.t_end=0.01"}), 1, opt);
+  RunOptions ropt;
+  ropt.out = dir.file("b.h5");
+  try {
+    resumeRun(opt.checkpoint, {}, ropt);
+    FAIL() << "expected SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("run.t_end"), std::string::npos) << e.what();
+  }
+}
