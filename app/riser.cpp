@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "analysis/Analyze.hpp"
+#include "app/bench.hpp"
 #include "core/run/Runner.hpp"
 #include "core/scene/Scene.hpp"
 #include "core/util/Errors.hpp"
@@ -26,6 +27,7 @@ int usage() {
       "  scene [NAME]                   list the built-in scenes, or print one\n"
       "  study plan|run|status|makefile|exec SPEC.json ...   ensembles of realizations\n"
       "  analyze SPEC.json [--results DIR]                   statistics and reports\n"
+      "  bench reference [--steps N]    throughput benchmark (docs/PERFORMANCE.md)\n"
       "  version                        print the program version\n\n"
       "exit status: 0 ok, 1 run failed, 2 bad input");
   return 0;
@@ -137,6 +139,7 @@ int main(int argc, char** argv) {
     if (cmd == "scene") return cmdScene(argc - 1, argv + 1);
     if (cmd == "study") return riser::ensemble::studyMain(argc - 1, argv + 1);
     if (cmd == "analyze") return riser::analysis::analyzeMain(argc - 1, argv + 1);
+    if (cmd == "bench") return riser::app::benchMain(argc - 1, argv + 1);
     if (cmd == "version" || cmd == "--version") return std::puts(riser::programVersion()), 0;
     if (cmd == "help" || cmd == "--help" || cmd == "-h") return usage();
     std::fprintf(stderr, "riser: unknown command '%s'\n", cmd.c_str());

@@ -321,15 +321,16 @@ RunResult runScene(const Scene& scene, std::uint64_t seed, const RunOptions& opt
   return drive(sim, opt, Series{}, FieldWriter{}, nullptr);
 }
 
-RunResult resumeRun(const std::string& checkpoint, const std::vector<std::string>& overrides, const RunOptions& opt) {
-  h5::File ck = h5::File::openRead(checkpoint);
+namespace {
+std::unique_ptr<Simulation> restore(const h5::File& ck, const std::string& checkpoint,
+                                    const std::vector<std::string>& overrides) {
   if (!ck.hasAttribute("/", "kind") || ck.readStringAttribute("/", "kind") != "riser-checkpoint")
     throw SceneError(checkpoint + ": not a riser checkpoint");
   nlohmann::json doc = parseJsonText(ck.readStringAttribute("/", "scene"), checkpoint + "@scene");
   for (auto& o : overrides) applyOverride(doc, o);
   Scene scene = parseScene(resolveScene(doc, checkpoint));
   auto seed = static_cast<std::uint64_t>(ck.readIntAttribute("/", "seed"));
-  Simulation sim(scene, seed);
+  auto sim = std::make_unique<Simulation>(scene, seed);
   Simulation::State st;
   st.step = ck.readIntAttribute("/", "step");
   auto ci = ck.readInts("/state/counters_int");
@@ -346,11 +347,27 @@ RunResult resumeRun(const std::string& checkpoint, const std::vector<std::string
   st.gas.p = ck.readDoubles("/state/gas/p");
   st.gas.eps = ck.readDoubles("/state/gas/eps");
   st.gasFactor = ck.readDoubles("/state/gas/factor");
-  sim.restoreState(st);
+  sim->restoreState(st);
+  return sim;
+}
+}  // namespace
+
+std::unique_ptr<Simulation> simulationFromCheckpoint(const std::string& checkpoint,
+                                                     const std::vector<std::string>& overrides) {
+  h5::File ck = h5::File::openRead(checkpoint);
+  return restore(ck, checkpoint, overrides);
+}
+
+RunResult resumeRun(const std::string& checkpoint, const std::vector<std::string>& overrides, const RunOptions& opt) {
+  h5::File ck = h5::File::openRead(checkpoint);
+  std::unique_ptr<Simulation> simp = restore(ck, checkpoint, overrides);
+  Simulation& sim = *simp;
+  const Scene& scene = sim.scene();
+  const std::int64_t step0 = sim.stepIndex();
   Series series;
   series.read(ck);
-  if (st.step >= scene.stepCount())
-    throw SceneError(checkpoint + ": the checkpoint is at step " + std::to_string(st.step) + " (t = " +
+  if (step0 >= scene.stepCount())
+    throw SceneError(checkpoint + ": the checkpoint is at step " + std::to_string(step0) + " (t = " +
                      std::to_string(sim.time()) + " s), not before run.t_end; raise it with --set run.t_end=...");
   return drive(sim, opt, series, FieldWriter{}, &ck);
 }

@@ -3,6 +3,7 @@
 //! checkpoints, signals, progress, and the atomic completion protocol of docs/OUTPUT.md.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,11 @@ struct RunResult {
 RunResult runScene(const Scene& scene, std::uint64_t seed, const RunOptions& opt);
 //! Continue from a checkpoint; `overrides` (key.path=value) are applied to the stored scene.
 RunResult resumeRun(const std::string& checkpoint, const std::vector<std::string>& overrides, const RunOptions& opt);
+
+//! A simulation restored from a checkpoint (overrides applied to the stored scene), with the
+//! checkpoint's series, for callers that drive steps themselves (the benchmark).
+std::unique_ptr<Simulation> simulationFromCheckpoint(const std::string& checkpoint,
+                                                     const std::vector<std::string>& overrides);
 
 //! Program version string.
 const char* programVersion();

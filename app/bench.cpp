@@ -1,0 +1,128 @@
+//! `riser bench reference`: the reference throughput benchmark of issue 5. The paper's U = 5 m/s,
+//! W = 80 mm riser in developed flow (from a checkpoint made after the transient; made on first
+//! use), full physics, timed over N steps on one core: particle-steps per second, ns per
+//! particle-step, a breakdown by phase, peak resident memory per particle, and the speed-up of
+//! each pruned variant measured in the same run. Last line: `particle-steps/s: <number>`.
+#include "app/bench.hpp"
+
+#include <CLI/CLI.hpp>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/run/Runner.hpp"
+#include "core/util/Errors.hpp"
+
+namespace riser::app {
+
+namespace {
+struct Timing {
+  double seconds = 0, particleSteps = 0;
+  PhaseTimes phases;
+  double meanParticles = 0;
+};
+
+Timing timeSteps(Simulation& sim, int steps) {
+  sim.resetPhaseTimes();
+  Timing t;
+  auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < steps; ++k) {
+    t.particleSteps += static_cast<double>(sim.particles().size());
+    sim.step();
+  }
+  t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  t.phases = sim.phaseTimes();
+  t.meanParticles = t.particleSteps / steps;
+  return t;
+}
+
+double peakRssBytes() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_maxrss) * 1024.0;
+}
+}  // namespace
+
+int benchMain(int argc, char** argv) {
+  CLI::App app{"Reference throughput benchmark (issue 5); see docs/PERFORMANCE.md", "riser bench"};
+  std::string which = "reference", checkpoint = "build/bench-reference.ckpt";
+  int steps = 1000;
+  double develop = 6.0;
+  bool variants = true;
+  double baseline = 0;
+  app.add_option("which", which, "benchmark name (reference)");
+  app.add_option("--steps", steps, "steps to time (>= 1000 for the recorded figure)");
+  app.add_option("--checkpoint", checkpoint, "developed-flow checkpoint (made if missing)");
+  app.add_option("--develop", develop, "simulated seconds of transient before the checkpoint");
+  app.add_option("--variants", variants, "also time the pruned variants (true|false)");
+  app.add_option("--baseline", baseline, "particle-steps/s of the baseline build, for the ratio");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  if (which != "reference") throw SceneError("riser bench: unknown benchmark '" + which + "'; valid: reference");
+  if (!std::filesystem::exists(checkpoint)) {
+    std::printf("making the developed-flow checkpoint: paper scene, %.1f s, seed 1 -> %s\n", develop, checkpoint.c_str());
+    Scene s = loadScene("paper", {"run.t_end=" + std::to_string(develop), "output.field_interval=0"});
+    RunOptions opt;
+    opt.out = checkpoint + ".develop.h5";
+    opt.checkpoint = checkpoint;
+    opt.checkpointAtEnd = true;
+    RunResult r = runScene(s, 1, opt);
+    if (r.status != RunResult::Status::Complete) throw SolverError("riser bench: developing run failed: " + r.message);
+    std::printf("developed in %.1f s wall (%.3g particle-steps/s)\n", r.wallSeconds, r.particleSteps / r.wallSeconds);
+  }
+  auto sim = simulationFromCheckpoint(checkpoint, {"run.t_end=1000", "output.field_interval=0"});
+  std::printf("reference: paper riser U = 5 m/s, W = 80 mm, t = %.3f s, %zu particles, %d steps, one core\n",
+              sim->time(), sim->particles().size(), steps);
+  Timing t = timeSteps(*sim, steps);
+  const double ps = t.particleSteps / t.seconds;
+  const double ns = 1e9 * t.seconds / t.particleSteps;
+  auto share = [&](double x) { return 100.0 * x / t.seconds; };
+  const PhaseTimes& p = t.phases;
+  std::printf("particles (mean): %.0f\n", t.meanParticles);
+  std::printf("ns per particle-step: %.2f\n", ns);
+  std::printf("breakdown [ns/particle-step, %% of step]: inject %.2f (%.1f %%), move %.2f (%.1f %%), sort %.2f (%.1f %%), "
+              "collide %.2f (%.1f %%), deposit %.2f (%.1f %%), gas solve %.2f (%.1f %%), output 0 (0 %%: none requested)\n",
+              1e9 * p.inject / t.particleSteps, share(p.inject), 1e9 * p.move / t.particleSteps, share(p.move),
+              1e9 * p.sort / t.particleSteps, share(p.sort), 1e9 * p.collide / t.particleSteps, share(p.collide),
+              1e9 * p.deposit / t.particleSteps, share(p.deposit), 1e9 * p.gas / t.particleSteps, share(p.gas));
+  std::printf("gas solve per step: %.3f ms (%.1f %% of the step); SIMPLE iterations at the last step: %lld\n",
+              1e3 * p.gas / steps, share(p.gas), static_cast<long long>(sim->counters().last_simple_iterations));
+  std::printf("peak resident memory: %.1f MiB, %.0f bytes per particle (whole process)\n", peakRssBytes() / 1048576.0,
+              peakRssBytes() / sim->particles().size());
+  if (variants) {
+    struct Variant {
+      const char* name;
+      std::vector<std::string> sets;
+    } vs[] = {{"no spin (e_p = 1, mu_p = mu_w = 0, uniform gas)",
+               {"gas.model=\"uniform\"", "gas.uniform_velocity=[0,5]", "particles.restitution=1", "particles.friction=0",
+                "walls.friction=0"}},
+              {"uniform gas (no field lookup, no gas solve)", {"gas.model=\"uniform\"", "gas.uniform_velocity=[0,5]"}},
+              {"one-way coupling (gas solved once)", {"gas.coupling=\"one_way\""}},
+              {"no collisions", {"physics.collisions=false"}}};
+    for (auto& v : vs) {
+      std::vector<std::string> sets = v.sets;
+      sets.push_back("run.t_end=1000");
+      sets.push_back("output.field_interval=0");
+      auto vsim = simulationFromCheckpoint(checkpoint, sets);
+      Timing vt = timeSteps(*vsim, std::max(100, steps / 4));
+      double vps = vt.particleSteps / vt.seconds;
+      std::printf("variant %-52s %.3g particle-steps/s, speed-up %.2fx (skips: ", v.name, vps, vps / ps);
+      auto sk = vsim->activeTerms().skipped();
+      for (std::size_t i = 0; i < sk.size(); ++i) std::printf("%s%s", i ? "; " : "", sk[i].c_str());
+      std::printf(")\n");
+    }
+  }
+  if (baseline > 0) std::printf("ratio to baseline (%.4g particle-steps/s): %.3f\n", baseline, ps / baseline);
+  std::printf("particle-steps/s: %.6g\n", ps);
+  return 0;
+}
+
+}  // namespace riser::app
