@@ -2,7 +2,6 @@
 
 #include <sys/stat.h>
 
-#include <map>
 #include <sstream>
 
 #include "core/scene/Scene.hpp"
@@ -88,18 +87,29 @@ std::string slurmText(const Plan& plan, const StudyDir& dir, const GenerateConte
 
 namespace {
 
-// The string choices of each scene key, as parseScene accepts them.
-const std::map<std::string, std::vector<std::string>>& choices() {
-  static const std::map<std::string, std::vector<std::string>> c = {
-      {"/kind", {"riser", "box", "particle"}},
-      {"/gas/model", {"simple", "uniform", "off"}},
-      {"/gas/coupling", {"two_way", "one_way"}},
-      {"/gas/weighting", {"nearest", "cic"}},
-      {"/physics/drag", {"morsi_alexander", "off"}},
-      {"/numerics/collision_scheme", {"nanbu", "ntc"}},
-      {"/numerics/integrator", {"euler", "semi_implicit", "rk2", "exponential"}},
-  };
-  return c;
+// The string choices of a scene key, asked of the core itself: parseScene refuses an unknown
+// name with `expected one of "a" | "b", got ...`, so the schema cannot drift from the parser.
+std::vector<std::string> choicesOf(const std::string& ptr) {
+  json doc = defaultSceneJson();
+  doc[json::json_pointer(ptr)] = "\x01 not a choice";
+  std::string msg;
+  try {
+    parseScene(doc);
+    return {};
+  } catch (const std::exception& e) {
+    msg = e.what();
+  }
+  auto from = msg.find(ptr + ": expected one of ");
+  if (from == std::string::npos) return {};
+  auto end = msg.find(", got", from);
+  std::vector<std::string> out;
+  for (auto q = msg.find('"', from); q != std::string::npos && q < end;) {
+    auto q2 = msg.find('"', q + 1);
+    if (q2 == std::string::npos || q2 > end) break;
+    out.push_back(msg.substr(q + 1, q2 - q - 1));
+    q = msg.find('"', q2 + 1);
+  }
+  return out;
 }
 
 json leafSchema(const json& v, const std::string& ptr) {
@@ -109,8 +119,8 @@ json leafSchema(const json& v, const std::string& ptr) {
   else if (v.is_number()) s["type"] = "number";
   else if (v.is_string()) {
     s["type"] = "string";
-    auto it = choices().find(ptr);
-    if (it != choices().end()) s["enum"] = it->second;
+    auto options = choicesOf(ptr);
+    if (!options.empty()) s["enum"] = options;
   } else if (v.is_array()) {
     s["type"] = "array";
     s["minItems"] = v.size();

@@ -72,9 +72,12 @@ std::string expectedOf(const json& leaf, bool plural) {
                 : "an array of " + std::to_string(leaf.size()) + " " + elem;
 }
 
+// Within long long's range too, so canonical() can convert it (1e300 or 2^64 - 1 made that cast
+// undefined; fuzz finding).
 bool integral(const json& v) {
+  if (v.is_number_unsigned()) return v.get<std::uint64_t>() <= 0x7fffffffffffffffULL;
   return v.is_number_integer() || (v.is_number_float() && std::isfinite(v.get<double>()) &&
-                                   std::floor(v.get<double>()) == v.get<double>());
+                                   std::floor(v.get<double>()) == v.get<double>() && std::fabs(v.get<double>()) < 9.2e18);
 }
 
 bool matchesLeaf(const json& leaf, const json& v) {
@@ -148,7 +151,8 @@ void checkKeys(const Ctx& c, const std::string& path, const ordered_json& obj, c
 // Canonical form of a value for a leaf: what resolveScene would store (integers as integers,
 // other numbers as doubles), so that 5 and 5.0 are one grid point.
 json canonical(const json& leaf, const json& v) {
-  if (leaf.is_number_integer()) return json(static_cast<long long>(v.get<double>()));
+  if (leaf.is_number_integer())
+    return json(v.is_number_float() ? static_cast<long long>(v.get<double>()) : v.get<long long>());
   if (leaf.is_number_float()) return json(v.get<double>());
   if (leaf.is_array()) {
     json out = json::array();
@@ -400,6 +404,11 @@ StudySpec loadSpec(const std::string& path) {
     std::string what = e.what();
     auto p = what.find("parse error");
     throw SceneError(path + ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)));
+  } catch (const nlohmann::json::out_of_range& e) {  // a number literal beyond double range, e.g. 1e999
+    std::string what = e.what();
+    auto p = what.find("number overflow");
+    throw SceneError(path + ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)) +
+                     "; expected a finite number");
   }
   fs::path dir = fs::path(path).parent_path();
   return parseSpec(doc, path, dir.empty() ? "." : dir.string());

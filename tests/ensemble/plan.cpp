@@ -276,6 +276,9 @@ TEST(Plan, CommittedSceneSchemaMatchesTheDefaults) {
   ASSERT_TRUE(in) << "schema/scene.schema.json missing";
   json committed = json::parse(in);
   EXPECT_EQ(committed, sceneSchema()) << "regenerate with: riser study schema scene > schema/scene.schema.json";
+  // The string choices come from the core's parser: the default of each is among them.
+  EXPECT_EQ(sceneSchema()["properties"]["gas"]["properties"]["model"]["enum"], json({"simple", "uniform", "off"}));
+  EXPECT_EQ(sceneSchema()["properties"]["kind"]["enum"], json({"riser", "box", "particle"}));
   // Every scene leaf key is described.
   for (auto& k : sceneLeafKeys()) {
     json node = committed;
