@@ -19,6 +19,11 @@ void Handle::reset() {
   id_ = -1;
 }
 
+// HDF5 1.10's atexit handler closes files left open; after a failed flush (disk full) that
+// close crashes (SIGSEGV at exit instead of exit status 1). Every File closes itself (RAII), so
+// the handler is not needed: H5dont_atexit() must run before the library initialises.
+[[maybe_unused]] static const bool kNoAtexit = (H5dont_atexit(), true);
+
 void quietErrors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 void File::fail(const std::string& what, const std::string& object) const {

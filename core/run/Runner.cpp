@@ -182,6 +182,7 @@ void writeCheckpoint(const std::string& path, const Simulation& sim, const Serie
       f.copyFrom(*part, "/fields");
       f.write("/state/field_times", fields.times);
     }
+    f.flush();  // throws IoError (e.g. disk full) before a truncated checkpoint could be renamed
   }
   std::filesystem::rename(tmp, path);
 }
@@ -308,6 +309,7 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
   f.writeAttribute("/", "steps", static_cast<std::int64_t>(sim.stepIndex()));
   f.writeAttribute("/", "wall_time", res.wallSeconds);
   f.writeAttribute("/", "status", std::string("complete"));
+  f.flush();  // a write error (disk full) surfaces here as IoError: FILE.h5.part is never renamed
   f.close();
   if (fieldEvery > 0) writeXdmf(opt.out, sc, fields.times);
   std::filesystem::rename(part, opt.out);
