@@ -9,6 +9,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -20,8 +21,16 @@
 namespace riser::app {
 
 namespace {
+double cpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Figures are CPU time of the stepping thread (robust on a shared machine); wall time is printed
+// beside them.
 struct Timing {
-  double seconds = 0, particleSteps = 0;
+  double seconds = 0, wall = 0, particleSteps = 0;
   PhaseTimes phases;
   double meanParticles = 0;
 };
@@ -30,11 +39,13 @@ Timing timeSteps(Simulation& sim, int steps) {
   sim.resetPhaseTimes();
   Timing t;
   auto t0 = std::chrono::steady_clock::now();
+  double c0 = cpuSeconds();
   for (int k = 0; k < steps; ++k) {
     t.particleSteps += static_cast<double>(sim.particles().size());
     sim.step();
   }
-  t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  t.seconds = cpuSeconds() - c0;
+  t.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   t.phases = sim.phaseTimes();
   t.meanParticles = t.particleSteps / steps;
   return t;
@@ -86,7 +97,8 @@ int benchMain(int argc, char** argv) {
   const double ns = 1e9 * t.seconds / t.particleSteps;
   auto share = [&](double x) { return 100.0 * x / t.seconds; };
   const PhaseTimes& p = t.phases;
-  std::printf("particles (mean): %.0f\n", t.meanParticles);
+  std::printf("particles (mean): %.0f; CPU %.2f s, wall %.2f s (load: the wall figure includes other processes)\n",
+              t.meanParticles, t.seconds, t.wall);
   std::printf("ns per particle-step: %.2f\n", ns);
   std::printf("breakdown [ns/particle-step, %% of step]: inject %.2f (%.1f %%), move %.2f (%.1f %%), sort %.2f (%.1f %%), "
               "collide %.2f (%.1f %%), deposit %.2f (%.1f %%), gas solve %.2f (%.1f %%), output 0 (0 %%: none requested)\n",
@@ -95,8 +107,10 @@ int benchMain(int argc, char** argv) {
               1e9 * p.deposit / t.particleSteps, share(p.deposit), 1e9 * p.gas / t.particleSteps, share(p.gas));
   std::printf("gas solve per step: %.3f ms (%.1f %% of the step); SIMPLE iterations at the last step: %lld\n",
               1e3 * p.gas / steps, share(p.gas), static_cast<long long>(sim->counters().last_simple_iterations));
-  std::printf("peak resident memory: %.1f MiB, %.0f bytes per particle (whole process)\n", peakRssBytes() / 1048576.0,
-              peakRssBytes() / sim->particles().size());
+  std::printf("peak resident memory: %.1f MiB, %.0f bytes per particle (whole process, libraries included)\n",
+              peakRssBytes() / 1048576.0, peakRssBytes() / sim->particles().size());
+  std::printf("particle arrays (state, sort buffers, cell indices, by capacity): %.0f bytes per particle\n",
+              static_cast<double>(sim->particleMemoryBytes()) / sim->particles().size());
   if (variants) {
     struct Variant {
       const char* name;
@@ -106,7 +120,8 @@ int benchMain(int argc, char** argv) {
                 "walls.friction=0"}},
               {"uniform gas (no field lookup, no gas solve)", {"gas.model=\"uniform\"", "gas.uniform_velocity=[0,5]"}},
               {"one-way coupling (gas solved once)", {"gas.coupling=\"one_way\""}},
-              {"no collisions", {"physics.collisions=false"}}};
+              {"no collisions", {"physics.collisions=false"}},
+              {"setting: SIMPLE relaxation 0.8 / 0.8", {"gas.relax_velocity=0.8", "gas.relax_pressure=0.8"}}};
     for (auto& v : vs) {
       std::vector<std::string> sets = v.sets;
       sets.push_back("run.t_end=1000");
@@ -114,7 +129,9 @@ int benchMain(int argc, char** argv) {
       auto vsim = simulationFromCheckpoint(checkpoint, sets);
       Timing vt = timeSteps(*vsim, std::max(100, steps / 4));
       double vps = vt.particleSteps / vt.seconds;
-      std::printf("variant %-52s %.3g particle-steps/s, speed-up %.2fx (skips: ", v.name, vps, vps / ps);
+      std::printf("variant %-52s %.3g particle-steps/s, speed-up %.2fx, gas %.2f ms/step, %lld SIMPLE iterations (skips: ",
+                  v.name, vps, vps / ps, 1e3 * vt.phases.gas / std::max(100, steps / 4),
+                  static_cast<long long>(vsim->counters().last_simple_iterations));
       auto sk = vsim->activeTerms().skipped();
       for (std::size_t i = 0; i < sk.size(); ++i) std::printf("%s%s", i ? "; " : "", sk[i].c_str());
       std::printf(")\n");

@@ -27,7 +27,7 @@ struct Impulse {
 };
 
 //! The impulse on particle i (Eq. 13-15). Zero if the pair does not approach (n.G >= 0).
-inline Impulse impulse(const ImpactParams& p, Vec3 n, Vec3 G, Vec3 wSum) {
+[[gnu::always_inline]] inline Impulse impulse(const ImpactParams& p, Vec3 n, Vec3 G, Vec3 wSum) {
   double nG = dot(n, G);
   if (nG >= 0.0) return {};
   Vec3 Gc = G - (0.5 * p.diameter) * cross(wSum, n);
@@ -44,12 +44,12 @@ inline Impulse impulse(const ImpactParams& p, Vec3 n, Vec3 G, Vec3 wSum) {
 
 //! Spin change of particle i (Eq. 12). n x J uses the tangential part only: n x n = 0 exactly
 //! in exact arithmetic, and dropping it keeps spins bitwise untouched when mu = 0.
-inline Vec3 spinChange(const ImpactParams& p, Vec3 n, const Impulse& J) {
+[[gnu::always_inline]] inline Vec3 spinChange(const ImpactParams& p, Vec3 n, const Impulse& J) {
   return (p.diameter / (2.0 * p.inertia)) * cross(n, J.tangential);
 }
 
 //! Apply impulse J to particle i (Eq. 11-12).
-inline void applyImpulse(const ImpactParams& p, Vec3 n, const Impulse& J, Vec3& v, Vec3& w) {
+[[gnu::always_inline]] inline void applyImpulse(const ImpactParams& p, Vec3 n, const Impulse& J, Vec3& v, Vec3& w) {
   v = v + (1.0 / p.mass) * J.total();
   w = w + spinChange(p, n, J);
 }

@@ -19,7 +19,7 @@ struct MorsiAlexander {
                                                 {10000.0, 0.46, -490.546, 578700.0},
                                                 {1e300, 0.5191, -1662.5, 5416700.0}}};
 
-  static const Range& rangeFor(double re) {
+  [[gnu::always_inline]] static const Range& rangeFor(double re) {
     for (const auto& r : ranges)
       if (re < r.upper) return r;
     return ranges.back();
@@ -30,7 +30,7 @@ struct MorsiAlexander {
     return r.a1 + r.a2 / re + r.a3 / (re * re);
   }
   //! C_D * Re, finite as Re -> 0 (24 in the Stokes range), so the force needs no division by |u_R|.
-  static double dragTimesRe(double re) {
+  [[gnu::always_inline]] static double dragTimesRe(double re) {
     const Range& r = rangeFor(re);
     return re < 0.1 ? r.a2 : r.a1 * re + r.a2 + r.a3 / re;
   }
@@ -44,7 +44,7 @@ struct DragParams {
   double d;      // [m]
   double area;   // [m^2] pi d^2 / 4
 };
-inline double dragFactor(const DragParams& p, double speedRel) {
+[[gnu::always_inline]] inline double dragFactor(const DragParams& p, double speedRel) {
   double re = speedRel * p.d / p.nu;
   return 0.5 * p.rho_f * p.area * (p.nu / p.d) * MorsiAlexander::dragTimesRe(re);
 }

@@ -32,13 +32,13 @@ inline StepResult withMeanAcceleration(StepResult r, Vec3 v, Vec3 w, double dt) 
 }
 
 template <class Forces>
-inline StepResult stepEuler(const Forces& f, Vec3 v, Vec3 w, double dt) {
+[[gnu::always_inline]] inline StepResult stepEuler(const Forces& f, Vec3 v, Vec3 w, double dt) {
   ForceEval e = f.eval(v, w);
   return {v + dt * e.a, w + dt * e.aw, e.F, e.a, e.aw};
 }
 
 template <class Forces>
-inline StepResult stepRk2(const Forces& f, Vec3 v, Vec3 w, double dt) {
+[[gnu::always_inline]] inline StepResult stepRk2(const Forces& f, Vec3 v, Vec3 w, double dt) {
   ForceEval e0 = f.eval(v, w);
   Vec3 vp = v + dt * e0.a, wp = w + dt * e0.aw;
   ForceEval e1 = f.eval(vp, wp);
@@ -49,7 +49,7 @@ inline StepResult stepRk2(const Forces& f, Vec3 v, Vec3 w, double dt) {
 // dv/dt = (kd/m)(u - v) + a_other: with the factor frozen, implicit (backward Euler) in the
 // drag part or solved exactly (exponential).
 template <class Forces>
-inline StepResult stepSemiImplicit(const Forces& f, Vec3 v, Vec3 w, double dt) {
+[[gnu::always_inline]] inline StepResult stepSemiImplicit(const Forces& f, Vec3 v, Vec3 w, double dt) {
   ForceEval e = f.eval(v, w);
   const double m = f.mass(), I = f.inertia();
   Vec3 u = f.gasVelocity(), halfCurl = f.halfVorticity();
@@ -64,7 +64,7 @@ inline StepResult stepSemiImplicit(const Forces& f, Vec3 v, Vec3 w, double dt) {
 }
 
 template <class Forces>
-inline StepResult stepExponential(const Forces& f, Vec3 v, Vec3 w, double dt) {
+[[gnu::always_inline]] inline StepResult stepExponential(const Forces& f, Vec3 v, Vec3 w, double dt) {
   ForceEval e = f.eval(v, w);
   const double m = f.mass(), I = f.inertia();
   Vec3 u = f.gasVelocity(), halfCurl = f.halfVorticity();

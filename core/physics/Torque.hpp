@@ -23,7 +23,7 @@ inline constexpr double torqueSwitchReR() {
 
 //! k such that the torque vector is -k w_R [N m s]; k = C_T |w_R| (rho_f/2)(d/2)^5. Written in
 //! terms of C_T |w_R| so that w_R = 0 gives a finite k and exactly zero torque.
-inline double torqueFactor(const TorqueParams& p, double wRmag) {
+[[gnu::always_inline]] inline double torqueFactor(const TorqueParams& p, double wRmag) {
   double reR = wRmag * p.d * p.d / (4.0 * p.nu);
   double ctw;  // C_T |w_R| [1/s]
   if (reR <= torqueSwitchReR())

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -143,12 +143,20 @@ void Simulation::initialiseParticles() {
 // ---------------------------------------------------------------------------------------------
 // One step
 
+namespace {
+// CPU time of this thread: phase shares stay meaningful on a loaded machine.
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
+
 void Simulation::step() {
-  using clock = std::chrono::steady_clock;
-  auto t0 = clock::now();
+  double t0 = threadCpuSeconds();
   auto lap = [&](double& acc) {
-    auto t = clock::now();
-    acc += std::chrono::duration<double>(t - t0).count();
+    double t = threadCpuSeconds();
+    acc += t - t0;
     t0 = t;
   };
   if (active_.inlet) inject();
@@ -219,8 +227,9 @@ struct MoveContext {
   std::int64_t leftTop = 0, leftBottom = 0, wallHits = 0;
 };
 
-inline int cellOf(double y, double z, double dy, double dz, int ny, int nz) {
-  int j = static_cast<int>(y / dy), k = static_cast<int>(z / dz);
+// Cell index from a position; invDy = 1/dy (a multiply, not a divide, in the hot loops).
+inline int cellOf(double y, double z, double invDy, double invDz, int ny, int nz) {
+  int j = static_cast<int>(y * invDy), k = static_cast<int>(z * invDz);
   j = std::clamp(j, 0, ny - 1);
   k = std::clamp(k, 0, nz - 1);
   return k * ny + j;
@@ -268,7 +277,7 @@ struct LocalForces {
   Vec3 gravity() const { return {0.0, cx.gy, cx.gz}; }
   Vec3 gasVelocity() const { return {0.0, ugy, ugz}; }
   Vec3 halfVorticity() const { return {0.5 * curl, 0.0, 0.0}; }
-  physics::ForceEval eval(Vec3 v, Vec3 w) const {
+  [[gnu::always_inline]] physics::ForceEval eval(Vec3 v, Vec3 w) const {
     physics::ForceEval e;
     e.a = gravity();
     if constexpr (M & kFluid) {
@@ -306,10 +315,25 @@ void moveKernel(MoveContext& cx) {
   const std::size_t n = p.size();
   const double dt = cx.dt, m = cx.m;
   const double ylo = 0.5 * cx.d, yhi = cx.W - 0.5 * cx.d;
+  const double invDy = 1.0 / cx.dy, invDz = 1.0 / cx.dz;
+  const int ny = cx.ny, nz = cx.nz;
+  // Restrict-qualified views: stores to the particle arrays do not alias the context, so the
+  // compiler keeps its constants in registers.
+  double* __restrict py = p.y.data();
+  double* __restrict pz = p.z.data();
+  double* __restrict pvx = p.vx.data();
+  double* __restrict pvy = p.vy.data();
+  double* __restrict pvz = p.vz.data();
+  double* __restrict pwx = p.wx.data();
+  double* __restrict pwy = p.wy.data();
+  double* __restrict pwz = p.wz.data();
+  std::int32_t* __restrict forceCell = cx.forceCell;
+  double* __restrict forceY = cx.forceY;
+  double* __restrict forceZ = cx.forceZ;
   for (std::size_t i = 0; i < n; ++i) {
-    Vec3 v{p.vx[i], p.vy[i], p.vz[i]};
-    Vec3 w{p.wx[i], p.wy[i], p.wz[i]};
-    const int c = (M & kFluid) ? cellOf(p.y[i], p.z[i], cx.dy, cx.dz, cx.ny, cx.nz) : 0;
+    Vec3 v{pvx[i], pvy[i], pvz[i]};
+    Vec3 w{pwx[i], pwy[i], pwz[i]};
+    const int c = (M & kFluid) ? cellOf(py[i], pz[i], invDy, invDz, ny, nz) : 0;
     const LocalForces<M> forces(cx, c);
     physics::StepResult r;
     if constexpr (Int == Integrator::Euler) {
@@ -329,15 +353,15 @@ void moveKernel(MoveContext& cx) {
       r.F = m * (r.a - forces.gravity());
     }
     if constexpr (M & kFluid) {
-      cx.forceCell[i] = c;
-      cx.forceY[c] += r.F.y;
-      cx.forceZ[c] += r.F.z;
+      forceCell[i] = c;
+      forceY[c] += r.F.y;
+      forceZ[c] += r.F.z;
     }
     // Position with the mean of old and new velocity: exact for constant acceleration, so
     // ballistic flight has no step error. Walls use the step's mean acceleration.
     Vec3 v1 = r.v1;
-    double y1 = p.y[i] + 0.5 * dt * (v.y + v1.y);
-    double z1 = p.z[i] + 0.5 * dt * (v.z + v1.z);
+    double y1 = py[i] + 0.5 * dt * (v.y + v1.y);
+    double z1 = pz[i] + 0.5 * dt * (v.z + v1.z);
     Vec3 w1 = w;
     if constexpr (M & kSpin) w1 = r.w1;
     if constexpr (M & kWalls) {
@@ -345,7 +369,7 @@ void moveKernel(MoveContext& cx) {
         const Vec3 a = r.a, aw = r.aw;
         // The path crosses a wall: find the contact time on the constant-acceleration path,
         // apply the impulse there (Eq. 11-15 with M = m), continue for the rest of the step.
-        double yc = p.y[i], zc = p.z[i], trem = dt;
+        double yc = py[i], zc = pz[i], trem = dt;
         Vec3 vc = v, wc = w;
         for (int bounce = 0; bounce < 16; ++bounce) {
           double yb = (y1 < ylo) ? ylo : yhi;
@@ -379,10 +403,10 @@ void moveKernel(MoveContext& cx) {
       y1 -= cx.W * std::floor(y1 / cx.W);  // periodic box
       z1 -= cx.L * std::floor(z1 / cx.L);
     }
-    p.y[i] = y1;
-    p.z[i] = z1;
-    p.vx[i] = v1.x, p.vy[i] = v1.y, p.vz[i] = v1.z;
-    if constexpr (M & kSpin) p.wx[i] = w1.x, p.wy[i] = w1.y, p.wz[i] = w1.z;
+    py[i] = y1;
+    pz[i] = z1;
+    pvx[i] = v1.x, pvy[i] = v1.y, pvz[i] = v1.z;
+    if constexpr (M & kSpin) pwx[i] = w1.x, pwy[i] = w1.y, pwz[i] = w1.z;
   }
 }
 
@@ -443,6 +467,7 @@ void Simulation::sortIntoCells() {
   const std::size_t n = p_.size();
   const int cells = grid_.cells();
   const double L = scene_.geometry.height;
+  const double invDy = 1.0 / grid_.dy, invDz = 1.0 / grid_.dz;
   cell_.resize(n);
   std::fill(cellCount_.begin(), cellCount_.end(), 0);
   std::int64_t top = 0, bottom = 0;
@@ -453,7 +478,7 @@ void Simulation::sortIntoCells() {
     } else if (z < 0.0) {
       cell_[i] = -1, ++bottom;
     } else {
-      int c = cellOf(p_.y[i], z, grid_.dy, grid_.dz, grid_.ny, grid_.nz);
+      int c = cellOf(p_.y[i], z, invDy, invDz, grid_.ny, grid_.nz);
       cell_[i] = c;
       ++cellCount_[c];
     }
@@ -464,8 +489,10 @@ void Simulation::sortIntoCells() {
   for (int c = 0; c < cells; ++c) cellStart_[c + 1] = cellStart_[c] + cellCount_[c];
   const std::size_t kept = static_cast<std::size_t>(cellStart_[cells]);
   scratch_.resize(kept);
-  std::vector<std::int32_t> next(cellStart_.begin(), cellStart_.end() - 1);
-  std::vector<std::int32_t> dest(n);
+  sortNext_.assign(cellStart_.begin(), cellStart_.end() - 1);
+  sortDest_.resize(n);
+  std::int32_t* next = sortNext_.data();
+  std::int32_t* dest = sortDest_.data();
   for (std::size_t i = 0; i < n; ++i) dest[i] = cell_[i] < 0 ? -1 : next[cell_[i]]++;
   auto src = p_.arrays();
   auto dst = scratch_.arrays();
@@ -554,8 +581,9 @@ void Simulation::collideNanbu() {
         double P = baseSub * gmag;
         if (P > invN) ++c_.nanbu_violations;
         if (!(R > (kk + 1) * invN - P)) continue;
-        auto geo = rng_.uniform2(Stream::Geometry, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c), ctrB);
-        Vec3 n = contactNormal(g, gmag, geo[0], geo[1]);
+        // Geometry from the other two words of the same block (32-bit resolution is ample for
+        // the impact point; one Philox evaluation per particle per step).
+        Vec3 n = contactNormal(g, gmag, blk[2] * 0x1.0p-32, blk[3] * 0x1.0p-32);
         Vec3 wi{a.w[0], a.w[1], a.w[2]}, wk{b.w[0], b.w[1], b.w[2]};
         physics::Impulse J = physics::impulse(pair, n, vk - vi, spin ? wi + wk : Vec3{});
         Vec3 vnew = vi + (1.0 / m) * J.total();
@@ -721,6 +749,15 @@ double Simulation::kineticEnergy() const {
     e += 0.5 * m * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]) +
          0.5 * I * (p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i]);
   return e;
+}
+
+std::size_t Simulation::particleMemoryBytes() const {
+  std::size_t b = 0;
+  for (auto* a : p_.arrays()) b += a->capacity() * sizeof(double);
+  for (auto* a : scratch_.arrays()) b += a->capacity() * sizeof(double);
+  b += (cell_.capacity() + forceCell_.capacity() + sortDest_.capacity()) * sizeof(std::int32_t);
+  b += cellCopy_.capacity() * sizeof(CellVelocity);
+  return b;
 }
 
 void Simulation::fieldFrame(FieldFrame& f) const {

@@ -47,7 +47,8 @@ struct FieldFrame {
   std::vector<double> solid_fraction, gas_velocity_y, gas_velocity_z, pressure, particle_velocity_z, particle_count;
 };
 
-//! Wall time spent per phase of the step [s], accumulated (for the benchmark breakdown).
+//! CPU time of the stepping thread spent per phase of the step [s], accumulated (for the
+//! benchmark breakdown).
 struct PhaseTimes {
   double inject = 0, move = 0, sort = 0, collide = 0, deposit = 0, gas = 0;
 };
@@ -76,6 +77,8 @@ class Simulation {
   double temperatureTranslational() const;  //!< [J] (m/3) <|v - <v>|^2>
   double temperatureRotational() const;     //!< [J] (I/3) <|w - <w>|^2>
   double kineticEnergy() const;             //!< [J] per simulated particle, summed
+  //! Bytes held by per-particle arrays (state, sort scratch, cell indices), by capacity.
+  std::size_t particleMemoryBytes() const;
   void fieldFrame(FieldFrame& f) const;
   //! Throws SolverError naming the step, the particle or cell and the quantity if any state is
   //! not finite.
@@ -115,6 +118,7 @@ class Simulation {
   std::vector<std::int32_t> cell_;        // per particle: collision cell after the move, -1 if gone
   std::vector<std::int32_t> forceCell_;   // per particle: cell where its fluid force acted
   std::vector<std::int32_t> cellStart_, cellCount_;
+  std::vector<std::int32_t> sortNext_, sortDest_;  // counting-sort scratch, kept across steps
   std::vector<double> forceY_, forceZ_;   // per cell: sum of fluid forces on its particles [N]
   // gas
   gas::GasGrid grid_;
