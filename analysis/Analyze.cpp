@@ -22,7 +22,7 @@ json readJson(const fs::path& p) {
   if (!in) throw SceneError(p.string() + ": cannot open");
   try {
     return json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999 (hardening finding)
     throw SceneError(p.string() + ": not valid JSON: " + e.what());
   }
 }
