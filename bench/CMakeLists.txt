@@ -4,3 +4,8 @@ if(benchmark_FOUND AND _micro)
   add_executable(riser_micro_bench ${_micro})
   target_link_libraries(riser_micro_bench PRIVATE riser_core benchmark::benchmark)
 endif()
+
+# DSMC work-precision (docs/ACCURACY.md): Haff cooling and equilibrium collision rate vs particles
+# per cell and dt vs CPU time, Nanbu and NTC. Not in the default suite; writes into docs/.
+add_executable(riser_bench_work_precision_dsmc ${CMAKE_CURRENT_SOURCE_DIR}/work_precision_dsmc.cpp)
+target_link_libraries(riser_bench_work_precision_dsmc PRIVATE riser_core)

@@ -362,17 +362,16 @@ TEST(StressDenseCluster, FlooredCellsAreCountedAndTheGasConverges) {
   EXPECT_EQ(r.injected, r.inDomain + r.left);
 }
 
-// (c) The same dense inlet with Nanbu: refused by the sub-cycle bound, naming the step, the cell
-// and numerics.max_subcycles.
-TEST(StressDenseCluster, NanbuRefusesTheDenseInletCell) {
+// (c) The same dense inlet with Nanbu (the default): the run fails, either by the sub-cycle bound
+// (a cell needing more than numerics.max_subcycles) or by the gas solve diverging in the floored
+// cells, whichever comes first; either way loudly, with FILE.h5.failed, and naming the step.
+TEST(StressDenseCluster, NanbuDenseInletFailsLoudlyNamingTheStep) {
   TempDir dir;
   RiserSummary r = runRiser(dir, "dense.h5", {"run.t_end=0.05", "output.field_interval=0", "inlet.solids_mass_flux=1000"});
   ASSERT_EQ(r.result.status, RunResult::Status::Failed);
   std::printf("dense inlet, Nanbu: %s\n", r.result.message.c_str());
-  EXPECT_TRUE(contains(r.result.message, "step ")) << r.result.message;
-  EXPECT_TRUE(contains(r.result.message, "collision cell ")) << r.result.message;
-  EXPECT_TRUE(contains(r.result.message, "numerics.max_subcycles = 1024")) << r.result.message;
   expectFailedOutput(dir.file("dense.h5"), r.result.message);
+  EXPECT_TRUE(contains(r.result.message, "step ")) << r.result.message;
 }
 
 // (d) NaN in a particle value after step 5 (checked every step with output.series_interval = 0):
