@@ -1,7 +1,7 @@
 // DSMC work-precision (VERIFICATION.md "Work-precision"): for Nanbu and NTC, the error of
 //   (1) the Haff cooling (e = 0.9): T(5 t0) / T0 against Haff's 1 / (1 + t/t0)^2, and the
 //       time-step-free form T = T0 exp(-(1 - e^2) tau / 3) at the collisions per particle tau reached;
-//   (2) the elastic equilibrium collision rate against omega_c (N_c - 1) / N_c,
+//   (2) the elastic equilibrium collision rate against omega_c (N - 1) / N,
 // vs simulated particles per collision cell and dt, vs CPU time, through the real run driver.
 // Writes DIR/work_precision_dsmc.csv and .md and, with gnuplot, DIR/work_precision_dsmc_*.png.
 //
@@ -75,10 +75,11 @@ Result runOne(const std::string& scheme, bool haff, int total, int side, double 
     r.tau = static_cast<double>(c.back()) / total;
     r.tauRef = (T.back() / T0) / std::exp(-(1 - e * e) * r.tau / 3);
   } else {
-    const double perCell = double(total) / (side * side);
+    // Positions are independent and uniform, so the mean of sum_c N_c (N_c - 1) over the cells is
+    // N (N - 1) / cells: the expected rate is omega_c (N - 1) whatever the number of cells.
     double ev = 0;
     for (std::size_t k = 0; k + 1 < t.size(); ++k)
-      ev += total * 4 * n * d * d * std::sqrt(std::numbers::pi * T[k] / m) * (perCell - 1) / perCell * (t[k + 1] - t[k]);
+      ev += (total - 1.0) * 4 * n * d * d * std::sqrt(std::numbers::pi * T[k] / m) * (t[k + 1] - t[k]);
     r.value = static_cast<double>(c.back()) / ev;
     r.tau = static_cast<double>(c.back());  // events, for the Poisson SE
   }

@@ -15,7 +15,7 @@
 //   <J_t^2>     = kappa^2 2 a cos^4(phi) + c_s^2 2 sigma^2 sin^4(phi)
 //   kappa = mu (1 + e) m / 2, c_s = m / 7, phi = atan((kappa / c_s) sqrt(a) / sigma)
 //   dT_tr/dt = (omega_c / 3) <dE_tr>,  dT_rot/dt = (omega_c / 3) <dE_rot>,
-//   omega_c = 4 n d^2 sqrt(pi T_tr / m) (N_cell - 1) / N_cell.
+//   omega_c = 4 n d^2 sqrt(pi T_tr / m) (N - 1) / N (N simulated particles, uniform positions).
 // The first test checks this against a Monte Carlo average of the actual impulse rule; the second
 // that the always-sticking limit reproduces the constant-beta = 0 ratio 0.574 (Luding, Huthmann,
 // McNamara, Zippelius 1998).
@@ -315,7 +315,7 @@ TEST(RoughSpheres, NanbuFollowsTheClosure) {
     runs.push_back(runRough("nanbu", N, "[10,10]", 300 + k, 0.05, 3.0, cl));
     secs += runs.back().seconds;
   }
-  Comparison c = compare(runs, cl, N / 100);
+  Comparison c = compare(runs, cl, N);  // uniform positions: E sum_c N_c (N_c - 1) = N (N - 1) / cells
   report("Nanbu, 10x10 cells x 5x10^4, 4 seeds", c, secs);
   checkRough(runs, c);
 }
