@@ -263,7 +263,8 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
       particleSteps += static_cast<std::int64_t>(sim.particles().size());
       sim.step();
       if (opt.afterStep) opt.afterStep(sim);
-      if (sim.stepIndex() % seriesEvery == 0 || sim.stepIndex() == steps) sim.checkFinite();
+      // Every step: a non-finite value is caught at the step it appears, not at the next sample.
+      if (!sim.allFinite()) sim.checkFinite();
       regularOutput();
       if (ckptEvery > 0 && sim.stepIndex() % ckptEvery == 0 && sim.stepIndex() < steps)
         writeCheckpoint(checkpointPath(opt), sim, series, &f, fields);

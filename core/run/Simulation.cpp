@@ -473,6 +473,13 @@ void Simulation::sortIntoCells() {
   std::int64_t top = 0, bottom = 0;
   for (std::size_t i = 0; i < n; ++i) {
     double z = p_.z[i];
+    if (!std::isfinite(z) || !std::isfinite(p_.y[i])) {
+      // Never let a non-finite position pass for a particle leaving through the outlet.
+      std::ostringstream os;
+      os << "step " << step_ << " (t = " << time() << " s): particle " << i << " has non-finite "
+         << (std::isfinite(z) ? "y = " : "z = ") << (std::isfinite(z) ? p_.y[i] : z);
+      throw SolverError(os.str());
+    }
     if (z > L) {
       cell_[i] = -1, ++top;
     } else if (z < 0.0) {
@@ -553,11 +560,16 @@ void Simulation::collideNanbu() {
     if (s.numerics.subcycling) {
       double worst = N * base * gBound;  // N P_ij bound; must be <= 1
       if (worst > 1.0) {
-        sub = static_cast<int>(std::ceil(worst));
-        if (sub > s.numerics.max_subcycles)
-          throw SolverError("step " + std::to_string(step_) + ": collision cell " + std::to_string(c) + " needs " +
-                            std::to_string(sub) + " sub-cycles to keep P_ij <= 1/N (numerics.max_subcycles = " +
-                            std::to_string(s.numerics.max_subcycles) + "); reduce numerics.dt");
+        // Compared in double before the conversion: a huge bound must fail, not overflow an int.
+        const double need = std::ceil(worst);
+        if (!(need <= s.numerics.max_subcycles)) {
+          std::ostringstream os;
+          os << "step " << step_ << ": collision cell " << c << " needs " << need
+             << " sub-cycles to keep P_ij <= 1/N (numerics.max_subcycles = " << s.numerics.max_subcycles
+             << "); reduce numerics.dt";
+          throw SolverError(os.str());
+        }
+        sub = static_cast<int>(need);
         ++c_.subcycled_cells;
       }
     }
@@ -689,7 +701,14 @@ void Simulation::solveGas() {
     floored = 0;
   }
   c_.floored_cells += floored;
-  gas::SimpleReport rep = solver_->step(gas_, epsFloored_, fpY_, fpZ_, scene_.numerics.dt);
+  gas::SimpleReport rep;
+  try {
+    rep = solver_->step(gas_, epsFloored_, fpY_, fpZ_, scene_.numerics.dt);
+  } catch (const SolverError& e) {
+    std::ostringstream os;
+    os << "step " << step_ << " (t = " << time() << " s): " << e.what();
+    throw SolverError(os.str());
+  }
   gasSolvedOnce_ = true;
   c_.last_simple_iterations = rep.iterations;
   c_.last_simple_residual = rep.residual;
@@ -777,6 +796,17 @@ void Simulation::fieldFrame(FieldFrame& f) const {
   f.gas_velocity_z = fields_.uz;
   f.pressure = solver_ ? gas_.p : std::vector<double>(cells, 0.0);
   if (f.pressure.size() != static_cast<std::size_t>(cells)) f.pressure.assign(cells, 0.0);
+}
+
+bool Simulation::allFinite() const {
+  // x * 0 is 0 for finite x and NaN otherwise: one vectorisable pass per array.
+  double acc = 0.0;
+  for (const auto* a : p_.arrays())
+    for (double x : *a) acc += x * 0.0;
+  if (solver_)
+    for (const auto* a : {&gas_.uy, &gas_.uz, &gas_.p})
+      for (double x : *a) acc += x * 0.0;
+  return acc == 0.0;
 }
 
 void Simulation::checkFinite() const {

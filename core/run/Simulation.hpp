@@ -83,6 +83,8 @@ class Simulation {
   //! Throws SolverError naming the step, the particle or cell and the quantity if any state is
   //! not finite.
   void checkFinite() const;
+  //! Cheap test (one pass, no branches per value) that every particle and gas value is finite.
+  bool allFinite() const;
 
   //! Full state for checkpoints: particles, counters, step, gas.
   struct State {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -360,9 +361,16 @@ Scene parseScene(const json& doc) {
     // A particle must not cross more than one collision cell per step on average at the inlet
     // velocity; a larger dt is refused here rather than silently wrong.
     if (in.mean_velocity * nu.dt > geo.dz())
-      throw SceneError("scene: /numerics/dt: inlet particles would cross more than one cell per step "
-                       "(V_i dt > dz); expected dt <= " + std::to_string(geo.dz() / in.mean_velocity));
+    {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "expected dt <= dz / V_i = %.6g s, got %.6g s", geo.dz() / in.mean_velocity, nu.dt);
+      throw SceneError("scene: /numerics/dt: inlet particles would cross more than one cell per step (V_i dt > dz); " +
+                       std::string(buf));
+    }
   }
+  if (s.kind == SceneKind::Box && std::sqrt(s.box.temperature / p.mass()) > 1e4)
+    throw SceneError("scene: /box/temperature: expected a temperature with sqrt(T/m) <= 1e4 m/s, got " +
+                     shortDump(doc["box"]["temperature"]) + " J");
   if (s.kind == SceneKind::Box) {
     if (g.model != GasModel::Off)
       throw SceneError("scene: /gas/model: the periodic box has no gas phase; expected \"off\", got " + shortDump(doc["gas"]["model"]));
