@@ -46,11 +46,13 @@ int replay(const std::vector<std::string>& files, F&& one) {
 TEST(FuzzRegressions, SceneFindingsAndCorpusLoadOrFailAsBadInput) {
   EXPECT_GE(replay(inputs("fuzz/regressions", "scene-"), fuzzSceneOneInput), 4);
   EXPECT_GE(replay(inputs("fuzz/corpus/scene", ""), fuzzSceneOneInput), 5);
+  std::filesystem::remove(scratchFile());
 }
 
 TEST(FuzzRegressions, SpecFindingsAndCorpusLoadOrFailAsBadInput) {
   EXPECT_GE(replay(inputs("fuzz/regressions", "spec-"), fuzzSpecOneInput), 3);
   EXPECT_GE(replay(inputs("fuzz/corpus/spec", ""), fuzzSpecOneInput), 5);
+  std::filesystem::remove_all(scratch());
 }
 
 // The harness itself is not vacuous: a loader that threw anything but SceneError would abort.
