@@ -103,7 +103,9 @@ void checkEquilibrium(const std::string& scheme, int N, int seeds, bool exactEne
     drift += dT / seeds;
     drift2 += dT * dT / seeds;
     violations += r.violations.back();
-    if (exactEnergy) EXPECT_NEAR(dT, 0.0, 1e-10);  // pair updates with e = 1 conserve energy exactly
+    if (exactEnergy) {
+      EXPECT_NEAR(dT, 0.0, 1e-10);  // pair updates with e = 1 conserve energy exactly
+    }
   }
   double se = std::sqrt(ev), kse = std::sqrt(24.0 / (3.0 * N * seeds));
   double driftSe = std::sqrt(std::max(0.0, drift2 - drift * drift) / std::max(1, seeds - 1));

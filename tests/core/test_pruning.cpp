@@ -17,7 +17,6 @@ ActiveTerms allOn(const Scene& s) {
 
 void expectPrunedEqualsFull(const Scene& s, ActiveTerms full, const char* rule) {
   TempDir dir;
-  ActiveTerms pruned = decideActiveTerms(s);
   RunOptions fullOpt;
   fullOpt.beforeStart = [&](Simulation& sim) { sim.setActiveTerms(full); };
   auto a = runToFile(dir, "pruned.h5", s, 9);
