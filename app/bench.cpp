@@ -71,6 +71,8 @@ int benchMain(int argc, char** argv) {
   app.add_option("--develop", develop, "simulated seconds of transient before the checkpoint");
   app.add_option("--variants", variants, "also time the pruned variants (true|false)");
   app.add_option("--baseline", baseline, "particle-steps/s of the baseline build, for the ratio");
+  std::vector<std::string> sets;
+  app.add_option("--set", sets, "override a key of the checkpoint's scene for the timed run (repeatable)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -89,7 +91,9 @@ int benchMain(int argc, char** argv) {
     if (r.status != RunResult::Status::Complete) throw SolverError("riser bench: developing run failed: " + r.message);
     std::printf("developed in %.1f s wall (%.3g particle-steps/s)\n", r.wallSeconds, r.particleSteps / r.wallSeconds);
   }
-  auto sim = simulationFromCheckpoint(checkpoint, {"run.t_end=1000", "output.field_interval=0"});
+  std::vector<std::string> refSets = {"run.t_end=1000", "output.field_interval=0"};
+  refSets.insert(refSets.end(), sets.begin(), sets.end());
+  auto sim = simulationFromCheckpoint(checkpoint, refSets);
   std::printf("reference: paper riser U = 5 m/s, W = 80 mm, t = %.3f s, %zu particles, %d steps, one core\n",
               sim->time(), sim->particles().size(), steps);
   Timing t = timeSteps(*sim, steps);
