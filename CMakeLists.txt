@@ -13,6 +13,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # No -ffast-math: results must be bitwise reproducible and IEEE-exact in the invariant tests.
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
+# errno from sqrt is never read; without it sqrt is a single instruction the compiler can hoist.
+add_compile_options(-fno-math-errno)
 
 option(RISER_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(RISER_BUILD_BENCH "Build Google Benchmark micro-benchmarks" ON)
