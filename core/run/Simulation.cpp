@@ -529,6 +529,19 @@ inline Vec3 contactNormal(Vec3 g, double gmag, double r1, double r2) {
 }
 }  // namespace
 
+double Simulation::relativeSpeedBound(int o, int N) const {
+  // Upper bound of |g_ij| over a cell: twice the largest speed about the cell mean.
+  double mean[3] = {0, 0, 0};
+  for (int q = 0; q < N; ++q) mean[0] += p_.vx[o + q], mean[1] += p_.vy[o + q], mean[2] += p_.vz[o + q];
+  for (double& x : mean) x /= N;
+  double c2max = 0;
+  for (int q = 0; q < N; ++q) {
+    double ax = p_.vx[o + q] - mean[0], ay = p_.vy[o + q] - mean[1], az = p_.vz[o + q] - mean[2];
+    c2max = std::max(c2max, ax * ax + ay * ay + az * az);
+  }
+  return 2.0 * std::sqrt(c2max);
+}
+
 void Simulation::collideNanbu() {
   // Modified Nanbu (Illner-Neunzert), PHYSICS.md §5: each particle i draws R, candidate
   // k = floor(R N); collides if k != i and R > (k+1)/N - P_ik, and only i is updated. Partners are
@@ -546,16 +559,7 @@ void Simulation::collideNanbu() {
     if (N < 2) continue;
     if (N >= (1 << 20)) throw SolverError("step " + std::to_string(step_) + ": cell " + std::to_string(c) + " holds " + std::to_string(N) + " particles (limit 2^20)");
     const int o = cellStart_[c];
-    // Upper bound of |g_ij| over the cell: twice the largest speed about the cell mean.
-    double mean[3] = {0, 0, 0};
-    for (int q = 0; q < N; ++q) mean[0] += p_.vx[o + q], mean[1] += p_.vy[o + q], mean[2] += p_.vz[o + q];
-    for (double& x : mean) x /= N;
-    double c2max = 0;
-    for (int q = 0; q < N; ++q) {
-      double ax = p_.vx[o + q] - mean[0], ay = p_.vy[o + q] - mean[1], az = p_.vz[o + q] - mean[2];
-      c2max = std::max(c2max, ax * ax + ay * ay + az * az);
-    }
-    const double gBound = 2.0 * std::sqrt(c2max);
+    const double gBound = relativeSpeedBound(o, N);
     int sub = 1;
     if (s.numerics.subcycling) {
       double worst = N * base * gBound;  // N P_ij bound; must be <= 1
@@ -624,15 +628,7 @@ void Simulation::collideNtc() {
     const int N = cellCount_[c];
     if (N < 2) continue;
     const int o = cellStart_[c];
-    double mean[3] = {0, 0, 0};
-    for (int q = 0; q < N; ++q) mean[0] += p_.vx[o + q], mean[1] += p_.vy[o + q], mean[2] += p_.vz[o + q];
-    for (double& x : mean) x /= N;
-    double c2max = 0;
-    for (int q = 0; q < N; ++q) {
-      double ax = p_.vx[o + q] - mean[0], ay = p_.vy[o + q] - mean[1], az = p_.vz[o + q] - mean[2];
-      c2max = std::max(c2max, ax * ax + ay * ay + az * az);
-    }
-    const double gmax = 2.0 * std::sqrt(c2max);
+    const double gmax = relativeSpeedBound(o, N);
     if (gmax == 0.0) continue;
     const double expected = 0.5 * N * (N - 1.0) * base * gmax;
     auto r0 = rng_.uniform2(Stream::NtcPair, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c), 0xffffffffu);
@@ -737,28 +733,28 @@ void Simulation::refreshCellFields() {
 // ---------------------------------------------------------------------------------------------
 // Diagnostics
 
-double Simulation::temperatureTranslational() const {
-  const std::size_t n = p_.size();
+namespace {
+// <|a - <a>|^2> over the particles of a 3-vector field stored as three arrays (PHYSICS notation:
+// temperatures are always peculiar).
+double peculiarMeanSquare(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z) {
+  const std::size_t n = x.size();
   if (n == 0) return 0.0;
   double s[3] = {0, 0, 0}, s2 = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    s[0] += p_.vx[i], s[1] += p_.vy[i], s[2] += p_.vz[i];
-    s2 += p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
+    s[0] += x[i], s[1] += y[i], s[2] += z[i];
+    s2 += x[i] * x[i] + y[i] * y[i] + z[i] * z[i];
   }
   double mean2 = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) / (double(n) * n);
-  return scene_.particles.mass() / 3.0 * std::max(0.0, s2 / n - mean2);
+  return std::max(0.0, s2 / n - mean2);
+}
+}  // namespace
+
+double Simulation::temperatureTranslational() const {
+  return scene_.particles.mass() / 3.0 * peculiarMeanSquare(p_.vx, p_.vy, p_.vz);
 }
 
 double Simulation::temperatureRotational() const {
-  const std::size_t n = p_.size();
-  if (n == 0) return 0.0;
-  double s[3] = {0, 0, 0}, s2 = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    s[0] += p_.wx[i], s[1] += p_.wy[i], s[2] += p_.wz[i];
-    s2 += p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i];
-  }
-  double mean2 = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) / (double(n) * n);
-  return scene_.particles.inertia() / 3.0 * std::max(0.0, s2 / n - mean2);
+  return scene_.particles.inertia() / 3.0 * peculiarMeanSquare(p_.wx, p_.wy, p_.wz);
 }
 
 double Simulation::kineticEnergy() const {

@@ -103,6 +103,8 @@ class Simulation {
   void inject();
   void move();
   void sortIntoCells();
+  //! Upper bound of the relative speed of any pair among the N particles from index o.
+  double relativeSpeedBound(int o, int N) const;
   void collideNanbu();
   void collideNtc();
   void deposit();
