@@ -81,7 +81,8 @@ TEST(Make, AFailingRealizationFailsMakeAfterTheOthersRan) {
   auto retry = sh(mk + " RETRY=1");
   EXPECT_NE(retry.rc, 0);
   EXPECT_EQ(execIds(retry.out).size(), 2u) << retry.out;
-  for (auto& rz : readJson(s.path("res/mf/index.json"))["realizations"])
+  const json index = readJson(s.path("res/mf/index.json"));  // keep it alive for the loop (ASan)
+  for (auto& rz : index["realizations"])
     if (rz["status"] == "failed") {
       EXPECT_EQ(readJson(s.path("res/mf/runs/" + rz["id"].get<std::string>() + ".json"))["attempt"], 2);
     }
