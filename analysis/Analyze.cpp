@@ -9,6 +9,7 @@
 #include "analysis/Report.hpp"
 #include "analysis/Study.hpp"
 #include "core/util/Errors.hpp"
+#include "core/util/TextFile.hpp"
 
 namespace riser::analysis {
 
@@ -17,11 +18,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-json readJson(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) throw SceneError(p.string() + ": cannot open");
+json readJson(const fs::path& p, const std::string& what) {
+  // A regular file of at most 16 MiB (core/util/TextFile.hpp): never a device or FIFO read forever.
+  std::string text = readTextFile(p.string(), what);
   try {
-    return json::parse(in);
+    return json::parse(text);
   } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999 (hardening finding)
     throw SceneError(p.string() + ": not valid JSON: " + e.what());
   }
@@ -45,7 +46,7 @@ int analyzeMain(int argc, char** argv) {
   std::ostream nullStream(nullptr);
   std::ostream& log = quiet ? nullStream : std::cerr;
   try {
-    json spec = readJson(specPath);
+    json spec = readJson(specPath, "study spec");
     if (!spec.is_object()) throw SceneError(specPath + ": expected a JSON object");
     if (!spec.contains("name") || !spec["name"].is_string() || spec["name"].get<std::string>().empty())
       throw SceneError(specPath + ": /name: missing or not a non-empty string");
@@ -56,7 +57,7 @@ int analyzeMain(int argc, char** argv) {
     fs::path indexPath = studyDir / "index.json";
     if (!fs::exists(indexPath))
       throw SceneError(indexPath.string() + ": no study index (run `riser study plan/run " + specPath + "` first)");
-    json index = readJson(indexPath);
+    json index = readJson(indexPath, "study index");
     if (!index.is_object()) throw SceneError(indexPath.string() + ": expected a JSON object");
     // The index carries what the ensemble resolved; the spec is the fallback.
     std::string aOrigin = indexPath.string(), dOrigin = indexPath.string();

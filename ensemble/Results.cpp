@@ -14,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/io/H5.hpp"
 #include "core/util/Errors.hpp"
 
 namespace riser::ensemble {
@@ -106,37 +107,76 @@ static bool processAlive(long pid, const std::string& id) {
   return ss.str().find(id) != std::string::npos;
 }
 
+std::string checkResultFile(const std::string& path, const std::string& scene_hash, std::uint64_t seed) {
+  try {
+    h5::quietErrors();
+    auto f = h5::File::openRead(path);  // refuses what is not HDF5 (garbage, truncated), naming the file
+    if (f.hasAttribute("/", "kind"))
+      return path + ": a " + f.readStringAttribute("/", "kind") + " file, not a result of `riser run`";
+    if (!f.hasAttribute("/", "status")) return path + ": no root attribute 'status' (not a result of `riser run`)";
+    std::string status = f.readStringAttribute("/", "status");
+    if (status != "complete") return path + ": root attribute status = '" + status + "', expected 'complete'";
+    if (!f.hasAttribute("/", "scene_hash")) return path + ": no root attribute 'scene_hash'";
+    std::string h = f.readStringAttribute("/", "scene_hash");
+    if (h != scene_hash)
+      return path + ": scene_hash " + h + " differs from the planned " + scene_hash + " (a foreign or stale file)";
+    if (!f.hasAttribute("/", "seed")) return path + ": no root attribute 'seed'";
+    auto s = f.readIntAttribute("/", "seed");
+    if (static_cast<std::uint64_t>(s) != seed)
+      return path + ": seed " + std::to_string(s) + " differs from the planned " + std::to_string(seed);
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    return what.rfind(path, 0) == 0 ? what : path + ": " + what;
+  }
+  return "";
+}
+
 RealizationState scanOne(const Plan& plan, const Realization& r, const StudyDir& dir) {
   RealizationState st;
   json rec = readJsonOrNull(dir.record(r.id));
   if (!rec.is_object()) return st;
-  st.attempts = rec.value("attempt", 0);
-  const auto& pt = plan.points[r.point];
-  // A record of another scene or seed (cannot happen with hashed ids, but never trust a stale file).
-  if (rec.value("scene_hash", "") != pt.scene_hash || rec.value("seed", std::uint64_t{0}) != r.seed) return st;
-  std::string status = rec.value("status", "");
-  if (status == "done") {
-    struct stat sb{};
-    bool ok = ::stat(dir.h5(r.id).c_str(), &sb) == 0 && rec.value("exit_status", -1) == 0 &&
-              rec.value("h5_size", std::int64_t{-1}) == static_cast<std::int64_t>(sb.st_size);
-    if (ok) {
-      st.status = Status::Done;
-      st.wall_time = rec.value("wall_time", -1.0);
+  try {
+    st.attempts = rec.value("attempt", 0);
+    const auto& pt = plan.points[r.point];
+    // A record of another scene or seed (cannot happen with hashed ids, but never trust a stale file).
+    if (rec.value("scene_hash", "") != pt.scene_hash || rec.value("seed", std::uint64_t{0}) != r.seed) return st;
+    std::string status = rec.value("status", "");
+    if (status == "done") {
+      // The record alone is not enough: the file must be the one verified at completion. A
+      // file of the right size can still be garbage or another study's result, so it is opened.
+      std::string h5 = dir.h5(r.id);
+      struct stat sb{};
+      if (::stat(h5.c_str(), &sb) != 0) return st;  // deleted: missing, nothing to report
+      auto recorded = rec.value("h5_size", std::int64_t{-1});
+      if (!S_ISREG(sb.st_mode)) st.rejected = h5 + ": not a regular file";
+      else if (rec.value("exit_status", -1) != 0) st.rejected = dir.record(r.id) + ": says done without exit status 0";
+      else if (recorded != static_cast<std::int64_t>(sb.st_size))
+        st.rejected = h5 + ": " + std::to_string(static_cast<long long>(sb.st_size)) + " bytes, not the " +
+                      std::to_string(recorded) + " verified at completion (truncated or replaced)";
+      else st.rejected = checkResultFile(h5, pt.scene_hash, r.seed);
+      if (st.rejected.empty()) {
+        st.status = Status::Done;
+        st.wall_time = rec.value("wall_time", -1.0);
+      }
+      return st;
     }
-    return st;
-  }
-  if (status == "failed") {
-    st.status = Status::Failed;
-    st.error = rec.value("error", "failed (no message recorded)");
-    st.wall_time = rec.value("wall_time", -1.0);
-    return st;
-  }
-  if (status == "running") {
-    struct stat sb{};
-    bool fresh = ::stat(dir.record(r.id).c_str(), &sb) == 0 &&
-                 std::difftime(std::time(nullptr), sb.st_mtime) < kStaleSeconds;
-    bool here = rec.value("host", "") == hostName();
-    if (fresh && (!here || processAlive(rec.value("pid", 0L), r.id))) st.status = Status::Running;
+    if (status == "failed") {
+      st.status = Status::Failed;
+      st.error = rec.value("error", "failed (no message recorded)");
+      st.wall_time = rec.value("wall_time", -1.0);
+      return st;
+    }
+    if (status == "running") {
+      struct stat sb{};
+      bool fresh = ::stat(dir.record(r.id).c_str(), &sb) == 0 &&
+                   std::difftime(std::time(nullptr), sb.st_mtime) < kStaleSeconds;
+      bool here = rec.value("host", "") == hostName();
+      if (fresh && (!here || processAlive(rec.value("pid", 0L), r.id))) st.status = Status::Running;
+    }
+  } catch (const json::exception&) {  // a record with fields of the wrong type: trust none of it
+    RealizationState none;
+    none.rejected = dir.record(r.id) + ": not a valid realization record";
+    return none;
   }
   return st;
 }
@@ -185,6 +225,7 @@ json indexJson(const Plan& plan, const std::vector<RealizationState>& states) {
               {"seed", r.seed},   {"values", p.values},         {"scene_hash", p.scene_hash},
               {"path", r.path()}, {"status", s}};
     if (states[i].status == Status::Failed) j["error"] = states[i].error;
+    if (!states[i].rejected.empty()) j["rejected"] = states[i].rejected;
     if (states[i].wall_time >= 0) j["wall_time"] = states[i].wall_time;
     reals.push_back(j);
   }

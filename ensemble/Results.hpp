@@ -1,6 +1,7 @@
 #pragma once
 //! The results directory of a study (docs/STUDY_LAYOUT.md): per-realization provenance records,
 //! the status of each realization as read from the files, and the study index.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,11 @@ struct RealizationState {
   std::string error;       //!< when failed
   double wall_time = -1;   //!< [s] when done or failed
   int attempts = 0;        //!< runs started so far (from the record)
+  //! When the record says done but runs/<id>.h5 is not this realization's complete result
+  //! (garbage, truncated, another study's file, a checkpoint): why, naming the file. The
+  //! realization then counts as missing; a rerun moves the file aside to runs/<id>.h5.rejected
+  //! and says so (launch() in Runner.cpp).
+  std::string rejected;
 };
 
 //! Paths inside DIR/<name>/.
@@ -33,9 +39,16 @@ struct StudyDir {
   std::string index() const { return root + "/index.json"; }
 };
 
-//! Status from the files: done only if the HDF5 file exists and the record says exit 0 for this
-//! scene hash and seed and the file's size is the one verified at completion; running only if
-//! the record says so and its heartbeat is fresh (and, on this host, its process is alive).
+//! "" when `path` is a complete `riser run` result of this scene hash and seed: an HDF5 file whose
+//! root attributes say status "complete", this scene_hash and this seed, and that is not a
+//! checkpoint. Otherwise what is wrong, starting with the path. What the runner checks before it
+//! records a realization as done, and what scanOne checks before it believes that record.
+std::string checkResultFile(const std::string& path, const std::string& scene_hash, std::uint64_t seed);
+
+//! Status from the files: done only if the record says done with exit 0 for this scene hash and
+//! seed, the HDF5 file has the size verified at completion and passes checkResultFile (else
+//! missing, with `rejected` saying why); running only if the record says so and its heartbeat is
+//! fresh (and, on this host, its process is alive).
 RealizationState scanOne(const Plan& plan, const Realization& r, const StudyDir& dir);
 std::vector<RealizationState> scanAll(const Plan& plan, const StudyDir& dir);
 

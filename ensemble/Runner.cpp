@@ -19,7 +19,6 @@
 #include <sstream>
 #include <thread>
 
-#include "core/io/H5.hpp"
 #include "core/util/Errors.hpp"
 
 namespace riser::ensemble {
@@ -63,24 +62,7 @@ std::string describeWait(int ws) {
 std::string verifyResult(const std::string& path, const std::string& scene_hash, std::uint64_t seed) {
   struct stat sb{};
   if (::stat(path.c_str(), &sb) != 0) return "exited 0 but " + path + " does not exist";
-  try {
-    h5::quietErrors();
-    auto f = h5::File::openRead(path);
-    if (!f.hasAttribute("/", "status")) return path + ": no root attribute 'status'";
-    std::string status = f.readStringAttribute("/", "status");
-    if (status != "complete") return path + ": root attribute status = '" + status + "', expected 'complete'";
-    if (!f.hasAttribute("/", "scene_hash")) return path + ": no root attribute 'scene_hash'";
-    std::string h = f.readStringAttribute("/", "scene_hash");
-    if (h != scene_hash) return path + ": scene_hash " + h + " differs from the planned " + scene_hash;
-    if (f.hasAttribute("/", "seed")) {
-      auto s = f.readIntAttribute("/", "seed");
-      if (static_cast<std::uint64_t>(s) != seed)
-        return path + ": seed " + std::to_string(s) + " differs from the planned " + std::to_string(seed);
-    }
-  } catch (const std::exception& e) {
-    return std::string("cannot read the result: ") + e.what();
-  }
-  return "";
+  return checkResultFile(path, scene_hash, seed);
 }
 
 }  // namespace
@@ -91,6 +73,19 @@ Launch launch(const Plan& plan, std::size_t index, const StudyDir& dir, const st
   Launch l;
   l.index = index;
 
+  // A file the record called done that failed its check (garbage, truncated, another study's
+  // result): not replaced silently. It is kept as runs/<id>.h5.rejected and the reason printed.
+  {
+    RealizationState prev = scanOne(plan, r, dir);
+    struct stat sb{};
+    if (!prev.rejected.empty() && ::stat(dir.h5(r.id).c_str(), &sb) == 0) {
+      std::string aside = dir.h5(r.id) + ".rejected";
+      if (std::rename(dir.h5(r.id).c_str(), aside.c_str()) != 0)
+        throw IoError(dir.h5(r.id) + ": cannot move the rejected file aside to " + aside + ": " + std::strerror(errno));
+      std::fprintf(stderr, "riser study: %s; moved to %s, running %s again\n", prev.rejected.c_str(), aside.c_str(),
+                   r.id.c_str());
+    }
+  }
   // Never count a stale or partial file: the child rewrites all of these.
   for (const char* ext : {".h5", ".h5.part", ".h5.failed"}) removeIfExists(dir.runs() + "/" + r.id + ext);
   writeJsonAtomic(dir.sceneFile(r.id), p.scene);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -10,6 +11,7 @@
 #include "core/scene/Scene.hpp"
 #include "core/util/Errors.hpp"
 #include "core/util/Hash.hpp"
+#include "core/util/TextFile.hpp"
 
 namespace riser::ensemble {
 
@@ -286,6 +288,9 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
       const json& leaf = requireSceneKey(c, path, it.key());
       if (!it.value().is_array() || it.value().empty())
         c.fail(path, "expected a non-empty array of " + expectedOf(leaf, true) + ", got " + shortDump(toJson(it.value())));
+      if (it.value().size() > kMaxPoints)  // before the duplicate check, which is quadratic
+        c.fail(path, "expected at most " + std::to_string(kMaxPoints) + " values (points in one study), got " +
+                         std::to_string(it.value().size()));
       std::vector<json> vals;
       for (std::size_t i = 0; i < it.value().size(); ++i) {
         json v = toJson(it.value()[i]);
@@ -306,6 +311,9 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
     const auto& pts = doc["points"];
     if (!pts.is_array() || pts.empty())
       c.fail("/points", "expected a non-empty array of objects (scene key -> value), got " + shortDump(toJson(pts)));
+    if (pts.size() > kMaxPoints)
+      c.fail("/points", "expected at most " + std::to_string(kMaxPoints) + " points in one study, got " +
+                            std::to_string(pts.size()));
     for (std::size_t i = 0; i < pts.size(); ++i) {
       std::string ppath = "/points/" + std::to_string(i);
       requireObject(c, ppath, pts[i]);
@@ -389,17 +397,44 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
     requireObject(c, "/analysis", doc["analysis"]);
     s.analysis = toJson(doc["analysis"]);
   }
+
+  // Size of the plan, before anything is expanded or allocated: the product grid x points x
+  // seeds is multiplied in that order and the factor that takes it past a bound is named.
+  {
+    auto times = [](std::uint64_t a, std::uint64_t b) {  // saturating
+      return b != 0 && a > UINT64_MAX / b ? UINT64_MAX : a * b;
+    };
+    auto num = [](std::uint64_t n) { return n == UINT64_MAX ? std::string("more than 1.8e19") : std::to_string(n); };
+    const std::string bounds = "expected at most " + std::to_string(kMaxPoints) + " points and " +
+                               std::to_string(kMaxRealizations) +
+                               " realizations in one study (docs/ENSEMBLE.md; split it into several studies)";
+    std::uint64_t n = 1;
+    std::string factors;
+    for (auto& [k, v] : s.grid) {
+      n = times(n, v.size());
+      factors += (factors.empty() ? "" : " x ") + std::to_string(v.size());
+    }
+    if (n > kMaxPoints) c.fail("/grid", bounds + ", got " + factors + " grid values = " + num(n) + " points");
+    if (!s.grid.empty()) factors += " grid values";
+    if (!s.points.empty()) {
+      n = times(n, s.points.size());
+      factors += (factors.empty() ? "" : " x ") + std::to_string(s.points.size()) + " explicit points";
+      if (n > kMaxPoints) c.fail("/points", bounds + ", got " + factors + " = " + num(n) + " points");
+    }
+    std::uint64_t total = times(n, static_cast<std::uint64_t>(s.seed_count));
+    if (total > kMaxRealizations)
+      c.fail("/seeds/count", bounds + ", got " + num(n) + " points x " + std::to_string(s.seed_count) + " seeds = " +
+                                 num(total) + " realizations");
+  }
   return s;
 }
 
 StudySpec loadSpec(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path + ": cannot open the study spec");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  // A regular file of at most 16 MiB: /dev/zero, a FIFO or a huge file is refused (exit 2).
+  std::string text = readTextFile(path, "study spec");
   ordered_json doc;
   try {
-    doc = ordered_json::parse(ss.str());
+    doc = ordered_json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     std::string what = e.what();
     auto p = what.find("parse error");

@@ -30,6 +30,12 @@ struct Developed {
 //! One key -> value assignment, dotted scene key (`gas.superficial_velocity`).
 using Assignment = std::pair<std::string, nlohmann::json>;
 
+//! Bounds on the size of one study, checked by parseSpec before anything is expanded (docs/
+//! ENSEMBLE.md): each point holds its resolved scene (~11 KB), each realization ~100 bytes, and
+//! every command (plan, status, make, analyze) expands the whole plan.
+constexpr std::size_t kMaxPoints = 20000;          //!< grid product x explicit points
+constexpr std::size_t kMaxRealizations = 1000000;  //!< points x seeds.count
+
 struct StudySpec {
   std::string origin;    //!< the spec file as given on the command line (prefixes messages)
   std::string base_dir;  //!< directory relative scene paths are taken from

@@ -97,13 +97,19 @@ int cmdStatus(const Options& o) {
               failed = n[static_cast<int>(Status::Failed)], missing = n[static_cast<int>(Status::Missing)];
   std::printf("study %s: %zu realizations (%zu points x %d seeds) in %s\n", plan.spec.name.c_str(), states.size(),
               plan.points.size(), plan.spec.seed_count, dir.root.c_str());
-  std::printf("  done %zu   running %zu   failed %zu   missing %zu\n", done, running, failed, missing);
-  for (std::size_t p = 0; p < plan.points.size(); ++p) {
-    std::size_t d = 0, t = 0;
-    for (std::size_t i = 0; i < states.size(); ++i)
-      if (plan.realizations[i].point == p) ++t, d += states[i].status == Status::Done;
-    std::printf("  %-16s %3zu/%-3zu %s\n", plan.points[p].point_id.c_str(), d, t, describeValues(plan.points[p].values).c_str());
+  std::size_t rejected = 0;
+  for (auto& s : states) rejected += !s.rejected.empty();
+  std::printf("  done %zu   running %zu   failed %zu   missing %zu", done, running, failed, missing);
+  if (rejected) std::printf(" (%zu with a rejected file, listed below)", rejected);
+  std::printf("\n");
+  std::vector<std::size_t> pointDone(plan.points.size(), 0), pointTotal(plan.points.size(), 0);
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    ++pointTotal[plan.realizations[i].point];
+    pointDone[plan.realizations[i].point] += states[i].status == Status::Done;
   }
+  for (std::size_t p = 0; p < plan.points.size(); ++p)
+    std::printf("  %-16s %3zu/%-3zu %s\n", plan.points[p].point_id.c_str(), pointDone[p], pointTotal[p],
+                describeValues(plan.points[p].values).c_str());
   for (std::size_t i = 0; i < states.size(); ++i) {
     auto& r = plan.realizations[i];
     if (states[i].status == Status::Failed)
@@ -112,6 +118,10 @@ int cmdStatus(const Options& o) {
     else if (states[i].status == Status::Running)
       std::printf("  running %s (%s, seed #%d)\n", r.id.c_str(), describeValues(plan.points[r.point].values).c_str(),
                   r.seed_index);
+    if (!states[i].rejected.empty())
+      std::printf("  rejected %s (%s, seed #%d): %s; not counted as done (a rerun keeps it as .h5.rejected)\n",
+                  r.id.c_str(), describeValues(plan.points[r.point].values).c_str(), r.seed_index,
+                  states[i].rejected.c_str());
   }
   std::size_t left = missing + running;
   if (left == 0) {

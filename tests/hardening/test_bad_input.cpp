@@ -4,6 +4,9 @@
 // bad input, 1 for a runtime I/O fault), a message naming the path or key and what was expected,
 // nothing written that looks complete, existing results untouched. docs/HARDENING.md lists them.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <functional>
 
 #include "Hardening.hpp"
 
@@ -439,6 +442,15 @@ TEST(BadInput, ResultsWithForeignOrCorruptFilesAreReportedNotCounted) {
     json rec = readJson(dir + "/t/runs/" + ids[1] + ".json");
     rec["h5_size"] = static_cast<std::int64_t>(fs::file_size(h5(dir, ids[1])));
     writeFile(dir + "/t/runs/" + ids[1] + ".json", rec.dump());
+    // status opens the file: another study's scene_hash, so not done, and the reason names it.
+    json st = statusJson(spec, dir);
+    EXPECT_EQ(statusOf(st, ids[1]), "missing") << st.dump();
+    EXPECT_EQ(st["counts"]["done"], 2) << st.dump();
+    for (auto& r : st["realizations"])
+      if (r["id"] == ids[1]) {
+        EXPECT_NE(r.value("rejected", "").find(h5(dir, ids[1]) + ": scene_hash "), std::string::npos) << r.dump();
+        EXPECT_NE(r.value("rejected", "").find("differs from the planned"), std::string::npos) << r.dump();
+      }
     expectAnalysisLists(spec, dir, "t", ids[1], "scene_hash", 2);
     ++gCases;
   }
@@ -479,20 +491,197 @@ TEST(BadInput, ResultsWithForeignOrCorruptFilesAreReportedNotCounted) {
   }
 }
 
-// Open finding (docs/HARDENING.md): `study status` counts a realization as done from its record
-// and the file's size without opening the file, so garbage of exactly the right size (case 4
-// above) still reads "done" there (analysis excludes it). Enable when ensemble/Results.cpp
-// checks the file (e.g. the HDF5 signature, or the root attributes as the runner does).
-TEST(BadInput, DISABLED_StatusDoesNotCountSameSizeGarbage) {
+// `study status` opens every file its record calls done (ensemble/Results.cpp, scanOne ->
+// checkResultFile): garbage of exactly the verified size, a checkpoint, or a complete result of
+// another seed of the same scene (same size class, right scene_hash) is not done; the status
+// output names the file and why; a rerun says what it does with it (moves it aside to
+// runs/<id>.h5.rejected, kept byte for byte) and reruns exactly that realization.
+TEST(BadInput, StatusDoesNotCountSameSizeGarbage) {
   Scratch s("hard-status");
   std::string spec = writeSpec(s, "t.json", tinyStudy("t", 0.94));
-  std::string dir = s.path("res");
-  ASSERT_EQ(sh(riser() + " study run " + q(spec) + " --results " + q(dir) + " --jobs 1").rc, 0);
-  json idx = readJson(dir + "/t/index.json");
-  std::string id = idx["realizations"][0]["id"];
-  std::string file = dir + "/t/runs/" + id + ".h5";
-  writeFile(file, std::string(fs::file_size(file), 'x'));
-  EXPECT_NE(statusOf(statusJson(spec, dir), id), "done");
+  std::string clean = s.path("clean");
+  ASSERT_EQ(sh(riser() + " study run " + q(spec) + " --results " + q(clean) + " --jobs 1").rc, 0);
+  json idx = readJson(clean + "/t/index.json");
+  ASSERT_EQ(idx["realizations"].size(), 3u);
+  std::vector<std::string> ids;
+  for (auto& r : idx["realizations"]) ids.push_back(r["id"]);
+  auto h5 = [&](const std::string& dir, const std::string& id) { return dir + "/t/runs/" + id + ".h5"; };
+  auto recordOf = [&](const std::string& dir, const std::string& id) { return dir + "/t/runs/" + id + ".json"; };
+
+  struct Damage {
+    const char* name;
+    const char* reason;  // in the status line and the rerun's message, after the file name
+    std::function<void(const std::string& dir)> apply;
+  };
+  const Damage damages[] = {
+      {"garbage of the same size", "not a readable HDF5 file",
+       [&](const std::string& dir) { writeFile(h5(dir, ids[0]), std::string(fs::file_size(h5(dir, ids[0])), 'x')); }},
+      {"another seed's complete result, record size edited", "seed ",
+       [&](const std::string& dir) {
+         fs::copy_file(h5(dir, ids[1]), h5(dir, ids[0]), fs::copy_options::overwrite_existing);
+         json rec = readJson(recordOf(dir, ids[0]));
+         rec["h5_size"] = static_cast<std::int64_t>(fs::file_size(h5(dir, ids[0])));
+         writeFile(recordOf(dir, ids[0]), rec.dump());
+       }},
+      {"a result still marked running (a .part renamed by hand), record size edited", "status = 'running'",
+       [&](const std::string& dir) {
+         // Rewrite the status attribute in place with the HDF5 API (the file stays HDF5).
+         H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+         hid_t f = H5Fopen(h5(dir, ids[0]).c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+         ASSERT_GE(f, 0);
+         H5Adelete(f, "status");
+         hid_t t = H5Tcopy(H5T_C_S1);
+         H5Tset_size(t, 8);  // "running" and its terminator
+         hid_t sp = H5Screate(H5S_SCALAR);
+         hid_t a = H5Acreate2(f, "status", t, sp, H5P_DEFAULT, H5P_DEFAULT);
+         H5Awrite(a, t, "running");
+         H5Aclose(a), H5Sclose(sp), H5Tclose(t), H5Fclose(f);
+         json rec = readJson(recordOf(dir, ids[0]));
+         rec["h5_size"] = static_cast<std::int64_t>(fs::file_size(h5(dir, ids[0])));
+         writeFile(recordOf(dir, ids[0]), rec.dump());
+       }},
+  };
+  int k = 0;
+  for (const auto& d : damages) {
+    std::string dir = s.path("damaged" + std::to_string(k++));
+    fs::copy(clean, dir, fs::copy_options::recursive);
+    d.apply(dir);
+    std::string bad = readFile(h5(dir, ids[0]));
+    std::string keep1 = readFile(h5(dir, ids[1])), keep2 = readFile(h5(dir, ids[2]));
+
+    json st = statusJson(spec, dir);
+    EXPECT_EQ(statusOf(st, ids[0]), "missing") << d.name << ": " << st.dump();
+    EXPECT_EQ(st["counts"]["done"], 2) << d.name;
+    // The text output names the file and the reason.
+    auto text = sh(riser() + " study status " + q(spec) + " --results " + q(dir));
+    EXPECT_EQ(text.rc, 0) << text.out;
+    auto lines = linesWith(text.out, "rejected " + ids[0]);
+    ASSERT_EQ(lines.size(), 1u) << d.name << ": " << text.out;
+    EXPECT_NE(lines[0].find(h5(dir, ids[0]) + ": "), std::string::npos) << lines[0];
+    EXPECT_NE(lines[0].find(d.reason), std::string::npos) << d.name << ": " << lines[0];
+    EXPECT_NE(text.out.find("missing 1 (1 with a rejected file"), std::string::npos) << text.out;
+
+    // A rerun says what it does with the file, keeps it aside, and runs exactly that one.
+    auto rr = sh(riser() + " study run " + q(spec) + " --results " + q(dir) + " --jobs 1");
+    EXPECT_EQ(rr.rc, 0) << rr.out;
+    EXPECT_NE(rr.out.find("running 1 of 3"), std::string::npos) << rr.out;
+    auto said = linesWith(rr.out, "moved to " + h5(dir, ids[0]) + ".rejected");
+    ASSERT_EQ(said.size(), 1u) << d.name << ": " << rr.out;
+    EXPECT_NE(said[0].find(d.reason), std::string::npos) << said[0];
+    EXPECT_EQ(readFile(h5(dir, ids[0]) + ".rejected"), bad) << d.name;
+    EXPECT_EQ(compareDatasets(h5(dir, ids[0]), h5(clean, ids[0])), "") << d.name;
+    EXPECT_EQ(readFile(h5(dir, ids[1])), keep1) << d.name;
+    EXPECT_EQ(readFile(h5(dir, ids[2])), keep2) << d.name;
+    json after = statusJson(spec, dir);
+    EXPECT_EQ(after["counts"]["done"], 3) << d.name << ": " << after.dump();
+    ++gCases;
+  }
+}
+
+// ---- files that are not regular files, or too large (core/util/TextFile.cpp) ----------------
+
+TEST(BadInput, DeviceFifoOrHugeFileAsSceneOrSpecExit2NamingIt) {
+  Scratch s("hard-textfile");
+  std::string fifo = s.path("fifo.json"), huge = s.path("huge.json");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  {  // 17 MiB: a sparse file over the 16 MiB bound (a valid JSON prefix, then NULs).
+    writeFile(huge, "{\"run\": {\"t_end\": 1.0}}");
+    fs::resize_file(huge, std::uintmax_t{17} << 20);
+  }
+  std::string results = s.path("results"), outDir = s.path("out");
+  fs::create_directories(results + "/z/runs");
+  writeFile(results + "/z/index.json", "{\"name\": \"z\", \"previous\": true}");
+  fs::create_directories(outDir);
+  writeFile(outDir + "/r.h5", "previous complete result");
+  auto beforeResults = snapshot(results), beforeOut = snapshot(outDir);
+  // `timeout`: without the check, /dev/zero is read until memory runs out and a FIFO blocks.
+  const std::string t = "timeout 60 ";
+  struct File {
+    std::string path, got;
+  } files[] = {{"/dev/zero", "got a character device"}, {fifo, "got a FIFO"}, {huge, "got 17825792 bytes"}};
+  for (auto& f : files) {
+    const std::string expected = f.path + ": expected a regular file";
+    // As a scene: run and validate.
+    auto r = sh(t + riser() + " run " + q(f.path) + " --seed 1 --out " + q(outDir + "/r.h5"));
+    EXPECT_EQ(r.rc, 2) << f.path << " (run): " << r.out;
+    EXPECT_NE(r.out.find(expected + " (scene) of at most 16 MiB, " + f.got), std::string::npos) << r.out;
+    auto v = sh(t + riser() + " validate " + q(f.path));
+    EXPECT_EQ(v.rc, 2) << f.path << " (validate): " << v.out;
+    EXPECT_NE(v.out.find(expected), std::string::npos) << v.out;
+    // As a study spec: every study command, and analyze.
+    for (const char* cmd : {"plan", "run", "status", "makefile"}) {
+      auto c = sh(t + riser() + " study " + cmd + " " + q(f.path) + " --results " + q(results));
+      EXPECT_EQ(c.rc, 2) << f.path << " (study " << cmd << "): " << c.out;
+      EXPECT_NE(c.out.find(expected + " (study spec) of at most 16 MiB, " + f.got), std::string::npos) << c.out;
+    }
+    auto a = sh(t + riser() + " analyze " + q(f.path) + " --results " + q(results));
+    EXPECT_EQ(a.rc, 2) << f.path << " (analyze): " << a.out;
+    EXPECT_NE(a.out.find(expected), std::string::npos) << a.out;
+    // As the scene of a spec: the message names the spec, /scene and the file.
+    std::string spec = s.path("spec-scene.json");
+    writeFile(spec, json{{"name", "z"}, {"scene", f.path}}.dump());
+    auto p = sh(t + riser() + " study plan " + q(spec) + " --results " + q(results));
+    EXPECT_EQ(p.rc, 2) << f.path << " (spec scene): " << p.out;
+    EXPECT_NE(p.out.find(spec + ": /scene: " + expected + " (scene)"), std::string::npos) << p.out;
+    EXPECT_EQ(snapshotDiff(beforeResults, snapshot(results)), "") << f.path;
+    EXPECT_EQ(snapshotDiff(beforeOut, snapshot(outDir)), "") << f.path;
+    ++gCases;
+  }
+}
+
+// ---- plans too large to expand (ensemble/Spec.cpp, kMaxPoints / kMaxRealizations) -----------
+
+TEST(BadInput, AbsurdPlanSizeIsRefusedAtPlanTime) {
+  Scratch s("hard-plansize");
+  auto values = [](int n, double from, double step) {
+    json a = json::array();
+    for (int i = 0; i < n; ++i) a.push_back(from + i * step);
+    return a;
+  };
+  json grid = {{"name", "big"}, {"scene", "paper"}};
+  grid["grid"]["gas.superficial_velocity"] = values(1000, 4.0, 0.001);
+  grid["grid"]["particles.restitution"] = values(1000, 0.0, 0.001);
+  grid["grid"]["particles.friction"] = values(1000, 0.0, 0.001);  // 10^9 points
+  json seeds = {{"name", "big"}, {"scene", "paper"}, {"seeds", {{"count", 1000000}}}};
+  seeds["grid"]["gas.superficial_velocity"] = values(2, 4.0, 1.0);  // 2 x 10^6 realizations
+  json points = {{"name", "big"}, {"scene", "paper"}};
+  points["grid"]["gas.superficial_velocity"] = values(200, 4.0, 0.01);
+  for (int i = 0; i < 200; ++i) points["points"].push_back({{"particles.restitution", i * 0.001}});  // 40000 points
+  json list = {{"name", "big"}, {"scene", "paper"}};
+  list["grid"]["gas.superficial_velocity"] = values(30000, 4.0, 0.0001);  // one list longer than the bound
+  struct C {
+    json spec;
+    std::string expected;
+  } cases[] = {
+      {grid, ": /grid: expected at most 20000 points and 1000000 realizations in one study (docs/ENSEMBLE.md; split it "
+             "into several studies), got 1000 x 1000 x 1000 grid values = 1000000000 points"},
+      {seeds, ": /seeds/count: expected at most 20000 points and 1000000 realizations in one study (docs/ENSEMBLE.md; "
+              "split it into several studies), got 2 points x 1000000 seeds = 2000000 realizations"},
+      {points, ": /points: expected at most 20000 points and 1000000 realizations in one study (docs/ENSEMBLE.md; "
+               "split it into several studies), got 200 grid values x 200 explicit points = 40000 points"},
+      {list, ": /grid/gas.superficial_velocity: expected at most 20000 values (points in one study), got 30000"},
+  };
+  std::string results = s.path("results");
+  int n = 0;
+  for (auto& c : cases) {
+    std::string spec = writeSpec(s, "big" + std::to_string(n++) + ".json", c.spec);
+    for (const char* cmd : {"plan", "run", "status", "makefile"}) {
+      // `timeout`: without the bound, 10^9 points are expanded (~11 KB each) until memory runs out.
+      auto r = sh("timeout 60 " + riser() + " study " + cmd + " " + q(spec) + " --results " + q(results));
+      EXPECT_EQ(r.rc, 2) << cmd << ": " << r.out.substr(0, 2000);
+      EXPECT_NE(r.out.find(spec + c.expected), std::string::npos) << cmd << ": " << r.out.substr(0, 2000);
+    }
+    EXPECT_FALSE(fs::exists(results)) << spec;
+    ++gCases;
+  }
+  // At the bound itself the plan is made: 20000 points x 1 seed (a few seconds, ~250 MB).
+  json edge = {{"name", "edge"}, {"scene", "paper"}};
+  edge["grid"]["gas.superficial_velocity"] = values(100, 4.0, 0.01);
+  edge["grid"]["particles.restitution"] = values(200, 0.0, 0.001);
+  std::string spec = writeSpec(s, "edge.json", edge);
+  auto r = sh("timeout 120 " + riser() + " study plan " + q(spec) + " | head -1");
+  EXPECT_EQ(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find("study edge: 20000 points x 1 seed = 20000 realizations"), std::string::npos) << r.out;
 }
 
 TEST(BadInput, ZzTotalCaseCount) {
