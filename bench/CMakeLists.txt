@@ -9,3 +9,9 @@ endif()
 # per cell and dt vs CPU time, Nanbu and NTC. Not in the default suite; writes into docs/.
 add_executable(riser_bench_work_precision_dsmc ${CMAKE_CURRENT_SOURCE_DIR}/work_precision_dsmc.cpp)
 target_link_libraries(riser_bench_work_precision_dsmc PRIVATE riser_core)
+
+# Particle-integrator work-precision (docs/ACCURACY.md §4b): euler, semi_implicit, rk2, exponential
+# and cvode (rtol ladder) vs a CVODE 1e-12 reference over a dt ladder, error vs CPU time, through the
+# step loop. Not in the default suite; writes into docs/.
+add_executable(riser_bench_work_precision_integrators ${CMAKE_CURRENT_SOURCE_DIR}/work_precision_integrators.cpp)
+target_link_libraries(riser_bench_work_precision_integrators PRIVATE riser_core)
