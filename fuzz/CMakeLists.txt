@@ -9,7 +9,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 set(_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1)
-set(_scene_src ${PROJECT_SOURCE_DIR}/core/scene/Scene.cpp)
+set(_scene_src ${PROJECT_SOURCE_DIR}/core/scene/Scene.cpp ${PROJECT_SOURCE_DIR}/core/util/TextFile.cpp)
 set(_spec_src ${PROJECT_SOURCE_DIR}/ensemble/Spec.cpp)
 
 foreach(_t IN ITEMS fuzz_scene fuzz_spec)
