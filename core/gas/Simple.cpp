@@ -11,6 +11,13 @@
 //!   Backward Euler in time. eps_f = mean of the two cells beside the face (a boundary face takes
 //!   its cell's value); F_f is the mean of the two cell-centred forces. The advecting transverse
 //!   velocity is the mean of the four nearest transverse faces.
+//! - Drag reaction, implicit option: F_f = F_f(u_old) - B_f (u_f - u_old,f), with B >= 0 the
+//!   particles' dF/du per unit volume (their drag factors, frozen over the step). B/(rho eps_f)
+//!   joins a_P and B u_old/(rho eps_f) the source. Why: the explicit reaction is a relaxation of
+//!   rate B/(rho eps) that is unstable for rate > 2/dt, i.e. in strands denser than a solid
+//!   fraction of about 0.3 at the riser's dt (docs/ACCURACY.md §6); implicit it only damps. At a
+//!   steady state (u = u_old) both forms agree; in a transient the gas receives F - B du, the
+//!   particles F, so the exchange is conservative to O(B du dt) per step.
 //! - Continuity per cell c, with eps_old = GasState::eps (previous step) and eps_new the input:
 //!       m_c = (eps_new - eps_old) dy dz / dt + sum over faces of eps_f u_f A_f   [m^2/s]
 //!   Scaled continuity residual (the tolerance applies to it):
@@ -86,6 +93,8 @@ struct SimpleSolver::Impl {
 
   // face void fraction and body acceleration F/(rho eps_f) of the current step
   std::vector<double> epsY, epsZ, accY, accZ;
+  // implicit drag reaction: B_f / (rho eps_f) [1/s] on each face (zero when explicit)
+  std::vector<double> dragY, dragZ;
   std::vector<double> uyOld, uzOld, uyIt, uzIt;
   // momentum coefficients: P, W, E, S, N, source b (without pressure)
   std::vector<double> yP, yW, yE, yS, yN, yB;
@@ -133,9 +142,9 @@ SimpleSolver::Impl::Impl(const GasGrid& g, const SimpleSettings& s)
       U(s.superficial_velocity),
       closed(s.boundaries == SimpleSettings::Boundaries::ClosedBox),
       mom_tol(s.momentum_tolerance > 0 ? s.momentum_tolerance : s.tolerance) {
-  for (auto* v : {&epsY, &accY, &uyOld, &uyIt, &yP, &yW, &yE, &yS, &yN, &yB, &dY, &cY, &cYf})
+  for (auto* v : {&epsY, &accY, &dragY, &uyOld, &uyIt, &yP, &yW, &yE, &yS, &yN, &yB, &dY, &cY, &cYf})
     v->assign(nfy, 0.0);
-  for (auto* v : {&epsZ, &accZ, &uzOld, &uzIt, &zP, &zW, &zE, &zS, &zN, &zB, &dZ, &cZ, &cZf})
+  for (auto* v : {&epsZ, &accZ, &dragZ, &uzOld, &uzIt, &zP, &zW, &zE, &zS, &zN, &zB, &dZ, &cZ, &cZf})
     v->assign(nfz, 0.0);
   mass.assign(nc, 0.0);
   rhs.setZero(nc);
@@ -213,8 +222,8 @@ void SimpleSolver::Impl::buildCoefficients(const GasState& s, const std::vector<
       yE[f] = aE;
       yS[f] = aS;
       yN[f] = aN;
-      yP[f] = idt + aW + aE + aS + aN + extra;
-      yB[f] = uyOld[f] * idt + accY[f];
+      yP[f] = idt + aW + aE + aS + aN + extra + dragY[f];
+      yB[f] = uyOld[f] * (idt + dragY[f]) + accY[f];
       dY[f] = alpha_u / (rho * dy * yP[f]);
       cY[f] = epsY[f] * dY[f] * dz;
     }
@@ -237,8 +246,8 @@ void SimpleSolver::Impl::buildCoefficients(const GasState& s, const std::vector<
       zE[f] = aE;
       zS[f] = aS;
       zN[f] = aN;
-      zP[f] = idt + aW + aE + aS + aN;
-      zB[f] = uzOld[f] * idt + accZ[f];
+      zP[f] = idt + aW + aE + aS + aN + dragZ[f];
+      zB[f] = uzOld[f] * (idt + dragZ[f]) + accZ[f];
       dZ[f] = alpha_u / (rho * h * zP[f]);
       cZ[f] = epsZ[f] * dZ[f] * dy;
     }
@@ -440,21 +449,22 @@ void SimpleSolver::initialise(GasState& s) const {
 
 SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
                                 const std::vector<double>& fy, const std::vector<double>& fz,
-                                double dt) {
+                                double dt, const std::vector<double>* dragB) {
   Impl& m = *impl_;
   const int ny = m.ny, nz = m.nz, nc = m.nc;
   if (int(epsNew.size()) != nc || int(fy.size()) != nc || int(fz.size()) != nc ||
       int(s.eps.size()) != nc || int(s.p.size()) != nc || int(s.uy.size()) != m.nfy ||
-      int(s.uz.size()) != m.nfz)
+      int(s.uz.size()) != m.nfz || (dragB && int(dragB->size()) != nc))
     throw Error("gas: SimpleSolver::step called with arrays not sized for the grid");
   if (!(dt > 0)) throw Error("gas: SimpleSolver::step needs dt > 0");
   for (int c = 0; c < nc; ++c)
     if (!(epsNew[c] >= set_.eps_min * (1 - 1e-12)) || !(epsNew[c] <= 1 + 1e-12) ||
-        !std::isfinite(fy[c]) || !std::isfinite(fz[c])) {
+        !std::isfinite(fy[c]) || !std::isfinite(fz[c]) || (dragB && !(std::isfinite((*dragB)[c]) && (*dragB)[c] >= 0))) {
       std::ostringstream os;
       os << "gas: bad input in cell " << c << " (j = " << c % ny << ", k = " << c / ny
          << "): eps = " << epsNew[c] << " (must be in [eps_min, 1]), F = (" << fy[c] << ", "
          << fz[c] << ")";
+      if (dragB) os << ", drag coefficient B = " << (*dragB)[c] << " (must be finite and >= 0)";
       throw SolverError(os.str());
     }
 
@@ -464,6 +474,7 @@ SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
     for (int j = 1; j < ny; ++j) {
       const int f = m.fy(j, k);
       m.accY[f] = 0.5 * (fy[m.cell(j - 1, k)] + fy[m.cell(j, k)]) / (m.rho * m.epsY[f]);
+      m.dragY[f] = dragB ? 0.5 * ((*dragB)[m.cell(j - 1, k)] + (*dragB)[m.cell(j, k)]) / (m.rho * m.epsY[f]) : 0.0;
     }
   for (int k = 1; k <= nz; ++k)
     for (int j = 0; j < ny; ++j) {
@@ -471,6 +482,10 @@ SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
       const double F = k < nz ? 0.5 * (fz[m.cell(j, k - 1)] + fz[m.cell(j, k)])
                               : fz[m.cell(j, nz - 1)];
       m.accZ[f] = F / (m.rho * m.epsZ[f]);
+      const double B = !dragB ? 0.0
+                       : k < nz ? 0.5 * ((*dragB)[m.cell(j, k - 1)] + (*dragB)[m.cell(j, k)])
+                                : (*dragB)[m.cell(j, nz - 1)];
+      m.dragZ[f] = B / (m.rho * m.epsZ[f]);
     }
   for (int k = 0; k < nz; ++k) s.uy[m.fy(0, k)] = s.uy[m.fy(ny, k)] = 0.0;
   for (int j = 0; j < ny; ++j) {

@@ -87,9 +87,10 @@ class SimpleSolver {
   //! Initial state: eps = 1, uz = U everywhere, uy = 0, p = 0.
   void initialise(GasState& s) const;
   //! Advance one step of dt. epsNew: floored void fraction (cells); fy, fz: F_p of Eq. 21 per
-  //! unit cell volume [N/m^3] at cell centres. Updates s in place.
+  //! unit cell volume [N/m^3] at cell centres. dragB (optional): B = -dF_p/du per cell
+  //! [kg/(m^3 s)], >= 0, to take the drag reaction implicitly (Simple.cpp). Updates s in place.
   SimpleReport step(GasState& s, const std::vector<double>& epsNew, const std::vector<double>& fy,
-                    const std::vector<double>& fz, double dt);
+                    const std::vector<double>& fz, double dt, const std::vector<double>* dragB = nullptr);
   //! Interpolate the staggered state to cell centres, with gradients for lift and torque.
   void cellFields(const GasState& s, CellFields& out) const;
   //! Volume fluxes eps_f u_f per unit face area on the staggered faces [m/s], with the face void

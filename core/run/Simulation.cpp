@@ -78,6 +78,8 @@ Simulation::Simulation(const Scene& scene, std::uint64_t seed)
   cellCount_.assign(cells, 0);
   forceY_.assign(cells, 0.0);
   forceZ_.assign(cells, 0.0);
+  forceK_.assign(cells, 0.0);
+  fpK_.assign(cells, 0.0);
   epsRaw_.assign(cells, 1.0);
   epsFloored_.assign(cells, 1.0);
   fpY_.assign(cells, 0.0);
@@ -215,6 +217,7 @@ struct MoveContext {
   std::int32_t* forceCell;
   double* forceY;
   double* forceZ;
+  double* forceK;  // per cell: sum of dF/du (implicit drag reaction in the gas solve)
   const double *uy, *uz, *duzdy, *curl;  // cell-centred gas fields
   double uniformUy, uniformUz;
   int ny, nz;
@@ -330,6 +333,7 @@ void moveKernel(MoveContext& cx) {
   std::int32_t* __restrict forceCell = cx.forceCell;
   double* __restrict forceY = cx.forceY;
   double* __restrict forceZ = cx.forceZ;
+  double* __restrict forceK = cx.forceK;
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 v{pvx[i], pvy[i], pvz[i]};
     Vec3 w{pwx[i], pwy[i], pwz[i]};
@@ -351,11 +355,13 @@ void moveKernel(MoveContext& cx) {
       r.w1 = {y[3], y[4], y[5]};
       r = physics::withMeanAcceleration(r, v, w, dt);
       r.F = m * (r.a - forces.gravity());
+      r.dFdu = forces.eval(v, w).kd;  // the start-of-step factor (CVODE's internal steps are not exposed)
     }
     if constexpr (M & kFluid) {
       forceCell[i] = c;
       forceY[c] += r.F.y;
       forceZ[c] += r.F.z;
+      forceK[c] += r.dFdu;
     }
     // Position with the mean of old and new velocity: exact for constant acceleration, so
     // ballistic flight has no step error. Walls use the step's mean acceleration.
@@ -433,9 +439,11 @@ void Simulation::move() {
   forceCell_.resize(p_.size());
   std::fill(forceY_.begin(), forceY_.end(), 0.0);
   std::fill(forceZ_.begin(), forceZ_.end(), 0.0);
+  std::fill(forceK_.begin(), forceK_.end(), 0.0);
   cx.forceCell = forceCell_.data();
   cx.forceY = forceY_.data();
   cx.forceZ = forceZ_.data();
+  cx.forceK = forceK_.data();
   cx.uy = fields_.uy.data();
   cx.uz = fields_.uz.data();
   cx.duzdy = fields_.duzdy.data();
@@ -682,6 +690,7 @@ void Simulation::deposit() {
     epsFloored_[c] = eps;
     fpY_[c] = -(alpha / cellVol) * forceY_[c];
     fpZ_[c] = -(alpha / cellVol) * forceZ_[c];
+    fpK_[c] = (alpha / cellVol) * forceK_[c];  // -dF_p/du of Eq. 21 [kg/(m^3 s)]
   }
   flooredThisStep_ = floored;
 }
@@ -694,12 +703,14 @@ void Simulation::solveGas() {
     std::fill(epsFloored_.begin(), epsFloored_.end(), 1.0);
     std::fill(fpY_.begin(), fpY_.end(), 0.0);
     std::fill(fpZ_.begin(), fpZ_.end(), 0.0);
+    std::fill(fpK_.begin(), fpK_.end(), 0.0);
     floored = 0;
   }
   c_.floored_cells += floored;
   gas::SimpleReport rep;
   try {
-    rep = solver_->step(gas_, epsFloored_, fpY_, fpZ_, scene_.numerics.dt);
+    const bool implicitDrag = scene_.gas.drag_coupling == DragCoupling::Implicit;
+    rep = solver_->step(gas_, epsFloored_, fpY_, fpZ_, scene_.numerics.dt, implicitDrag ? &fpK_ : nullptr);
   } catch (const SolverError& e) {
     std::ostringstream os;
     os << "step " << step_ << " (t = " << time() << " s): " << e.what();

@@ -123,13 +123,13 @@ class Simulation {
   std::vector<std::int32_t> forceCell_;   // per particle: cell where its fluid force acted
   std::vector<std::int32_t> cellStart_, cellCount_;
   std::vector<std::int32_t> sortNext_, sortDest_;  // counting-sort scratch, kept across steps
-  std::vector<double> forceY_, forceZ_;   // per cell: sum of fluid forces on its particles [N]
+  std::vector<double> forceY_, forceZ_, forceK_;   // per cell: sum of fluid forces on its particles [N]
   // gas
   gas::GasGrid grid_;
   std::unique_ptr<gas::SimpleSolver> solver_;
   gas::GasState gas_;
   gas::CellFields fields_;
-  std::vector<double> epsRaw_, epsFloored_, fpY_, fpZ_;
+  std::vector<double> epsRaw_, epsFloored_, fpY_, fpZ_, fpK_;
   bool gasSolvedOnce_ = false;
   std::int64_t flooredThisStep_ = 0;
   std::unique_ptr<physics::CvodeIntegrator> cvode_;

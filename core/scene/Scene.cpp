@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/util/Errors.hpp"
+#include "core/util/TextFile.hpp"
 
 namespace riser {
 
@@ -42,7 +43,7 @@ const json& defaultSceneJson() {
     "geometry": {"width": 0.080, "height": 2.0, "cells": [20, 100]},
     "gas": {"model": "simple", "superficial_velocity": 5.0, "density": 1.205,
             "kinematic_viscosity": 1.515e-5, "uniform_velocity": [0.0, 0.0],
-            "coupling": "two_way", "weighting": "nearest", "eps_min": 0.4,
+            "coupling": "two_way", "weighting": "nearest", "drag_coupling": "implicit", "eps_min": 0.4,
             "tolerance": 1e-6, "max_iterations": 200, "max_unconverged_steps": 50,
             "relax_velocity": 0.7, "relax_pressure": 0.3},
     "particles": {"diameter": 0.0005, "density": 2620.0, "restitution": 0.94, "friction": 0.28},
@@ -281,6 +282,8 @@ Scene parseScene(const json& doc) {
   g.coupling = r.choice<Coupling>("/gas/coupling", {{"two_way", Coupling::TwoWay}, {"one_way", Coupling::OneWay}});
   // Cloud-in-cell weighting is not implemented yet: only the paper's nearest-cell counts.
   g.weighting = r.choice<Weighting>("/gas/weighting", {{"nearest", Weighting::Nearest}});
+  g.drag_coupling = r.choice<DragCoupling>("/gas/drag_coupling",
+                                         {{"implicit", DragCoupling::Implicit}, {"explicit", DragCoupling::Explicit}});
   g.eps_min = r.number("/gas/eps_min", 0.0, 1.0, true, true, "a number in (0, 1)");
   g.tolerance = r.number("/gas/tolerance", 0.0, 1.0, true, true, "a number in (0, 1)");
   g.max_iterations = static_cast<int>(r.integer("/gas/max_iterations", 1, 100000));
@@ -407,12 +410,8 @@ json parseJsonText(const std::string& text, const std::string& origin) {
 }
 
 json readJsonFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw SceneError(path + ": cannot read file");
-  return parseJsonText(ss.str(), path);
+  // A regular file of at most 16 MiB: /dev/zero, a FIFO or a huge file is refused (exit 2).
+  return parseJsonText(readTextFile(path, "scene"), path);
 }
 
 Scene loadScene(const std::string& fileOrName, const std::vector<std::string>& overrides) {

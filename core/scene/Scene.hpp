@@ -15,6 +15,10 @@ enum class SceneKind { Riser, Box, Particle };
 enum class GasModel { Simple, Uniform, Off };
 enum class Coupling { TwoWay, OneWay };
 enum class Weighting { Nearest, CloudInCell };
+//! How the gas momentum equation takes the drag reaction F_p (Eq. 21): explicitly, as the paper's
+//! source evaluated with the gas velocity the particles saw, or linearised in the new gas velocity
+//! (F_p - B (u - u_old), B = -dF_p/du from the particles' drag factors; Simple.cpp).
+enum class DragCoupling { Implicit, Explicit };
 enum class DragLaw { MorsiAlexander, Off };
 enum class CollisionScheme { Nanbu, Ntc };
 enum class Integrator { Euler = 0, SemiImplicit = 1, Rk2 = 2, Exponential = 3, Cvode = 4 };
@@ -35,6 +39,7 @@ struct GasParams {
   std::array<double, 2> uniform_velocity{0.0, 0.0};  // [m/s] (u_y, u_z) for model "uniform"
   Coupling coupling = Coupling::TwoWay;
   Weighting weighting = Weighting::Nearest;
+  DragCoupling drag_coupling = DragCoupling::Implicit;
   double eps_min = 0.4;            // [-] floor of the void fraction in the gas solve
   double tolerance = 1e-6;         // [-] SIMPLE convergence: scaled mass residual
   int max_iterations = 200;        // SIMPLE outer iterations per step

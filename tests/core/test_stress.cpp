@@ -333,13 +333,15 @@ TEST(StressLargeDt, RiserAt100xIsRefusedBeforeStep0) {
   }
 }
 
-// (b) 80x the paper's dt (dt = 0.04 s, just inside the inlet bound): the riser is accepted, and
-// the gas solve blows up within a few steps (the gas moves 10 cells per step). That is loud
-// (Status::Failed, FILE.h5.failed) and must not be silent; the message must name the step like
-// every other run failure (issue 4: "the run stops with the step, the cell ... named").
+// (b) 80x the paper's dt (dt = 0.04 s, just inside the inlet bound) with the paper's explicit drag
+// reaction: the riser is accepted, and the gas solve blows up within a few steps (the gas moves 10
+// cells per step). That is loud (Status::Failed, FILE.h5.failed) and must not be silent; the
+// message must name the step like every other run failure (issue 4: "the run stops with the step,
+// the cell ... named"). With the implicit reaction (the default) the same run completes; like 10x
+// (above), its accuracy is not established (docs/ACCURACY.md §3).
 TEST(StressLargeDt, RiserAt80xFailsLoudlyNamingTheStep) {
   TempDir dir;
-  Scene s = scene("paper", {"run.t_end=1.0", "output.field_interval=0", "numerics.dt=0.04"});
+  Scene s = scene("paper", {"run.t_end=1.0", "output.field_interval=0", "numerics.dt=0.04", "gas.drag_coupling=\"explicit\""});
   RunResult r = runRaw(dir, "r80.h5", s, 3);
   std::printf("riser at 80x dt: status %d, message: %s\n", static_cast<int>(r.status), r.message.c_str());
   ASSERT_EQ(r.status, RunResult::Status::Failed) << "ran to the end at 80x the paper's dt";
@@ -351,26 +353,23 @@ TEST(StressLargeDt, RiserAt80xFailsLoudlyNamingTheStep) {
 
 // (c) A dense inlet: Q_p = 1000 kg/(m^2 s) at V_i = 0.4 m/s makes the raw solid fraction of the
 // inlet cells about 0.9 (eps far below eps_min = 0.4): the cells are floored and counted
-// (/series/floored_cells), and every SIMPLE step still converges (unconverged_steps = 0). NTC,
-// because Nanbu refuses these cells first (more than numerics.max_subcycles = 1024 sub-cycles,
-// a SolverError naming the bound; the next test).
-// DISABLED (open finding, issue 4 note): floored cells are counted, but SIMPLE stops converging
-// and diverges around steps 60-90 at Q_p = 1000 (the explicit drag reaction in floored cells is
-// stiffer than 2/dt; see the gas engineer's note in docs/ACCURACY.md). The run fails loudly (the
-// next test); making the gas survive this needs an implicit coupling, not a looser tolerance.
-TEST(StressDenseCluster, DISABLED_FlooredCellsAreCountedAndTheGasConverges) {
+// (/series/floored_cells), and every SIMPLE step still converges (unconverged_steps = 0), with
+// both collision schemes. This needs the implicit drag reaction (gas.drag_coupling = "implicit",
+// the default): the explicit one is a relaxation of rate B/(rho_f eps) far above 2/dt in these
+// cells (the next test).
+static void expectDenseInletHandled(const std::string& scheme) {
   TempDir dir;
   RiserSummary r = runRiser(dir, "dense.h5", {"run.t_end=0.05", "output.field_interval=0", "inlet.solids_mass_flux=1000",
-                                              "numerics.collision_scheme=\"ntc\"", "output.series_interval=0"});
+                                              "numerics.collision_scheme=\"" + scheme + "\"", "output.series_interval=0"});
   ASSERT_EQ(r.result.status, RunResult::Status::Complete) << r.result.message;
   h5::File f = h5::File::openRead(dir.file("dense.h5"));
   auto floored = f.readInts("/series/floored_cells");
   auto iters = f.readInts("/series/simple_iterations");
   std::int64_t maxIt = 0;
   for (auto v : iters) maxIt = std::max(maxIt, v);
-  std::printf("dense inlet (Q_p = 1000): %lld floored cell-steps in %zu steps, %lld sub-cycled, %lld violations, "
+  std::printf("dense inlet (Q_p = 1000, %s): %lld floored cell-steps in %zu steps, %lld sub-cycled, %lld violations, "
               "%lld unconverged, max SIMPLE iterations %lld\n",
-              static_cast<long long>(r.floored), floored.size() - 1, static_cast<long long>(r.subcycled),
+              scheme.c_str(), static_cast<long long>(r.floored), floored.size() - 1, static_cast<long long>(r.subcycled),
               static_cast<long long>(r.violations), static_cast<long long>(r.unconverged), static_cast<long long>(maxIt));
   EXPECT_GT(r.floored, 0);
   EXPECT_EQ(r.unconverged, 0);
@@ -378,14 +377,17 @@ TEST(StressDenseCluster, DISABLED_FlooredCellsAreCountedAndTheGasConverges) {
   EXPECT_EQ(r.injected, r.inDomain + r.left);
 }
 
-// (c) The same dense inlet with Nanbu (the default): the run fails, either by the sub-cycle bound
-// (a cell needing more than numerics.max_subcycles) or by the gas solve diverging in the floored
-// cells, whichever comes first; either way loudly, with FILE.h5.failed, and naming the step.
-TEST(StressDenseCluster, NanbuDenseInletFailsLoudlyNamingTheStep) {
+TEST(StressDenseCluster, FlooredCellsAreCountedAndTheGasConvergesNtc) { expectDenseInletHandled("ntc"); }
+TEST(StressDenseCluster, FlooredCellsAreCountedAndTheGasConvergesNanbu) { expectDenseInletHandled("nanbu"); }
+
+// (c) The same dense inlet with the paper's explicit drag reaction: the gas solve diverges in the
+// floored cells within the 0.05 s; loudly, with FILE.h5.failed, naming the step.
+TEST(StressDenseCluster, ExplicitDragReactionFailsLoudlyNamingTheStep) {
   TempDir dir;
-  RiserSummary r = runRiser(dir, "dense.h5", {"run.t_end=0.05", "output.field_interval=0", "inlet.solids_mass_flux=1000"});
+  RiserSummary r = runRiser(dir, "dense.h5", {"run.t_end=0.05", "output.field_interval=0", "inlet.solids_mass_flux=1000",
+                                              "gas.drag_coupling=\"explicit\""});
   ASSERT_EQ(r.result.status, RunResult::Status::Failed);
-  std::printf("dense inlet, Nanbu: %s\n", r.result.message.c_str());
+  std::printf("dense inlet, explicit drag reaction: %s\n", r.result.message.c_str());
   expectFailedOutput(dir.file("dense.h5"), r.result.message);
   EXPECT_TRUE(contains(r.result.message, "step ")) << r.result.message;
 }
