@@ -9,6 +9,7 @@
 #include <sstream>
 #include <utility>
 
+#include "core/gas/Weighting.hpp"
 #include "core/physics/Collision.hpp"
 #include "core/physics/CvodeIntegrator.hpp"
 #include "core/physics/Drag.hpp"
@@ -45,6 +46,7 @@ ActiveTerms decideActiveTerms(const Scene& s) {
   t.gasSolve = s.gas.model == GasModel::Simple && s.gas.coupling == Coupling::TwoWay;
   t.gasOnce = s.gas.model == GasModel::Simple && s.gas.coupling == Coupling::OneWay;
   t.fieldOutput = s.output.field_interval > 0;
+  t.cic = t.field && s.gas.weighting == Weighting::CloudInCell;
   return t;
 }
 
@@ -203,18 +205,20 @@ void Simulation::inject() {
 namespace {
 
 // Compile-time variants of the free-flight kernel: bits of the mask select the terms.
-constexpr unsigned kFluid = 1, kField = 2, kSpin = 4, kMagnus = 8, kTorque = 16, kSaffman = 32, kWalls = 64;
+// kCic: cloud-in-cell interpolation of the gas field and deposit of the force (gas.weighting).
+constexpr unsigned kFluid = 1, kField = 2, kSpin = 4, kMagnus = 8, kTorque = 16, kSaffman = 32, kWalls = 64,
+                   kCic = 128;
+constexpr unsigned kMasks = 256;
 
 constexpr unsigned normaliseMask(unsigned m) {
   if (!(m & kFluid)) m &= ~(kField | kMagnus | kTorque | kSaffman);
   if (!(m & kSpin)) m &= ~(kMagnus | kTorque);
-  if (!(m & kField)) m &= ~kSaffman;
+  if (!(m & kField)) m &= ~(kSaffman | kCic);
   return m;
 }
 
 struct MoveContext {
   ParticleStore* p;
-  std::int32_t* forceCell;
   double* forceY;
   double* forceZ;
   double* forceK;  // per cell: sum of dF/du (implicit drag reaction in the gas solve)
@@ -268,8 +272,12 @@ template <unsigned M>
 struct LocalForces {
   const MoveContext& cx;
   double ugy = 0, ugz = 0, duzdy = 0, curl = 0;
-  LocalForces(const MoveContext& c, int cell) : cx(c) {
-    if constexpr (M & kField) {
+  LocalForces(const MoveContext& c, const gas::CicStencil& st) : cx(c) {
+    if constexpr (M & kCic) {
+      ugy = st.interpolate(cx.uy), ugz = st.interpolate(cx.uz);
+      duzdy = st.interpolate(cx.duzdy), curl = st.interpolate(cx.curl);
+    } else if constexpr (M & kField) {
+      const int cell = st.c00;  // the nearest cell
       ugy = cx.uy[cell], ugz = cx.uz[cell], duzdy = cx.duzdy[cell], curl = cx.curl[cell];
     } else {
       ugy = cx.uniformUy, ugz = cx.uniformUz;
@@ -330,15 +338,18 @@ void moveKernel(MoveContext& cx) {
   double* __restrict pwx = p.wx.data();
   double* __restrict pwy = p.wy.data();
   double* __restrict pwz = p.wz.data();
-  std::int32_t* __restrict forceCell = cx.forceCell;
   double* __restrict forceY = cx.forceY;
   double* __restrict forceZ = cx.forceZ;
   double* __restrict forceK = cx.forceK;
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 v{pvx[i], pvy[i], pvz[i]};
     Vec3 w{pwx[i], pwy[i], pwz[i]};
-    const int c = (M & kFluid) ? cellOf(py[i], pz[i], invDy, invDz, ny, nz) : 0;
-    const LocalForces<M> forces(cx, c);
+    gas::CicStencil st;  // nearest weighting: only c00, the particle's cell
+    if constexpr (M & kCic)
+      st = gas::cicStencil(py[i], pz[i], invDy, invDz, ny, nz);
+    else if constexpr (M & kFluid)
+      st.c00 = cellOf(py[i], pz[i], invDy, invDz, ny, nz);
+    const LocalForces<M> forces(cx, st);
     physics::StepResult r;
     if constexpr (Int == Integrator::Euler) {
       r = physics::stepEuler(forces, v, w, dt);
@@ -357,11 +368,14 @@ void moveKernel(MoveContext& cx) {
       r.F = m * (r.a - forces.gravity());
       r.dFdu = forces.eval(v, w).kd;  // the start-of-step factor (CVODE's internal steps are not exposed)
     }
-    if constexpr (M & kFluid) {
-      forceCell[i] = c;
-      forceY[c] += r.F.y;
-      forceZ[c] += r.F.z;
-      forceK[c] += r.dFdu;
+    if constexpr (M & kCic) {  // the transpose of the interpolation: equal and opposite exchange
+      st.deposit(forceY, r.F.y);
+      st.deposit(forceZ, r.F.z);
+      st.deposit(forceK, r.dFdu);
+    } else if constexpr (M & kFluid) {
+      forceY[st.c00] += r.F.y;
+      forceZ[st.c00] += r.F.z;
+      forceK[st.c00] += r.dFdu;
     }
     // Position with the mean of old and new velocity: exact for constant acceleration, so
     // ballistic flight has no step error. Walls use the step's mean acceleration.
@@ -422,12 +436,12 @@ constexpr std::array<MoveFn, sizeof...(Is)> makeMoveTable(std::index_sequence<Is
   return {&moveKernel<normaliseMask(static_cast<unsigned>(Is)), Int>...};
 }
 // One table per integrator; each entry is the kernel for the normalised mask of active terms.
-constexpr std::array<std::array<MoveFn, 128>, 5> moveTables = {
-    makeMoveTable<Integrator::Euler>(std::make_index_sequence<128>{}),
-    makeMoveTable<Integrator::SemiImplicit>(std::make_index_sequence<128>{}),
-    makeMoveTable<Integrator::Rk2>(std::make_index_sequence<128>{}),
-    makeMoveTable<Integrator::Exponential>(std::make_index_sequence<128>{}),
-    makeMoveTable<Integrator::Cvode>(std::make_index_sequence<128>{})};
+constexpr std::array<std::array<MoveFn, kMasks>, 5> moveTables = {
+    makeMoveTable<Integrator::Euler>(std::make_index_sequence<kMasks>{}),
+    makeMoveTable<Integrator::SemiImplicit>(std::make_index_sequence<kMasks>{}),
+    makeMoveTable<Integrator::Rk2>(std::make_index_sequence<kMasks>{}),
+    makeMoveTable<Integrator::Exponential>(std::make_index_sequence<kMasks>{}),
+    makeMoveTable<Integrator::Cvode>(std::make_index_sequence<kMasks>{})};
 
 }  // namespace
 
@@ -436,11 +450,9 @@ void Simulation::move() {
   const double d = s.particles.diameter;
   MoveContext cx;
   cx.p = &p_;
-  forceCell_.resize(p_.size());
   std::fill(forceY_.begin(), forceY_.end(), 0.0);
   std::fill(forceZ_.begin(), forceZ_.end(), 0.0);
   std::fill(forceK_.begin(), forceK_.end(), 0.0);
-  cx.forceCell = forceCell_.data();
   cx.forceY = forceY_.data();
   cx.forceZ = forceZ_.data();
   cx.forceK = forceK_.data();
@@ -461,7 +473,7 @@ void Simulation::move() {
   cx.wall = {s.walls.restitution, s.walls.friction, cx.m, cx.m, cx.I, d};
   unsigned mask = (active_.fluid ? kFluid : 0) | (active_.field ? kField : 0) | (active_.spin ? kSpin : 0) |
                   (active_.magnus ? kMagnus : 0) | (active_.torque ? kTorque : 0) |
-                  (active_.saffman ? kSaffman : 0) | (active_.walls ? kWalls : 0);
+                  (active_.saffman ? kSaffman : 0) | (active_.walls ? kWalls : 0) | (active_.cic ? kCic : 0);
   if (s.numerics.integrator == Integrator::Cvode && !cvode_)
     cvode_ = std::make_unique<physics::CvodeIntegrator>(s.numerics.rtol, 1e-12, 1e-9);
   cx.cvode = cvode_.get();
@@ -672,16 +684,26 @@ void Simulation::collideNtc() {
   }
 }
 
+void Simulation::cicCounts(std::vector<double>& w) const {
+  const int ny = grid_.ny, nz = grid_.nz;
+  const double invDy = 1.0 / grid_.dy, invDz = 1.0 / grid_.dz;
+  w.assign(grid_.cells(), 0.0);
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i) gas::cicStencil(p_.y[i], p_.z[i], invDy, invDz, ny, nz).deposit(w.data(), 1.0);
+}
+
 void Simulation::deposit() {
   const int cells = grid_.cells();
   const double cellVol = grid_.dy * grid_.dz;  // unit depth
   const double alpha = scene_.alpha();
   const double vp = scene_.particles.volume();
-  // Eq. 20 (nearest cell, counts after the move) and Eq. 21 (reaction of the fluid forces, in
-  // the cell where each force acted).
+  // Eq. 20 (counts after the move: nearest cell, or cloud-in-cell weights) and Eq. 21 (reaction
+  // of the fluid forces, deposited by the move kernel with the same weighting).
+  if (active_.cic) cicCounts(cicCount_);
   std::int64_t floored = 0;
   for (int c = 0; c < cells; ++c) {
-    double eps = 1.0 - alpha * cellCount_[c] * vp / cellVol;
+    const double count = active_.cic ? cicCount_[c] : static_cast<double>(cellCount_[c]);
+    double eps = 1.0 - alpha * count * vp / cellVol;
     epsRaw_[c] = eps;
     if (eps < scene_.gas.eps_min) {
       ++floored;
@@ -781,7 +803,7 @@ std::size_t Simulation::particleMemoryBytes() const {
   std::size_t b = 0;
   for (auto* a : p_.arrays()) b += a->capacity() * sizeof(double);
   for (auto* a : scratch_.arrays()) b += a->capacity() * sizeof(double);
-  b += (cell_.capacity() + forceCell_.capacity() + sortDest_.capacity()) * sizeof(std::int32_t);
+  b += (cell_.capacity() + sortDest_.capacity()) * sizeof(std::int32_t);
   b += cellCopy_.capacity() * sizeof(CellVelocity);
   return b;
 }
@@ -792,8 +814,11 @@ void Simulation::fieldFrame(FieldFrame& f) const {
   f.solid_fraction.assign(cells, 0.0);
   f.particle_count.assign(cells, 0.0);
   f.particle_velocity_z.assign(cells, 0.0);
+  std::vector<double> weighted;
+  if (active_.cic) cicCounts(weighted);
   for (int c = 0; c < cells; ++c) {
-    f.solid_fraction[c] = alpha * cellCount_[c] * vp / cellVol;  // 1 - eps of Eq. 20, unfloored
+    // 1 - eps of Eq. 20, unfloored, with the scene's weighting
+    f.solid_fraction[c] = alpha * (active_.cic ? weighted[c] : static_cast<double>(cellCount_[c])) * vp / cellVol;
     f.particle_count[c] = cellCount_[c];
     double s = 0;
     for (int q = cellStart_[c]; q < cellStart_[c] + cellCount_[c]; ++q) s += p_.vz[q];

@@ -38,6 +38,7 @@ struct ActiveTerms {
   bool gasOnce = false;    // one-way: SIMPLE once at the start
   bool inlet = true;
   bool fieldOutput = true;
+  bool cic = false;        // cloud-in-cell weighting (gas.weighting = "cic") in the move kernel
   std::vector<std::string> skipped() const;  // human-readable list of skipped terms
 };
 ActiveTerms decideActiveTerms(const Scene& s);
@@ -108,6 +109,8 @@ class Simulation {
   void collideNanbu();
   void collideNtc();
   void deposit();
+  //! Cloud-in-cell weighted particle counts per cell of the current positions (Weighting.hpp).
+  void cicCounts(std::vector<double>& w) const;
   void solveGas();
   void refreshCellFields();
 
@@ -120,7 +123,6 @@ class Simulation {
   PhaseTimes times_;
   ParticleStore p_, scratch_;
   std::vector<std::int32_t> cell_;        // per particle: collision cell after the move, -1 if gone
-  std::vector<std::int32_t> forceCell_;   // per particle: cell where its fluid force acted
   std::vector<std::int32_t> cellStart_, cellCount_;
   std::vector<std::int32_t> sortNext_, sortDest_;  // counting-sort scratch, kept across steps
   std::vector<double> forceY_, forceZ_, forceK_;   // per cell: sum of fluid forces on its particles [N]
@@ -130,6 +132,7 @@ class Simulation {
   gas::GasState gas_;
   gas::CellFields fields_;
   std::vector<double> epsRaw_, epsFloored_, fpY_, fpZ_, fpK_;
+  std::vector<double> cicCount_;  // cloud-in-cell weighted counts (gas.weighting = "cic")
   bool gasSolvedOnce_ = false;
   std::int64_t flooredThisStep_ = 0;
   std::unique_ptr<physics::CvodeIntegrator> cvode_;

@@ -280,8 +280,7 @@ Scene parseScene(const json& doc) {
     g.uniform_velocity[i] = r.number("/gas/uniform_velocity/" + std::to_string(i), -1000, 1000, false, false,
                                      "a number in [-1000, 1000] m/s");
   g.coupling = r.choice<Coupling>("/gas/coupling", {{"two_way", Coupling::TwoWay}, {"one_way", Coupling::OneWay}});
-  // Cloud-in-cell weighting is not implemented yet: only the paper's nearest-cell counts.
-  g.weighting = r.choice<Weighting>("/gas/weighting", {{"nearest", Weighting::Nearest}});
+  g.weighting = r.choice<Weighting>("/gas/weighting", {{"nearest", Weighting::Nearest}, {"cic", Weighting::CloudInCell}});
   g.drag_coupling = r.choice<DragCoupling>("/gas/drag_coupling",
                                          {{"implicit", DragCoupling::Implicit}, {"explicit", DragCoupling::Explicit}});
   g.eps_min = r.number("/gas/eps_min", 0.0, 1.0, true, true, "a number in (0, 1)");
