@@ -125,7 +125,7 @@ int benchMain(int argc, char** argv) {
               {"uniform gas (no field lookup, no gas solve)", {"gas.model=\"uniform\"", "gas.uniform_velocity=[0,5]"}},
               {"one-way coupling (gas solved once)", {"gas.coupling=\"one_way\""}},
               {"no collisions", {"physics.collisions=false"}},
-              {"setting: SIMPLE relaxation 0.8 / 0.8", {"gas.relax_velocity=0.8", "gas.relax_pressure=0.8"}}};
+              {"setting: SIMPLE relaxation 0.7 / 0.3 (Patankar)", {"gas.relax_velocity=0.7", "gas.relax_pressure=0.3"}}};
     for (auto& v : vs) {
       std::vector<std::string> sets = v.sets;
       sets.push_back("run.t_end=1000");

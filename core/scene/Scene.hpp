@@ -44,11 +44,12 @@ struct GasParams {
   double tolerance = 1e-6;         // [-] SIMPLE convergence: scaled mass residual
   int max_iterations = 200;        // SIMPLE outer iterations per step
   int max_unconverged_steps = 50;  // the run fails past this many non-converged steps
-  // 0.7 / 0.3 by default. 0.8 / 0.8 needs 7 instead of 26 SIMPLE iterations per step in the
-  // developed U = 5 riser (docs/PERFORMANCE.md), but a U = 4 run with it diverged at t = 5.5 s,
-  // so it is an option, not the default.
-  double relax_velocity = 0.7;     // [-] SIMPLE under-relaxation of velocity
-  double relax_pressure = 0.3;     // [-] SIMPLE under-relaxation of pressure
+  // 0.8 / 0.8 by default: 7 SIMPLE iterations per step in the developed U = 5 riser instead of 26
+  // with Patankar's 0.7 / 0.3 (docs/PERFORMANCE.md). It diverged at U = 4 only while the drag
+  // reaction was explicit; with the implicit reaction the 20 s U = 4 run and the 60 s U = 5 run
+  // complete with it (docs/ACCURACY.md §6, docs/HARDENING.md).
+  double relax_velocity = 0.8;     // [-] SIMPLE under-relaxation of velocity
+  double relax_pressure = 0.8;     // [-] SIMPLE under-relaxation of pressure
   double mu() const { return density * kinematic_viscosity; }  // [Pa s]
 };
 
