@@ -2,10 +2,19 @@
 //! Structure-of-arrays particle state: one contiguous array per field. Position (y, z) only
 //! (the flow is 2-D in the mean), velocity and spin 3-D (PHYSICS.md §1). Per-species constants
 //! live in the scene, not here.
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
 namespace riser {
+
+//! Make room for n elements growing the capacity by 1/4 rather than the library's doubling: the
+//! particle count of a riser wanders by +-30 % about its mean, and doubling left the arrays at up
+//! to twice the memory they need (issue 5: <= 200 bytes per particle, sort buffers included).
+template <class Vec>
+void reserveGrowth(Vec& v, std::size_t n) {
+  if (n > v.capacity()) v.reserve(std::max(n, v.capacity() + v.capacity() / 4));
+}
 
 struct ParticleStore {
   std::vector<double> y, z;         // [m]
@@ -18,6 +27,10 @@ struct ParticleStore {
   }
   void resize(std::size_t n) {
     for (auto* a : arrays()) a->resize(n);
+  }
+  //! Room for n particles with 1/4 growth (reserveGrowth); call before push / resize.
+  void grow(std::size_t n) {
+    for (auto* a : arrays()) reserveGrowth(*a, n);
   }
   void push(double py, double pz, double pvx, double pvy, double pvz, double pwx = 0, double pwy = 0, double pwz = 0) {
     y.push_back(py), z.push_back(pz);

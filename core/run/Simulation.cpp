@@ -190,6 +190,7 @@ void Simulation::inject() {
   // plus v'_i in a uniformly random 3-D direction, no rotation.
   const auto& in = scene_.inlet;
   const double d = scene_.particles.diameter, W = scene_.geometry.width, dt = scene_.numerics.dt;
+  p_.grow(p_.size() + static_cast<std::size_t>(in.particles_per_step));
   for (int j = 0; j < in.particles_per_step; ++j) {
     auto pos = rng_.uniform2(Stream::Inject, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(j), 0);
     auto dir = rng_.uniform2(Stream::Inject, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(j), 1);
@@ -488,6 +489,7 @@ void Simulation::sortIntoCells() {
   const int cells = grid_.cells();
   const double L = scene_.geometry.height;
   const double invDy = 1.0 / grid_.dy, invDz = 1.0 / grid_.dz;
+  reserveGrowth(cell_, n);
   cell_.resize(n);
   std::fill(cellCount_.begin(), cellCount_.end(), 0);
   std::int64_t top = 0, bottom = 0;
@@ -515,12 +517,13 @@ void Simulation::sortIntoCells() {
   cellStart_[0] = 0;
   for (int c = 0; c < cells; ++c) cellStart_[c + 1] = cellStart_[c] + cellCount_[c];
   const std::size_t kept = static_cast<std::size_t>(cellStart_[cells]);
+  scratch_.grow(kept);
   scratch_.resize(kept);
   sortNext_.assign(cellStart_.begin(), cellStart_.end() - 1);
-  sortDest_.resize(n);
+  // The destination of each particle replaces its cell index in place (one int array, not two).
   std::int32_t* next = sortNext_.data();
-  std::int32_t* dest = sortDest_.data();
-  for (std::size_t i = 0; i < n; ++i) dest[i] = cell_[i] < 0 ? -1 : next[cell_[i]]++;
+  std::int32_t* dest = cell_.data();
+  for (std::size_t i = 0; i < n; ++i) dest[i] = dest[i] < 0 ? -1 : next[dest[i]]++;
   auto src = p_.arrays();
   auto dst = scratch_.arrays();
   for (std::size_t a = 0; a < src.size(); ++a) {
@@ -803,7 +806,7 @@ std::size_t Simulation::particleMemoryBytes() const {
   std::size_t b = 0;
   for (auto* a : p_.arrays()) b += a->capacity() * sizeof(double);
   for (auto* a : scratch_.arrays()) b += a->capacity() * sizeof(double);
-  b += (cell_.capacity() + sortDest_.capacity()) * sizeof(std::int32_t);
+  b += cell_.capacity() * sizeof(std::int32_t);
   b += cellCopy_.capacity() * sizeof(CellVelocity);
   return b;
 }

@@ -122,9 +122,10 @@ class Simulation {
   Counters c_;
   PhaseTimes times_;
   ParticleStore p_, scratch_;
-  std::vector<std::int32_t> cell_;        // per particle: collision cell after the move, -1 if gone
+  std::vector<std::int32_t> cell_;        // per particle: collision cell after the move, -1 if gone,
+                                          // then (in the sort) its destination index
   std::vector<std::int32_t> cellStart_, cellCount_;
-  std::vector<std::int32_t> sortNext_, sortDest_;  // counting-sort scratch, kept across steps
+  std::vector<std::int32_t> sortNext_;  // counting-sort scratch, kept across steps
   std::vector<double> forceY_, forceZ_, forceK_;   // per cell: sum of fluid forces on its particles [N]
   // gas
   gas::GasGrid grid_;
