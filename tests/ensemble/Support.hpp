@@ -1,5 +1,6 @@
 #pragma once
 // Helpers for the ensemble tests that drive the real `riser` executable (RISER_BIN) on tiny scenes.
+#include "tests/common/Spawn.hpp"
 #include <hdf5.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -173,18 +174,7 @@ inline std::string compareStudies(const std::string& dirA, const std::string& di
 
 //! Starts a command (argv) in the background; returns its pid.
 inline pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
-  pid_t pid = fork();
-  if (pid == 0) {
-    std::FILE* f = std::freopen(log.c_str(), "w", stderr);
-    (void)f;
-    dup2(2, 1);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
+  return test_support::spawnLogged(args, log);
 }
 
 inline std::size_t countFiles(const std::string& dir, const std::string& suffix) {

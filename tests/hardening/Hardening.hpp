@@ -2,6 +2,7 @@
 // Helpers of the hardening tests (tests/hardening/): snapshots of directory trees, processes run
 // with limits, waiting for files. Builds on the ensemble tests' helpers (sh, Scratch, spawn,
 // bitwise dataset comparison).
+#include "tests/common/Spawn.hpp"
 #include <sys/mount.h>
 #include <sys/resource.h>
 
@@ -60,23 +61,7 @@ inline void writeFile(const std::string& path, const std::string& text) {
 //! Runs argv with stdout+stderr to `log`, optional file-size limit (bytes; SIGXFSZ ignored so a
 //! write past it fails with EFBIG like on a full disk). Returns the exit status (128+sig if killed).
 inline int runWithLimits(const std::vector<std::string>& args, const std::string& log, long fileSizeLimit = -1) {
-  pid_t pid = fork();
-  if (pid == 0) {
-    if (fileSizeLimit >= 0) {
-      struct rlimit rl {};
-      rl.rlim_cur = rl.rlim_max = static_cast<rlim_t>(fileSizeLimit);
-      setrlimit(RLIMIT_FSIZE, &rl);
-      signal(SIGXFSZ, SIG_IGN);
-    }
-    std::FILE* f = std::freopen(log.c_str(), "w", stderr);
-    (void)f;
-    dup2(2, 1);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
+  pid_t pid = test_support::spawnLogged(args, log, fileSizeLimit);
   int ws = 0;
   waitpid(pid, &ws, 0);
   return WIFEXITED(ws) ? WEXITSTATUS(ws) : 128 + WTERMSIG(ws);
