@@ -271,25 +271,26 @@ void cloudOfOneParticle(double dt, double tEnd, double& meanZ, double& meanVz) {
 }  // namespace
 
 // (b) The paper's riser at 10x the paper's dt: accepted (V_i dt = 2 mm < dz = 20 mm) and handled:
-// no violation of the Nanbu bound (cells are sub-cycled), every SIMPLE step converges, mass
+// no violation of the Nanbu bound (cells sub-cycled where needed), every SIMPLE step converges, mass
 // balance exact every step, and the particle cloud at t = 0.3 s (mean height and mean vertical
 // velocity of the simulated particles) differs from the paper's dt only by the explicit step's own
 // bias (the same difference for one particle in a uniform gas, averaged over injection ages),
-// within 4 combined standard errors.
-// DISABLED (open finding, issue 4 note): at 10x dt the riser runs and converges, but <v_z> at
-// 0.3 s differs from the paper's dt by 4.6 combined SE (0.7315 vs 0.7528 m/s), more than the
-// explicit step's own bias explains. Until the cause is found, this dt is neither refused nor shown
-// to be within tolerance; run with --gtest_also_run_disabled_tests.
-TEST(StressLargeDt, DISABLED_RiserAt10xIsHandled) {
+// within 4 combined standard errors. N_IN is scaled with dt (250 per step) so that alpha, the
+// number of real particles one simulated particle stands for (Eq. 16), is the paper's: at the
+// paper's N_IN = 25, 10x dt also makes alpha 10x larger, and that changes the flow by itself
+// (<v_z> 0.729 vs 0.753 m/s, 4.5 SE, while at equal alpha the difference is the step's bias;
+// docs/ACCURACY.md §3 and §5: the result depends on the simulated-particle weight).
+TEST(StressLargeDt, RiserAt10xIsHandled) {
   TempDir dir;
   const std::vector<std::string> common = {"run.t_end=0.3", "output.field_interval=0"};
-  auto withDt = [&](double dt) {
+  auto withDt = [&](double dt, int nIn) {
     auto v = common;
     v.push_back("numerics.dt=" + num(dt));
+    v.push_back("inlet.particles_per_step=" + std::to_string(nIn));
     return v;
   };
-  RiserSummary ref = runRiser(dir, "ref.h5", withDt(kPaperDt));
-  RiserSummary big = runRiser(dir, "big.h5", withDt(10 * kPaperDt));
+  RiserSummary ref = runRiser(dir, "ref.h5", withDt(kPaperDt, 25));
+  RiserSummary big = runRiser(dir, "big.h5", withDt(10 * kPaperDt, 250));  // the paper's alpha
   ASSERT_EQ(ref.result.status, RunResult::Status::Complete) << ref.result.message;
   ASSERT_EQ(big.result.status, RunResult::Status::Complete) << big.result.message;
   double z1, v1, z10, v10;
