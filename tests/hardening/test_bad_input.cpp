@@ -679,7 +679,8 @@ TEST(BadInput, AbsurdPlanSizeIsRefusedAtPlanTime) {
   edge["grid"]["gas.superficial_velocity"] = values(100, 4.0, 0.01);
   edge["grid"]["particles.restitution"] = values(200, 0.0, 0.001);
   std::string spec = writeSpec(s, "edge.json", edge);
-  auto r = sh("timeout 120 " + riser() + " study plan " + q(spec) + " | head -1");
+  // Generous limit: a few seconds in a release build, over two minutes under ASan.
+  auto r = sh("timeout 900 " + riser() + " study plan " + q(spec) + " | head -1");
   EXPECT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("study edge: 20000 points x 1 seed = 20000 realizations"), std::string::npos) << r.out;
 }
