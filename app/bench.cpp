@@ -16,17 +16,12 @@
 #include <vector>
 
 #include "core/run/Runner.hpp"
+#include "core/util/CpuTime.hpp"
 #include "core/util/Errors.hpp"
 
 namespace riser::app {
 
 namespace {
-double cpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 // Figures are CPU time of the stepping thread (robust on a shared machine); wall time is printed
 // beside them.
 struct Timing {
@@ -39,12 +34,12 @@ Timing timeSteps(Simulation& sim, int steps) {
   sim.resetPhaseTimes();
   Timing t;
   auto t0 = std::chrono::steady_clock::now();
-  double c0 = cpuSeconds();
+  double c0 = threadCpuSeconds();
   for (int k = 0; k < steps; ++k) {
     t.particleSteps += static_cast<double>(sim.particles().size());
     sim.step();
   }
-  t.seconds = cpuSeconds() - c0;
+  t.seconds = threadCpuSeconds() - c0;
   t.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   t.phases = sim.phaseTimes();
   t.meanParticles = t.particleSteps / steps;

@@ -39,6 +39,7 @@
 #include "core/physics/Torque.hpp"
 #include "core/run/Simulation.hpp"
 #include "core/scene/Scene.hpp"
+#include "core/util/CpuTime.hpp"
 
 using namespace riser;
 
@@ -48,12 +49,6 @@ std::string num(double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", x);
   return buf;
-}
-
-double threadCpu() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 constexpr double kGas = 5.0;        // [m/s] upward gas (the paper's U)
@@ -118,9 +113,9 @@ RunOut runOnce(bool spin, const Method& m, double dt, int n) {
   double cpu = 0;
   for (long long k = 1; k <= k2; ++k) {
     if (k == kWarm + 1) sim.resetPhaseTimes();
-    double c0 = threadCpu();
+    double c0 = threadCpuSeconds();
     sim.step();
-    if (k > kWarm) cpu += threadCpu() - c0;
+    if (k > kWarm) cpu += threadCpuSeconds() - c0;
     if (k == k1 || k == k2) {
       const ParticleStore& p = sim.particles();
       State st{p.vy[0], p.vz[0], p.wx[0]};

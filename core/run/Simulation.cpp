@@ -11,6 +11,7 @@
 
 #include "core/gas/Weighting.hpp"
 #include "core/physics/Collision.hpp"
+#include "core/util/CpuTime.hpp"
 #include "core/physics/CvodeIntegrator.hpp"
 #include "core/physics/Drag.hpp"
 #include "core/physics/Integrators.hpp"
@@ -146,15 +147,6 @@ void Simulation::initialiseParticles() {
 
 // ---------------------------------------------------------------------------------------------
 // One step
-
-namespace {
-// CPU time of this thread: phase shares stay meaningful on a loaded machine.
-double threadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-}  // namespace
 
 void Simulation::step() {
   double t0 = threadCpuSeconds();
