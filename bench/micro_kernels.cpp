@@ -74,4 +74,20 @@ static void BM_PhiloxBlock(benchmark::State& st) {
 }
 BENCHMARK(BM_PhiloxBlock);
 
+// The batched form the DSMC uses: one cell's worth of blocks (64) per call, per block.
+static void BM_PhiloxBatch(benchmark::State& st) {
+  CounterRng rng(12345);
+  constexpr std::size_t n = 64;
+  std::vector<std::uint32_t> w0(n), w1(n), w2(n), w3(n);
+  std::uint32_t* w[4] = {w0.data(), w1.data(), w2.data(), w3.data()};
+  std::uint32_t a = 0;
+  for (auto _ : st) {
+    rng.blocks(Stream::Candidate, 77, a++, 0, n, w);
+    benchmark::DoNotOptimize(w0.data());
+    benchmark::ClobberMemory();
+  }
+  st.SetItemsProcessed(st.iterations() * n);
+}
+BENCHMARK(BM_PhiloxBatch);
+
 BENCHMARK_MAIN();

@@ -5,6 +5,7 @@
 #include <Random123/philox.h>
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace riser {
@@ -22,6 +23,17 @@ class CounterRng {
     auto r = gen_(c, key_);
     return {r.v[0], r.v[1], r.v[2], r.v[3]};
   }
+  //! The blocks of the counters (s, step, a, b0 + q) for q = 0 .. n-1, word j of block q in
+  //! w[j][q]: bitwise the same values as block(), computed as one loop over the batch with no
+  //! dependence between its elements, so the compiler vectorises it (and the processor overlaps
+  //! the ten dependent rounds of different blocks). The DSMC draws one block per particle of a
+  //! cell; done one at a time between branches, Philox was 40 % of the collision phase.
+  void blocks(Stream s, std::uint64_t step, std::uint32_t a, std::uint32_t b0, std::size_t n,
+              std::uint32_t* const w[4]) const {
+    const std::uint32_t c0 = static_cast<std::uint32_t>(s) | (static_cast<std::uint32_t>(step >> 32) << 8);
+    const std::uint32_t c1 = static_cast<std::uint32_t>(step);
+    philoxBatch(c0, c1, a, b0, n, key_.v[0], key_.v[1], w[0], w[1], w[2], w[3]);
+  }
   //! Uniform double in [0, 1) from two words (53 bits).
   static double uniform(std::uint32_t hi, std::uint32_t lo) {
     std::uint64_t u = (static_cast<std::uint64_t>(hi) << 32) | lo;
@@ -34,6 +46,12 @@ class CounterRng {
   }
 
  private:
+  // Philox4x32-10 (Salmon et al. 2011; the rounds and constants of Random123's philox.h) over
+  // counters {c0, c1, c2, b0 + q}: eight counters per AVX2 register where the processor has it
+  // (chosen once at run time), one at a time otherwise. Integer arithmetic: both give the same bits.
+  static void philoxBatch(std::uint32_t c0, std::uint32_t c1, std::uint32_t c2, std::uint32_t b0, std::size_t n,
+                          std::uint32_t k0, std::uint32_t k1, std::uint32_t* o0, std::uint32_t* o1, std::uint32_t* o2,
+                          std::uint32_t* o3);
   r123::Philox4x32::key_type key_;
   r123::Philox4x32 gen_;
 };

@@ -595,12 +595,20 @@ void Simulation::collideNanbu() {
     const double baseSub = base / sub;
     const double invN = 1.0 / N;
     cellCopy_.resize(N);
+    // Padded to whole vector groups (the batch's remainder is done one at a time); the extra
+    // blocks belong to counters no particle uses.
+    const std::size_t nPad = (static_cast<std::size_t>(N) + 15) & ~std::size_t{15};
+    drawWords_.resize(4 * nPad);
+    std::uint32_t* const words[4] = {drawWords_.data(), drawWords_.data() + nPad, drawWords_.data() + 2 * nPad,
+                                     drawWords_.data() + 3 * nPad};
     for (int k = 0; k < sub; ++k) {
       for (int q = 0; q < N; ++q)
         cellCopy_[q] = {p_.vx[o + q], p_.vy[o + q], p_.vz[o + q], p_.wx[o + q], p_.wy[o + q], p_.wz[o + q]};
+      // One block per particle, counter b = (k << 20) | i, all of the cell's at once.
+      rng_.blocks(Stream::Candidate, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c),
+                  static_cast<std::uint32_t>(k) << 20, nPad, words);
       for (int i = 0; i < N; ++i) {
-        const std::uint32_t ctrB = (static_cast<std::uint32_t>(k) << 20) | static_cast<std::uint32_t>(i);
-        auto blk = rng_.block(Stream::Candidate, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c), ctrB);
+        const std::array<std::uint32_t, 4> blk = {words[0][i], words[1][i], words[2][i], words[3][i]};
         const double R = CounterRng::uniform(blk[0], blk[1]);
         const int kk = std::min(static_cast<int>(R * N), N - 1);
         if (kk == i) continue;
@@ -800,6 +808,7 @@ std::size_t Simulation::particleMemoryBytes() const {
   for (auto* a : scratch_.arrays()) b += a->capacity() * sizeof(double);
   b += cell_.capacity() * sizeof(std::int32_t);
   b += cellCopy_.capacity() * sizeof(CellVelocity);
+  b += drawWords_.capacity() * sizeof(std::uint32_t);
   return b;
 }
 

@@ -142,6 +142,7 @@ class Simulation {
     double v[3], w[3];
   };
   std::vector<CellVelocity> cellCopy_;  // a cell's velocities before the (sub-)step, one cache line each
+  std::vector<std::uint32_t> drawWords_;  // a cell's Philox blocks, word-major (CounterRng::blocks)
 };
 
 }  // namespace riser
