@@ -30,9 +30,15 @@ struct MorsiAlexander {
     return r.a1 + r.a2 / re + r.a3 / (re * re);
   }
   //! C_D * Re, finite as Re -> 0 (24 in the Stokes range), so the force needs no division by |u_R|.
+  //! Branch-free (the range index is a count of comparisons, the Stokes value a select): in a
+  //! riser the particles' Re straddles range bounds, and a mispredicted search per particle
+  //! cost more than the arithmetic. Same ranges, same bracket convention as rangeFor.
   [[gnu::always_inline]] static double dragTimesRe(double re) {
-    const Range& r = rangeFor(re);
-    return re < 0.1 ? r.a2 : r.a1 * re + r.a2 + r.a3 / re;
+    int i = 0;
+    for (int k = 0; k + 1 < int(ranges.size()); ++k) i += re >= ranges[k].upper;
+    const Range& r = ranges[i];
+    const double v = r.a1 * re + r.a2 + r.a3 / re;
+    return re < 0.1 ? r.a2 : v;
   }
 };
 
@@ -45,8 +51,9 @@ struct DragParams {
   double area;   // [m^2] pi d^2 / 4
 };
 [[gnu::always_inline]] inline double dragFactor(const DragParams& p, double speedRel) {
-  double re = speedRel * p.d / p.nu;
-  return 0.5 * p.rho_f * p.area * (p.nu / p.d) * MorsiAlexander::dragTimesRe(re);
+  // Grouped so that the run's constants (d/nu, 1/2 rho_f A nu/d) are computed once per loop.
+  double re = speedRel * (p.d / p.nu);
+  return (0.5 * p.rho_f * p.area * (p.nu / p.d)) * MorsiAlexander::dragTimesRe(re);
 }
 
 }  // namespace riser::physics

@@ -15,18 +15,28 @@ struct LiftParams {
 };
 
 //! Magnus lift (Eq. 6 second term, Eq. 8): 1/2 rho_f |u_R| A C_LR (u_R x w_R)/|w_R|,
-//! C_LR = min(0.5, 0.25 d |w_R| / |u_R|); zero when |w_R| = 0.
+//! C_LR = min(0.5, 0.25 d |w_R| / |u_R|); zero when |w_R| = 0 or |u_R| = 0. With C_LR
+//! substituted the coefficient is min(rho_f A |u_R| / (4 |w_R|), rho_f A d / 8): one division
+//! instead of two, the same value to round-off.
 [[gnu::always_inline]] inline Vec3 magnusForce(const LiftParams& p, Vec3 uR, double uRmag, Vec3 wR) {
-  double wRmag = norm(wR);
-  if (wRmag == 0.0 || uRmag == 0.0) return {};
-  double cl = std::min(0.5, 0.25 * p.d * wRmag / uRmag);
-  return (0.5 * p.rho_f * uRmag * p.area * cl / wRmag) * cross(uR, wR);
+  const double wRmag = norm(wR);
+  const double kmax = 0.125 * p.rho_f * p.area * p.d;  // C_LR = 0.5
+  double k = (0.25 * p.rho_f * p.area) * uRmag / wRmag;
+  k = k < kmax ? k : kmax;  // also takes kmax for 0/0; the result is zeroed below
+  return (wRmag == 0.0 || uRmag == 0.0) ? Vec3{} : k * cross(uR, wR);
 }
 
 //! Saffman lift, y component only (Eq. 9): 1.62 u_Rz d^2 sqrt(rho_f mu) (du_z/dy)/sqrt(|du_z/dy|).
-//! Written with copysign so that du_z/dy = 0 gives exactly zero.
+//! signedRootShear = (du_z/dy)/sqrt(|du_z/dy|), written with copysign so that du_z/dy = 0
+//! gives exactly zero; a property of the gas cell, so the step loop computes it once per cell.
+[[gnu::always_inline]] inline double signedRootShear(double duzdy) {
+  return std::copysign(std::sqrt(std::fabs(duzdy)), duzdy);
+}
+[[gnu::always_inline]] inline double saffmanForceYFromRoot(const LiftParams& p, double uRz, double rootShear) {
+  return (1.62 * p.d * p.d * std::sqrt(p.rho_f * p.mu)) * uRz * rootShear;
+}
 [[gnu::always_inline]] inline double saffmanForceY(const LiftParams& p, double uRz, double duzdy) {
-  return 1.62 * uRz * p.d * p.d * std::sqrt(p.rho_f * p.mu) * std::copysign(std::sqrt(std::fabs(duzdy)), duzdy);
+  return saffmanForceYFromRoot(p, uRz, signedRootShear(duzdy));
 }
 
 }  // namespace riser::physics

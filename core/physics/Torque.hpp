@@ -24,14 +24,12 @@ inline constexpr double torqueSwitchReR() {
 //! k such that the torque vector is -k w_R [N m s]; k = C_T |w_R| (rho_f/2)(d/2)^5. Written in
 //! terms of C_T |w_R| so that w_R = 0 gives a finite k and exactly zero torque.
 [[gnu::always_inline]] inline double torqueFactor(const TorqueParams& p, double wRmag) {
-  double reR = wRmag * p.d * p.d / (4.0 * p.nu);
-  double ctw;  // C_T |w_R| [1/s]
-  if (reR <= torqueSwitchReR())
-    ctw = 64.0 * std::numbers::pi * p.nu / (p.d * p.d);  // 16 pi / Re_R * |w_R|
-  else
-    ctw = 6.45 * std::sqrt(wRmag) * 2.0 * std::sqrt(p.nu) / p.d + 32.1 * 4.0 * p.nu / (p.d * p.d);
-  double r = 0.5 * p.d;
-  return ctw * 0.5 * p.rho_f * r * r * r * r * r;
+  // Grouped so that the run's constants are computed once per loop, not per particle.
+  const double reR = wRmag * (p.d * p.d / (4.0 * p.nu));
+  const double r = 0.5 * p.d, scale = 0.5 * p.rho_f * r * r * r * r * r;
+  const double ctwStokes = 64.0 * std::numbers::pi * p.nu / (p.d * p.d);  // 16 pi / Re_R * |w_R|
+  const double ctwDennis = std::sqrt(wRmag) * (12.9 * std::sqrt(p.nu) / p.d) + 128.4 * p.nu / (p.d * p.d);
+  return (reR <= torqueSwitchReR() ? ctwStokes : ctwDennis) * scale;  // C_T |w_R| (rho_f/2)(d/2)^5
 }
 
 }  // namespace riser::physics

@@ -91,6 +91,7 @@ Simulation::Simulation(const Scene& scene, std::uint64_t seed)
   fields_.uz.assign(cells, 0.0);
   fields_.duzdy.assign(cells, 0.0);
   fields_.curl.assign(cells, 0.0);
+  rootShear_.assign(cells, 0.0);
   if (scene_.gas.model == GasModel::Uniform) {
     std::fill(fields_.uy.begin(), fields_.uy.end(), scene_.gas.uniform_velocity[0]);
     std::fill(fields_.uz.begin(), fields_.uz.end(), scene_.gas.uniform_velocity[1]);
@@ -159,7 +160,7 @@ void Simulation::step() {
   lap(times_.inject);
   move();
   lap(times_.move);
-  sortIntoCells();
+  sortIntoCells(true);
   lap(times_.sort);
   if (active_.collisions) {
     if (scene_.numerics.collision_scheme == CollisionScheme::Nanbu)
@@ -223,8 +224,21 @@ struct MoveContext {
   physics::LiftParams lift;
   physics::TorqueParams torque;
   ImpactParams wall;
+  double invM, invI;  // 1/m, 1/I: multiplications in the per-particle forces
   physics::CvodeIntegrator* cvode = nullptr;
+  const double* rootShear;  // per cell: signedRootShear(du_z/dy) for Saffman (nearest weighting)
+  // The collision cells of the previous sort: particles [cellStart[c], cellStart[c+1]) are in
+  // cell c (their force cell, nearest weighting); those from `sorted` on were injected this step.
+  const std::int32_t* cellStart;
+  int cells;
+  std::size_t sorted;
+  // Output for the sort (fused, so that it needs no pass of its own over the positions): the
+  // collision cell of each particle's new position, -1 if it left through the top or the
+  // bottom; the count per cell (slot `cells` collects the departed); the departures.
+  std::int32_t* newCell;
+  std::int32_t* newCount;
   std::int64_t leftTop = 0, leftBottom = 0, wallHits = 0;
+  bool finite = true;  // every new position finite (else the sort's own pass names the particle)
 };
 
 // Cell index from a position; invDy = 1/dy (a multiply, not a divide, in the hot loops).
@@ -271,7 +285,8 @@ struct LocalForces {
       duzdy = st.interpolate(cx.duzdy), curl = st.interpolate(cx.curl);
     } else if constexpr (M & kField) {
       const int cell = st.c00;  // the nearest cell
-      ugy = cx.uy[cell], ugz = cx.uz[cell], duzdy = cx.duzdy[cell], curl = cx.curl[cell];
+      ugy = cx.uy[cell], ugz = cx.uz[cell], curl = cx.curl[cell];
+      if constexpr (M & kSaffman) duzdy = cx.rootShear[cell];  // here: the signed root of du_z/dy
     } else {
       ugy = cx.uniformUy, ugz = cx.uniformUz;
     }
@@ -295,11 +310,16 @@ struct LocalForces {
         if constexpr (M & kMagnus) F = F + physics::magnusForce(cx.lift, uR, uRmag, wR);
         if constexpr (M & kTorque) {
           e.kt = physics::torqueFactor(cx.torque, norm(wR));
-          e.aw = (-e.kt / cx.I) * wR;  // Eq. 10
+          e.aw = (-e.kt * cx.invI) * wR;  // Eq. 10
         }
       }
-      if constexpr (M & kSaffman) F.y += physics::saffmanForceY(cx.lift, uR.z, duzdy);  // Eq. 9
-      e.a = e.a + (1.0 / cx.m) * F;
+      if constexpr (M & kSaffman) {  // Eq. 9
+        if constexpr (M & kCic)
+          F.y += physics::saffmanForceY(cx.lift, uR.z, duzdy);
+        else
+          F.y += physics::saffmanForceYFromRoot(cx.lift, uR.z, duzdy);
+      }
+      e.a = e.a + cx.invM * F;
       e.F = F;
     }
     return e;
@@ -313,16 +333,20 @@ void cvodeRhs(const double* y, double* ydot, void* ctx) {
   ydot[0] = e.a.x, ydot[1] = e.a.y, ydot[2] = e.a.z, ydot[3] = e.aw.x, ydot[4] = e.aw.y, ydot[5] = e.aw.z;
 }
 
+// Free flight over dt (Eq. 5-15 with the integrator Int) of every particle: force and dF/du
+// onto the force accumulators of its cell, new state, and the collision cell of its new
+// position for the sort.
 template <unsigned M, Integrator Int>
 void moveKernel(MoveContext& cx) {
-  ParticleStore& p = *cx.p;
+  // A local copy of the constants and restrict-qualified array views: stores to the particle
+  // arrays cannot alias them, so the compiler keeps them (and the run's constant factors of
+  // the force laws) in registers instead of reloading and recomputing them per particle.
+  const MoveContext k = cx;
+  ParticleStore& p = *k.p;
   const std::size_t n = p.size();
-  const double dt = cx.dt, m = cx.m;
-  const double ylo = 0.5 * cx.d, yhi = cx.W - 0.5 * cx.d;
-  const double invDy = 1.0 / cx.dy, invDz = 1.0 / cx.dz;
-  const int ny = cx.ny, nz = cx.nz;
-  // Restrict-qualified views: stores to the particle arrays do not alias the context, so the
-  // compiler keeps its constants in registers.
+  const double dt = k.dt, m = k.m, ylo = 0.5 * k.d, yhi = k.W - 0.5 * k.d, L = k.L;
+  const double invDy = 1.0 / k.dy, invDz = 1.0 / k.dz;
+  const int ny = k.ny, nz = k.nz, cells = k.cells;
   double* __restrict py = p.y.data();
   double* __restrict pz = p.z.data();
   double* __restrict pvx = p.vx.data();
@@ -331,17 +355,24 @@ void moveKernel(MoveContext& cx) {
   double* __restrict pwx = p.wx.data();
   double* __restrict pwy = p.wy.data();
   double* __restrict pwz = p.wz.data();
-  double* __restrict forceY = cx.forceY;
-  double* __restrict forceZ = cx.forceZ;
-  double* __restrict forceK = cx.forceK;
-  for (std::size_t i = 0; i < n; ++i) {
+  std::int32_t* __restrict newCell = k.newCell;
+  std::int32_t* __restrict newCount = k.newCount;
+  double* __restrict forceY = k.forceY;
+  double* __restrict forceZ = k.forceZ;
+  double* __restrict forceK = k.forceK;
+  std::int64_t top = 0, bottom = 0, wallHits = 0;
+  double finiteAcc = 0;  // x * 0 is 0 for finite x, NaN otherwise
+
+  // cell: the particle's nearest cell (its force cell); fy, fz, fk: where its force goes under
+  // nearest weighting (the caller's per-cell sums).
+  auto one = [&](std::size_t i, int cell, double& fy, double& fz, double& fk) __attribute__((always_inline)) {
     Vec3 v{pvx[i], pvy[i], pvz[i]};
     Vec3 w{pwx[i], pwy[i], pwz[i]};
     gas::CicStencil st;  // nearest weighting: only c00, the particle's cell
     if constexpr (M & kCic)
       st = gas::cicStencil(py[i], pz[i], invDy, invDz, ny, nz);
-    else if constexpr (M & kFluid)
-      st.c00 = cellOf(py[i], pz[i], invDy, invDz, ny, nz);
+    else
+      st.c00 = cell;
     const LocalForces<M> forces(cx, st);
     physics::StepResult r;
     if constexpr (Int == Integrator::Euler) {
@@ -354,7 +385,7 @@ void moveKernel(MoveContext& cx) {
       r = physics::stepExponential(forces, v, w, dt);
     } else {
       double y[6] = {v.x, v.y, v.z, w.x, w.y, w.z};
-      cx.cvode->advance(&cvodeRhs<M>, const_cast<LocalForces<M>*>(&forces), y, dt);
+      k.cvode->advance(&cvodeRhs<M>, const_cast<LocalForces<M>*>(&forces), y, dt);
       r.v1 = {y[0], y[1], y[2]};
       r.w1 = {y[3], y[4], y[5]};
       r = physics::withMeanAcceleration(r, v, w, dt);
@@ -366,9 +397,9 @@ void moveKernel(MoveContext& cx) {
       st.deposit(forceZ, r.F.z);
       st.deposit(forceK, r.dFdu);
     } else if constexpr (M & kFluid) {
-      forceY[st.c00] += r.F.y;
-      forceZ[st.c00] += r.F.z;
-      forceK[st.c00] += r.dFdu;
+      fy += r.F.y;
+      fz += r.F.z;
+      fk += r.dFdu;
     }
     // Position with the mean of old and new velocity: exact for constant acceleration, so
     // ballistic flight has no step error. Walls use the step's mean acceleration.
@@ -378,7 +409,7 @@ void moveKernel(MoveContext& cx) {
     Vec3 w1 = w;
     if constexpr (M & kSpin) w1 = r.w1;
     if constexpr (M & kWalls) {
-      if (y1 < ylo || y1 > yhi) {
+      if (y1 < ylo || y1 > yhi) [[unlikely]] {
         const Vec3 a = r.a, aw = r.aw;
         // The path crosses a wall: find the contact time on the constant-acceleration path,
         // apply the impulse there (Eq. 11-15 with M = m), continue for the rest of the step.
@@ -394,11 +425,11 @@ void moveKernel(MoveContext& cx) {
           yc = yb;
           trem -= tc;
           Vec3 nrm{0.0, yb == ylo ? -1.0 : 1.0, 0.0};
-          physics::Impulse J = physics::impulse(cx.wall, nrm, Vec3{-vc.x, -vc.y, -vc.z}, wc);
+          physics::Impulse J = physics::impulse(k.wall, nrm, Vec3{-vc.x, -vc.y, -vc.z}, wc);
           if (J.normal.y != 0.0) {
-            ++cx.wallHits;
+            ++wallHits;
             vc = vc + (1.0 / m) * J.total();
-            if constexpr (M & kSpin) wc = wc + physics::spinChange(cx.wall, nrm, J);
+            if constexpr (M & kSpin) wc = wc + physics::spinChange(k.wall, nrm, J);
           }
           y1 = yc + vc.y * trem + 0.5 * a.y * trem * trem;
           z1 = zc + vc.z * trem + 0.5 * a.z * trem * trem;
@@ -413,14 +444,46 @@ void moveKernel(MoveContext& cx) {
         }
       }
     } else {
-      y1 -= cx.W * std::floor(y1 / cx.W);  // periodic box
-      z1 -= cx.L * std::floor(z1 / cx.L);
+      y1 -= k.W * std::floor(y1 / k.W);  // periodic box
+      z1 -= k.L * std::floor(z1 / k.L);
     }
     py[i] = y1;
     pz[i] = z1;
     pvx[i] = v1.x, pvy[i] = v1.y, pvz[i] = v1.z;
     if constexpr (M & kSpin) pwx[i] = w1.x, pwy[i] = w1.y, pwz[i] = w1.z;
+    // The sort's classification (Simulation::sortIntoCells): out through the top or the bottom,
+    // else the collision cell; no branch (departures are a few per step).
+    finiteAcc += y1 * 0.0 + z1 * 0.0;
+    const bool above = z1 > L, below = z1 < 0.0;
+    top += above;
+    bottom += below;
+    const int c = (above || below) ? k.cells : cellOf(y1, z1, invDy, invDz, ny, nz);
+    newCell[i] = c == k.cells ? -1 : c;
+    ++newCount[c];
+  };
+
+  // Particles sorted at the end of the last step, cell by cell: the force cell is known and the
+  // force sums stay in registers (the same additions in the same order as one at a time).
+  for (int c = 0; c < cells; ++c) {
+    double fy = 0.0, fz = 0.0, fk = 0.0;
+    const auto e = static_cast<std::size_t>(k.cellStart[c + 1]);
+    for (auto i = static_cast<std::size_t>(k.cellStart[c]); i < e; ++i) one(i, c, fy, fz, fk);
+    if constexpr ((M & kFluid) && !(M & kCic)) forceY[c] = fy, forceZ[c] = fz, forceK[c] = fk;
   }
+  // Injected this step: after the sorted ones, as before.
+  double unused[3];
+  for (std::size_t i = k.sorted; i < n; ++i) {
+    if constexpr ((M & kFluid) && !(M & kCic)) {
+      const int c = cellOf(py[i], pz[i], invDy, invDz, ny, nz);
+      one(i, c, forceY[c], forceZ[c], forceK[c]);
+    } else {
+      one(i, 0, unused[0], unused[1], unused[2]);
+    }
+  }
+  cx.leftTop = top;
+  cx.leftBottom = bottom;
+  cx.wallHits = wallHits;
+  cx.finite = finiteAcc == 0.0;
 }
 
 using MoveFn = void (*)(MoveContext&);
@@ -470,20 +533,33 @@ void Simulation::move() {
   if (s.numerics.integrator == Integrator::Cvode && !cvode_)
     cvode_ = std::make_unique<physics::CvodeIntegrator>(s.numerics.rtol, 1e-12, 1e-9);
   cx.cvode = cvode_.get();
+  cx.invM = 1.0 / cx.m;
+  cx.invI = 1.0 / cx.I;
+  cx.rootShear = rootShear_.data();
+  cx.cellStart = cellStart_.data();
+  cx.cells = grid_.cells();
+  cx.sorted = static_cast<std::size_t>(cellStart_[grid_.cells()]);
+  const std::size_t n = p_.size();
+  reserveGrowth(cell_, n);
+  cell_.resize(n);
+  newCount_.assign(grid_.cells() + 1, 0);
+  cx.newCell = cell_.data();
+  cx.newCount = newCount_.data();
   moveTables[static_cast<int>(s.numerics.integrator)][mask](cx);
   c_.wall_collisions += cx.wallHits;
+  classified_ = {cx.finite, cx.leftTop, cx.leftBottom};
 }
 
-void Simulation::sortIntoCells() {
-  // Counting sort by collision cell that also drops particles that left through the top or the
-  // bottom (counted exactly). Stable, so the order is a function of the previous order only.
+void Simulation::classifyForSort() {
+  // The collision cell of each particle, -1 for those that left through the top or the bottom
+  // (the move does the same for the new positions, fused; this pass serves the initial state,
+  // a restored checkpoint, and the error message for a non-finite position).
   const std::size_t n = p_.size();
-  const int cells = grid_.cells();
   const double L = scene_.geometry.height;
   const double invDy = 1.0 / grid_.dy, invDz = 1.0 / grid_.dz;
   reserveGrowth(cell_, n);
   cell_.resize(n);
-  std::fill(cellCount_.begin(), cellCount_.end(), 0);
+  newCount_.assign(grid_.cells() + 1, 0);
   std::int64_t top = 0, bottom = 0;
   for (std::size_t i = 0; i < n; ++i) {
     double z = p_.z[i];
@@ -501,9 +577,21 @@ void Simulation::sortIntoCells() {
     } else {
       int c = cellOf(p_.y[i], z, invDy, invDz, grid_.ny, grid_.nz);
       cell_[i] = c;
-      ++cellCount_[c];
+      ++newCount_[c];
     }
   }
+  classified_ = {true, top, bottom};
+}
+
+void Simulation::sortIntoCells(bool classified) {
+  // Counting sort by collision cell that also drops particles that left through the top or the
+  // bottom (counted exactly). Stable, so the order is a function of the previous order only.
+  // The cell of each particle and the counts come from the move (classified) or classifyForSort.
+  if (!classified || !classified_.finite) classifyForSort();  // throws naming a non-finite position
+  const std::size_t n = p_.size();
+  const int cells = grid_.cells();
+  const std::int64_t top = classified_.top, bottom = classified_.bottom;
+  std::copy(newCount_.begin(), newCount_.begin() + cells, cellCount_.begin());
   c_.left_top += top;
   c_.left_bottom += bottom;
   cellStart_[0] = 0;
@@ -763,7 +851,10 @@ void Simulation::solveGas() {
 }
 
 void Simulation::refreshCellFields() {
-  if (solver_) solver_->cellFields(gas_, fields_);
+  if (!solver_) return;
+  solver_->cellFields(gas_, fields_);
+  // Per cell, not per particle: the square root in Saffman's lift (Eq. 9) under nearest weighting.
+  for (std::size_t c = 0; c < fields_.duzdy.size(); ++c) rootShear_[c] = physics::signedRootShear(fields_.duzdy[c]);
 }
 
 // ---------------------------------------------------------------------------------------------

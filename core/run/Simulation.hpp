@@ -103,7 +103,9 @@ class Simulation {
   void initialiseParticles();
   void inject();
   void move();
-  void sortIntoCells();
+  void classifyForSort();
+  //! classified: the move has already given each particle its cell (the fused path of step()).
+  void sortIntoCells(bool classified = false);
   //! Upper bound of the relative speed of any pair among the N particles from index o.
   double relativeSpeedBound(int o, int N) const;
   void collideNanbu();
@@ -126,6 +128,12 @@ class Simulation {
                                           // then (in the sort) its destination index
   std::vector<std::int32_t> cellStart_, cellCount_;
   std::vector<std::int32_t> sortNext_;  // counting-sort scratch, kept across steps
+  std::vector<std::int32_t> newCount_;  // per cell (+1: the departed), filled by the move or classifyForSort
+  struct Classified {
+    bool finite = true;
+    std::int64_t top = 0, bottom = 0;
+  } classified_;
+  std::vector<double> rootShear_;  // per cell: signedRootShear(du_z/dy), for Saffman
   std::vector<double> forceY_, forceZ_, forceK_;   // per cell: sum of fluid forces on its particles [N]
   // gas
   gas::GasGrid grid_;
