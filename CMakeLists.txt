@@ -15,6 +15,9 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
 # errno from sqrt is never read; without it sqrt is a single instruction the compiler can hoist.
 add_compile_options(-fno-math-errno)
+# No fused multiply-add contraction: the hot loops that have an AVX2 clone (target_clones) must
+# give the same bits as their baseline version, so a result does not depend on the processor.
+add_compile_options(-ffp-contract=off)
 
 option(RISER_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(RISER_BUILD_BENCH "Build Google Benchmark micro-benchmarks" ON)

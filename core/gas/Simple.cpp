@@ -99,16 +99,29 @@ struct SimpleSolver::Impl {
   // momentum coefficients: P, W, E, S, N, source b (without pressure)
   std::vector<double> yP, yW, yE, yS, yN, yB;
   std::vector<double> zP, zW, zE, zS, zN, zB;
+  // 1/a_P and alpha_u/a_P: the sweeps and residuals multiply (a division per face and use was
+  // the largest cost of the iteration, and a latency in the Gauss-Seidel recurrence)
+  std::vector<double> yR, zR, yA, zA;
   std::vector<double> dY, dZ;    // velocity-correction coefficient d_f
   std::vector<double> cY, cZ;    // correction conductances C_f
   std::vector<double> cYf, cZf;  // C_f at the last factorization
+  std::vector<double> cYfInv, cZfInv;  // their inverses (0 where C_f = 0), for the staleness test
   std::vector<double> mass;      // cell imbalance m_c [m^2/s]
 
   SpMat A;
   std::vector<int> posDiag, posY1, posY2, posZ1, posZ2;  // value slots in A
-  Eigen::SimplicialLDLT<SpMat> ldlt;
+  // Natural (row-major) ordering: the factor of the 5-point matrix then lies within the band of
+  // half-width ny (fill stays inside the band), so it is copied to a dense band (lBand, row i
+  // holds columns i-ny .. i-1, zero-padded) and the solve, done every outer iteration, runs as
+  // fixed-length contiguous loops instead of Eigen's indexed sparse triangular solves (which
+  // were a third of the gas time).
+  Eigen::SimplicialLLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> llt;
   bool factored = false;
-  Eigen::VectorXd rhs, sol;
+  int band = 0;
+  std::vector<double> lBand, invDiag;
+  std::vector<double> work;  // band + nc: the right-hand side, then the solution, after band zeros
+  void solveBand(const std::vector<double>& rhs, double* x);
+  std::vector<double> rhs;
 
   int fy(int j, int k) const { return k * (ny + 1) + j; }
   int fz(int j, int k) const { return k * ny + j; }
@@ -142,13 +155,16 @@ SimpleSolver::Impl::Impl(const GasGrid& g, const SimpleSettings& s)
       U(s.superficial_velocity),
       closed(s.boundaries == SimpleSettings::Boundaries::ClosedBox),
       mom_tol(s.momentum_tolerance > 0 ? s.momentum_tolerance : s.tolerance) {
-  for (auto* v : {&epsY, &accY, &dragY, &uyOld, &uyIt, &yP, &yW, &yE, &yS, &yN, &yB, &dY, &cY, &cYf})
+  for (auto* v : {&epsY, &accY, &dragY, &uyOld, &uyIt, &yP, &yW, &yE, &yS, &yN, &yB, &yR, &yA, &dY, &cY, &cYf})
     v->assign(nfy, 0.0);
-  for (auto* v : {&epsZ, &accZ, &dragZ, &uzOld, &uzIt, &zP, &zW, &zE, &zS, &zN, &zB, &dZ, &cZ, &cZf})
+  for (auto* v : {&epsZ, &accZ, &dragZ, &uzOld, &uzIt, &zP, &zW, &zE, &zS, &zN, &zB, &zR, &zA, &dZ, &cZ, &cZf})
     v->assign(nfz, 0.0);
   mass.assign(nc, 0.0);
-  rhs.setZero(nc);
-  sol.setZero(nc);
+  rhs.assign(nc, 0.0);
+  band = ny;
+  lBand.assign(std::size_t(nc) * band, 0.0);
+  invDiag.assign(nc, 0.0);
+  work.assign(std::size_t(nc) + band, 0.0);
 
   // Pattern of the 5-point correction matrix (full symmetric storage; LDLT reads the lower part).
   std::vector<Eigen::Triplet<double>> t;
@@ -183,7 +199,7 @@ SimpleSolver::Impl::Impl(const GasGrid& g, const SimpleSettings& s)
       posZ1[fz(j, k)] = slot(b, a);
       posZ2[fz(j, k)] = slot(a, b);
     }
-  ldlt.analyzePattern(A);  // symbolic analysis once: the pattern never changes
+  llt.analyzePattern(A);  // symbolic analysis once: the pattern never changes
 }
 
 void SimpleSolver::Impl::faceEps(const std::vector<double>& eps, std::vector<double>& ey,
@@ -203,7 +219,8 @@ void SimpleSolver::Impl::faceEps(const std::vector<double>& eps, std::vector<dou
 
 void SimpleSolver::Impl::buildCoefficients(const GasState& s, const std::vector<double>& epsNew,
                                            double dt, double alpha_u) {
-  const double idt = 1.0 / dt;
+  const double idt = 1.0 / dt, idy = 1.0 / dy, idz = 1.0 / dz;
+  const double dScaleY = alpha_u / (rho * dy);
   // uy on interior y-faces j = 1..ny-1
   for (int k = 0; k < nz; ++k)
     for (int j = 1; j < ny; ++j) {
@@ -211,24 +228,27 @@ void SimpleSolver::Impl::buildCoefficients(const GasState& s, const std::vector<
       const double v = s.uy[f];
       const double w = 0.25 * (s.uz[fz(j - 1, k)] + s.uz[fz(j, k)] + s.uz[fz(j - 1, k + 1)] +
                                s.uz[fz(j, k + 1)]);
-      const double aW = pos(v) / dy, aE = pos(-v) / dy;
+      const double aW = pos(v) * idy, aE = pos(-v) * idy;
       double aS = 0, aN = 0, extra = 0;
       if (k > 0)
-        aS = pos(w) / dz;
+        aS = pos(w) * idz;
       else if (!closed)
-        extra = 2 * pos(w) / dz;  // inlet: uy = 0 on the boundary, dz/2 below
-      if (k < nz - 1) aN = pos(-w) / dz;  // last row: outlet / top wall zero-gradient ghost
+        extra = 2 * pos(w) * idz;  // inlet: uy = 0 on the boundary, dz/2 below
+      if (k < nz - 1) aN = pos(-w) * idz;  // last row: outlet / top wall zero-gradient ghost
       yW[f] = aW;
       yE[f] = aE;
       yS[f] = aS;
       yN[f] = aN;
       yP[f] = idt + aW + aE + aS + aN + extra + dragY[f];
       yB[f] = uyOld[f] * (idt + dragY[f]) + accY[f];
-      dY[f] = alpha_u / (rho * dy * yP[f]);
+      yR[f] = 1.0 / yP[f];
+      yA[f] = alpha_u * yR[f];
+      dY[f] = dScaleY * yR[f];
       cY[f] = epsY[f] * dY[f] * dz;
     }
   // uz on z-faces: k = 1..nz (outlet included) or 1..nz-1 (closed box)
   const int kmax = closed ? nz - 1 : nz;
+  const double dScaleZin = alpha_u / (rho * dz), dScaleZout = alpha_u / (rho * 0.5 * dz);
   for (int k = 1; k <= kmax; ++k)
     for (int j = 0; j < ny; ++j) {
       const int f = fz(j, k);
@@ -237,18 +257,20 @@ void SimpleSolver::Impl::buildCoefficients(const GasState& s, const std::vector<
           k < nz ? 0.25 * (s.uy[fy(j, k - 1)] + s.uy[fy(j + 1, k - 1)] + s.uy[fy(j, k)] +
                            s.uy[fy(j + 1, k)])
                  : 0.5 * (s.uy[fy(j, nz - 1)] + s.uy[fy(j + 1, nz - 1)]);
-      const double aW = j > 0 ? pos(v) / dy : 0;  // walls: mirrored ghost (free slip)
-      const double aE = j < ny - 1 ? pos(-v) / dy : 0;
-      const double aS = pos(w) / dz;  // k-1 = 0: the inlet value (fixed) or the closed wall (0)
-      const double aN = k < nz ? pos(-w) / dz : 0;  // outlet: zero-gradient ghost
-      const double h = k < nz ? dz : 0.5 * dz;
+      const double aW = j > 0 ? pos(v) * idy : 0;  // walls: mirrored ghost (free slip)
+      const double aE = j < ny - 1 ? pos(-v) * idy : 0;
+      const double aS = pos(w) * idz;  // k-1 = 0: the inlet value (fixed) or the closed wall (0)
+      const double aN = k < nz ? pos(-w) * idz : 0;  // outlet: zero-gradient ghost
+      const double dScaleZ = k < nz ? dScaleZin : dScaleZout;
       zW[f] = aW;
       zE[f] = aE;
       zS[f] = aS;
       zN[f] = aN;
       zP[f] = idt + aW + aE + aS + aN + dragZ[f];
       zB[f] = uzOld[f] * (idt + dragZ[f]) + accZ[f];
-      dZ[f] = alpha_u / (rho * h * zP[f]);
+      zR[f] = 1.0 / zP[f];
+      zA[f] = alpha_u * zR[f];
+      dZ[f] = dScaleZ * zR[f];
       cZ[f] = epsZ[f] * dZ[f] * dy;
     }
   (void)epsNew;
@@ -287,7 +309,7 @@ double SimpleSolver::Impl::momentumResidual(const GasState& s, int& worst) const
       if (k > 0) nb += yS[f] * s.uy[f - (ny + 1)];
       if (k < nz - 1) nb += yN[f] * s.uy[f + (ny + 1)];
       const double gp = (s.p[cell(j, k)] - s.p[cell(j - 1, k)]) / (rho * dy);
-      const double r = std::abs(yP[f] * s.uy[f] - nb - yB[f] + gp) / yP[f];
+      const double r = std::abs(yP[f] * s.uy[f] - nb - yB[f] + gp) * yR[f];
       if (!(r <= rmax)) {
         rmax = r;
         worst = cell(std::min(j, ny - 1), k);
@@ -303,7 +325,7 @@ double SimpleSolver::Impl::momentumResidual(const GasState& s, int& worst) const
       if (k < nz) nb += zN[f] * s.uz[f + ny];
       const double gp = k < nz ? (s.p[cell(j, k)] - s.p[cell(j, k - 1)]) / (rho * dz)
                                : (0.0 - s.p[cell(j, nz - 1)]) / (rho * 0.5 * dz);
-      const double r = std::abs(zP[f] * s.uz[f] - nb - zB[f] + gp) / zP[f];
+      const double r = std::abs(zP[f] * s.uz[f] - nb - zB[f] + gp) * zR[f];
       if (!(r <= rmax)) {
         rmax = r;
         worst = cell(j, std::min(k, nz - 1));
@@ -341,13 +363,13 @@ void SimpleSolver::Impl::sweepMomentum(GasState& s, double alpha_u, int sweeps) 
     double nb = yW[f] * uy[f - 1] + yE[f] * uy[f + 1];
     if (k > 0) nb += yS[f] * uy[f - sy];
     if (k < nz - 1) nb += yN[f] * uy[f + sy];
-    uy[f] = alpha_u * (nb + uyIt[f]) / yP[f];
+    uy[f] = (nb + uyIt[f]) * yA[f];
   };
   auto updZ = [&](int j, int k) {
     const int f = fz(j, k);
     double nb = zS[f] * uz[f - ny] + zW[f] * uz[f - (j > 0)] + zE[f] * uz[f + (j < ny - 1)];
     if (k < nz) nb += zN[f] * uz[f + ny];
-    uz[f] = alpha_u * (nb + uzIt[f]) / zP[f];
+    uz[f] = (nb + uzIt[f]) * zA[f];
   };
   for (int sw = 0; sw < sweeps; ++sw) {
     // forward (with the mean flow, upward) then backward: symmetric Gauss-Seidel
@@ -387,14 +409,63 @@ void SimpleSolver::Impl::assembleAndFactor() {
     if (ny > 1) val[slot(0, 1)] = val[slot(1, 0)] = 0.0;
     if (nz > 1) val[slot(0, ny)] = val[slot(ny, 0)] = 0.0;
   }
-  ldlt.factorize(A);
-  if (ldlt.info() != Eigen::Success)
+  llt.factorize(A);
+  if (llt.info() != Eigen::Success)
     throw SolverError(
         "gas: pressure-correction factorization failed: SIMPLE diverged (non-finite coefficients); "
         "lower relax_velocity / relax_pressure or dt");
+  // Copy the factor L (lower, column-major sparse) into the dense band.
+  const SpMat L = llt.matrixL();
+  std::fill(lBand.begin(), lBand.end(), 0.0);
+  for (int j = 0; j < nc; ++j)
+    for (SpMat::InnerIterator e(L, j); e; ++e) {
+      const int i = int(e.row());
+      if (i == j) {
+        invDiag[i] = 1.0 / e.value();
+      } else {
+        if (i < j || i - j > band) throw Error("gas: pressure-correction factor outside its band (internal)");
+        lBand[std::size_t(i) * band + (j - (i - band))] = e.value();
+      }
+    }
   cYf = cY;
   cZf = cZ;
+  cYfInv.resize(cYf.size());
+  cZfInv.resize(cZf.size());
+  for (std::size_t f = 0; f < cYf.size(); ++f) cYfInv[f] = cYf[f] > 0 ? 1.0 / cYf[f] : 0.0;
+  for (std::size_t f = 0; f < cZf.size(); ++f) cZfInv[f] = cZf[f] > 0 ? 1.0 / cZf[f] : 0.0;
   factored = true;
+}
+
+[[gnu::target_clones("avx2", "default")]] void SimpleSolver::Impl::solveBand(const std::vector<double>& b, double* w) {
+  // L L^T x = b on the band: w[band + i] holds b_i, then y_i, then x_i; w[0 .. band) stay zero so
+  // that every row has exactly `band` terms. Forward: y_i = (b_i - sum_t L_i,t y) / L_ii as four
+  // partial sums (fixed order: deterministic). Backward by rows of L: once x_i is known, subtract
+  // L_ik x_i from the k < i (a contiguous axpy).
+  const int nb = band;
+  double* y = w + nb;
+  for (int i = 0; i < nc; ++i) y[i] = b[i];
+  for (int i = 0; i < nc; ++i) {
+    const double* row = lBand.data() + std::size_t(i) * nb;
+    const double* yy = y + i - nb;
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    int t = 0;
+    for (; t + 4 <= nb; t += 4) {
+      s0 += row[t] * yy[t];
+      s1 += row[t + 1] * yy[t + 1];
+      s2 += row[t + 2] * yy[t + 2];
+      s3 += row[t + 3] * yy[t + 3];
+    }
+    for (; t < nb; ++t) s0 += row[t] * yy[t];
+    y[i] = (y[i] - ((s0 + s1) + (s2 + s3))) * invDiag[i];
+  }
+  for (int i = nc - 1; i >= 0; --i) {
+    const double xi = y[i] * invDiag[i];
+    y[i] = xi;
+    const double* row = lBand.data() + std::size_t(i) * nb;
+    double* yy = y + i - nb;
+    for (int t = 0; t < nb; ++t) yy[t] -= row[t] * xi;
+  }
+  for (int t = 0; t < nb; ++t) w[t] = 0.0;  // the padding took the updates of rows < band
 }
 
 std::vector<double> SimpleSolver::factorState() const {
@@ -536,10 +607,9 @@ SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
     // Staleness of the factor: largest relative change of a correction coefficient.
     double stale = 0;
     if (m.factored) {
-      for (int f = 0; f < m.nfy; ++f)
-        if (m.cYf[f] > 0) stale = std::max(stale, std::abs(m.cY[f] - m.cYf[f]) / m.cYf[f]);
-      for (int f = 0; f < m.nfz; ++f)
-        if (m.cZf[f] > 0) stale = std::max(stale, std::abs(m.cZ[f] - m.cZf[f]) / m.cZf[f]);
+      // (faces with C_f = 0 at the factorization have a zero inverse: they do not count)
+      for (int f = 0; f < m.nfy; ++f) stale = std::max(stale, std::abs(m.cY[f] - m.cYf[f]) * m.cYfInv[f]);
+      for (int f = 0; f < m.nfz; ++f) stale = std::max(stale, std::abs(m.cZ[f] - m.cZf[f]) * m.cZfInv[f]);
     }
     const double rtol = set_.refactor_tolerance;
     const bool refactor = !m.factored || stale > rtol || (stalled && stale > 0.125 * rtol);
@@ -551,8 +621,8 @@ SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
 
     for (int c = 0; c < nc; ++c) m.rhs[c] = -m.mass[c];
     if (m.closed) m.rhs[0] = 0.0;
-    m.sol = m.ldlt.solve(m.rhs);
-    const double* pc = m.sol.data();
+    m.solveBand(m.rhs, m.work.data());
+    const double* pc = m.work.data() + m.band;
 
     for (int k = 0; k < nz; ++k)
       for (int j = 1; j < ny; ++j) {
