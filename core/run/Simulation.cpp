@@ -373,7 +373,7 @@ void moveKernel(MoveContext& cx) {
       st = gas::cicStencil(py[i], pz[i], invDy, invDz, ny, nz);
     else
       st.c00 = cell;
-    const LocalForces<M> forces(cx, st);
+    const LocalForces<M> forces(k, st);
     physics::StepResult r;
     if constexpr (Int == Integrator::Euler) {
       r = physics::stepEuler(forces, v, w, dt);
