@@ -18,6 +18,9 @@ add_compile_options(-fno-math-errno)
 # No fused multiply-add contraction: the hot loops that have an AVX2 clone (target_clones) must
 # give the same bits as their baseline version, so a result does not depend on the processor.
 add_compile_options(-ffp-contract=off)
+# No code reads the floating-point exception flags, so the compiler may evaluate both sides of a
+# select (sqrt, division): that is what lets the force laws' loops vectorise. Values are unchanged.
+add_compile_options(-fno-trapping-math)
 
 option(RISER_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(RISER_BUILD_BENCH "Build Google Benchmark micro-benchmarks" ON)

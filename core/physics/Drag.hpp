@@ -3,6 +3,7 @@
 //! Eq. 6 of Tanaka et al. 1996). Bracket convention: each range includes its lower bound,
 //! [lo, hi); so at Re = 1e4 the 1e4..5e4 coefficients apply (0.40702, not 0.41673).
 #include <array>
+#include <cstddef>
 
 namespace riser::physics {
 
@@ -30,15 +31,21 @@ struct MorsiAlexander {
     return r.a1 + r.a2 / re + r.a3 / (re * re);
   }
   //! C_D * Re, finite as Re -> 0 (24 in the Stokes range), so the force needs no division by |u_R|.
-  //! Branch-free (the range index is a count of comparisons, the Stokes value a select): in a
-  //! riser the particles' Re straddles range bounds, and a mispredicted search per particle
-  //! cost more than the arithmetic. Same ranges, same bracket convention as rangeFor.
+  //! Branch-free and without an indexed load: the coefficients of the range are picked by a chain
+  //! of selects, one per range bound, so a loop over particles vectorises (the move kernel) and
+  //! a riser's Re straddling the bounds costs no mispredicted branches. Same ranges, same bracket
+  //! convention as rangeFor, same arithmetic once the range is chosen.
   [[gnu::always_inline]] static double dragTimesRe(double re) {
-    int i = 0;
-    for (int k = 0; k + 1 < int(ranges.size()); ++k) i += re >= ranges[k].upper;
-    const Range& r = ranges[i];
-    const double v = r.a1 * re + r.a2 + r.a3 / re;
-    return re < 0.1 ? r.a2 : v;
+    double a1 = ranges[0].a1, a2 = ranges[0].a2, a3 = ranges[0].a3;
+#pragma GCC unroll 8
+    for (std::size_t k = 1; k < ranges.size(); ++k) {
+      const bool above = re >= ranges[k - 1].upper;
+      a1 = above ? ranges[k].a1 : a1;
+      a2 = above ? ranges[k].a2 : a2;
+      a3 = above ? ranges[k].a3 : a3;
+    }
+    const double v = a1 * re + a2 + a3 / re;
+    return re < 0.1 ? a2 : v;
   }
 };
 

@@ -23,7 +23,7 @@ struct LiftParams {
   const double kmax = 0.125 * p.rho_f * p.area * p.d;  // C_LR = 0.5
   double k = (0.25 * p.rho_f * p.area) * uRmag / wRmag;
   k = k < kmax ? k : kmax;  // also takes kmax for 0/0; the result is zeroed below
-  return (wRmag == 0.0 || uRmag == 0.0) ? Vec3{} : k * cross(uR, wR);
+  return ((wRmag == 0.0) | (uRmag == 0.0)) ? Vec3{} : k * cross(uR, wR);
 }
 
 //! Saffman lift, y component only (Eq. 9): 1.62 u_Rz d^2 sqrt(rho_f mu) (du_z/dy)/sqrt(|du_z/dy|).

@@ -336,8 +336,11 @@ void cvodeRhs(const double* y, double* ydot, void* ctx) {
 // Free flight over dt (Eq. 5-15 with the integrator Int) of every particle: force and dF/du
 // onto the force accumulators of its cell, new state, and the collision cell of its new
 // position for the sort.
+// Compiled for AVX2 and for the baseline, chosen at load time: the blocked loop below runs four
+// particles per instruction instead of two. Without FMA contraction (CMakeLists.txt) both
+// versions give the same bits.
 template <unsigned M, Integrator Int>
-void moveKernel(MoveContext& cx) {
+[[gnu::target_clones("avx2", "default")]] void moveKernel(MoveContext& cx) {
   // A local copy of the constants and restrict-qualified array views: stores to the particle
   // arrays cannot alias them, so the compiler keeps them (and the run's constant factors of
   // the force laws) in registers instead of reloading and recomputing them per particle.
@@ -363,54 +366,15 @@ void moveKernel(MoveContext& cx) {
   std::int64_t top = 0, bottom = 0, wallHits = 0;
   double finiteAcc = 0;  // x * 0 is 0 for finite x, NaN otherwise
 
-  // cell: the particle's nearest cell (its force cell); fy, fz, fk: where its force goes under
-  // nearest weighting (the caller's per-cell sums).
-  auto one = [&](std::size_t i, int cell, double& fy, double& fz, double& fk) __attribute__((always_inline)) {
-    Vec3 v{pvx[i], pvy[i], pvz[i]};
-    Vec3 w{pwx[i], pwy[i], pwz[i]};
-    gas::CicStencil st;  // nearest weighting: only c00, the particle's cell
-    if constexpr (M & kCic)
-      st = gas::cicStencil(py[i], pz[i], invDy, invDz, ny, nz);
-    else
-      st.c00 = cell;
-    const LocalForces<M> forces(k, st);
-    physics::StepResult r;
-    if constexpr (Int == Integrator::Euler) {
-      r = physics::stepEuler(forces, v, w, dt);
-    } else if constexpr (Int == Integrator::SemiImplicit) {
-      r = physics::stepSemiImplicit(forces, v, w, dt);
-    } else if constexpr (Int == Integrator::Rk2) {
-      r = physics::stepRk2(forces, v, w, dt);
-    } else if constexpr (Int == Integrator::Exponential) {
-      r = physics::stepExponential(forces, v, w, dt);
-    } else {
-      double y[6] = {v.x, v.y, v.z, w.x, w.y, w.z};
-      k.cvode->advance(&cvodeRhs<M>, const_cast<LocalForces<M>*>(&forces), y, dt);
-      r.v1 = {y[0], y[1], y[2]};
-      r.w1 = {y[3], y[4], y[5]};
-      r = physics::withMeanAcceleration(r, v, w, dt);
-      r.F = m * (r.a - forces.gravity());
-      r.dFdu = forces.eval(v, w).kd;  // the start-of-step factor (CVODE's internal steps are not exposed)
-    }
-    if constexpr (M & kCic) {  // the transpose of the interpolation: equal and opposite exchange
-      st.deposit(forceY, r.F.y);
-      st.deposit(forceZ, r.F.z);
-      st.deposit(forceK, r.dFdu);
-    } else if constexpr (M & kFluid) {
-      fy += r.F.y;
-      fz += r.F.z;
-      fk += r.dFdu;
-    }
-    // Position with the mean of old and new velocity: exact for constant acceleration, so
-    // ballistic flight has no step error. Walls use the step's mean acceleration.
-    Vec3 v1 = r.v1;
-    double y1 = py[i] + 0.5 * dt * (v.y + v1.y);
-    double z1 = pz[i] + 0.5 * dt * (v.z + v1.z);
+  // The end of a particle's step: walls (the exact crossing on the constant-acceleration path),
+  // or the periodic box; the new state; the sort's classification. v, w: the state at the start
+  // of the step; a, aw: the step's mean accelerations; y1, z1, v1, w1: the free flight.
+  auto finish = [&](std::size_t i, Vec3 v, Vec3 w, Vec3 a, Vec3 aw, double y1, double z1, Vec3 v1, Vec3 w1r)
+      __attribute__((always_inline)) {
     Vec3 w1 = w;
-    if constexpr (M & kSpin) w1 = r.w1;
+    if constexpr (M & kSpin) w1 = w1r;
     if constexpr (M & kWalls) {
       if (y1 < ylo || y1 > yhi) [[unlikely]] {
-        const Vec3 a = r.a, aw = r.aw;
         // The path crosses a wall: find the contact time on the constant-acceleration path,
         // apply the impulse there (Eq. 11-15 with M = m), continue for the rest of the step.
         double yc = py[i], zc = pz[i], trem = dt;
@@ -462,12 +426,112 @@ void moveKernel(MoveContext& cx) {
     ++newCount[c];
   };
 
+  // cell: the particle's nearest cell (its force cell); fy, fz, fk: where its force goes under
+  // nearest weighting (the caller's per-cell sums).
+  auto one = [&](std::size_t i, int cell, double& fy, double& fz, double& fk) __attribute__((always_inline)) {
+    Vec3 v{pvx[i], pvy[i], pvz[i]};
+    Vec3 w{pwx[i], pwy[i], pwz[i]};
+    gas::CicStencil st;  // nearest weighting: only c00, the particle's cell
+    if constexpr (M & kCic)
+      st = gas::cicStencil(py[i], pz[i], invDy, invDz, ny, nz);
+    else
+      st.c00 = cell;
+    const LocalForces<M> forces(k, st);
+    physics::StepResult r;
+    if constexpr (Int == Integrator::Euler) {
+      r = physics::stepEuler(forces, v, w, dt);
+    } else if constexpr (Int == Integrator::SemiImplicit) {
+      r = physics::stepSemiImplicit(forces, v, w, dt);
+    } else if constexpr (Int == Integrator::Rk2) {
+      r = physics::stepRk2(forces, v, w, dt);
+    } else if constexpr (Int == Integrator::Exponential) {
+      r = physics::stepExponential(forces, v, w, dt);
+    } else {
+      double y[6] = {v.x, v.y, v.z, w.x, w.y, w.z};
+      k.cvode->advance(&cvodeRhs<M>, const_cast<LocalForces<M>*>(&forces), y, dt);
+      r.v1 = {y[0], y[1], y[2]};
+      r.w1 = {y[3], y[4], y[5]};
+      r = physics::withMeanAcceleration(r, v, w, dt);
+      r.F = m * (r.a - forces.gravity());
+      r.dFdu = forces.eval(v, w).kd;  // the start-of-step factor (CVODE's internal steps are not exposed)
+    }
+    if constexpr (M & kCic) {  // the transpose of the interpolation: equal and opposite exchange
+      st.deposit(forceY, r.F.y);
+      st.deposit(forceZ, r.F.z);
+      st.deposit(forceK, r.dFdu);
+    } else if constexpr (M & kFluid) {
+      fy += r.F.y;
+      fz += r.F.z;
+      fk += r.dFdu;
+    }
+    // Position with the mean of old and new velocity: exact for constant acceleration, so
+    // ballistic flight has no step error. Walls use the step's mean acceleration.
+    const double y1 = py[i] + 0.5 * dt * (v.y + r.v1.y);
+    const double z1 = pz[i] + 0.5 * dt * (v.z + r.v1.z);
+    finish(i, v, w, r.a, r.aw, y1, z1, r.v1, r.w1);
+  };
+
   // Particles sorted at the end of the last step, cell by cell: the force cell is known and the
   // force sums stay in registers (the same additions in the same order as one at a time).
+  // With nearest weighting and an integrator of plain arithmetic the cell's particles go in
+  // blocks through two loops: the first has no branch and no dependence between particles (the
+  // compiler vectorises it: sqrt, division and the selects of the force laws), the second does
+  // what cannot be vectorised in the original order (force sums, walls, classification). The
+  // arithmetic per particle is the same, so are the bits.
+  constexpr bool kBlocked = !(M & kCic) && (Int == Integrator::Euler || Int == Integrator::SemiImplicit ||
+                                            Int == Integrator::Rk2);
+  constexpr int B = 64;
+  struct Block {
+    double v1x[B], v1y[B], v1z[B], w1x[B], w1y[B], w1z[B], y1[B], z1[B];
+    double fy[B], fz[B], fk[B], ax[B], ay[B], az[B], awx[B], awy[B], awz[B];
+  };
+  Block blk;
   for (int c = 0; c < cells; ++c) {
     double fy = 0.0, fz = 0.0, fk = 0.0;
     const auto e = static_cast<std::size_t>(k.cellStart[c + 1]);
-    for (auto i = static_cast<std::size_t>(k.cellStart[c]); i < e; ++i) one(i, c, fy, fz, fk);
+    if constexpr (kBlocked) {
+      gas::CicStencil st;
+      st.c00 = c;
+      const LocalForces<M> forces(k, st);
+      for (auto i0 = static_cast<std::size_t>(k.cellStart[c]); i0 < e; i0 += B) {
+        const int nb = static_cast<int>(std::min<std::size_t>(B, e - i0));
+        const double* __restrict qy = py + i0;
+        const double* __restrict qz = pz + i0;
+        const double* __restrict qvx = pvx + i0;
+        const double* __restrict qvy = pvy + i0;
+        const double* __restrict qvz = pvz + i0;
+        const double* __restrict qwx = pwx + i0;
+        const double* __restrict qwy = pwy + i0;
+        const double* __restrict qwz = pwz + i0;
+        for (int b = 0; b < nb; ++b) {
+          const Vec3 v{qvx[b], qvy[b], qvz[b]};
+          const Vec3 w{qwx[b], qwy[b], qwz[b]};
+          physics::StepResult r;
+          if constexpr (Int == Integrator::Euler)
+            r = physics::stepEuler(forces, v, w, dt);
+          else if constexpr (Int == Integrator::SemiImplicit)
+            r = physics::stepSemiImplicit(forces, v, w, dt);
+          else
+            r = physics::stepRk2(forces, v, w, dt);
+          blk.v1x[b] = r.v1.x, blk.v1y[b] = r.v1.y, blk.v1z[b] = r.v1.z;
+          blk.w1x[b] = r.w1.x, blk.w1y[b] = r.w1.y, blk.w1z[b] = r.w1.z;
+          blk.y1[b] = qy[b] + 0.5 * dt * (v.y + r.v1.y);
+          blk.z1[b] = qz[b] + 0.5 * dt * (v.z + r.v1.z);
+          blk.fy[b] = r.F.y, blk.fz[b] = r.F.z, blk.fk[b] = r.dFdu;
+          blk.ax[b] = r.a.x, blk.ay[b] = r.a.y, blk.az[b] = r.a.z;
+          blk.awx[b] = r.aw.x, blk.awy[b] = r.aw.y, blk.awz[b] = r.aw.z;
+        }
+        for (int b = 0; b < nb; ++b) {
+          const std::size_t i = i0 + b;
+          if constexpr (M & kFluid) fy += blk.fy[b], fz += blk.fz[b], fk += blk.fk[b];
+          finish(i, Vec3{pvx[i], pvy[i], pvz[i]}, Vec3{pwx[i], pwy[i], pwz[i]}, Vec3{blk.ax[b], blk.ay[b], blk.az[b]},
+                 Vec3{blk.awx[b], blk.awy[b], blk.awz[b]}, blk.y1[b], blk.z1[b],
+                 Vec3{blk.v1x[b], blk.v1y[b], blk.v1z[b]}, Vec3{blk.w1x[b], blk.w1y[b], blk.w1z[b]});
+        }
+      }
+    } else {
+      for (auto i = static_cast<std::size_t>(k.cellStart[c]); i < e; ++i) one(i, c, fy, fz, fk);
+    }
     if constexpr ((M & kFluid) && !(M & kCic)) forceY[c] = fy, forceZ[c] = fz, forceK[c] = fk;
   }
   // Injected this step: after the sorted ones, as before.
