@@ -35,9 +35,13 @@ class CounterRng {
     philoxBatch(c0, c1, a, b0, n, key_.v[0], key_.v[1], w[0], w[1], w[2], w[3]);
   }
   //! Uniform double in [0, 1) from two words (53 bits).
+  //! ((hi 2^32 + lo) >> 11) 2^-53, computed as hi 2^21 + (lo >> 11) in double (every step exact,
+  //! so the same value) with 32-bit conversions only: loops of draws then vectorise (there is
+  //! no 64-bit integer conversion before AVX-512).
   static double uniform(std::uint32_t hi, std::uint32_t lo) {
-    std::uint64_t u = (static_cast<std::uint64_t>(hi) << 32) | lo;
-    return static_cast<double>(u >> 11) * 0x1.0p-53;
+    const double h = static_cast<double>(static_cast<std::int32_t>(hi ^ 0x80000000u)) + 2147483648.0;
+    const double l = static_cast<double>(static_cast<std::int32_t>(lo >> 11));
+    return (h * 2097152.0 + l) * 0x1.0p-53;
   }
   //! Two uniforms in [0, 1) for counter (stream, step, a, b).
   std::array<double, 2> uniform2(Stream s, std::uint64_t step, std::uint32_t a, std::uint32_t b) const {

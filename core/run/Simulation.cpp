@@ -696,6 +696,32 @@ inline Vec3 contactNormal(Vec3 g, double gmag, double r1, double r2) {
 }
 }  // namespace
 
+namespace {
+// Modified Nanbu's test for every particle i of a cell (PHYSICS.md §5): candidate
+// k = min(floor(R N), N - 1) from the first two words of i's block; collision if k != i and
+// R > (k+1)/N - P_ik, P_ik = baseSub |v_i - v_k|. Writes k and the decision per particle and
+// returns the number of P_ik > 1/N. No branch and no dependence between particles: the compiler
+// vectorises it (AVX2 clone: the partner's velocity by a gather). The same arithmetic as one
+// particle at a time, so the same decisions.
+[[gnu::target_clones("avx2", "default")]] std::int64_t nanbuScreen(
+    int N, double invN, double baseSub, const std::uint32_t* __restrict w0, const std::uint32_t* __restrict w1,
+    const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
+    std::int32_t* __restrict partner, std::uint8_t* __restrict hit) {
+  std::int64_t violations = 0;
+  for (int i = 0; i < N; ++i) {
+    const double R = CounterRng::uniform(w0[i], w1[i]);
+    const int kk = std::min(static_cast<int>(R * N), N - 1);
+    const Vec3 g{vx[i] - vx[kk], vy[i] - vy[kk], vz[i] - vz[kk]};
+    const double P = baseSub * norm(g);
+    const bool other = kk != i;
+    violations += other & (P > invN);
+    hit[i] = other & (R > (kk + 1) * invN - P);
+    partner[i] = kk;
+  }
+  return violations;
+}
+}  // namespace
+
 double Simulation::relativeSpeedBound(int o, int N) const {
   // Upper bound of |g_ij| over a cell: twice the largest speed about the cell mean.
   double mean[3] = {0, 0, 0};
@@ -746,44 +772,47 @@ void Simulation::collideNanbu() {
     }
     const double baseSub = base / sub;
     const double invN = 1.0 / N;
-    cellCopy_.resize(N);
     // Padded to whole vector groups (the batch's remainder is done one at a time); the extra
     // blocks belong to counters no particle uses.
     const std::size_t nPad = (static_cast<std::size_t>(N) + 15) & ~std::size_t{15};
     drawWords_.resize(4 * nPad);
     std::uint32_t* const words[4] = {drawWords_.data(), drawWords_.data() + nPad, drawWords_.data() + 2 * nPad,
                                      drawWords_.data() + 3 * nPad};
+    partner_.resize(N);
+    hit_.resize(N);
+    const double* vx = p_.vx.data() + o;
+    const double* vy = p_.vy.data() + o;
+    const double* vz = p_.vz.data() + o;
+    const double* wx = p_.wx.data() + o;
+    const double* wy = p_.wy.data() + o;
+    const double* wz = p_.wz.data() + o;
     for (int k = 0; k < sub; ++k) {
-      for (int q = 0; q < N; ++q)
-        cellCopy_[q] = {p_.vx[o + q], p_.vy[o + q], p_.vz[o + q], p_.wx[o + q], p_.wy[o + q], p_.wz[o + q]};
       // One block per particle, counter b = (k << 20) | i, all of the cell's at once.
       rng_.blocks(Stream::Candidate, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c),
                   static_cast<std::uint32_t>(k) << 20, nPad, words);
+      c_.nanbu_violations += nanbuScreen(N, invN, baseSub, words[0], words[1], vx, vy, vz, partner_.data(), hit_.data());
+      // The collisions, in the order of i. Partners are read from the velocities before this
+      // (sub-)step: the new velocities wait in pending_ until the cell is done.
+      pending_.clear();
       for (int i = 0; i < N; ++i) {
-        const std::array<std::uint32_t, 4> blk = {words[0][i], words[1][i], words[2][i], words[3][i]};
-        const double R = CounterRng::uniform(blk[0], blk[1]);
-        const int kk = std::min(static_cast<int>(R * N), N - 1);
-        if (kk == i) continue;
-        const CellVelocity& a = cellCopy_[i];
-        const CellVelocity& b = cellCopy_[kk];
-        Vec3 vi{a.v[0], a.v[1], a.v[2]}, vk{b.v[0], b.v[1], b.v[2]};
+        if (!hit_[i]) continue;
+        const int kk = partner_[i];
+        Vec3 vi{vx[i], vy[i], vz[i]}, vk{vx[kk], vy[kk], vz[kk]};
         Vec3 g = vi - vk;
         double gmag = norm(g);
-        double P = baseSub * gmag;
-        if (P > invN) ++c_.nanbu_violations;
-        if (!(R > (kk + 1) * invN - P)) continue;
         // Geometry from the other two words of the same block (32-bit resolution is ample for
         // the impact point; one Philox evaluation per particle per step).
-        Vec3 n = contactNormal(g, gmag, blk[2] * 0x1.0p-32, blk[3] * 0x1.0p-32);
-        Vec3 wi{a.w[0], a.w[1], a.w[2]}, wk{b.w[0], b.w[1], b.w[2]};
+        Vec3 n = contactNormal(g, gmag, words[2][i] * 0x1.0p-32, words[3][i] * 0x1.0p-32);
+        Vec3 wi{wx[i], wy[i], wz[i]}, wk{wx[kk], wy[kk], wz[kk]};
         physics::Impulse J = physics::impulse(pair, n, vk - vi, spin ? wi + wk : Vec3{});
         Vec3 vnew = vi + (1.0 / m) * J.total();
-        p_.vx[o + i] = vnew.x, p_.vy[o + i] = vnew.y, p_.vz[o + i] = vnew.z;
-        if (spin) {
-          Vec3 wnew = wi + physics::spinChange(pair, n, J);
-          p_.wx[o + i] = wnew.x, p_.wy[o + i] = wnew.y, p_.wz[o + i] = wnew.z;
-        }
+        Vec3 wnew = spin ? wi + physics::spinChange(pair, n, J) : wi;
+        pending_.push_back({o + i, vnew, wnew});
         ++c_.collisions;
+      }
+      for (const PendingVelocity& u : pending_) {
+        p_.vx[u.index] = u.v.x, p_.vy[u.index] = u.v.y, p_.vz[u.index] = u.v.z;
+        if (spin) p_.wx[u.index] = u.w.x, p_.wy[u.index] = u.w.y, p_.wz[u.index] = u.w.z;
       }
     }
   }
@@ -962,7 +991,7 @@ std::size_t Simulation::particleMemoryBytes() const {
   for (auto* a : p_.arrays()) b += a->capacity() * sizeof(double);
   for (auto* a : scratch_.arrays()) b += a->capacity() * sizeof(double);
   b += cell_.capacity() * sizeof(std::int32_t);
-  b += cellCopy_.capacity() * sizeof(CellVelocity);
+  b += pending_.capacity() * sizeof(PendingVelocity) + partner_.capacity() * sizeof(std::int32_t) + hit_.capacity();
   b += drawWords_.capacity() * sizeof(std::uint32_t);
   return b;
 }

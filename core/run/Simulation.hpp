@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/gas/Simple.hpp"
+#include "core/physics/Vec3.hpp"
 #include "core/physics/CvodeIntegrator.hpp"
 #include "core/particles/ParticleStore.hpp"
 #include "core/particles/Rng.hpp"
@@ -145,11 +146,14 @@ class Simulation {
   bool gasSolvedOnce_ = false;
   std::int64_t flooredThisStep_ = 0;
   std::unique_ptr<physics::CvodeIntegrator> cvode_;
-  // DSMC scratch
-  struct CellVelocity {
-    double v[3], w[3];
+  // DSMC scratch (one cell at a time)
+  struct PendingVelocity {
+    int index;
+    Vec3 v, w;
   };
-  std::vector<CellVelocity> cellCopy_;  // a cell's velocities before the (sub-)step, one cache line each
+  std::vector<PendingVelocity> pending_;  // a (sub-)step's post-collision velocities, applied after it
+  std::vector<std::int32_t> partner_;     // each particle's candidate partner
+  std::vector<std::uint8_t> hit_;         // whether it collides with it
   std::vector<std::uint32_t> drawWords_;  // a cell's Philox blocks, word-major (CounterRng::blocks)
 };
 

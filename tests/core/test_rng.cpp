@@ -57,6 +57,23 @@ TEST(CounterRng, BatchEqualsOneBlockPerCounterBitwise) {
   }
 }
 
+TEST(CounterRng, UniformIsTheTop53BitsOfTheTwoWords) {
+  // The definition: the 64-bit word (hi, lo) shifted to 53 bits, times 2^-53.
+  CounterRng rng(77);
+  for (std::uint32_t b = 0; b < 20000; ++b) {
+    auto w = rng.block(Stream::Candidate, 5, 1, b);
+    for (int j = 0; j < 4; j += 2) {
+      const std::uint64_t u = (static_cast<std::uint64_t>(w[j]) << 32) | w[j + 1];
+      ASSERT_EQ(CounterRng::uniform(w[j], w[j + 1]), static_cast<double>(u >> 11) * 0x1.0p-53);
+    }
+  }
+  for (std::uint32_t hi : {0u, 1u, 0x7fffffffu, 0x80000000u, 0xfffffffeu, 0xffffffffu})
+    for (std::uint32_t lo : {0u, 2047u, 2048u, 0x80000000u, 0xffffffffu}) {
+      const std::uint64_t u = (static_cast<std::uint64_t>(hi) << 32) | lo;
+      ASSERT_EQ(CounterRng::uniform(hi, lo), static_cast<double>(u >> 11) * 0x1.0p-53) << hi << " " << lo;
+    }
+}
+
 TEST(CounterRng, UniformIsIn01With53Bits) {
   EXPECT_EQ(CounterRng::uniform(0, 0), 0.0);
   EXPECT_LT(CounterRng::uniform(0xffffffffu, 0xffffffffu), 1.0);
