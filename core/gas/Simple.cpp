@@ -47,8 +47,9 @@
 //! (symmetric positive definite: Dirichlet p' = 0 at the outlet); (4) u = u* + d grad p' and
 //! p += alpha_p p'.
 //!
-//! Factor reuse: the symbolic analysis (AMD ordering, elimination tree) is done once. The numeric
-//! LDLT factor of the correction matrix is kept while every C_f is within refactor_tolerance
+//! Factor reuse: the symbolic analysis (natural row-major ordering: the Cholesky factor of the
+//! 5-point matrix stays within its band of half-width ny, which the solve exploits) is done once.
+//! The numeric LL^T factor of the correction matrix is kept while every C_f is within refactor_tolerance
 //! (relative) of the values it was built from; it is also refreshed when an iteration with a
 //! stale factor (off by more than refactor_tolerance / 8) failed to halve the residual.
 //! Measured on the riser grid in a developed flow: the factor then lasts for hundreds of steps
@@ -166,7 +167,7 @@ SimpleSolver::Impl::Impl(const GasGrid& g, const SimpleSettings& s)
   invDiag.assign(nc, 0.0);
   work.assign(std::size_t(nc) + band, 0.0);
 
-  // Pattern of the 5-point correction matrix (full symmetric storage; LDLT reads the lower part).
+  // Pattern of the 5-point correction matrix (full symmetric storage; the factorization reads the lower part).
   std::vector<Eigen::Triplet<double>> t;
   t.reserve(5 * nc);
   for (int k = 0; k < nz; ++k)

@@ -1,8 +1,9 @@
 #pragma once
 //! The gas phase of PHYSICS.md §7: inviscid local-mean equations (Eq. 18-19) on a staggered grid,
 //! advanced one implicit step by SIMPLE (Patankar) with upwind convection. The pressure
-//! correction is symmetric positive definite and solved with Eigen's SimplicialLDLT: the
-//! symbolic analysis is done once (the pattern never changes), the numeric factor is reused
+//! correction is symmetric positive definite, factored with Eigen's SimplicialLLT in natural
+//! order (the factor stays in the band of half-width ny, copied to a dense band for the solves):
+//! the symbolic analysis is done once (the pattern never changes), the numeric factor is reused
 //! across outer iterations and steps while its coefficients stay within `refactor_tolerance`
 //! of the current ones (an approximate correction operator is legitimate in SIMPLE because
 //! both residuals are always evaluated with the exact discrete equations). Details and the
