@@ -373,15 +373,19 @@ void SimpleSolver::Impl::sweepMomentum(GasState& s, double alpha_u, int sweeps) 
     uz[f] = (nb + uzIt[f]) * zA[f];
   };
   for (int sw = 0; sw < sweeps; ++sw) {
-    // forward (with the mean flow, upward) then backward: symmetric Gauss-Seidel
+    // forward (with the mean flow, upward) then backward: symmetric Gauss-Seidel. The u_y and u_z
+    // systems do not read each other, so their sweeps are interleaved face by face: two
+    // independent recurrences that the processor overlaps, each in its own original order.
     for (int k = 0; k < nz; ++k)
-      for (int j = 1; j < ny; ++j) updY(j, k);
+      for (int j = 0; j < ny; ++j) {
+        if (j >= 1) updY(j, k);
+        if (k + 1 <= kmax) updZ(j, k + 1);
+      }
     for (int k = nz - 1; k >= 0; --k)
-      for (int j = ny - 1; j >= 1; --j) updY(j, k);
-    for (int k = 1; k <= kmax; ++k)
-      for (int j = 0; j < ny; ++j) updZ(j, k);
-    for (int k = kmax; k >= 1; --k)
-      for (int j = ny - 1; j >= 0; --j) updZ(j, k);
+      for (int j = ny - 1; j >= 0; --j) {
+        if (j >= 1) updY(j, k);
+        if (k + 1 <= kmax) updZ(j, k + 1);
+      }
   }
 }
 
@@ -439,32 +443,38 @@ void SimpleSolver::Impl::assembleAndFactor() {
 
 [[gnu::target_clones("avx2", "default")]] void SimpleSolver::Impl::solveBand(const std::vector<double>& b, double* w) {
   // L L^T x = b on the band: w[band + i] holds b_i, then y_i, then x_i; w[0 .. band) stay zero so
-  // that every row has exactly `band` terms. Forward: y_i = (b_i - sum_t L_i,t y) / L_ii as four
-  // partial sums (fixed order: deterministic). Backward by rows of L: once x_i is known, subtract
-  // L_ik x_i from the k < i (a contiguous axpy).
+  // that every row has exactly `band` terms. Forward: y_i = (b_i - sum_t L_i,t y) / L_ii, the
+  // terms before the last as four partial sums (fixed order: deterministic), then the last one,
+  // L_i,i-1 y_i-1: it is the only term on the recurrence, so y_i-1 stays in a register and the
+  // rest is computed ahead. Backward by rows of L: once x_i is known, subtract L_ik x_i from the
+  // k < i (a contiguous axpy), the element i-1 first and in a register (the next x).
   const int nb = band;
   double* y = w + nb;
   for (int i = 0; i < nc; ++i) y[i] = b[i];
+  double prev = 0.0;  // y_i-1 (the padding's zero for i = 0)
   for (int i = 0; i < nc; ++i) {
     const double* row = lBand.data() + std::size_t(i) * nb;
     const double* yy = y + i - nb;
     double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
     int t = 0;
-    for (; t + 4 <= nb; t += 4) {
+    for (; t + 4 <= nb - 1; t += 4) {
       s0 += row[t] * yy[t];
       s1 += row[t + 1] * yy[t + 1];
       s2 += row[t + 2] * yy[t + 2];
       s3 += row[t + 3] * yy[t + 3];
     }
-    for (; t < nb; ++t) s0 += row[t] * yy[t];
-    y[i] = (y[i] - ((s0 + s1) + (s2 + s3))) * invDiag[i];
+    for (; t < nb - 1; ++t) s0 += row[t] * yy[t];
+    prev = ((y[i] - ((s0 + s1) + (s2 + s3))) - row[nb - 1] * prev) * invDiag[i];
+    y[i] = prev;
   }
+  double cur = y[nc - 1];  // y_i less the contributions of every row below i
   for (int i = nc - 1; i >= 0; --i) {
-    const double xi = y[i] * invDiag[i];
+    const double xi = cur * invDiag[i];
     y[i] = xi;
     const double* row = lBand.data() + std::size_t(i) * nb;
     double* yy = y + i - nb;
-    for (int t = 0; t < nb; ++t) yy[t] -= row[t] * xi;
+    cur = yy[nb - 1] - row[nb - 1] * xi;  // row i is the last contribution to element i-1
+    for (int t = 0; t < nb - 1; ++t) yy[t] -= row[t] * xi;
   }
   for (int t = 0; t < nb; ++t) w[t] = 0.0;  // the padding took the updates of rows < band
 }

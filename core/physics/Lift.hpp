@@ -20,9 +20,9 @@ struct LiftParams {
 //! instead of two, the same value to round-off.
 [[gnu::always_inline]] inline Vec3 magnusForce(const LiftParams& p, Vec3 uR, double uRmag, Vec3 wR) {
   const double wRmag = norm(wR);
-  const double kmax = 0.125 * p.rho_f * p.area * p.d;  // C_LR = 0.5
-  double k = (0.25 * p.rho_f * p.area) * uRmag / wRmag;
-  k = k < kmax ? k : kmax;  // also takes kmax for 0/0; the result is zeroed below
+  const double kmax = 0.125 * p.rho_f * p.area * p.d;   // C_LR = d |w_R| / (4 |u_R|)
+  double k = (0.25 * p.rho_f * p.area) * uRmag / wRmag;  // C_LR = 0.5
+  k = k < kmax ? k : kmax;  // the smaller C_LR; also takes kmax for 0/0 (zeroed below)
   return ((wRmag == 0.0) | (uRmag == 0.0)) ? Vec3{} : k * cross(uR, wR);
 }
 

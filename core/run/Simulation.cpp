@@ -242,11 +242,16 @@ struct MoveContext {
 };
 
 // Cell index from a position; invDy = 1/dy (a multiply, not a divide, in the hot loops).
+// Clamped in double before the conversion (the same cell as clamping the truncated index), so
+// that a non-finite position, which the step reports afterwards, is never converted to int
+// (undefined behaviour): the comparisons send NaN to cell 0.
 inline int cellOf(double y, double z, double invDy, double invDz, int ny, int nz) {
-  int j = static_cast<int>(y * invDy), k = static_cast<int>(z * invDz);
-  j = std::clamp(j, 0, ny - 1);
-  k = std::clamp(k, 0, nz - 1);
-  return k * ny + j;
+  double fj = y * invDy, fk = z * invDz;
+  fj = fj >= 0.0 ? fj : 0.0;
+  fk = fk >= 0.0 ? fk : 0.0;
+  fj = fj <= ny - 1 ? fj : ny - 1;
+  fk = fk <= nz - 1 ? fk : nz - 1;
+  return static_cast<int>(fk) * ny + static_cast<int>(fj);
 }
 
 // Smallest t in (0, tmax] with y0 + v t + a t^2 / 2 = yb, or -1 if none.
@@ -603,6 +608,9 @@ void Simulation::move() {
   cx.cellStart = cellStart_.data();
   cx.cells = grid_.cells();
   cx.sorted = static_cast<std::size_t>(cellStart_[grid_.cells()]);
+  if (cx.sorted > p_.size())
+    throw Error("step " + std::to_string(step_) + ": " + std::to_string(p_.size()) + " particles but " +
+                std::to_string(cx.sorted) + " sorted into cells: particles were removed outside the step loop");
   const std::size_t n = p_.size();
   reserveGrowth(cell_, n);
   cell_.resize(n);
@@ -792,7 +800,7 @@ void Simulation::collideNanbu() {
                   static_cast<std::uint32_t>(k) << 20, nPad, words);
       c_.nanbu_violations += nanbuScreen(N, invN, baseSub, words[0], words[1], vx, vy, vz, partner_.data(), hit_.data());
       // The collisions, in the order of i. Partners are read from the velocities before this
-      // (sub-)step: the new velocities wait in pending_ until the cell is done.
+      // (sub-)step: the new velocities wait in pending_ until the sub-step is done.
       pending_.clear();
       for (int i = 0; i < N; ++i) {
         if (!hit_[i]) continue;

@@ -69,7 +69,10 @@ class Simulation {
   std::uint64_t seed() const { return seed_; }
 
   const ParticleStore& particles() const { return p_; }
-  ParticleStore& mutableParticles() { return p_; }  //!< for tests and fault injection
+  //! For tests and fault injection. Appending particles and changing velocities or spins is
+  //! safe; the next step's forces use the cells of the last sort (positions changed here count
+  //! from the next sort on); removing particles is refused by the next step.
+  ParticleStore& mutableParticles() { return p_; }
   const Counters& counters() const { return c_; }
   const PhaseTimes& phaseTimes() const { return times_; }
   void resetPhaseTimes() { times_ = {}; }
