@@ -373,13 +373,17 @@ template <unsigned M, Integrator Int>
 
   // The end of a particle's step: walls (the exact crossing on the constant-acceleration path),
   // or the periodic box; the new state; the sort's classification. v, w: the state at the start
-  // of the step; a, aw: the step's mean accelerations; y1, z1, v1, w1: the free flight.
-  auto finish = [&](std::size_t i, Vec3 v, Vec3 w, Vec3 a, Vec3 aw, double y1, double z1, Vec3 v1, Vec3 w1r)
+  // of the step; a, aw: the step's mean accelerations (both from wallInputs(), called only when
+  // the path crosses a wall: a few particles per step); y1, z1, v1, w1: the free flight.
+  struct WallInputs {
+    Vec3 v, w, a, aw;
+  };
+  auto finish = [&](std::size_t i, double y1, double z1, Vec3 v1, Vec3 w1, auto&& wallInputs)
       __attribute__((always_inline)) {
-    Vec3 w1 = w;
-    if constexpr (M & kSpin) w1 = w1r;
     if constexpr (M & kWalls) {
       if (y1 < ylo || y1 > yhi) [[unlikely]] {
+        const WallInputs in = wallInputs();
+        const Vec3 v = in.v, w = in.w, a = in.a, aw = in.aw;
         // The path crosses a wall: find the contact time on the constant-acceleration path,
         // apply the impulse there (Eq. 11-15 with M = m), continue for the rest of the step.
         double yc = py[i], zc = pz[i], trem = dt;
@@ -473,7 +477,7 @@ template <unsigned M, Integrator Int>
     // ballistic flight has no step error. Walls use the step's mean acceleration.
     const double y1 = py[i] + 0.5 * dt * (v.y + r.v1.y);
     const double z1 = pz[i] + 0.5 * dt * (v.z + r.v1.z);
-    finish(i, v, w, r.a, r.aw, y1, z1, r.v1, r.w1);
+    finish(i, y1, z1, r.v1, r.w1, [&] { return WallInputs{v, w, r.a, r.aw}; });
   };
 
   // Particles sorted at the end of the last step, cell by cell: the force cell is known and the
@@ -488,7 +492,7 @@ template <unsigned M, Integrator Int>
   constexpr int B = 64;
   struct Block {
     double v1x[B], v1y[B], v1z[B], w1x[B], w1y[B], w1z[B], y1[B], z1[B];
-    double fy[B], fz[B], fk[B], ax[B], ay[B], az[B], awx[B], awy[B], awz[B];
+    double fy[B], fz[B], fk[B];
   };
   Block blk;
   for (int c = 0; c < cells; ++c) {
@@ -498,6 +502,14 @@ template <unsigned M, Integrator Int>
       gas::CicStencil st;
       st.c00 = c;
       const LocalForces<M> forces(k, st);
+      auto stepOf = [&](Vec3 v, Vec3 w) __attribute__((always_inline)) {
+        if constexpr (Int == Integrator::Euler)
+          return physics::stepEuler(forces, v, w, dt);
+        else if constexpr (Int == Integrator::SemiImplicit)
+          return physics::stepSemiImplicit(forces, v, w, dt);
+        else
+          return physics::stepRk2(forces, v, w, dt);
+      };
       for (auto i0 = static_cast<std::size_t>(k.cellStart[c]); i0 < e; i0 += B) {
         const int nb = static_cast<int>(std::min<std::size_t>(B, e - i0));
         const double* __restrict qy = py + i0;
@@ -511,27 +523,24 @@ template <unsigned M, Integrator Int>
         for (int b = 0; b < nb; ++b) {
           const Vec3 v{qvx[b], qvy[b], qvz[b]};
           const Vec3 w{qwx[b], qwy[b], qwz[b]};
-          physics::StepResult r;
-          if constexpr (Int == Integrator::Euler)
-            r = physics::stepEuler(forces, v, w, dt);
-          else if constexpr (Int == Integrator::SemiImplicit)
-            r = physics::stepSemiImplicit(forces, v, w, dt);
-          else
-            r = physics::stepRk2(forces, v, w, dt);
+          const physics::StepResult r = stepOf(v, w);
           blk.v1x[b] = r.v1.x, blk.v1y[b] = r.v1.y, blk.v1z[b] = r.v1.z;
           blk.w1x[b] = r.w1.x, blk.w1y[b] = r.w1.y, blk.w1z[b] = r.w1.z;
           blk.y1[b] = qy[b] + 0.5 * dt * (v.y + r.v1.y);
           blk.z1[b] = qz[b] + 0.5 * dt * (v.z + r.v1.z);
           blk.fy[b] = r.F.y, blk.fz[b] = r.F.z, blk.fk[b] = r.dFdu;
-          blk.ax[b] = r.a.x, blk.ay[b] = r.a.y, blk.az[b] = r.a.z;
-          blk.awx[b] = r.aw.x, blk.awy[b] = r.aw.y, blk.awz[b] = r.aw.z;
         }
         for (int b = 0; b < nb; ++b) {
           const std::size_t i = i0 + b;
           if constexpr (M & kFluid) fy += blk.fy[b], fz += blk.fz[b], fk += blk.fk[b];
-          finish(i, Vec3{pvx[i], pvy[i], pvz[i]}, Vec3{pwx[i], pwy[i], pwz[i]}, Vec3{blk.ax[b], blk.ay[b], blk.az[b]},
-                 Vec3{blk.awx[b], blk.awy[b], blk.awz[b]}, blk.y1[b], blk.z1[b],
-                 Vec3{blk.v1x[b], blk.v1y[b], blk.v1z[b]}, Vec3{blk.w1x[b], blk.w1y[b], blk.w1z[b]});
+          // At a wall the step is evaluated again for this particle (the same inputs and
+          // operations, so the same values) rather than keeping every particle's accelerations.
+          finish(i, blk.y1[b], blk.z1[b], Vec3{blk.v1x[b], blk.v1y[b], blk.v1z[b]},
+                 Vec3{blk.w1x[b], blk.w1y[b], blk.w1z[b]}, [&] {
+                   const Vec3 v{pvx[i], pvy[i], pvz[i]}, w{pwx[i], pwy[i], pwz[i]};
+                   const physics::StepResult r = stepOf(v, w);
+                   return WallInputs{v, w, r.a, r.aw};
+                 });
         }
       }
     } else {
