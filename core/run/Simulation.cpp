@@ -331,6 +331,19 @@ struct LocalForces {
   }
 };
 
+// One step of an integrator of plain arithmetic (all but CVODE, which needs the solver object).
+template <Integrator Int, class Forces>
+[[gnu::always_inline]] inline physics::StepResult stepWith(const Forces& forces, Vec3 v, Vec3 w, double dt) {
+  if constexpr (Int == Integrator::Euler)
+    return physics::stepEuler(forces, v, w, dt);
+  else if constexpr (Int == Integrator::SemiImplicit)
+    return physics::stepSemiImplicit(forces, v, w, dt);
+  else if constexpr (Int == Integrator::Rk2)
+    return physics::stepRk2(forces, v, w, dt);
+  else
+    return physics::stepExponential(forces, v, w, dt);
+}
+
 template <unsigned M>
 void cvodeRhs(const double* y, double* ydot, void* ctx) {
   const auto& f = *static_cast<const LocalForces<M>*>(ctx);
@@ -447,14 +460,8 @@ template <unsigned M, Integrator Int>
       st.c00 = cell;
     const LocalForces<M> forces(k, st);
     physics::StepResult r;
-    if constexpr (Int == Integrator::Euler) {
-      r = physics::stepEuler(forces, v, w, dt);
-    } else if constexpr (Int == Integrator::SemiImplicit) {
-      r = physics::stepSemiImplicit(forces, v, w, dt);
-    } else if constexpr (Int == Integrator::Rk2) {
-      r = physics::stepRk2(forces, v, w, dt);
-    } else if constexpr (Int == Integrator::Exponential) {
-      r = physics::stepExponential(forces, v, w, dt);
+    if constexpr (Int != Integrator::Cvode) {
+      r = stepWith<Int>(forces, v, w, dt);
     } else {
       double y[6] = {v.x, v.y, v.z, w.x, w.y, w.z};
       k.cvode->advance(&cvodeRhs<M>, const_cast<LocalForces<M>*>(&forces), y, dt);
@@ -502,14 +509,6 @@ template <unsigned M, Integrator Int>
       gas::CicStencil st;
       st.c00 = c;
       const LocalForces<M> forces(k, st);
-      auto stepOf = [&](Vec3 v, Vec3 w) __attribute__((always_inline)) {
-        if constexpr (Int == Integrator::Euler)
-          return physics::stepEuler(forces, v, w, dt);
-        else if constexpr (Int == Integrator::SemiImplicit)
-          return physics::stepSemiImplicit(forces, v, w, dt);
-        else
-          return physics::stepRk2(forces, v, w, dt);
-      };
       for (auto i0 = static_cast<std::size_t>(k.cellStart[c]); i0 < e; i0 += B) {
         const int nb = static_cast<int>(std::min<std::size_t>(B, e - i0));
         const double* __restrict qy = py + i0;
@@ -523,7 +522,7 @@ template <unsigned M, Integrator Int>
         for (int b = 0; b < nb; ++b) {
           const Vec3 v{qvx[b], qvy[b], qvz[b]};
           const Vec3 w{qwx[b], qwy[b], qwz[b]};
-          const physics::StepResult r = stepOf(v, w);
+          const physics::StepResult r = stepWith<Int>(forces, v, w, dt);
           blk.v1x[b] = r.v1.x, blk.v1y[b] = r.v1.y, blk.v1z[b] = r.v1.z;
           blk.w1x[b] = r.w1.x, blk.w1y[b] = r.w1.y, blk.w1z[b] = r.w1.z;
           blk.y1[b] = qy[b] + 0.5 * dt * (v.y + r.v1.y);
@@ -538,7 +537,7 @@ template <unsigned M, Integrator Int>
           finish(i, blk.y1[b], blk.z1[b], Vec3{blk.v1x[b], blk.v1y[b], blk.v1z[b]},
                  Vec3{blk.w1x[b], blk.w1y[b], blk.w1z[b]}, [&] {
                    const Vec3 v{pvx[i], pvy[i], pvz[i]}, w{pwx[i], pwy[i], pwz[i]};
-                   const physics::StepResult r = stepOf(v, w);
+                   const physics::StepResult r = stepWith<Int>(forces, v, w, dt);
                    return WallInputs{v, w, r.a, r.aw};
                  });
         }
