@@ -66,6 +66,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #include "core/util/Errors.hpp"
 
@@ -108,6 +109,8 @@ struct SimpleSolver::Impl {
   std::vector<double> cYf, cZf;  // C_f at the last factorization
   std::vector<double> cYfInv, cZfInv;  // their inverses (0 where C_f = 0), for the staleness test
   std::vector<double> mass;      // cell imbalance m_c [m^2/s]
+  std::vector<double> massBase;  // its storage term (eps_new - eps_old) dy dz / dt, fixed over a step
+  std::vector<double> cellWork, faceWorkY, faceWorkZ;  // per-cell / per-face residuals before the scan
 
   SpMat A;
   std::vector<int> posDiag, posY1, posY2, posZ1, posZ2;  // value slots in A
@@ -136,11 +139,11 @@ struct SimpleSolver::Impl {
 
   void faceEps(const std::vector<double>& eps, std::vector<double>& ey,
                std::vector<double>& ez) const;
-  void buildCoefficients(const GasState& s, const std::vector<double>& epsNew, double dt,
-                         double alpha_u);
-  double continuity(const GasState& s, const std::vector<double>& epsNew, double dt, int& worst);
-  double momentumResidual(const GasState& s, int& worst) const;
-  void sweepMomentum(GasState& s, double alpha_u, int sweeps);
+  void prepareStep(const GasState& s, const std::vector<double>& epsNew, double dt);
+  void buildCoefficients(const GasState& s, double dt, double alpha_u);
+  double continuity(const GasState& s, int& worst);
+  double momentumResidualAndRhs(const GasState& s, double alpha_u, int& worst);
+  void sweepMomentum(GasState& s, int sweeps);
   void assembleAndFactor();
 };
 
@@ -156,11 +159,11 @@ SimpleSolver::Impl::Impl(const GasGrid& g, const SimpleSettings& s)
       U(s.superficial_velocity),
       closed(s.boundaries == SimpleSettings::Boundaries::ClosedBox),
       mom_tol(s.momentum_tolerance > 0 ? s.momentum_tolerance : s.tolerance) {
-  for (auto* v : {&epsY, &accY, &dragY, &uyOld, &uyIt, &yP, &yW, &yE, &yS, &yN, &yB, &yR, &yA, &dY, &cY, &cYf})
+  for (auto* v : {&epsY, &accY, &dragY, &uyOld, &uyIt, &yP, &yW, &yE, &yS, &yN, &yB, &yR, &yA, &dY, &cY, &cYf, &faceWorkY})
     v->assign(nfy, 0.0);
-  for (auto* v : {&epsZ, &accZ, &dragZ, &uzOld, &uzIt, &zP, &zW, &zE, &zS, &zN, &zB, &zR, &zA, &dZ, &cZ, &cZf})
+  for (auto* v : {&epsZ, &accZ, &dragZ, &uzOld, &uzIt, &zP, &zW, &zE, &zS, &zN, &zB, &zR, &zA, &dZ, &cZ, &cZf, &faceWorkZ})
     v->assign(nfz, 0.0);
-  mass.assign(nc, 0.0);
+  for (auto* v : {&mass, &massBase, &cellWork}) v->assign(nc, 0.0);
   rhs.assign(nc, 0.0);
   band = ny;
   lBand.assign(std::size_t(nc) * band, 0.0);
@@ -218,144 +221,298 @@ void SimpleSolver::Impl::faceEps(const std::vector<double>& eps, std::vector<dou
     for (int j = 0; j < ny; ++j) ez[fz(j, k)] = 0.5 * (eps[cell(j, k - 1)] + eps[cell(j, k)]);
 }
 
-void SimpleSolver::Impl::buildCoefficients(const GasState& s, const std::vector<double>& epsNew,
-                                           double dt, double alpha_u) {
-  const double idt = 1.0 / dt, idy = 1.0 / dy, idz = 1.0 / dz;
-  const double dScaleY = alpha_u / (rho * dy);
-  // uy on interior y-faces j = 1..ny-1
+void SimpleSolver::Impl::prepareStep(const GasState& s, const std::vector<double>& epsNew, double dt) {
+  // The parts of the equations that are fixed over the step's outer iterations: the momentum
+  // sources b (old velocity, drag reaction, body force) and the storage term of continuity.
+  const double idt = 1.0 / dt;
   for (int k = 0; k < nz; ++k)
     for (int j = 1; j < ny; ++j) {
       const int f = fy(j, k);
-      const double v = s.uy[f];
-      const double w = 0.25 * (s.uz[fz(j - 1, k)] + s.uz[fz(j, k)] + s.uz[fz(j - 1, k + 1)] +
-                               s.uz[fz(j, k + 1)]);
-      const double aW = pos(v) * idy, aE = pos(-v) * idy;
-      double aS = 0, aN = 0, extra = 0;
-      if (k > 0)
-        aS = pos(w) * idz;
-      else if (!closed)
-        extra = 2 * pos(w) * idz;  // inlet: uy = 0 on the boundary, dz/2 below
-      if (k < nz - 1) aN = pos(-w) * idz;  // last row: outlet / top wall zero-gradient ghost
-      yW[f] = aW;
-      yE[f] = aE;
-      yS[f] = aS;
-      yN[f] = aN;
-      yP[f] = idt + aW + aE + aS + aN + extra + dragY[f];
       yB[f] = uyOld[f] * (idt + dragY[f]) + accY[f];
-      yR[f] = 1.0 / yP[f];
-      yA[f] = alpha_u * yR[f];
-      dY[f] = dScaleY * yR[f];
-      cY[f] = epsY[f] * dY[f] * dz;
     }
-  // uz on z-faces: k = 1..nz (outlet included) or 1..nz-1 (closed box)
   const int kmax = closed ? nz - 1 : nz;
-  const double dScaleZin = alpha_u / (rho * dz), dScaleZout = alpha_u / (rho * 0.5 * dz);
   for (int k = 1; k <= kmax; ++k)
     for (int j = 0; j < ny; ++j) {
       const int f = fz(j, k);
-      const double w = s.uz[f];
-      const double v =
-          k < nz ? 0.25 * (s.uy[fy(j, k - 1)] + s.uy[fy(j + 1, k - 1)] + s.uy[fy(j, k)] +
-                           s.uy[fy(j + 1, k)])
-                 : 0.5 * (s.uy[fy(j, nz - 1)] + s.uy[fy(j + 1, nz - 1)]);
-      const double aW = j > 0 ? pos(v) * idy : 0;  // walls: mirrored ghost (free slip)
-      const double aE = j < ny - 1 ? pos(-v) * idy : 0;
-      const double aS = pos(w) * idz;  // k-1 = 0: the inlet value (fixed) or the closed wall (0)
-      const double aN = k < nz ? pos(-w) * idz : 0;  // outlet: zero-gradient ghost
-      const double dScaleZ = k < nz ? dScaleZin : dScaleZout;
-      zW[f] = aW;
-      zE[f] = aE;
-      zS[f] = aS;
-      zN[f] = aN;
-      zP[f] = idt + aW + aE + aS + aN + dragZ[f];
       zB[f] = uzOld[f] * (idt + dragZ[f]) + accZ[f];
-      zR[f] = 1.0 / zP[f];
-      zA[f] = alpha_u * zR[f];
-      dZ[f] = dScaleZ * zR[f];
-      cZ[f] = epsZ[f] * dZ[f] * dy;
     }
-  (void)epsNew;
+  const double vol = dy * dz / dt;
+  for (int c = 0; c < nc; ++c) massBase[c] = (epsNew[c] - s.eps[c]) * vol;
 }
 
-double SimpleSolver::Impl::continuity(const GasState& s, const std::vector<double>& epsNew,
-                                      double dt, int& worst) {
-  const double vol = dy * dz / dt;
+// The per-iteration passes below are written row by row with the boundary rows and columns as
+// compile-time cases (std::true_type / std::false_type arguments), so that each inner loop is
+// branch-free and the compiler vectorises it; a term that is zero on a boundary is left out,
+// which gives the same sums bit for bit (every sum it would join is positive or carries a
+// nonzero term). The largest residual and its cell are found afterwards by a scalar scan in the
+// original face order.
+namespace {
+using Yes = std::true_type;
+using No = std::false_type;
+}  // namespace
+
+[[gnu::target_clones("avx2", "default")]] void SimpleSolver::Impl::buildCoefficients(const GasState& s, double dt,
+                                                                                     double alpha_u) {
+  const double idt = 1.0 / dt, idy = 1.0 / dy, idz = 1.0 / dz;
+  const double dScaleY = alpha_u / (rho * dy);
+  const double* uy = s.uy.data();
+  const double* uz = s.uz.data();
+  // uy on interior y-faces j = 1..ny-1 of row k; the advecting u_z is the mean of the four
+  // nearest z-faces
+  auto rowY = [&, idt, idy, idz, dScaleY, alpha_u](int k, auto first, auto last) __attribute__((always_inline)) {
+    const int o = k * (ny + 1);
+    const double* __restrict zb = uz + k * ny;
+    const double* __restrict zt = uz + (k + 1) * ny;
+    const double* __restrict ey = epsY.data() + o;
+    const double* __restrict dr = dragY.data() + o;
+    const double* __restrict v0 = uy + o;
+    double* __restrict pW = yW.data() + o;
+    double* __restrict pE = yE.data() + o;
+    double* __restrict pS = yS.data() + o;
+    double* __restrict pN = yN.data() + o;
+    double* __restrict pP = yP.data() + o;
+    double* __restrict pR = yR.data() + o;
+    double* __restrict pA = yA.data() + o;
+    double* __restrict pD = dY.data() + o;
+    double* __restrict pC = cY.data() + o;
+    const double extraScale = closed ? 0.0 : 2.0;  // inlet: uy = 0 on the boundary, dz/2 below
+#pragma GCC ivdep
+    for (int j = 1; j < ny; ++j) {
+      const double v = v0[j];
+      const double w = 0.25 * (zb[j - 1] + zb[j] + zt[j - 1] + zt[j]);
+      const double aW = pos(v) * idy, aE = pos(-v) * idy;
+      double aP = idt + aW + aE;
+      if constexpr (!decltype(first)::value) {
+        const double aS = pos(w) * idz;
+        pS[j] = aS;
+        aP += aS;
+      } else {
+        pS[j] = 0;
+      }
+      if constexpr (!decltype(last)::value) {  // last row: outlet / top wall zero-gradient ghost
+        const double aN = pos(-w) * idz;
+        pN[j] = aN;
+        aP += aN;
+      } else {
+        pN[j] = 0;
+      }
+      if constexpr (decltype(first)::value) aP += extraScale * pos(w) * idz;
+      aP += dr[j];
+      pW[j] = aW;
+      pE[j] = aE;
+      pP[j] = aP;
+      const double r = 1.0 / aP;
+      pR[j] = r;
+      pA[j] = alpha_u * r;
+      const double d = dScaleY * r;
+      pD[j] = d;
+      pC[j] = ey[j] * d * dz;
+    }
+  };
+  rowY(0, Yes{}, No{});
+  for (int k = 1; k < nz - 1; ++k) rowY(k, No{}, No{});
+  rowY(nz - 1, No{}, Yes{});
+
+  // uz on z-faces of row k = 1..nz (outlet included) or 1..nz-1 (closed box); the advecting u_y
+  // is the mean of the four nearest y-faces (two at the outlet)
+  const int kmax = closed ? nz - 1 : nz;
+  const double dScaleZin = alpha_u / (rho * dz), dScaleZout = alpha_u / (rho * 0.5 * dz);
+  auto rowZ = [&, idt, idy, idz, alpha_u](int k, auto outlet) __attribute__((always_inline)) {
+    const int o = k * ny;
+    const double* __restrict yb = uy + (k - 1) * (ny + 1);
+    const double* __restrict yt = uy + k * (ny + 1);
+    const double* __restrict ez = epsZ.data() + o;
+    const double* __restrict dr = dragZ.data() + o;
+    const double* __restrict w0 = uz + o;
+    double* __restrict pW = zW.data() + o;
+    double* __restrict pE = zE.data() + o;
+    double* __restrict pS = zS.data() + o;
+    double* __restrict pN = zN.data() + o;
+    double* __restrict pP = zP.data() + o;
+    double* __restrict pR = zR.data() + o;
+    double* __restrict pA = zA.data() + o;
+    double* __restrict pD = dZ.data() + o;
+    double* __restrict pC = cZ.data() + o;
+    const double dScaleZ = outlet ? dScaleZout : dScaleZin;
+    auto face = [&](int j, auto wallW, auto wallE) __attribute__((always_inline)) {
+      const double w = w0[j];
+      double v;
+      if constexpr (decltype(outlet)::value)
+        v = 0.5 * (yb[j] + yb[j + 1]);
+      else
+        v = 0.25 * (yb[j] + yb[j + 1] + yt[j] + yt[j + 1]);
+      double aP = idt;
+      if constexpr (!decltype(wallW)::value) {  // walls: mirrored ghost (free slip)
+        const double aW = pos(v) * idy;
+        pW[j] = aW;
+        aP += aW;
+      } else {
+        pW[j] = 0;
+      }
+      if constexpr (!decltype(wallE)::value) {
+        const double aE = pos(-v) * idy;
+        pE[j] = aE;
+        aP += aE;
+      } else {
+        pE[j] = 0;
+      }
+      const double aS = pos(w) * idz;  // k-1 = 0: the inlet value (fixed) or the closed wall (0)
+      pS[j] = aS;
+      aP += aS;
+      if constexpr (!decltype(outlet)::value) {  // outlet: zero-gradient ghost
+        const double aN = pos(-w) * idz;
+        pN[j] = aN;
+        aP += aN;
+      } else {
+        pN[j] = 0;
+      }
+      aP += dr[j];
+      pP[j] = aP;
+      const double r = 1.0 / aP;
+      pR[j] = r;
+      pA[j] = alpha_u * r;
+      const double d = dScaleZ * r;
+      pD[j] = d;
+      pC[j] = ez[j] * d * dy;
+    };
+    face(0, Yes{}, No{});
+#pragma GCC ivdep
+    for (int j = 1; j < ny - 1; ++j) face(j, No{}, No{});
+    face(ny - 1, No{}, Yes{});
+  };
+  for (int k = 1; k <= kmax; ++k) {
+    if (k < nz)
+      rowZ(k, No{});
+    else
+      rowZ(k, Yes{});
+  }
+}
+
+namespace {
+//! The first index of the largest of r[0..n) if it exceeds rmax (or is NaN), in the order of the
+//! original loops: rmax and worst carry over from one call to the next.
+inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0) {
+  for (int i = 0; i < n; ++i)
+    if (!(r[i] <= rmax)) {  // also catches NaN
+      rmax = r[i];
+      worst = index0 + i;
+    }
+}
+}  // namespace
+
+[[gnu::target_clones("avx2", "default")]] double SimpleSolver::Impl::continuity(const GasState& s, int& worst) {
+  const double* __restrict uy = s.uy.data();
+  const double* __restrict uz = s.uz.data();
+  const double* __restrict ey = epsY.data();
+  const double* __restrict ez = epsZ.data();
+  const double* __restrict mb = massBase.data();
+  double* __restrict m = mass.data();
+  double* __restrict r = cellWork.data();
+  for (int k = 0; k < nz; ++k) {
+    const int c0 = k * ny, y0 = k * (ny + 1), zb = k * ny, zt = (k + 1) * ny;
+#pragma GCC ivdep
+    for (int j = 0; j < ny; ++j) {
+      const double v = mb[c0 + j] + dy * (ez[zt + j] * uz[zt + j] - ez[zb + j] * uz[zb + j]) +
+                       dz * (ey[y0 + j + 1] * uy[y0 + j + 1] - ey[y0 + j] * uy[y0 + j]);
+      m[c0 + j] = v;
+      r[c0 + j] = std::abs(v);
+    }
+  }
   double rmax = -1;
   worst = -1;
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j) {
-      const int c = cell(j, k);
-      const double m = (epsNew[c] - s.eps[c]) * vol +
-                       dy * (epsZ[fz(j, k + 1)] * s.uz[fz(j, k + 1)] -
-                             epsZ[fz(j, k)] * s.uz[fz(j, k)]) +
-                       dz * (epsY[fy(j + 1, k)] * s.uy[fy(j + 1, k)] -
-                             epsY[fy(j, k)] * s.uy[fy(j, k)]);
-      mass[c] = m;
-      const double r = std::abs(m);
-      if (!(r <= rmax)) {  // also catches NaN
-        rmax = r;
-        worst = c;
-      }
-    }
+  scanMax(r, nc, rmax, worst, 0);
   return rmax / (U * dy);
 }
 
-double SimpleSolver::Impl::momentumResidual(const GasState& s, int& worst) const {
+[[gnu::target_clones("avx2", "default")]] double SimpleSolver::Impl::momentumResidualAndRhs(const GasState& s,
+                                                                                           double alpha_u, int& worst) {
+  // The momentum residual (Simple.hpp) and, from the same neighbour sums and pressure gradients,
+  // the right-hand sides of the under-relaxed systems that the sweeps solve, stored in uyIt /
+  // uzIt: (a_P/alpha) u = sum a_nb u_nb + rhs.
+  const double keep = (1.0 - alpha_u) / alpha_u;
+  const double* __restrict uy = s.uy.data();
+  const double* __restrict uz = s.uz.data();
+  const double* __restrict p = s.p.data();
+  const int sy = ny + 1;
+  const double rdy = rho * dy, rdz = rho * dz, rdzOut = rho * 0.5 * dz;
+  auto rowY = [&, keep, rdy](int k, auto first, auto last) __attribute__((always_inline)) {
+    const int o = k * sy;
+    const double* __restrict u = uy + o;
+    const double* __restrict pc = p + k * ny;
+    const double *__restrict cW = yW.data() + o, *__restrict cE = yE.data() + o, *__restrict cS = yS.data() + o,
+                 *__restrict cN = yN.data() + o, *__restrict cP = yP.data() + o, *__restrict cR = yR.data() + o,
+                 *__restrict cB = yB.data() + o;
+    double* __restrict rr = faceWorkY.data() + o;
+    double* __restrict rhs = uyIt.data() + o;
+#pragma GCC ivdep
+    for (int j = 1; j < ny; ++j) {
+      double nb = cW[j] * u[j - 1] + cE[j] * u[j + 1];
+      if constexpr (!decltype(first)::value) nb += cS[j] * u[j - sy];
+      if constexpr (!decltype(last)::value) nb += cN[j] * u[j + sy];
+      const double gp = (pc[j] - pc[j - 1]) / rdy;
+      rr[j] = std::abs(cP[j] * u[j] - nb - cB[j] + gp) * cR[j];
+      rhs[j] = cB[j] - gp + keep * cP[j] * u[j];
+    }
+  };
+  rowY(0, Yes{}, No{});
+  for (int k = 1; k < nz - 1; ++k) rowY(k, No{}, No{});
+  rowY(nz - 1, No{}, Yes{});
+  const int kmax = closed ? nz - 1 : nz;
+  auto rowZ = [&, keep, rdz, rdzOut](int k, auto outlet) __attribute__((always_inline)) {
+    const int o = k * ny;
+    const double* __restrict u = uz + o;
+    const double* __restrict pc = p + k * ny;
+    const double *__restrict cW = zW.data() + o, *__restrict cE = zE.data() + o, *__restrict cS = zS.data() + o,
+                 *__restrict cN = zN.data() + o, *__restrict cP = zP.data() + o, *__restrict cR = zR.data() + o,
+                 *__restrict cB = zB.data() + o;
+    double* __restrict rr = faceWorkZ.data() + o;
+    double* __restrict rhs = uzIt.data() + o;
+    auto face = [&](int j, auto wallW, auto wallE) __attribute__((always_inline)) {
+      double nb = cS[j] * u[j - ny];
+      if constexpr (!decltype(wallW)::value) nb += cW[j] * u[j - 1];
+      if constexpr (!decltype(wallE)::value) nb += cE[j] * u[j + 1];
+      if constexpr (!decltype(outlet)::value) nb += cN[j] * u[j + ny];
+      double gp;
+      if constexpr (!decltype(outlet)::value)
+        gp = (pc[j] - pc[j - ny]) / rdz;
+      else
+        gp = (0.0 - pc[j - ny]) / rdzOut;  // p = 0 on the outlet face, dz/2 above the last centre
+      rr[j] = std::abs(cP[j] * u[j] - nb - cB[j] + gp) * cR[j];
+      rhs[j] = cB[j] - gp + keep * cP[j] * u[j];
+    };
+    face(0, Yes{}, No{});
+#pragma GCC ivdep
+    for (int j = 1; j < ny - 1; ++j) face(j, No{}, No{});
+    face(ny - 1, No{}, Yes{});
+  };
+  for (int k = 1; k <= kmax; ++k) {
+    if (k < nz)
+      rowZ(k, No{});
+    else
+      rowZ(k, Yes{});
+  }
+  // worst face, in the original order: uy faces (cell beside it), then uz faces
   double rmax = -1;
   worst = -1;
-  for (int k = 0; k < nz; ++k)
-    for (int j = 1; j < ny; ++j) {
-      const int f = fy(j, k);
-      double nb = yW[f] * s.uy[f - 1] + yE[f] * s.uy[f + 1];
-      if (k > 0) nb += yS[f] * s.uy[f - (ny + 1)];
-      if (k < nz - 1) nb += yN[f] * s.uy[f + (ny + 1)];
-      const double gp = (s.p[cell(j, k)] - s.p[cell(j - 1, k)]) / (rho * dy);
-      const double r = std::abs(yP[f] * s.uy[f] - nb - yB[f] + gp) * yR[f];
-      if (!(r <= rmax)) {
-        rmax = r;
-        worst = cell(std::min(j, ny - 1), k);
-      }
-    }
-  const int kmax = closed ? nz - 1 : nz;
-  for (int k = 1; k <= kmax; ++k)
-    for (int j = 0; j < ny; ++j) {
-      const int f = fz(j, k);
-      double nb = zS[f] * s.uz[f - ny];
-      if (j > 0) nb += zW[f] * s.uz[f - 1];
-      if (j < ny - 1) nb += zE[f] * s.uz[f + 1];
-      if (k < nz) nb += zN[f] * s.uz[f + ny];
-      const double gp = k < nz ? (s.p[cell(j, k)] - s.p[cell(j, k - 1)]) / (rho * dz)
-                               : (0.0 - s.p[cell(j, nz - 1)]) / (rho * 0.5 * dz);
-      const double r = std::abs(zP[f] * s.uz[f] - nb - zB[f] + gp) * zR[f];
-      if (!(r <= rmax)) {
-        rmax = r;
-        worst = cell(j, std::min(k, nz - 1));
-      }
-    }
+  for (int k = 0; k < nz; ++k) {
+    int w = -1;
+    scanMax(faceWorkY.data() + fy(1, k), ny - 1, rmax, w, 1);
+    if (w >= 0) worst = cell(std::min(w, ny - 1), k);
+  }
+  for (int k = 1; k <= kmax; ++k) {
+    int w = -1;
+    scanMax(faceWorkZ.data() + fz(0, k), ny, rmax, w, 0);
+    if (w >= 0) worst = cell(w, std::min(k, nz - 1));
+  }
   if (rmax < 0) rmax = 0;  // no momentum unknowns (cannot happen for ny, nz >= 2)
   return rmax / U;
 }
 
-void SimpleSolver::Impl::sweepMomentum(GasState& s, double alpha_u, int sweeps) {
-  // Right-hand sides, fixed during the sweeps (pressure, source, relaxation term), stored in
-  // uyIt / uzIt: (a_P/alpha) u = sum a_nb u_nb + rhs.
-  const double keep = (1.0 - alpha_u) / alpha_u;
-  for (int k = 0; k < nz; ++k)
-    for (int j = 1; j < ny; ++j) {
-      const int f = fy(j, k);
-      const double gp = (s.p[cell(j, k)] - s.p[cell(j - 1, k)]) / (rho * dy);
-      uyIt[f] = yB[f] - gp + keep * yP[f] * s.uy[f];
-    }
+void SimpleSolver::Impl::sweepMomentum(GasState& s, int sweeps) {
+  // The right-hand sides (pressure, source, relaxation term) are in uyIt / uzIt
+  // (momentumResidualAndRhs). Boundary neighbours carry a zero coefficient (or a fixed boundary
+  // value), so reading them is harmless except past the array ends: the first/last rows are guarded.
   const int kmax = closed ? nz - 1 : nz;
-  for (int k = 1; k <= kmax; ++k)
-    for (int j = 0; j < ny; ++j) {
-      const int f = fz(j, k);
-      const double gp = k < nz ? (s.p[cell(j, k)] - s.p[cell(j, k - 1)]) / (rho * dz)
-                               : (0.0 - s.p[cell(j, nz - 1)]) / (rho * 0.5 * dz);
-      uzIt[f] = zB[f] - gp + keep * zP[f] * s.uz[f];
-    }
-  // Boundary neighbours carry a zero coefficient (or a fixed boundary value), so reading them
-  // is harmless except past the array ends: the first/last rows are guarded.
   double* uy = s.uy.data();
   double* uz = s.uz.data();
   const int sy = ny + 1;
@@ -579,16 +736,17 @@ SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
   }
   m.uyOld = s.uy;  // same sizes: no allocation
   m.uzOld = s.uz;
+  m.prepareStep(s, epsNew, dt);
 
   const double au = set_.relax_velocity, ap = set_.relax_pressure;
   SimpleReport rep;
   bool staleUsed = false;
   double lastCombined = 0;
   for (int it = 0;; ++it) {
-    m.buildCoefficients(s, epsNew, dt, au);
+    m.buildCoefficients(s, dt, au);
     int wc = -1, wm = -1;
-    const double rc = m.continuity(s, epsNew, dt, wc);
-    const double rm = m.momentumResidual(s, wm);
+    const double rc = m.continuity(s, wc);
+    const double rm = m.momentumResidualAndRhs(s, au, wm);
     rep.iterations = it;
     rep.residual = rc;
     rep.worst_cell = wc;
@@ -610,10 +768,10 @@ SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
     const bool stalled = staleUsed && it > 0 && combined > 0.5 * lastCombined;
     lastCombined = combined;
 
-    m.sweepMomentum(s, au, set_.momentum_sweeps);
+    m.sweepMomentum(s, set_.momentum_sweeps);
     // d_f and C_f stay those built from the start-of-iteration velocities
     int dummy;
-    m.continuity(s, epsNew, dt, dummy);  // m.mass <- imbalance of u*
+    m.continuity(s, dummy);  // m.mass <- imbalance of u*
 
     // Staleness of the factor: largest relative change of a correction coefficient.
     double stale = 0;
