@@ -42,7 +42,8 @@
 //! SIMPLE outer iteration (Patankar): with the coefficients from the current velocities, (1)
 //! check both residuals, stop if converged; (2) solve the under-relaxed momentum systems
 //!   (a_P/alpha_u) u* = sum a_nb u*_nb + b - grad p / rho + (1 - alpha_u)(a_P/alpha_u) u_prev
-//! by `momentum_sweeps` symmetric Gauss-Seidel sweeps; (3) solve the pressure correction
+//! by one Jacobi update computed in the residual pass (the default) or `momentum_sweeps`
+//! symmetric Gauss-Seidel sweeps (SimpleSettings::momentum_solver); (3) solve the pressure correction
 //!   sum_f C_f (p'_c - p'_nb) = -m_c(u*),   C_f = eps_f d_f A_f,  d_f = alpha_u / (rho h a_P)
 //! (symmetric positive definite: Dirichlet p' = 0 at the outlet); (4) u = u* + d grad p' and
 //! p += alpha_p p'.
@@ -54,9 +55,12 @@
 //! stale factor (off by more than refactor_tolerance / 8) failed to halve the residual.
 //! Measured on the riser grid in a developed flow: the factor then lasts for hundreds of steps
 //! (eps and the convective part of a_P move little; 1/dt dominates a_P at CFL ~0.1).
-//! Relaxation: Patankar's steady-state pair (0.7 / 0.3, the defaults) is robust at any CFL but
-//! slow at the riser's CFL ~0.1 (26 iterations per step measured vs 7 with 0.8 / 0.8); 1 / 1
-//! diverges for CFL >> 1. See test_gas_simple.cpp, RiserStepTiming. This is legitimate because the factor only
+//! Relaxation: Patankar's steady-state pair (0.7 / 0.3, the SimpleSettings defaults) is robust at
+//! any CFL but slow at the riser's CFL ~0.1: 26 iterations per step measured on the developed
+//! U = 5 riser, 7.3 with 0.8 / 0.8, 5.8 with 1 / 1 and one Jacobi update (the scene's defaults;
+//! there the rate, about 0.15 per iteration, is that of the neglected neighbour corrections,
+//! a_nb / a_P ~ CFL). With Gauss-Seidel sweeps, 1 / 1 diverged for CFL >> 1. See
+//! test_gas_simple.cpp, RiserStepTiming. A stale factor is legitimate because the factor only
 //! produces the correction; convergence is judged on the exact equations, so a stale factor can
 //! cost iterations but cannot change the converged answer or fake convergence.
 #include "core/gas/Simple.hpp"
@@ -142,8 +146,9 @@ struct SimpleSolver::Impl {
   void prepareStep(const GasState& s, const std::vector<double>& epsNew, double dt);
   void buildCoefficients(const GasState& s, double dt, double alpha_u);
   double continuity(const GasState& s, int& worst);
-  double momentumResidualAndRhs(const GasState& s, double alpha_u, int& worst);
+  double momentumResidualAndRhs(const GasState& s, double alpha_u, bool jacobi, int& worst);
   void sweepMomentum(GasState& s, int sweeps);
+  void takeJacobiUpdate(GasState& s) const;
   void assembleAndFactor();
 };
 
@@ -425,10 +430,12 @@ inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0
 }
 
 [[gnu::target_clones("avx2", "default")]] double SimpleSolver::Impl::momentumResidualAndRhs(const GasState& s,
-                                                                                           double alpha_u, int& worst) {
+                                                                                           double alpha_u, bool jacobi,
+                                                                                           int& worst) {
   // The momentum residual (Simple.hpp) and, from the same neighbour sums and pressure gradients,
-  // the right-hand sides of the under-relaxed systems that the sweeps solve, stored in uyIt /
-  // uzIt: (a_P/alpha) u = sum a_nb u_nb + rhs.
+  // in uyIt / uzIt either the right-hand sides of the under-relaxed systems that the Gauss-Seidel
+  // sweeps solve, (a_P/alpha) u = sum a_nb u_nb + rhs, or (jacobi) the Jacobi update itself,
+  // u* = (sum a_nb u_nb + rhs) alpha / a_P, which takeJacobiUpdate() then adopts.
   const double keep = (1.0 - alpha_u) / alpha_u;
   const double* __restrict uy = s.uy.data();
   const double* __restrict uz = s.uz.data();
@@ -441,7 +448,7 @@ inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0
     const double* __restrict pc = p + k * ny;
     const double *__restrict cW = yW.data() + o, *__restrict cE = yE.data() + o, *__restrict cS = yS.data() + o,
                  *__restrict cN = yN.data() + o, *__restrict cP = yP.data() + o, *__restrict cR = yR.data() + o,
-                 *__restrict cB = yB.data() + o;
+                 *__restrict cB = yB.data() + o, *__restrict cA = yA.data() + o;
     double* __restrict rr = faceWorkY.data() + o;
     double* __restrict rhs = uyIt.data() + o;
 #pragma GCC ivdep
@@ -451,7 +458,8 @@ inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0
       if constexpr (!decltype(last)::value) nb += cN[j] * u[j + sy];
       const double gp = (pc[j] - pc[j - 1]) / rdy;
       rr[j] = std::abs(cP[j] * u[j] - nb - cB[j] + gp) * cR[j];
-      rhs[j] = cB[j] - gp + keep * cP[j] * u[j];
+      const double b = cB[j] - gp + keep * cP[j] * u[j];
+      rhs[j] = jacobi ? (nb + b) * cA[j] : b;
     }
   };
   rowY(0, Yes{}, No{});
@@ -464,7 +472,7 @@ inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0
     const double* __restrict pc = p + k * ny;
     const double *__restrict cW = zW.data() + o, *__restrict cE = zE.data() + o, *__restrict cS = zS.data() + o,
                  *__restrict cN = zN.data() + o, *__restrict cP = zP.data() + o, *__restrict cR = zR.data() + o,
-                 *__restrict cB = zB.data() + o;
+                 *__restrict cB = zB.data() + o, *__restrict cA = zA.data() + o;
     double* __restrict rr = faceWorkZ.data() + o;
     double* __restrict rhs = uzIt.data() + o;
     auto face = [&](int j, auto wallW, auto wallE) __attribute__((always_inline)) {
@@ -478,7 +486,8 @@ inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0
       else
         gp = (0.0 - pc[j - ny]) / rdzOut;  // p = 0 on the outlet face, dz/2 above the last centre
       rr[j] = std::abs(cP[j] * u[j] - nb - cB[j] + gp) * cR[j];
-      rhs[j] = cB[j] - gp + keep * cP[j] * u[j];
+      const double b = cB[j] - gp + keep * cP[j] * u[j];
+      rhs[j] = jacobi ? (nb + b) * cA[j] : b;
     };
     face(0, Yes{}, No{});
 #pragma GCC ivdep
@@ -506,6 +515,15 @@ inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0
   }
   if (rmax < 0) rmax = 0;  // no momentum unknowns (cannot happen for ny, nz >= 2)
   return rmax / U;
+}
+
+void SimpleSolver::Impl::takeJacobiUpdate(GasState& s) const {
+  // u* of the interior unknowns from uyIt / uzIt (momentumResidualAndRhs); boundary faces keep
+  // their values.
+  for (int k = 0; k < nz; ++k)
+    std::copy(uyIt.begin() + fy(1, k), uyIt.begin() + fy(ny, k), s.uy.begin() + fy(1, k));
+  const int kmax = closed ? nz - 1 : nz;
+  std::copy(uzIt.begin() + fz(0, 1), uzIt.begin() + fz(0, kmax + 1), s.uz.begin() + fz(0, 1));
 }
 
 void SimpleSolver::Impl::sweepMomentum(GasState& s, int sweeps) {
@@ -746,7 +764,8 @@ SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
     m.buildCoefficients(s, dt, au);
     int wc = -1, wm = -1;
     const double rc = m.continuity(s, wc);
-    const double rm = m.momentumResidualAndRhs(s, au, wm);
+    const bool jacobi = set_.momentum_solver == SimpleSettings::MomentumSolver::Jacobi;
+    const double rm = m.momentumResidualAndRhs(s, au, jacobi, wm);
     rep.iterations = it;
     rep.residual = rc;
     rep.worst_cell = wc;
@@ -768,7 +787,10 @@ SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
     const bool stalled = staleUsed && it > 0 && combined > 0.5 * lastCombined;
     lastCombined = combined;
 
-    m.sweepMomentum(s, set_.momentum_sweeps);
+    if (jacobi)
+      m.takeJacobiUpdate(s);
+    else
+      m.sweepMomentum(s, set_.momentum_sweeps);
     // d_f and C_f stay those built from the start-of-iteration velocities
     int dummy;
     m.continuity(s, dummy);  // m.mass <- imbalance of u*

@@ -38,9 +38,17 @@ struct SimpleSettings {
   double relax_pressure = 0.3;       // [-]
   //! Scaled momentum residual for convergence (see Simple.cpp); <= 0 means "same as tolerance".
   double momentum_tolerance = 0;     // [-]
-  //! Symmetric Gauss-Seidel sweeps on each (linearised, under-relaxed) momentum system per outer
-  //! iteration. The systems are strongly diagonally dominant at the riser's CFL (~0.1).
-  int momentum_sweeps = 1;
+  //! How each outer iteration solves the (linearised, under-relaxed) momentum systems for u*.
+  //! Jacobi: one Jacobi update from the current velocities, computed in the same pass as the
+  //! momentum residual (no separate sweep). GaussSeidel: `momentum_sweeps` symmetric Gauss-Seidel
+  //! sweeps. At the riser's CFL (~0.1) the systems are strongly diagonally dominant (a_nb / a_P ~
+  //! CFL) and the outer iteration, not the inner solve, sets the convergence: measured on the
+  //! developed U = 5 riser, one Jacobi update, one forward Gauss-Seidel sweep and a symmetric one
+  //! take the same number of outer iterations at relaxation 1 / 1 (docs/PERFORMANCE.md). At
+  //! CFL >> 1 Gauss-Seidel converges in fewer outer iterations.
+  enum class MomentumSolver { Jacobi, GaussSeidel };
+  MomentumSolver momentum_solver = MomentumSolver::Jacobi;
+  int momentum_sweeps = 1;  // Gauss-Seidel only
   //! Refactor the pressure-correction matrix when any of its face coefficients has moved by more
   //! than this fraction since the factor was computed (0: refactor every outer iteration, i.e.
   //! textbook SIMPLE). A stale factor is also refreshed when an iteration stalls.

@@ -105,6 +105,9 @@ Simulation::Simulation(const Scene& scene, std::uint64_t seed)
     set.max_iterations = scene_.gas.max_iterations;
     set.relax_velocity = scene_.gas.relax_velocity;
     set.relax_pressure = scene_.gas.relax_pressure;
+    set.momentum_solver = scene_.gas.momentum_solver == MomentumSolver::Jacobi
+                              ? gas::SimpleSettings::MomentumSolver::Jacobi
+                              : gas::SimpleSettings::MomentumSolver::GaussSeidel;
     solver_ = std::make_unique<gas::SimpleSolver>(grid_, set);
     solver_->initialise(gas_);
     refreshCellFields();

@@ -45,7 +45,7 @@ const json& defaultSceneJson() {
             "kinematic_viscosity": 1.515e-5, "uniform_velocity": [0.0, 0.0],
             "coupling": "two_way", "weighting": "nearest", "drag_coupling": "implicit", "eps_min": 0.4,
             "tolerance": 1e-6, "max_iterations": 200, "max_unconverged_steps": 50,
-            "relax_velocity": 0.8, "relax_pressure": 0.8},
+            "relax_velocity": 1.0, "relax_pressure": 1.0, "momentum_solver": "jacobi"},
     "particles": {"diameter": 0.0005, "density": 2620.0, "restitution": 0.94, "friction": 0.28},
     "walls": {"restitution": 0.94, "friction": 0.28},
     "inlet": {"solids_mass_flux": 25.0, "particles_per_step": 25, "mean_velocity": 0.4,
@@ -289,6 +289,8 @@ Scene parseScene(const json& doc) {
   g.max_unconverged_steps = static_cast<int>(r.integer("/gas/max_unconverged_steps", 0, 1LL << 40));
   g.relax_velocity = r.number("/gas/relax_velocity", 0.0, 1.0, true, false, "a number in (0, 1]");
   g.relax_pressure = r.number("/gas/relax_pressure", 0.0, 1.0, true, false, "a number in (0, 1]");
+  g.momentum_solver = r.choice<MomentumSolver>(
+      "/gas/momentum_solver", {{"jacobi", MomentumSolver::Jacobi}, {"gauss_seidel", MomentumSolver::GaussSeidel}});
 
   auto& p = s.particles;
   p.diameter = r.positive("/particles/diameter");

@@ -19,6 +19,7 @@ enum class Weighting { Nearest, CloudInCell };
 //! source evaluated with the gas velocity the particles saw, or linearised in the new gas velocity
 //! (F_p - B (u - u_old), B = -dF_p/du from the particles' drag factors; Simple.cpp).
 enum class DragCoupling { Implicit, Explicit };
+enum class MomentumSolver { Jacobi, GaussSeidel };  // SIMPLE's u* update (core/gas/Simple.hpp)
 enum class DragLaw { MorsiAlexander, Off };
 enum class CollisionScheme { Nanbu, Ntc };
 enum class Integrator { Euler = 0, SemiImplicit = 1, Rk2 = 2, Exponential = 3, Cvode = 4 };
@@ -44,12 +45,16 @@ struct GasParams {
   double tolerance = 1e-6;         // [-] SIMPLE convergence: scaled mass residual
   int max_iterations = 200;        // SIMPLE outer iterations per step
   int max_unconverged_steps = 50;  // the run fails past this many non-converged steps
-  // 0.8 / 0.8 by default: 7 SIMPLE iterations per step in the developed U = 5 riser instead of 26
-  // with Patankar's 0.7 / 0.3 (docs/PERFORMANCE.md). It diverged at U = 4 only while the drag
-  // reaction was explicit; with the implicit reaction the 20 s U = 4 run and the 60 s U = 5 run
-  // complete with it (docs/ACCURACY.md §6, docs/HARDENING.md).
-  double relax_velocity = 0.8;     // [-] SIMPLE under-relaxation of velocity
-  double relax_pressure = 0.8;     // [-] SIMPLE under-relaxation of pressure
+  // 1 / 1 with one Jacobi momentum update per outer iteration by default: 5.8 SIMPLE iterations
+  // per step in the developed U = 5 riser, against 7.3 with 0.8 / 0.8 (Gauss-Seidel, the default
+  // until the performance work of issue 5) and 26 with Patankar's 0.7 / 0.3; the 20 s U = 4 run
+  // (the densest case) completes with it, 0 non-converged steps (docs/PERFORMANCE.md,
+  // docs/ACCURACY.md §6). With the explicit drag reaction it diverged at U = 4 (0.8 / 0.8).
+  // The stress runs at 10x and 80x the paper's dt also complete with it; Patankar's pair remains
+  // the robust fallback if a scene at CFL >> 1 does not converge.
+  double relax_velocity = 1.0;     // [-] SIMPLE under-relaxation of velocity
+  double relax_pressure = 1.0;     // [-] SIMPLE under-relaxation of pressure
+  MomentumSolver momentum_solver = MomentumSolver::Jacobi;  // one Jacobi update per outer iteration
   double mu() const { return density * kinematic_viscosity; }  // [Pa s]
 };
 

@@ -335,14 +335,18 @@ TEST(StressLargeDt, RiserAt100xIsRefusedBeforeStep0) {
 }
 
 // (b) 80x the paper's dt (dt = 0.04 s, just inside the inlet bound) with the paper's explicit drag
-// reaction: the riser is accepted, and the gas solve blows up within a few steps (the gas moves 10
-// cells per step). That is loud (Status::Failed, FILE.h5.failed) and must not be silent; the
-// message must name the step like every other run failure (issue 4: "the run stops with the step,
-// the cell ... named"). With the implicit reaction (the default) the same run completes; like 10x
-// (above), its accuracy is not established (docs/ACCURACY.md §3).
+// reaction and SIMPLE with Gauss-Seidel momentum sweeps at relaxation 0.8 / 0.8: the riser is
+// accepted, and the gas solve blows up in the first step (the gas moves 10 cells per step). That
+// is loud (Status::Failed, FILE.h5.failed) and must not be silent; the message must name the step
+// like every other run failure (issue 4: "the run stops with the step, the cell ... named"). The
+// solver is pinned because this test is about the failure path: with the defaults (one Jacobi
+// update per outer iteration, relaxation 1 / 1) SIMPLE survives this case and the 25 steps
+// complete, as they do with the implicit reaction; like 10x (above), their accuracy is not
+// established (docs/ACCURACY.md §3).
 TEST(StressLargeDt, RiserAt80xFailsLoudlyNamingTheStep) {
   TempDir dir;
-  Scene s = scene("paper", {"run.t_end=1.0", "output.field_interval=0", "numerics.dt=0.04", "gas.drag_coupling=\"explicit\""});
+  Scene s = scene("paper", {"run.t_end=1.0", "output.field_interval=0", "numerics.dt=0.04", "gas.drag_coupling=\"explicit\"",
+                            "gas.momentum_solver=\"gauss_seidel\"", "gas.relax_velocity=0.8", "gas.relax_pressure=0.8"});
   RunResult r = runRaw(dir, "r80.h5", s, 3);
   std::printf("riser at 80x dt: status %d, message: %s\n", static_cast<int>(r.status), r.message.c_str());
   ASSERT_EQ(r.status, RunResult::Status::Failed) << "ran to the end at 80x the paper's dt";
