@@ -69,6 +69,8 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <bit>
+#include <cstdint>
 #include <sstream>
 #include <type_traits>
 
@@ -114,7 +116,9 @@ struct SimpleSolver::Impl {
   std::vector<double> cYfInv, cZfInv;  // their inverses (0 where C_f = 0), for the staleness test
   std::vector<double> mass;      // cell imbalance m_c [m^2/s]
   std::vector<double> massBase;  // its storage term (eps_new - eps_old) dy dz / dt, fixed over a step
-  std::vector<double> cellWork, faceWorkY, faceWorkZ;  // per-cell / per-face residuals before the scan
+  // per-cell / per-face residuals of the last evaluation and their maxima, for the worst cell
+  std::vector<double> cellWork, faceWorkY, faceWorkZ;
+  double cellMax = 0, faceMax = 0;
 
   SpMat A;
   std::vector<int> posDiag, posY1, posY2, posZ1, posZ2;  // value slots in A
@@ -145,8 +149,11 @@ struct SimpleSolver::Impl {
                std::vector<double>& ez) const;
   void prepareStep(const GasState& s, const std::vector<double>& epsNew, double dt);
   void buildCoefficients(const GasState& s, double dt, double alpha_u);
-  double continuity(const GasState& s, int& worst);
-  double momentumResidualAndRhs(const GasState& s, double alpha_u, bool jacobi, int& worst);
+  double continuity(const GasState& s);
+  double momentumResidualAndRhs(const GasState& s, double alpha_u, bool jacobi);
+  int worstContinuityCell() const;
+  int worstMomentumCell() const;
+  double stale = 0;  // largest relative change of a C_f since the factorization (buildCoefficients)
   void sweepMomentum(GasState& s, int sweeps);
   void takeJacobiUpdate(GasState& s) const;
   void assembleAndFactor();
@@ -164,9 +171,9 @@ SimpleSolver::Impl::Impl(const GasGrid& g, const SimpleSettings& s)
       U(s.superficial_velocity),
       closed(s.boundaries == SimpleSettings::Boundaries::ClosedBox),
       mom_tol(s.momentum_tolerance > 0 ? s.momentum_tolerance : s.tolerance) {
-  for (auto* v : {&epsY, &accY, &dragY, &uyOld, &uyIt, &yP, &yW, &yE, &yS, &yN, &yB, &yR, &yA, &dY, &cY, &cYf, &faceWorkY})
+  for (auto* v : {&epsY, &accY, &dragY, &uyOld, &uyIt, &yP, &yW, &yE, &yS, &yN, &yB, &yR, &yA, &dY, &cY, &cYf, &cYfInv, &faceWorkY})
     v->assign(nfy, 0.0);
-  for (auto* v : {&epsZ, &accZ, &dragZ, &uzOld, &uzIt, &zP, &zW, &zE, &zS, &zN, &zB, &zR, &zA, &dZ, &cZ, &cZf, &faceWorkZ})
+  for (auto* v : {&epsZ, &accZ, &dragZ, &uzOld, &uzIt, &zP, &zW, &zE, &zS, &zN, &zB, &zR, &zA, &dZ, &cZ, &cZf, &cZfInv, &faceWorkZ})
     v->assign(nfz, 0.0);
   for (auto* v : {&mass, &massBase, &cellWork}) v->assign(nc, 0.0);
   rhs.assign(nc, 0.0);
@@ -252,6 +259,23 @@ void SimpleSolver::Impl::prepareStep(const GasState& s, const std::vector<double
 // nonzero term). The largest residual and its cell are found afterwards by a scalar scan in the
 // original face order.
 namespace {
+//! Largest of non-negative doubles (or NaN) by their bit patterns, which order like the values
+//! for +0 .. +inf and put a (positive) NaN above +inf: a max that the compiler vectorises (a
+//! floating-point max is not, without fast-math) and that cannot lose a NaN.
+inline std::int64_t bitsOf(double x) { return std::bit_cast<std::int64_t>(x); }
+inline std::int64_t maxBits(std::int64_t m, double x) {
+  const std::int64_t b = bitsOf(x);
+  return b > m ? b : m;
+}
+//! First index in r[0..n) holding exactly the value whose bits are `bits`, or -1.
+inline int findBits(const double* r, int n, std::int64_t bits) {
+  for (int i = 0; i < n; ++i)
+    if (bitsOf(r[i]) == bits) return i;
+  return -1;
+}
+}  // namespace
+
+namespace {
 using Yes = std::true_type;
 using No = std::false_type;
 }  // namespace
@@ -262,6 +286,7 @@ using No = std::false_type;
   const double dScaleY = alpha_u / (rho * dy);
   const double* uy = s.uy.data();
   const double* uz = s.uz.data();
+  std::int64_t st = 0;  // staleness of the factor, as bits (maxBits)
   // uy on interior y-faces j = 1..ny-1 of row k; the advecting u_z is the mean of the four
   // nearest z-faces
   auto rowY = [&, idt, idy, idz, dScaleY, alpha_u](int k, auto first, auto last) __attribute__((always_inline)) {
@@ -280,6 +305,8 @@ using No = std::false_type;
     double* __restrict pA = yA.data() + o;
     double* __restrict pD = dY.data() + o;
     double* __restrict pC = cY.data() + o;
+    const double* __restrict cf = cYf.data() + o;
+    const double* __restrict ci = cYfInv.data() + o;
     const double extraScale = closed ? 0.0 : 2.0;  // inlet: uy = 0 on the boundary, dz/2 below
 #pragma GCC ivdep
     for (int j = 1; j < ny; ++j) {
@@ -313,6 +340,8 @@ using No = std::false_type;
       pD[j] = d;
       pC[j] = ey[j] * d * dz;
     }
+    // (faces with C_f = 0 at the factorization have a zero inverse: they do not count)
+    for (int j = 1; j < ny; ++j) st = maxBits(st, std::abs(pC[j] - cf[j]) * ci[j]);
   };
   rowY(0, Yes{}, No{});
   for (int k = 1; k < nz - 1; ++k) rowY(k, No{}, No{});
@@ -338,6 +367,8 @@ using No = std::false_type;
     double* __restrict pA = zA.data() + o;
     double* __restrict pD = dZ.data() + o;
     double* __restrict pC = cZ.data() + o;
+    const double* __restrict cf = cZf.data() + o;
+    const double* __restrict ci = cZfInv.data() + o;
     const double dScaleZ = outlet ? dScaleZout : dScaleZin;
     auto face = [&](int j, auto wallW, auto wallE) __attribute__((always_inline)) {
       const double w = w0[j];
@@ -384,6 +415,7 @@ using No = std::false_type;
 #pragma GCC ivdep
     for (int j = 1; j < ny - 1; ++j) face(j, No{}, No{});
     face(ny - 1, No{}, Yes{});
+    for (int j = 0; j < ny; ++j) st = maxBits(st, std::abs(pC[j] - cf[j]) * ci[j]);
   };
   for (int k = 1; k <= kmax; ++k) {
     if (k < nz)
@@ -391,21 +423,11 @@ using No = std::false_type;
     else
       rowZ(k, Yes{});
   }
+  stale = factored ? std::bit_cast<double>(st) : 0.0;
 }
 
-namespace {
-//! The first index of the largest of r[0..n) if it exceeds rmax (or is NaN), in the order of the
-//! original loops: rmax and worst carry over from one call to the next.
-inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0) {
-  for (int i = 0; i < n; ++i)
-    if (!(r[i] <= rmax)) {  // also catches NaN
-      rmax = r[i];
-      worst = index0 + i;
-    }
-}
-}  // namespace
 
-[[gnu::target_clones("avx2", "default")]] double SimpleSolver::Impl::continuity(const GasState& s, int& worst) {
+[[gnu::target_clones("avx2", "default")]] double SimpleSolver::Impl::continuity(const GasState& s) {
   const double* __restrict uy = s.uy.data();
   const double* __restrict uz = s.uz.data();
   const double* __restrict ey = epsY.data();
@@ -413,6 +435,7 @@ inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0
   const double* __restrict mb = massBase.data();
   double* __restrict m = mass.data();
   double* __restrict r = cellWork.data();
+  std::int64_t mx = 0;
   for (int k = 0; k < nz; ++k) {
     const int c0 = k * ny, y0 = k * (ny + 1), zb = k * ny, zt = (k + 1) * ny;
 #pragma GCC ivdep
@@ -422,16 +445,31 @@ inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0
       m[c0 + j] = v;
       r[c0 + j] = std::abs(v);
     }
+    for (int j = 0; j < ny; ++j) mx = maxBits(mx, r[c0 + j]);
   }
-  double rmax = -1;
-  worst = -1;
-  scanMax(r, nc, rmax, worst, 0);
-  return rmax / (U * dy);
+  cellMax = std::bit_cast<double>(mx);
+  return cellMax / (U * dy);
+}
+
+int SimpleSolver::Impl::worstContinuityCell() const { return findBits(cellWork.data(), nc, bitsOf(cellMax)); }
+
+int SimpleSolver::Impl::worstMomentumCell() const {
+  // in the order of the residual: uy faces (the cell beside it), then uz faces
+  const std::int64_t b = bitsOf(faceMax);
+  for (int k = 0; k < nz; ++k) {
+    const int j = findBits(faceWorkY.data() + fy(1, k), ny - 1, b);
+    if (j >= 0) return cell(std::min(j + 1, ny - 1), k);
+  }
+  const int kmax = closed ? nz - 1 : nz;
+  for (int k = 1; k <= kmax; ++k) {
+    const int j = findBits(faceWorkZ.data() + fz(0, k), ny, b);
+    if (j >= 0) return cell(j, std::min(k, nz - 1));
+  }
+  return -1;
 }
 
 [[gnu::target_clones("avx2", "default")]] double SimpleSolver::Impl::momentumResidualAndRhs(const GasState& s,
-                                                                                           double alpha_u, bool jacobi,
-                                                                                           int& worst) {
+                                                                                           double alpha_u, bool jacobi) {
   // The momentum residual (Simple.hpp) and, from the same neighbour sums and pressure gradients,
   // in uyIt / uzIt either the right-hand sides of the under-relaxed systems that the Gauss-Seidel
   // sweeps solve, (a_P/alpha) u = sum a_nb u_nb + rhs, or (jacobi) the Jacobi update itself,
@@ -441,8 +479,9 @@ inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0
   const double* __restrict uz = s.uz.data();
   const double* __restrict p = s.p.data();
   const int sy = ny + 1;
-  const double rdy = rho * dy, rdz = rho * dz, rdzOut = rho * 0.5 * dz;
-  auto rowY = [&, keep, rdy](int k, auto first, auto last) __attribute__((always_inline)) {
+  const double irdy = 1.0 / (rho * dy), irdz = 1.0 / (rho * dz), irdzOut = 1.0 / (rho * 0.5 * dz);
+  std::int64_t mx = 0;
+  auto rowY = [&, keep, irdy](int k, auto first, auto last, auto jac) __attribute__((always_inline)) {
     const int o = k * sy;
     const double* __restrict u = uy + o;
     const double* __restrict pc = p + k * ny;
@@ -456,17 +495,18 @@ inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0
       double nb = cW[j] * u[j - 1] + cE[j] * u[j + 1];
       if constexpr (!decltype(first)::value) nb += cS[j] * u[j - sy];
       if constexpr (!decltype(last)::value) nb += cN[j] * u[j + sy];
-      const double gp = (pc[j] - pc[j - 1]) / rdy;
+      const double gp = (pc[j] - pc[j - 1]) * irdy;
       rr[j] = std::abs(cP[j] * u[j] - nb - cB[j] + gp) * cR[j];
       const double b = cB[j] - gp + keep * cP[j] * u[j];
-      rhs[j] = jacobi ? (nb + b) * cA[j] : b;
+      if constexpr (decltype(jac)::value)
+        rhs[j] = (nb + b) * cA[j];
+      else
+        rhs[j] = b;
     }
+    for (int j = 1; j < ny; ++j) mx = maxBits(mx, rr[j]);
   };
-  rowY(0, Yes{}, No{});
-  for (int k = 1; k < nz - 1; ++k) rowY(k, No{}, No{});
-  rowY(nz - 1, No{}, Yes{});
   const int kmax = closed ? nz - 1 : nz;
-  auto rowZ = [&, keep, rdz, rdzOut](int k, auto outlet) __attribute__((always_inline)) {
+  auto rowZ = [&, keep, irdz, irdzOut](int k, auto outlet, auto jac) __attribute__((always_inline)) {
     const int o = k * ny;
     const double* __restrict u = uz + o;
     const double* __restrict pc = p + k * ny;
@@ -482,39 +522,39 @@ inline void scanMax(const double* r, int n, double& rmax, int& worst, int index0
       if constexpr (!decltype(outlet)::value) nb += cN[j] * u[j + ny];
       double gp;
       if constexpr (!decltype(outlet)::value)
-        gp = (pc[j] - pc[j - ny]) / rdz;
+        gp = (pc[j] - pc[j - ny]) * irdz;
       else
-        gp = (0.0 - pc[j - ny]) / rdzOut;  // p = 0 on the outlet face, dz/2 above the last centre
+        gp = (0.0 - pc[j - ny]) * irdzOut;  // p = 0 on the outlet face, dz/2 above the last centre
       rr[j] = std::abs(cP[j] * u[j] - nb - cB[j] + gp) * cR[j];
       const double b = cB[j] - gp + keep * cP[j] * u[j];
-      rhs[j] = jacobi ? (nb + b) * cA[j] : b;
+      if constexpr (decltype(jac)::value)
+        rhs[j] = (nb + b) * cA[j];
+      else
+        rhs[j] = b;
     };
     face(0, Yes{}, No{});
 #pragma GCC ivdep
     for (int j = 1; j < ny - 1; ++j) face(j, No{}, No{});
     face(ny - 1, No{}, Yes{});
+    for (int j = 0; j < ny; ++j) mx = maxBits(mx, rr[j]);
   };
-  for (int k = 1; k <= kmax; ++k) {
-    if (k < nz)
-      rowZ(k, No{});
-    else
-      rowZ(k, Yes{});
-  }
-  // worst face, in the original order: uy faces (cell beside it), then uz faces
-  double rmax = -1;
-  worst = -1;
-  for (int k = 0; k < nz; ++k) {
-    int w = -1;
-    scanMax(faceWorkY.data() + fy(1, k), ny - 1, rmax, w, 1);
-    if (w >= 0) worst = cell(std::min(w, ny - 1), k);
-  }
-  for (int k = 1; k <= kmax; ++k) {
-    int w = -1;
-    scanMax(faceWorkZ.data() + fz(0, k), ny, rmax, w, 0);
-    if (w >= 0) worst = cell(w, std::min(k, nz - 1));
-  }
-  if (rmax < 0) rmax = 0;  // no momentum unknowns (cannot happen for ny, nz >= 2)
-  return rmax / U;
+  auto rows = [&](auto jac) __attribute__((always_inline)) {
+    rowY(0, Yes{}, No{}, jac);
+    for (int k = 1; k < nz - 1; ++k) rowY(k, No{}, No{}, jac);
+    rowY(nz - 1, No{}, Yes{}, jac);
+    for (int k = 1; k <= kmax; ++k) {
+      if (k < nz)
+        rowZ(k, No{}, jac);
+      else
+        rowZ(k, Yes{}, jac);
+    }
+  };
+  if (jacobi)
+    rows(Yes{});
+  else
+    rows(No{});
+  faceMax = std::bit_cast<double>(mx);
+  return faceMax / U;
 }
 
 void SimpleSolver::Impl::takeJacobiUpdate(GasState& s) const {
@@ -762,19 +802,16 @@ SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
   double lastCombined = 0;
   for (int it = 0;; ++it) {
     m.buildCoefficients(s, dt, au);
-    int wc = -1, wm = -1;
-    const double rc = m.continuity(s, wc);
+    const double rc = m.continuity(s);
     const bool jacobi = set_.momentum_solver == SimpleSettings::MomentumSolver::Jacobi;
-    const double rm = m.momentumResidualAndRhs(s, au, jacobi, wm);
+    const double rm = m.momentumResidualAndRhs(s, au, jacobi);
     rep.iterations = it;
     rep.residual = rc;
-    rep.worst_cell = wc;
     rep.momentum_residual = rm;
-    rep.momentum_worst_cell = wm;
     if (!std::isfinite(rc) || !std::isfinite(rm)) {
       std::ostringstream os;
       os << "gas: non-finite residual after " << it << " SIMPLE iterations (continuity worst cell "
-         << wc << ", momentum worst cell " << wm << ")";
+         << m.worstContinuityCell() << ", momentum worst cell " << m.worstMomentumCell() << ")";
       throw SolverError(os.str());
     }
     if (rc <= set_.tolerance && rm <= m.mom_tol) {
@@ -792,16 +829,10 @@ SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
     else
       m.sweepMomentum(s, set_.momentum_sweeps);
     // d_f and C_f stay those built from the start-of-iteration velocities
-    int dummy;
-    m.continuity(s, dummy);  // m.mass <- imbalance of u*
+    m.continuity(s);  // m.mass <- imbalance of u*
 
     // Staleness of the factor: largest relative change of a correction coefficient.
-    double stale = 0;
-    if (m.factored) {
-      // (faces with C_f = 0 at the factorization have a zero inverse: they do not count)
-      for (int f = 0; f < m.nfy; ++f) stale = std::max(stale, std::abs(m.cY[f] - m.cYf[f]) * m.cYfInv[f]);
-      for (int f = 0; f < m.nfz; ++f) stale = std::max(stale, std::abs(m.cZ[f] - m.cZf[f]) * m.cZfInv[f]);
-    }
+    const double stale = m.stale;
     const double rtol = set_.refactor_tolerance;
     const bool refactor = !m.factored || stale > rtol || (stalled && stale > 0.125 * rtol);
     if (refactor) {
@@ -829,6 +860,9 @@ SimpleReport SimpleSolver::step(GasState& s, const std::vector<double>& epsNew,
       }
     for (int c = 0; c < nc; ++c) s.p[c] += ap * pc[c];
   }
+  // the worst cells of the residuals at exit (the last evaluation: both maxima are of the state returned)
+  rep.worst_cell = m.worstContinuityCell();
+  rep.momentum_worst_cell = m.worstMomentumCell();
   if (!rep.converged)
     rep.failing_cell = rep.residual / set_.tolerance >= rep.momentum_residual / m.mom_tol
                            ? rep.worst_cell
