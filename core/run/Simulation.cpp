@@ -1,6 +1,7 @@
 #include "core/run/Simulation.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <array>
 #include <ctime>
 #include <cmath>
@@ -741,17 +742,25 @@ namespace {
 }
 }  // namespace
 
-double Simulation::relativeSpeedBound(int o, int N) const {
+[[gnu::target_clones("avx2", "default")]] double Simulation::relativeSpeedBound(int o, int N) const {
   // Upper bound of |g_ij| over a cell: twice the largest speed about the cell mean.
   double mean[3] = {0, 0, 0};
   for (int q = 0; q < N; ++q) mean[0] += p_.vx[o + q], mean[1] += p_.vy[o + q], mean[2] += p_.vz[o + q];
   for (double& x : mean) x /= N;
-  double c2max = 0;
+  // The largest c^2 as the largest bit pattern (non-negative doubles order like their bits), so
+  // that the loop vectorises: the same value as a floating-point max; a NaN is skipped as
+  // std::max(c2max, NaN) would skip it.
+  const double* __restrict vx = p_.vx.data() + o;
+  const double* __restrict vy = p_.vy.data() + o;
+  const double* __restrict vz = p_.vz.data() + o;
+  std::int64_t c2bits = 0;
   for (int q = 0; q < N; ++q) {
-    double ax = p_.vx[o + q] - mean[0], ay = p_.vy[o + q] - mean[1], az = p_.vz[o + q] - mean[2];
-    c2max = std::max(c2max, ax * ax + ay * ay + az * az);
+    const double ax = vx[q] - mean[0], ay = vy[q] - mean[1], az = vz[q] - mean[2];
+    const double c2 = ax * ax + ay * ay + az * az;
+    const std::int64_t b = c2 == c2 ? std::bit_cast<std::int64_t>(c2) : 0;
+    c2bits = b > c2bits ? b : c2bits;
   }
-  return 2.0 * std::sqrt(c2max);
+  return 2.0 * std::sqrt(std::bit_cast<double>(c2bits));
 }
 
 void Simulation::collideNanbu() {
