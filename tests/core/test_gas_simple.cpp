@@ -477,6 +477,60 @@ TEST(GasSimple, RiserStepTiming) {
   }
 }
 
+// Reference: Simple.cpp / Patankar: the inner momentum solver only produces u* for the outer
+// iteration, so the converged step cannot depend on it. One step of the developed synthetic
+// riser flow (shot noise, as in RiserStepTiming) from the same state, with one Jacobi update per
+// outer iteration and with symmetric Gauss-Seidel sweeps, at relaxation 1 / 1 and 0.7 / 0.3:
+// the four results agree to the size of the tolerance, and each satisfies the discrete
+// continuity equation within it. Bound: both states have scaled residuals <= tol = 1e-6 (a
+// velocity change of tol U that the momentum equations still ask for), so they may differ by a
+// small multiple of tol U; 10 tol U is asserted.
+TEST(GasSimple, JacobiAndGaussSeidelGiveTheSameStep) {
+  const GasGrid g;
+  SimpleSettings warmSet;
+  SimpleSolver warm(g, warmSet);
+  GasState s0;
+  warm.initialise(s0);
+  RiserLoad load(g);
+  CellFields gas;
+  warm.cellFields(s0, gas);
+  load.at(0, true, gas);
+  s0.eps = load.eps;
+  const double dt = 5e-4;
+  for (int n = 1; n <= 100; ++n) {
+    warm.cellFields(s0, gas);
+    load.at(n * dt, true, gas);
+    ASSERT_TRUE(warm.step(s0, load.eps, load.fy, load.fz, dt).converged) << "warm-up " << n;
+  }
+  warm.cellFields(s0, gas);
+  load.at(101 * dt, true, gas);
+  using MS = SimpleSettings::MomentumSolver;
+  std::vector<GasState> out;
+  for (const double relax : {1.0, 0.7})
+    for (const MS ms : {MS::Jacobi, MS::GaussSeidel}) {
+      SimpleSettings set;
+      set.relax_velocity = relax;
+      set.relax_pressure = relax == 1.0 ? 1.0 : 0.3;
+      set.momentum_solver = ms;
+      SimpleSolver solver(g, set);
+      GasState s = s0;
+      const SimpleReport r = solver.step(s, load.eps, load.fy, load.fz, dt);
+      ASSERT_TRUE(r.converged) << "relax " << relax << " solver " << int(ms);
+      EXPECT_LE(continuityResidual(solver, s, s0.eps, dt, set.superficial_velocity), set.tolerance);
+      std::printf("[inner solver] relax %.1f/%.1f, %s: %d iterations\n", set.relax_velocity, set.relax_pressure,
+                  ms == MS::Jacobi ? "jacobi" : "gauss_seidel", r.iterations);
+      out.push_back(s);
+    }
+  const double U = warmSet.superficial_velocity, tol = warmSet.tolerance;
+  for (std::size_t a = 1; a < out.size(); ++a) {
+    double du = 0;
+    for (std::size_t f = 0; f < out[0].uy.size(); ++f) du = std::max(du, std::abs(out[a].uy[f] - out[0].uy[f]));
+    for (std::size_t f = 0; f < out[0].uz.size(); ++f) du = std::max(du, std::abs(out[a].uz[f] - out[0].uz[f]));
+    std::printf("[inner solver] result %zu vs jacobi 1/1: max |du| = %.3e U\n", a, du / U);
+    EXPECT_LE(du, 10 * tol * U) << "result " << a;
+  }
+}
+
 // Reference: VERIFICATION.md "Gas phase": a non-converged step is reported, never passed
 // silently. A dense blob appears at once in a plug flow (hard: the gas must be pushed out of it
 // within one step) and the iteration limit is 2.
