@@ -10,6 +10,9 @@
 
 namespace riser {
 
+// The stream is part of every counter, so the numbers are fixed: Geometry = 2 is reserved (the
+// Nanbu contact geometry now comes from words 2-3 of the candidate block; renumbering the others
+// would change every realization).
 enum class Stream : std::uint32_t { Inject = 0, Candidate = 1, Geometry = 2, Initial = 3, NtcPair = 4, NtcGeometry = 5 };
 
 class CounterRng {
