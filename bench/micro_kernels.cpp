@@ -1,11 +1,14 @@
-// Google Benchmark micro-benchmarks of the per-particle kernels (issue 5). Not in the default
+// Google Benchmark micro-benchmarks of the per-particle kernels and of one SIMPLE step (issue 5). Not in the default
 // suite: build/bin/riser_micro_bench.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 #include <random>
 #include <vector>
 
+#include "core/gas/Simple.hpp"
 #include "core/particles/Rng.hpp"
 #include "core/physics/Collision.hpp"
 #include "core/physics/Drag.hpp"
@@ -89,5 +92,62 @@ static void BM_PhiloxBatch(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * n);
 }
 BENCHMARK(BM_PhiloxBatch);
+
+// One SIMPLE gas step on the riser grid (20 x 100, dt 5e-4, U = 5) with the scene's defaults
+// (relaxation 1 / 1, one Jacobi update; Arg 1: Gauss-Seidel at 0.8 / 0.8, the old defaults), in
+// a synthetic developed load: a dense blob rising through a dilute suspension, with cell noise
+// of the size of the DSMC's (4e-4 in eps per step), the particles' drag as the force and its
+// derivative for the implicit reaction. Warmed up for 200 steps; reports the SIMPLE iterations.
+static void BM_SimpleStep(benchmark::State& st) {
+  using namespace riser::gas;
+  const GasGrid g;
+  SimpleSettings set;
+  set.superficial_velocity = 5;
+  if (st.range(0) == 0) {
+    set.relax_velocity = set.relax_pressure = 1.0;
+    set.momentum_solver = SimpleSettings::MomentumSolver::Jacobi;
+  } else {
+    set.relax_velocity = set.relax_pressure = 0.8;
+    set.momentum_solver = SimpleSettings::MomentumSolver::GaussSeidel;
+  }
+  SimpleSolver solver(g, set);
+  GasState s;
+  solver.initialise(s);
+  CellFields f;
+  std::vector<double> eps(g.cells()), fy(g.cells()), fz(g.cells()), B(g.cells()), noise(g.cells(), 0.0);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double dt = 5e-4, rhoP = 2620, grav = 9.81, vt = 3.83, vp = 1.0;
+  long n = 0;
+  auto load = [&] {
+    const double t = n * dt, y0 = 0.04 + 0.02 * std::sin(4 * std::numbers::pi * t), z0 = 0.4 + std::fmod(t, 1.2);
+    solver.cellFields(s, f);
+    for (int k = 0; k < g.nz; ++k)
+      for (int j = 0; j < g.ny; ++j) {
+        const int c = k * g.ny + j;
+        const double y = (j + 0.5) * g.dy, z = (k + 0.5) * g.dz;
+        const double r2 = std::pow((y - y0) / 0.015, 2) + std::pow((z - z0) / 0.1, 2);
+        noise[c] = 0.945 * noise[c] + 0.327 * 1.2e-3 * normal(rng);
+        eps[c] = std::clamp(0.97 - 0.01 * z - 0.12 * std::exp(-r2) + noise[c], 0.4, 1.0);
+        B[c] = (1 - eps[c]) * rhoP * grav / vt;
+        fz[c] = -B[c] * (f.uz[c] - vp);
+        fy[c] = -B[c] * f.uy[c];
+      }
+    ++n;
+  };
+  for (int w = 0; w < 200; ++w) {
+    load();
+    solver.step(s, eps, fy, fz, dt, &B);
+  }
+  long iterations = 0;
+  for (auto _ : st) {
+    st.PauseTiming();
+    load();
+    st.ResumeTiming();
+    iterations += solver.step(s, eps, fy, fz, dt, &B).iterations;
+  }
+  st.counters["SIMPLE_it"] = benchmark::Counter(double(iterations) / double(st.iterations()));
+}
+BENCHMARK(BM_SimpleStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();
