@@ -74,6 +74,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "core/util/Clones.hpp"
 #include "core/util/Errors.hpp"
 
 namespace riser::gas {
@@ -280,7 +281,7 @@ using Yes = std::true_type;
 using No = std::false_type;
 }  // namespace
 
-[[gnu::target_clones("avx2", "default")]] void SimpleSolver::Impl::buildCoefficients(const GasState& s, double dt,
+RISER_AVX2_CLONES void SimpleSolver::Impl::buildCoefficients(const GasState& s, double dt,
                                                                                      double alpha_u) {
   const double idt = 1.0 / dt, idy = 1.0 / dy, idz = 1.0 / dz;
   const double dScaleY = alpha_u / (rho * dy);
@@ -427,7 +428,7 @@ using No = std::false_type;
 }
 
 
-[[gnu::target_clones("avx2", "default")]] double SimpleSolver::Impl::continuity(const GasState& s) {
+RISER_AVX2_CLONES double SimpleSolver::Impl::continuity(const GasState& s) {
   const double* __restrict uy = s.uy.data();
   const double* __restrict uz = s.uz.data();
   const double* __restrict ey = epsY.data();
@@ -468,7 +469,7 @@ int SimpleSolver::Impl::worstMomentumCell() const {
   return -1;
 }
 
-[[gnu::target_clones("avx2", "default")]] double SimpleSolver::Impl::momentumResidualAndRhs(const GasState& s,
+RISER_AVX2_CLONES double SimpleSolver::Impl::momentumResidualAndRhs(const GasState& s,
                                                                                            double alpha_u, bool jacobi) {
   // The momentum residual (Simple.hpp) and, from the same neighbour sums and pressure gradients,
   // in uyIt / uzIt either the right-hand sides of the under-relaxed systems that the Gauss-Seidel
@@ -656,7 +657,7 @@ void SimpleSolver::Impl::assembleAndFactor() {
   factored = true;
 }
 
-[[gnu::target_clones("avx2", "default")]] void SimpleSolver::Impl::solveBand(const std::vector<double>& b, double* w) {
+RISER_AVX2_CLONES void SimpleSolver::Impl::solveBand(const std::vector<double>& b, double* w) {
   // L L^T x = b on the band: w[band + i] holds b_i, then y_i, then x_i; w[0 .. band) stay zero so
   // that every row has exactly `band` terms. Forward: y_i = (b_i - sum_t L_i,t y) / L_ii, the
   // terms before the last as four partial sums (fixed order: deterministic), then the last one,

@@ -12,6 +12,7 @@
 
 #include "core/gas/Weighting.hpp"
 #include "core/physics/Collision.hpp"
+#include "core/util/Clones.hpp"
 #include "core/util/CpuTime.hpp"
 #include "core/physics/CvodeIntegrator.hpp"
 #include "core/physics/Drag.hpp"
@@ -362,7 +363,7 @@ void cvodeRhs(const double* y, double* ydot, void* ctx) {
 // particles per instruction instead of two. Without FMA contraction (CMakeLists.txt) both
 // versions give the same bits.
 template <unsigned M, Integrator Int>
-[[gnu::target_clones("avx2", "default")]] void moveKernel(MoveContext& cx) {
+RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
   // A local copy of the constants and restrict-qualified array views: stores to the particle
   // arrays cannot alias them, so the compiler keeps them (and the run's constant factors of
   // the force laws) in registers instead of reloading and recomputing them per particle.
@@ -723,7 +724,7 @@ namespace {
 // returns the number of P_ik > 1/N. No branch and no dependence between particles: the compiler
 // vectorises it (AVX2 clone: the partner's velocity by a gather). The same arithmetic as one
 // particle at a time, so the same decisions.
-[[gnu::target_clones("avx2", "default")]] std::int64_t nanbuScreen(
+RISER_AVX2_CLONES std::int64_t nanbuScreen(
     int N, double invN, double baseSub, const std::uint32_t* __restrict w0, const std::uint32_t* __restrict w1,
     const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
     std::int32_t* __restrict partner, std::uint8_t* __restrict hit) {
@@ -742,7 +743,7 @@ namespace {
 }
 }  // namespace
 
-[[gnu::target_clones("avx2", "default")]] double Simulation::relativeSpeedBound(int o, int N) const {
+RISER_AVX2_CLONES double Simulation::relativeSpeedBound(int o, int N) const {
   // Upper bound of |g_ij| over a cell: twice the largest speed about the cell mean.
   double mean[3] = {0, 0, 0};
   for (int q = 0; q < N; ++q) mean[0] += p_.vx[o + q], mean[1] += p_.vy[o + q], mean[2] += p_.vz[o + q];
