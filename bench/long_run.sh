@@ -7,8 +7,8 @@
 # the particle count explains). Prints the floored and sub-cycled shares of cell-steps.
 # Not part of the default test suite (tens of minutes).
 #   usage: bench/long_run.sh [RISER] [U] [T_END] [OUT_DIR] [SEED] [extra --set k=v ...]
-#   e.g.   bench/long_run.sh build/bin/riser 5 60 results/long          (issue 8, ~1 h)
-#          bench/long_run.sh build/bin/riser 4 20 results/long          (issue 4, ~20 min)
+#   e.g.   bench/long_run.sh build/bin/riser 5 60 results/long          (issue 8, ~12 min)
+#          bench/long_run.sh build/bin/riser 4 20 results/long          (issue 4, ~3 min)
 set -euo pipefail
 RISER=${1:-build/bin/riser}
 U=${2:-5}
