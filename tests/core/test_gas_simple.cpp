@@ -382,6 +382,20 @@ struct RiserLoad {
       }
   }
 };
+
+//! The developed synthetic riser flow: from the initial state, `steps` converged steps of the
+//! moving load (cell fields refreshed each step, as the coupling does).
+void warmUp(SimpleSolver& solver, GasState& s, RiserLoad& load, CellFields& gas, double dt, int steps) {
+  solver.initialise(s);
+  solver.cellFields(s, gas);
+  load.at(0, true, gas);
+  s.eps = load.eps;
+  for (int n = 1; n <= steps; ++n) {
+    solver.cellFields(s, gas);
+    load.at(n * dt, true, gas);
+    ASSERT_TRUE(solver.step(s, load.eps, load.fy, load.fz, dt).converged) << "warm-up " << n;
+  }
+}
 }  // namespace
 
 // Reference: VERIFICATION.md "Gas phase", mass: the discrete continuity residual after each
@@ -441,18 +455,11 @@ TEST(GasSimple, RiserStepTiming) {
     if (relax > 0) set.relax_velocity = set.relax_pressure = relax;
     SimpleSolver solver(g, set);
     GasState s;
-    solver.initialise(s);
     RiserLoad load(g);
     CellFields gas;
-    solver.cellFields(s, gas);
-    load.at(0, true, gas);
-    s.eps = load.eps;
     const double dt = 5e-4;
-    for (int n = 1; n <= 200; ++n) {
-      solver.cellFields(s, gas);
-      load.at(n * dt, true, gas);
-      ASSERT_TRUE(solver.step(s, load.eps, load.fy, load.fz, dt).converged) << "warm-up " << n;
-    }
+    warmUp(solver, s, load, gas, dt, 200);
+    if (HasFatalFailure()) return;
     const int steps = 1000;
     int iterations = 0, maxIterations = 0, factorizations = 0;
     double seconds = 0, cpu = 0;
@@ -490,18 +497,11 @@ TEST(GasSimple, JacobiAndGaussSeidelGiveTheSameStep) {
   SimpleSettings warmSet;
   SimpleSolver warm(g, warmSet);
   GasState s0;
-  warm.initialise(s0);
   RiserLoad load(g);
   CellFields gas;
-  warm.cellFields(s0, gas);
-  load.at(0, true, gas);
-  s0.eps = load.eps;
   const double dt = 5e-4;
-  for (int n = 1; n <= 100; ++n) {
-    warm.cellFields(s0, gas);
-    load.at(n * dt, true, gas);
-    ASSERT_TRUE(warm.step(s0, load.eps, load.fy, load.fz, dt).converged) << "warm-up " << n;
-  }
+  warmUp(warm, s0, load, gas, dt, 100);
+  if (HasFatalFailure()) return;
   warm.cellFields(s0, gas);
   load.at(101 * dt, true, gas);
   using MS = SimpleSettings::MomentumSolver;
