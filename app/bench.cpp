@@ -1,7 +1,8 @@
-//! `riser bench reference`: the reference throughput benchmark of issue 5. The paper's U = 5 m/s,
-//! W = 80 mm riser in developed flow (from a checkpoint made after the transient; made on first
-//! use), full physics, timed over N steps on one core: particle-steps per second, ns per
-//! particle-step, a breakdown by phase, peak resident memory per particle, and the speed-up of
+//! `riser bench reference`: the reference throughput benchmark (docs/PERFORMANCE.md). The paper's
+//! U = 5 m/s, W = 80 mm riser in developed flow (from a checkpoint made after the transient; made
+//! on first use, by default in the per-user cache under a name keyed by the program version and
+//! the scene hash), full physics, timed over N steps on one core: particle-steps per second, ns
+//! per particle-step, a breakdown by phase, peak resident memory per particle, and the speed-up of
 //! each pruned variant measured in the same run. Last line: `particle-steps/s: <number>`.
 #include "app/bench.hpp"
 
@@ -16,8 +17,10 @@
 #include <vector>
 
 #include "core/run/Runner.hpp"
+#include "core/scene/Scene.hpp"
 #include "core/util/CpuTime.hpp"
 #include "core/util/Errors.hpp"
+#include "core/util/UserCache.hpp"
 
 namespace riser::app {
 
@@ -54,16 +57,19 @@ double peakRssBytes() {
 }  // namespace
 
 int benchMain(int argc, char** argv) {
-  CLI::App app{"Reference throughput benchmark (issue 5); see docs/PERFORMANCE.md", "riser bench"};
-  std::string which = "reference", checkpoint = "build/bench-reference.ckpt";
+  CLI::App app{"Reference throughput benchmark; see docs/PERFORMANCE.md", "riser bench"};
+  std::string which = "reference", checkpoint;
   int steps = 1000;
   double develop = 6.0;
   bool variants = true;
   double baseline = 0;
   app.add_option("which", which, "benchmark name (reference)");
-  app.add_option("--steps", steps, "steps to time (>= 1000 for the recorded figure)");
-  app.add_option("--checkpoint", checkpoint, "developed-flow checkpoint (made if missing)");
-  app.add_option("--develop", develop, "simulated seconds of transient before the checkpoint");
+  app.add_option("--steps", steps, "steps to time (>= 1000 for the recorded figure)")->check(CLI::PositiveNumber);
+  app.add_option("--checkpoint", checkpoint,
+                 "developed-flow checkpoint (made if missing); default: bench-reference-VERSION-SCENEHASH.ckpt in "
+                 "$XDG_CACHE_HOME/riser, else ~/.cache/riser");
+  app.add_option("--develop", develop, "simulated seconds of transient before the checkpoint")
+      ->check(CLI::PositiveNumber);
   app.add_option("--variants", variants, "also time the pruned variants (true|false)");
   app.add_option("--baseline", baseline, "particle-steps/s of the baseline build, for the ratio");
   std::vector<std::string> sets;
@@ -75,17 +81,47 @@ int benchMain(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   if (which != "reference") throw SceneError("riser bench: unknown benchmark '" + which + "'; valid: reference");
+  // The developing run's scene; its hash names the default checkpoint, so a changed default (or
+  // --develop) never reuses a state developed under other settings.
+  Scene develScene = loadScene("paper", {"run.t_end=" + std::to_string(develop), "output.field_interval=0"});
+  if (checkpoint.empty())
+    checkpoint =
+        (ensureUserCacheDir() / benchCheckpointName(programVersion(), sceneHash(develScene.resolved))).string();
   if (!std::filesystem::exists(checkpoint)) {
-    std::printf("making the developed-flow checkpoint: paper scene, %.1f s, seed 1 -> %s\n", develop, checkpoint.c_str());
-    Scene s = loadScene("paper", {"run.t_end=" + std::to_string(develop), "output.field_interval=0"});
+    const std::filesystem::path parent = std::filesystem::path(checkpoint).parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent))
+      throw SceneError("--checkpoint " + checkpoint + ": no such file, and its directory " + parent.string() +
+                       " does not exist to make it in");
+    std::printf("making the developed-flow checkpoint: paper scene, %g s, seed 1 -> %s\n", develop, checkpoint.c_str());
+    std::fflush(stdout);
+    // Developed under a temporary name, renamed when complete: an interrupted or failed run (which
+    // writes its checkpoint too) never leaves a state that a later bench would take as developed.
     RunOptions opt;
     opt.out = checkpoint + ".develop.h5";
-    opt.checkpoint = checkpoint;
+    opt.checkpoint = checkpoint + ".develop.ckpt";
     opt.checkpointAtEnd = true;
-    RunResult r = runScene(s, 1, opt);
-    if (r.status != RunResult::Status::Complete) throw SolverError("riser bench: developing run failed: " + r.message);
+    RunResult r = runScene(develScene, 1, opt);
+    auto cleanUp = [&] {
+      std::error_code ec;
+      for (const std::string& f :
+           {opt.out, opt.out + ".part", opt.out + ".failed", opt.checkpoint, opt.checkpoint + ".tmp"})
+        std::filesystem::remove(f, ec);
+    };
+    if (r.status != RunResult::Status::Complete) {
+      cleanUp();
+      if (r.status == RunResult::Status::Interrupted) {
+        std::fprintf(stderr, "riser bench: interrupted while making the checkpoint; nothing kept\n");
+        return 128 + r.signal;
+      }
+      throw SolverError("riser bench: developing run failed: " + r.message);
+    }
+    std::error_code ec;
+    std::filesystem::rename(opt.checkpoint, checkpoint, ec);
+    if (ec) throw IoError(checkpoint + ": cannot rename the developed checkpoint into place: " + ec.message());
+    cleanUp();  // the developing run's series: not needed once the checkpoint exists
     std::printf("developed in %.1f s wall (%.3g particle-steps/s)\n", r.wallSeconds, r.particleSteps / r.wallSeconds);
   }
+  std::printf("checkpoint: %s\n", checkpoint.c_str());
   std::vector<std::string> refSets = {"run.t_end=1000", "output.field_interval=0"};
   refSets.insert(refSets.end(), sets.begin(), sets.end());
   auto sim = simulationFromCheckpoint(checkpoint, refSets);
