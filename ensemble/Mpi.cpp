@@ -83,7 +83,7 @@ int manager(const Plan& plan, const StudyDir& dir, const PoolOptions& opt, int w
       task = static_cast<int>(todo[next++]);
       states[static_cast<std::size_t>(task)].status = Status::Running;
       ++running;
-      progress.started(running);
+      progress.started(plan.realizations[static_cast<std::size_t>(task)].id, running);
     } else {
       --active;
     }
@@ -92,7 +92,7 @@ int manager(const Plan& plan, const StudyDir& dir, const PoolOptions& opt, int w
   progress.close();
   states = scanAll(plan, dir);
   writeIndex(plan, dir, states);
-  return summarize(plan, dir, states, opt.quiet);
+  return summarize(plan, dir, states, opt.quiet, opt.next);
 }
 
 int worker(const Plan& plan, const StudyDir& dir, const std::string& exe, int rank) {

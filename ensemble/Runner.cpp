@@ -220,13 +220,14 @@ static std::string formatDuration(double s) {
 }
 
 Progress::Progress(std::string name, std::size_t total, std::size_t done_before, std::size_t failed_before,
-                   int parallel, bool quiet)
+                   int parallel, bool quiet, double interval)
     : name_(std::move(name)), total_(total), done_(done_before), failed_(failed_before),
-      parallel_(parallel < 1 ? 1 : parallel), quiet_(quiet), tty_(isatty(2) != 0), t0_(monotonicSeconds()) {}
+      parallel_(parallel < 1 ? 1 : parallel), quiet_(quiet), tty_(isatty(2) != 0), interval_(interval),
+      t0_(monotonicSeconds()), last_(t0_) {}
 
-std::string Progress::line(std::size_t running) const {
-  std::string s = "[" + name_ + "] " + std::to_string(done_) + "/" + std::to_string(total_) + " done, " +
-                  std::to_string(failed_) + " failed, " + std::to_string(running) + " running, elapsed " +
+std::string Progress::counts(std::size_t running) const {
+  std::string s = std::to_string(done_) + "/" + std::to_string(total_) + " done, " + std::to_string(failed_) +
+                  " failed, " + std::to_string(running) + " running, elapsed " +
                   formatDuration(monotonicSeconds() - t0_) + ", left ";
   std::size_t left = total_ - done_ - failed_;
   if (left == 0) return s + "0:00";
@@ -235,40 +236,69 @@ std::string Progress::line(std::size_t running) const {
   return s + "~" + formatDuration(wall_sum_ / done_now_ * static_cast<double>(left) / parallel_);
 }
 
-void Progress::print(std::size_t running, bool force) {
+namespace {
+// Event text goes on one line: a log tail or a message never breaks it.
+std::string oneLine(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+}  // namespace
+
+void Progress::event(const std::string& what, std::size_t running, const std::string& tail) {
+  if (quiet_ || tty_) return;
+  std::fprintf(stderr, "[%s] %s: %s%s\n", name_.c_str(), oneLine(what).c_str(), counts(running).c_str(),
+               oneLine(tail).c_str());
+  std::fflush(stderr);
+  last_ = monotonicSeconds();
+}
+
+void Progress::refresh(std::size_t running, bool force) {
   if (quiet_) return;
   double now = monotonicSeconds();
   if (tty_) {
-    if (!force && now - last_ < 0.5) return;
-    std::fprintf(stderr, "\r%s\033[K", line(running).c_str());
+    if (!force && !dirty_ && now - last_ < 0.5) return;
+    std::fprintf(stderr, "\r[%s] %s\033[K", name_.c_str(), counts(running).c_str());
   } else {
-    if (!force) return;
-    std::fprintf(stderr, "%s\n", line(running).c_str());
+    if (!force && now - last_ < interval_) return;
+    std::fprintf(stderr, "[%s] status: %s\n", name_.c_str(), counts(running).c_str());
   }
   std::fflush(stderr);
+  dirty_ = false;
   last_ = now;
 }
 
-void Progress::started(std::size_t running) { print(running, false); }
-void Progress::tick(std::size_t running) { print(running, false); }
+void Progress::started(const std::string& id, std::size_t running) {
+  dirty_ = true;  // the terminal line is redrawn at the next tick, after every free slot is filled
+  event("started " + id, running);
+}
+
+void Progress::tick(std::size_t running) { refresh(running, false); }
 
 void Progress::finished(const RealizationState& st, const std::string& id, std::size_t running) {
+  dirty_ = true;
   if (st.status == Status::Done) {
     ++done_;
     ++done_now_;
     wall_sum_ += st.wall_time;
+    char wall[32];
+    std::snprintf(wall, sizeof wall, " (%.2f s)", st.wall_time);
+    event("done " + id + wall, running);
   } else {
     ++failed_;
-    if (!quiet_) {
-      if (tty_) std::fprintf(stderr, "\r\033[K");
-      std::fprintf(stderr, "[%s] realization %s failed: %s\n", name_.c_str(), id.c_str(), st.error.c_str());
+    if (!quiet_ && tty_) {
+      std::fprintf(stderr, "\r\033[K[%s] realization %s failed: %s\n", name_.c_str(), id.c_str(), st.error.c_str());
+      std::fflush(stderr);
     }
+    event("failed " + id, running, "; error: " + st.error);
   }
-  print(running, true);
 }
 
-void Progress::close() {
-  if (!quiet_ && tty_) std::fprintf(stderr, "\n");
+void Progress::close(std::size_t running) {
+  if (quiet_ || !tty_) return;
+  refresh(running, true);
+  std::fprintf(stderr, "\n");
+  std::fflush(stderr);
 }
 
 std::vector<std::size_t> todoList(const std::vector<RealizationState>& states, bool retry_failed) {
@@ -278,7 +308,8 @@ std::vector<std::size_t> todoList(const std::vector<RealizationState>& states, b
   return todo;
 }
 
-int summarize(const Plan& plan, const StudyDir& dir, const std::vector<RealizationState>& states, bool quiet) {
+int summarize(const Plan& plan, const StudyDir& dir, const std::vector<RealizationState>& states, bool quiet,
+              const std::string& next) {
   std::size_t done = 0, failed = 0, running = 0, missing = 0;
   for (auto& s : states) {
     if (s.status == Status::Done) ++done;
@@ -296,6 +327,7 @@ int summarize(const Plan& plan, const StudyDir& dir, const std::vector<Realizati
                      plan.realizations[i].seed_index, states[i].error.c_str());
     if (failed > 0) std::fprintf(stderr, "  (log: runs/<id>.log; run again with --retry-failed to retry)\n");
   }
+  if (!quiet && done > 0 && !next.empty()) std::fprintf(stderr, "%s\n", next.c_str());
   return done == states.size() ? 0 : 1;
 }
 
@@ -323,7 +355,7 @@ int runLocal(const Plan& plan, const StudyDir& dir, const PoolOptions& opt, cons
       active.push_back(launch(plan, i, dir, exe));
       states[i].status = Status::Running;
       writeIndex(plan, dir, states);
-      progress.started(active.size());
+      progress.started(plan.realizations[i].id, active.size());
     }
     int ws = 0;
     pid_t w = waitpid(-1, &ws, WNOHANG);
@@ -348,7 +380,7 @@ int runLocal(const Plan& plan, const StudyDir& dir, const PoolOptions& opt, cons
   // Others (make, another runner) may have finished realizations meanwhile: report the files.
   states = scanAll(plan, dir);
   writeIndex(plan, dir, states);
-  return summarize(plan, dir, states, opt.quiet);
+  return summarize(plan, dir, states, opt.quiet, opt.next);
 }
 
 }  // namespace riser::ensemble

@@ -40,30 +40,41 @@ void heartbeat(const StudyDir& dir, Launch& l);
 RealizationState runBlocking(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe,
                              const nlohmann::json& extra = nlohmann::json::object());
 
-//! Live progress line on stderr (\r-refreshed on a terminal, one line per event otherwise).
+//! Progress of a run on stderr (docs/ENSEMBLE.md, "Commands"). On a terminal: one line refreshed in
+//! place (at most twice a second) with done / failed / running / elapsed / time left; a failure is
+//! printed above it. Off a terminal (a pipe, a log file): one newline-terminated line per event,
+//!   [NAME] started ID: D/T done, F failed, R running, elapsed M:SS, left ~M:SS
+//!   [NAME] done ID (W s): ...          [NAME] failed ID: ...; error: TEXT
+//! with the counts as they are just after the event, and a `[NAME] status: ...` line when
+//! `interval` seconds pass without one. Never a carriage return off a terminal.
 class Progress {
  public:
   Progress(std::string name, std::size_t total, std::size_t done_before, std::size_t failed_before, int parallel,
-           bool quiet);
-  void started(std::size_t running);
+           bool quiet, double interval = 60.0);
+  //! Call after the realization started; `running` counts it.
+  void started(const std::string& id, std::size_t running);
+  //! Call after the realization ended; `running` no longer counts it.
   void finished(const RealizationState& st, const std::string& id, std::size_t running);
-  void tick(std::size_t running);  //!< refreshes the terminal line at most twice a second
-  void close();
-  std::string line(std::size_t running) const;
+  void tick(std::size_t running);  //!< refreshes the terminal line, or the periodic line off a terminal
+  void close(std::size_t running = 0);
+  //! The counts: "D/T done, F failed, R running, elapsed M:SS, left ~M:SS".
+  std::string counts(std::size_t running) const;
 
  private:
   std::string name_;
   std::size_t total_, done_, failed_, done_now_ = 0;
   int parallel_;
-  bool quiet_, tty_;
-  double t0_, last_ = 0, wall_sum_ = 0;
-  void print(std::size_t running, bool force);
+  bool quiet_, tty_, dirty_ = false;
+  double interval_, t0_, last_ = 0, wall_sum_ = 0;
+  void event(const std::string& what, std::size_t running, const std::string& tail = "");
+  void refresh(std::size_t running, bool force);
 };
 
 struct PoolOptions {
   int jobs = 1;
   bool retry_failed = false;
   bool quiet = false;
+  std::string next;  //!< what to run next (the analysis), printed after the summary unless quiet
 };
 //! Runs every missing (and, with retry_failed, failed) realization with up to `jobs` children.
 //! Returns 0 when every realization of the study is done, 1 otherwise.
@@ -71,7 +82,9 @@ int runLocal(const Plan& plan, const StudyDir& dir, const PoolOptions& opt, cons
 
 //! Which realizations to run now, from their states (missing, and failed on request).
 std::vector<std::size_t> todoList(const std::vector<RealizationState>& states, bool retry_failed);
-//! Prints the study's closing summary with every failure and its error; returns the exit code.
-int summarize(const Plan& plan, const StudyDir& dir, const std::vector<RealizationState>& states, bool quiet);
+//! Prints the study's closing summary with every failure and its error, then `next` (when not quiet,
+//! not empty and some realization is done); returns the exit code.
+int summarize(const Plan& plan, const StudyDir& dir, const std::vector<RealizationState>& states, bool quiet,
+              const std::string& next = "");
 
 }  // namespace riser::ensemble

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -71,11 +72,31 @@ int cmdPlan(const Options& o) {
   return 0;
 }
 
+// A word for a POSIX shell: as is when it is made of safe characters, else in single quotes.
+std::string shellWord(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=.,/:@%") ==
+                        std::string::npos)
+    return s;
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// The closing hint of `study run`: the analysis command (as this program was invoked) and its make
+// target, with the spec and results root as given.
+std::string nextHint(const Options& o) {
+  const char* self = program_invocation_name != nullptr && *program_invocation_name ? program_invocation_name : "riser";
+  std::string results = o.results == "results" ? "" : " RESULTS=" + shellWord(o.results);
+  return "next: " + shellWord(self) + " analyze " + shellWord(o.spec) + " --results " + shellWord(o.results) +
+         "\n  (or: make -f Makefile.studies analyze STUDY=" + shellWord(o.spec) + results + ")";
+}
+
 int cmdRun(const Options& o) {
-  if (o.mpi) return runMpi(o.spec, o.results, PoolOptions{o.jobs, o.retry_failed, o.quiet});
+  PoolOptions pool{o.jobs, o.retry_failed, o.quiet, nextHint(o)};
+  if (o.mpi) return runMpi(o.spec, o.results, pool);
   Plan plan = loadPlan(o.spec);
   StudyDir dir(o.results, plan.spec.name);
-  return runLocal(plan, dir, PoolOptions{o.jobs, o.retry_failed, o.quiet}, riserExecutable());
+  return runLocal(plan, dir, pool, riserExecutable());
 }
 
 int cmdStatus(const Options& o) {
