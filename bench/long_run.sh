@@ -1,5 +1,5 @@
 #!/bin/bash
-# Long run (issues 4 and 8): T_END seconds of simulated time of the paper's riser at velocity U,
+# Long run: T_END seconds of simulated time of the paper's riser at velocity U,
 # checked for what a long run must keep: no NaN (the run checks every step and would fail with
 # FILE.h5.failed), mass balance exact (injected = in domain + left top + left bottom, at every
 # series sample), every SIMPLE step converged, no Nanbu violation, and bounded memory (resident
@@ -7,8 +7,8 @@
 # the particle count explains). Prints the floored and sub-cycled shares of cell-steps.
 # Not part of the default test suite (tens of minutes).
 #   usage: bench/long_run.sh [RISER] [U] [T_END] [OUT_DIR] [SEED] [extra --set k=v ...]
-#   e.g.   bench/long_run.sh build/bin/riser 5 60 results/long          (issue 8, ~12 min)
-#          bench/long_run.sh build/bin/riser 4 20 results/long          (issue 4, ~3 min)
+#   e.g.   bench/long_run.sh build/bin/riser 5 60 results/long          (docs/HARDENING.md, ~12 min)
+#          bench/long_run.sh build/bin/riser 4 20 results/long          (the densest case, docs/ACCURACY.md §6, ~3 min)
 set -euo pipefail
 RISER=${1:-build/bin/riser}
 U=${2:-5}

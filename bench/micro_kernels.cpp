@@ -1,5 +1,5 @@
-// Google Benchmark micro-benchmarks of the per-particle kernels and of one SIMPLE step (issue 5). Not in the default
-// suite: build/bin/riser_micro_bench.
+// Google Benchmark micro-benchmarks of the per-particle kernels and of one SIMPLE step (docs/PERFORMANCE.md). Not in
+// the default suite: build/bin/riser_micro_bench.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

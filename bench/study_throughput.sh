@@ -1,6 +1,6 @@
 #!/bin/bash
 # Throughput of the local process pool: wall time of a 2N-realization study with --jobs 2 vs --jobs 1.
-# Acceptance (issue 6): on a 2-core machine, jobs 2 takes <= 0.55x the wall time of jobs 1.
+# Target: on a 2-core machine, jobs 2 takes <= 0.55x the wall time of jobs 1.
 # Not part of the default test suite. Run only on an otherwise idle machine (load < 1).
 #   usage: bench/study_throughput.sh [RISER] [N] [T_END]      (defaults: build/bin/riser, 4, 0.4)
 set -euo pipefail

@@ -10,7 +10,7 @@ namespace riser {
 
 //! Make room for n elements growing the capacity by 1/4 rather than the library's doubling: the
 //! particle count of a riser wanders by +-30 % about its mean, and doubling left the arrays at up
-//! to twice the memory they need (issue 5: <= 200 bytes per particle, sort buffers included).
+//! to twice the memory they need (the target: <= 200 bytes per particle, sort buffers included).
 template <class Vec>
 void reserveGrowth(Vec& v, std::size_t n) {
   if (n > v.capacity()) v.reserve(std::max(n, v.capacity() + v.capacity() / 4));

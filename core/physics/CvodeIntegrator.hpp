@@ -1,5 +1,5 @@
 #pragma once
-//! SUNDIALS CVODE as a particle integrator (issue 4): the 6 ODEs of velocity and spin of one
+//! SUNDIALS CVODE as a particle integrator: the 6 ODEs of velocity and spin of one
 //! particle over one step, with the local gas state frozen, to a set relative tolerance. Also the
 //! reference (rtol 1e-12) of the work-precision comparison. RAII over the SUNDIALS C API; every
 //! failing call becomes riser::SolverError.

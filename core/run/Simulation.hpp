@@ -27,7 +27,7 @@ struct Counters {
   double worst_simple_residual = 0;
 };
 
-//! What the scene lets the step loop skip (issue 5, "skip what a scene doesn't need").
+//! What the scene lets the step loop skip ("skip what a scene doesn't need").
 struct ActiveTerms {
   bool fluid = true;       // any fluid force (gas not off, drag on)
   bool field = true;       // spatially varying gas field (else uniform: no lookup, no gradients)

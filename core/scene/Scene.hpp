@@ -46,8 +46,8 @@ struct GasParams {
   int max_iterations = 200;        // SIMPLE outer iterations per step
   int max_unconverged_steps = 50;  // the run fails past this many non-converged steps
   // 1 / 1 with one Jacobi momentum update per outer iteration by default: 5.8 SIMPLE iterations
-  // per step in the developed U = 5 riser, against 7.3 with 0.8 / 0.8 (Gauss-Seidel, the default
-  // until the performance work of issue 5) and 26 with Patankar's 0.7 / 0.3; the 20 s U = 4 run
+  // per step in the developed U = 5 riser, against 7.3 with 0.8 / 0.8 (Gauss-Seidel, the former
+  // default) and 26 with Patankar's 0.7 / 0.3; the 20 s U = 4 run
   // (the densest case) completes with it, 0 non-converged steps (docs/PERFORMANCE.md,
   // docs/ACCURACY.md §6). With the explicit drag reaction it diverged at U = 4 (0.8 / 0.8).
   // The stress runs at 10x and 80x the paper's dt also complete with it; Patankar's pair remains

@@ -1,4 +1,4 @@
-// Checkpoint and resume (issue 3): run to T, checkpoint, resume to 2T equals an uninterrupted 2T
+// Checkpoint and resume: run to T, checkpoint, resume to 2T equals an uninterrupted 2T
 // run bitwise, for every dataset (VERIFICATION.md "Whole riser: Resume").
 #include <gtest/gtest.h>
 

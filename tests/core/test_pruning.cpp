@@ -1,4 +1,4 @@
-// "Skip what a scene doesn't need" (issue 5): each pruning rule gives results bitwise equal to
+// "Skip what a scene doesn't need": each pruning rule gives results bitwise equal to
 // the full path where the skipped term is exactly zero.
 #include <gtest/gtest.h>
 

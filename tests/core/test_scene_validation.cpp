@@ -1,5 +1,5 @@
 // Bad scenes through the CLI: exit status 2, a message naming the JSON path (or the file), and
-// nothing written (issue 2 acceptance; STYLE.md "Config validated once").
+// nothing written (STYLE.md "Config validated once").
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -1,4 +1,4 @@
-// Numerical-stability stress tests (issue 4), each asserting what happens, through the real run
+// Numerical-stability stress tests, each asserting what happens, through the real run
 // driver (riser::runScene, the code path of `riser run`) and, where there is a route, the CLI:
 //   (a) a collision cell holding about 1000 simulated particles at the paper's dt;
 //   (b) dt 10x and 100x the paper's, in the riser and in the box;
@@ -178,7 +178,7 @@ TEST(StressLargeDt, BoxAt10xAnd100xIsHandled) {
       } else {
         // NTC at 10x dt sits +0.085 % (3.8 SE of 10^5 x 20 steps) above kinetic theory: a real
         // O(dt) bias of selecting candidates from start-of-step velocities, not noise. "Handled"
-        // for a dt far above the paper's is judged against the 1 % accuracy target of issue 4;
+        // for a dt far above the paper's is judged against the 1 % accuracy target (docs/ACCURACY.md);
         // the bias is reported (docs/ACCURACY.md), not hidden.
         EXPECT_NEAR(r.got / r.expected, 1.0, 0.01) << scheme << " " << factor;
       }
@@ -338,7 +338,7 @@ TEST(StressLargeDt, RiserAt100xIsRefusedBeforeStep0) {
 // reaction and SIMPLE with Gauss-Seidel momentum sweeps at relaxation 0.8 / 0.8: the riser is
 // accepted, and the gas solve blows up in the first step (the gas moves 10 cells per step). That
 // is loud (Status::Failed, FILE.h5.failed) and must not be silent; the message must name the step
-// like every other run failure (issue 4: "the run stops with the step, the cell ... named"). The
+// like every other run failure ("the run stops with the step, the cell ... named"). The
 // solver is pinned because this test is about the failure path: with the defaults (one Jacobi
 // update per outer iteration, relaxation 1 / 1) SIMPLE survives this case and the 25 steps
 // complete, as they do with the implicit reaction; like 10x (above), their accuracy is not

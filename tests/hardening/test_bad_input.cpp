@@ -1,4 +1,4 @@
-// Bad input through the real CLI (issue 8): study specs, scenes beyond the core's table
+// Bad input through the real CLI: study specs, scenes beyond the core's table
 // (tests/core/test_scene_validation.cpp, 25 cases), unwritable and full output directories, and
 // results directories holding foreign or corrupt HDF5 files. Every case: the exit status (2 for
 // bad input, 1 for a runtime I/O fault), a message naming the path or key and what was expected,

@@ -1,4 +1,4 @@
-// Interrupted work (issue 8): SIGINT/SIGTERM during `riser run` write a checkpoint and exit with
+// Interrupted work: SIGINT/SIGTERM during `riser run` write a checkpoint and exit with
 // 128+signal leaving only FILE.h5.part; resuming gives the uninterrupted datasets bitwise;
 // SIGKILL leaves nothing that counts as finished. Studies: killing the make backend (the whole
 // process group) or one `riser run` child of the local pool, then re-running, completes
@@ -14,8 +14,8 @@ using namespace hard_test;
 
 namespace {
 
-// The paper's riser on a coarse grid: a few seconds of work (the issue suggests t_end = 2 s,
-// which takes ~25 s on this machine under load; 0.6 s keeps the same code paths).
+// The paper's riser on a coarse grid: a few seconds of work (t_end = 2 s would take ~25 s on
+// this machine under load; 0.6 s keeps the same code paths).
 const std::vector<std::string> kScene = {"paper", "--seed", "5", "--set", "run.t_end=0.6", "--set", "geometry.cells=[10,50]",
                                          "--quiet"};
 constexpr std::int64_t kSteps = 1200;  // 0.6 s / 5e-4 s
