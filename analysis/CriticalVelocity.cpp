@@ -1,11 +1,14 @@
 #include "analysis/CriticalVelocity.hpp"
 
 #include <gsl/gsl_cdf.h>
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_multifit_nlinear.h>
+#include <gsl/gsl_fit.h>
+#include <gsl/gsl_multifit.h>
+#include <gsl/gsl_statistics_double.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <functional>
 #include <limits>
 #include <map>
 
@@ -15,305 +18,15 @@ using nlohmann::json;
 
 namespace {
 
-//! Realizations aggregated per distinct U: counts, means and the within-U sum of squares.
-struct Aggregate {
-  std::vector<double> u, n, ybar;
-  double within = 0;  // sum over realizations of (y - ybar_U)^2
-  double total = 0;
-};
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
-Aggregate aggregate(const std::vector<double>& u, const std::vector<double>& y) {
-  std::map<double, std::pair<double, std::vector<double>>> by;
-  for (std::size_t i = 0; i < u.size(); ++i) by[u[i]].second.push_back(y[i]);
-  Aggregate a;
-  for (auto& [uu, e] : by) {
-    double m = mean(e.second);
-    a.u.push_back(uu);
-    a.n.push_back(static_cast<double>(e.second.size()));
-    a.ybar.push_back(m);
-    for (double v : e.second) a.within += (v - m) * (v - m);
-    a.total += static_cast<double>(e.second.size());
-  }
-  return a;
+std::string fmt(const char* f, double a) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, a);
+  return b;
 }
-
-//! Solves the k x k system m x = r (k <= 4) by Gaussian elimination with partial pivoting.
-bool solveSmall(int k, double m[4][4], double r[4], double x[4]) {
-  for (int i = 0; i < 4; ++i) x[i] = 0.0;
-  for (int c = 0; c < k; ++c) {
-    int p = c;
-    for (int i = c + 1; i < k; ++i)
-      if (std::fabs(m[i][c]) > std::fabs(m[p][c])) p = i;
-    if (!(std::fabs(m[p][c]) > 1e-300)) return false;
-    if (p != c) {
-      for (int j = 0; j < k; ++j) std::swap(m[c][j], m[p][j]);
-      std::swap(r[c], r[p]);
-    }
-    for (int i = c + 1; i < k; ++i) {
-      double f = m[i][c] / m[c][c];
-      for (int j = c; j < k; ++j) m[i][j] -= f * m[c][j];
-      r[i] -= f * r[c];
-    }
-  }
-  for (int i = k - 1; i >= 0; --i) {
-    double s = r[i];
-    for (int j = i + 1; j < k; ++j) s -= m[i][j] * x[j];
-    x[i] = s / m[i][i];
-  }
-  return true;
-}
-
-//! Weighted least squares of ybar on basis(u) with weights n; returns the SSE of the means part.
-template <typename Basis>
-double weightedFit(const Aggregate& a, int k, Basis basis, double coef[4], bool* ok) {
-  double m[4][4] = {}, r[4] = {};
-  for (std::size_t j = 0; j < a.u.size(); ++j) {
-    double f[4];
-    basis(a.u[j], f);
-    for (int p = 0; p < k; ++p) {
-      r[p] += a.n[j] * f[p] * a.ybar[j];
-      for (int q = 0; q < k; ++q) m[p][q] += a.n[j] * f[p] * f[q];
-    }
-  }
-  *ok = solveSmall(k, m, r, coef);
-  double sse = 0;
-  for (std::size_t j = 0; j < a.u.size(); ++j) {
-    double f[4];
-    basis(a.u[j], f);
-    double fit = 0;
-    for (int p = 0; p < k; ++p) fit += coef[p] * f[p];
-    sse += a.n[j] * (a.ybar[j] - fit) * (a.ybar[j] - fit);
-  }
-  return sse;
-}
-
-double hingeValue(const double x[4], double u) {
-  return x[0] + x[1] * std::min(u - x[3], 0.0) + x[2] * std::max(u - x[3], 0.0);
-}
-
-int hingeF(const gsl_vector* x, void* data, gsl_vector* f) {
-  const auto* a = static_cast<const Aggregate*>(data);
-  double p[4] = {gsl_vector_get(x, 0), gsl_vector_get(x, 1), gsl_vector_get(x, 2), gsl_vector_get(x, 3)};
-  for (std::size_t j = 0; j < a->u.size(); ++j)
-    gsl_vector_set(f, j, std::sqrt(a->n[j]) * (a->ybar[j] - hingeValue(p, a->u[j])));
-  return GSL_SUCCESS;
-}
-
-int hingeDf(const gsl_vector* x, void* data, gsl_matrix* jac) {
-  const auto* a = static_cast<const Aggregate*>(data);
-  double c = gsl_vector_get(x, 3), b1 = gsl_vector_get(x, 1), b2 = gsl_vector_get(x, 2);
-  for (std::size_t j = 0; j < a->u.size(); ++j) {
-    double w = -std::sqrt(a->n[j]), d = a->u[j] - c;
-    gsl_matrix_set(jac, j, 0, w);
-    gsl_matrix_set(jac, j, 1, w * std::min(d, 0.0));
-    gsl_matrix_set(jac, j, 2, w * std::max(d, 0.0));
-    double dfdc = d < 0 ? -b1 : (d > 0 ? -b2 : -(b1 + b2) / 2);
-    gsl_matrix_set(jac, j, 3, w * dfdc);
-  }
-  return GSL_SUCCESS;
-}
-
-struct GslQuiet {
-  GslQuiet() { gsl_set_error_handler_off(); }
-};
-const GslQuiet kQuiet;
-
-HingeFit fitHingeAggregate(const Aggregate& a) {
-  HingeFit h;
-  h.n = static_cast<std::size_t>(a.total);
-  h.distinct = a.u.size();
-  if (h.distinct < 4) {
-    h.why = "fewer than 4 distinct velocities (" + std::to_string(h.distinct) + ")";
-    return h;
-  }
-  if (h.n < 6) {
-    h.why = "fewer than 6 realizations";
-    return h;
-  }
-  bool ok = false;
-  double line[4] = {};
-  h.sse_line = a.within + weightedFit(a, 2, [](double u, double* f) { f[0] = 1; f[1] = u; }, line, &ok);
-  if (!ok) {
-    h.why = "degenerate design";
-    return h;
-  }
-  h.line_a = line[0];
-  h.line_b = line[1];
-  // Profile over the breakpoint: at least two distinct velocities on each side (counting U = uc).
-  const double lo = a.u[1], hi = a.u[a.u.size() - 2];
-  std::vector<double> cand;
-  const int grid = 200;
-  for (int i = 0; i <= grid; ++i) cand.push_back(lo + (hi - lo) * i / grid);
-  double best = std::numeric_limits<double>::infinity(), bx[4] = {};
-  for (double c : cand) {
-    double coef[4] = {};
-    double sse = weightedFit(
-        a, 3, [c](double u, double* f) { f[0] = 1; f[1] = std::min(u - c, 0.0); f[2] = std::max(u - c, 0.0); }, coef,
-        &ok);
-    if (ok && sse < best) {
-      best = sse;
-      bx[0] = coef[0];
-      bx[1] = coef[1];
-      bx[2] = coef[2];
-      bx[3] = c;
-    }
-  }
-  if (!std::isfinite(best)) {
-    h.why = "no breakpoint could be fitted";
-    return h;
-  }
-  // Refine jointly with gsl_multifit_nlinear (trust region, Levenberg-Marquardt).
-  {
-    Aggregate data = a;
-    gsl_multifit_nlinear_fdf fdf;
-    fdf.f = hingeF;
-    fdf.df = hingeDf;
-    fdf.fvv = nullptr;
-    fdf.n = data.u.size();
-    fdf.p = 4;
-    fdf.params = &data;
-    gsl_multifit_nlinear_parameters params = gsl_multifit_nlinear_default_parameters();
-    gsl_multifit_nlinear_workspace* w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, fdf.n, 4);
-    if (w) {
-      gsl_vector* x0 = gsl_vector_alloc(4);
-      for (int i = 0; i < 4; ++i) gsl_vector_set(x0, i, bx[i]);
-      int info = 0;
-      if (gsl_multifit_nlinear_init(x0, &fdf, w) == GSL_SUCCESS) {
-        int status = gsl_multifit_nlinear_driver(100, 1e-10, 1e-10, 1e-10, nullptr, nullptr, &info, w);
-        const gsl_vector* xs = gsl_multifit_nlinear_position(w);
-        double x[4] = {gsl_vector_get(xs, 0), gsl_vector_get(xs, 1), gsl_vector_get(xs, 2), gsl_vector_get(xs, 3)};
-        double sse = 0;
-        for (std::size_t j = 0; j < a.u.size(); ++j) {
-          double r = a.ybar[j] - hingeValue(x, a.u[j]);
-          sse += a.n[j] * r * r;
-        }
-        (void)status;
-        if (std::isfinite(sse) && sse <= best && x[3] >= lo && x[3] <= hi) {
-          best = sse;
-          for (int i = 0; i < 4; ++i) bx[i] = x[i];
-          h.used_nlinear = true;
-        }
-      }
-      gsl_vector_free(x0);
-      gsl_multifit_nlinear_free(w);
-    }
-  }
-  h.a = bx[0];
-  h.b_left = bx[1];
-  h.b_right = bx[2];
-  h.uc = bx[3];
-  h.sse = a.within + best;
-  const double df2 = static_cast<double>(h.n) - 4.0;
-  if (h.sse <= 0) {
-    h.f_stat = std::numeric_limits<double>::infinity();
-    h.p_value = h.sse_line > 0 ? 0.0 : 1.0;
-  } else {
-    h.f_stat = std::max(0.0, (h.sse_line - h.sse) / 2.0) / (h.sse / df2);
-    h.p_value = gsl_cdf_fdist_Q(h.f_stat, 2.0, df2);
-  }
-  h.ok = true;
-  return h;
-}
-
-//! Firth-penalised logistic regression on columns X (k = 1: intercept; k = 2: intercept, u).
-struct FirthResult {
-  bool ok = false;
-  double beta[2] = {0, 0};
-  double penalisedLogLik = 0;
-};
-
-FirthResult firth(const std::vector<double>& x, const std::vector<int>& y, int k) {
-  const std::size_t n = y.size();
-  FirthResult res;
-  double beta[2] = {0, 0};
-  auto evaluate = [&](const double b[2], double info[4][4], double* pll, std::vector<double>* p) {
-    double ll = 0;
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) info[i][j] = 0;
-    p->resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      double eta = b[0] + (k > 1 ? b[1] * x[i] : 0.0);
-      double pi = 1.0 / (1.0 + std::exp(-eta));
-      pi = std::min(std::max(pi, 1e-15), 1 - 1e-15);
-      (*p)[i] = pi;
-      ll += y[i] ? std::log(pi) : std::log(1 - pi);
-      double w = pi * (1 - pi), f[2] = {1.0, x[i]};
-      for (int a = 0; a < k; ++a)
-        for (int c = 0; c < k; ++c) info[a][c] += w * f[a] * f[c];
-    }
-    double det = k == 1 ? info[0][0] : info[0][0] * info[1][1] - info[0][1] * info[1][0];
-    if (!(det > 0)) return false;
-    *pll = ll + 0.5 * std::log(det);
-    return true;
-  };
-  double info[4][4], pll = 0;
-  std::vector<double> p;
-  if (!evaluate(beta, info, &pll, &p)) return res;
-  for (int it = 0; it < 200; ++it) {
-    // Inverse of the Fisher information (1x1 or 2x2).
-    double inv[2][2];
-    if (k == 1) {
-      inv[0][0] = 1.0 / info[0][0];
-    } else {
-      double det = info[0][0] * info[1][1] - info[0][1] * info[1][0];
-      inv[0][0] = info[1][1] / det;
-      inv[1][1] = info[0][0] / det;
-      inv[0][1] = inv[1][0] = -info[0][1] / det;
-    }
-    double score[2] = {0, 0};
-    for (std::size_t i = 0; i < n; ++i) {
-      double f[2] = {1.0, x[i]}, w = p[i] * (1 - p[i]);
-      double q = 0;  // x_i' I^-1 x_i
-      for (int a = 0; a < k; ++a)
-        for (int c = 0; c < k; ++c) q += f[a] * inv[a][c] * f[c];
-      double hdiag = w * q;
-      double resid = y[i] - p[i] + hdiag * (0.5 - p[i]);
-      for (int a = 0; a < k; ++a) score[a] += resid * f[a];
-    }
-    double step[2] = {0, 0};
-    for (int a = 0; a < k; ++a)
-      for (int c = 0; c < k; ++c) step[a] += inv[a][c] * score[c];
-    // Step halving on the penalised log-likelihood.
-    double t = 1.0, nb[2], ninfo[4][4], npll = 0;
-    std::vector<double> np;
-    bool accepted = false;
-    for (int h = 0; h < 30; ++h, t /= 2) {
-      nb[0] = beta[0] + t * step[0];
-      nb[1] = beta[1] + (k > 1 ? t * step[1] : 0.0);
-      if (evaluate(nb, ninfo, &npll, &np) && npll >= pll - 1e-12) {
-        accepted = true;
-        break;
-      }
-    }
-    if (!accepted) break;
-    double change = std::fabs(nb[0] - beta[0]) + std::fabs(nb[1] - beta[1]);
-    beta[0] = nb[0];
-    beta[1] = nb[1];
-    pll = npll;
-    p = np;
-    for (int a = 0; a < 4; ++a)
-      for (int c = 0; c < 4; ++c) info[a][c] = ninfo[a][c];
-    if (change < 1e-10) break;
-  }
-  res.ok = std::isfinite(beta[0]) && std::isfinite(beta[1]);
-  res.beta[0] = beta[0];
-  res.beta[1] = beta[1];
-  res.penalisedLogLik = pll;
-  return res;
-}
-
 json optNum(const std::optional<double>& v) { return v && std::isfinite(*v) ? json(*v) : json(nullptr); }
-
-//! Percentile interval of bootstrap estimates; infinite values (resamples with no crossing
-//! inside any finite U) make that side unbounded.
-std::pair<std::optional<double>, std::optional<double>> percentile(std::vector<double> v, double conf) {
-  if (v.empty()) return {std::nullopt, std::nullopt};
-  double a = (1 - conf) / 2;
-  std::sort(v.begin(), v.end());
-  double lo = quantile(v, a), hi = quantile(v, 1 - a);
-  return {std::isfinite(lo) ? std::optional<double>(lo) : std::nullopt,
-          std::isfinite(hi) ? std::optional<double>(hi) : std::nullopt};
-}
+json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 std::vector<std::vector<std::size_t>> strataMembers(const std::vector<int>& stratum) {
   std::map<int, std::vector<std::size_t>> m;
@@ -323,9 +36,293 @@ std::vector<std::vector<std::size_t>> strataMembers(const std::vector<int>& stra
   return out;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Onset fit.
+
+//! The onset column's contribution at one breakpoint: with the weighted straight line fitted, the
+//! three-column fit's SSE is the line's minus the squared projection of the line's residuals on the
+//! onset column made orthogonal to the line's columns (an exact identity of least squares). d <= 0
+//! (the order parameter would fall toward low U) is held at d = 0: SSE of the line.
+struct Profiler {
+  const PointMeans& p;
+  std::vector<double> w, x, r;  // weights, U - u_mean, residuals of the weighted line
+  double sw = 0, swx = 0, swxx = 0;
+  explicit Profiler(const PointMeans& pm, double uMean, double a, double b) : p(pm) {
+    const std::size_t k = p.u.size();
+    w.resize(k);
+    x.resize(k);
+    r.resize(k);
+    for (std::size_t j = 0; j < k; ++j) {
+      w[j] = p.n[j] / p.var[j];
+      x[j] = p.u[j] - uMean;
+      r[j] = p.mean[j] - (a + b * x[j]);
+      sw += w[j];
+      swx += w[j] * x[j];
+      swxx += w[j] * x[j] * x[j];
+    }
+  }
+  //! The SSE reduction at breakpoint uc (>= 0), and the onset slope d.
+  double reduction(double uc, double* dOut) const {
+    const std::size_t k = p.u.size();
+    double sh = 0, shx = 0;
+    std::vector<double> h(k);
+    for (std::size_t j = 0; j < k; ++j) {
+      h[j] = std::max(uc - p.u[j], 0.0);
+      sh += w[j] * h[j];
+      shx += w[j] * h[j] * x[j];
+    }
+    // Weighted projection of h on span{1, x}: solve the 2x2 Gram system.
+    double det = sw * swxx - swx * swx;
+    double c0 = (swxx * sh - swx * shx) / det, c1 = (sw * shx - swx * sh) / det;
+    double hh = 0, hr = 0;
+    for (std::size_t j = 0; j < k; ++j) {
+      double hp = h[j] - c0 - c1 * x[j];
+      hh += w[j] * hp * hp;
+      hr += w[j] * hp * r[j];
+    }
+    // A column (numerically) inside span{1, x}: U_c at or beyond an end of the range.
+    if (!(hh > 1e-12 * std::max(1.0, sh * sh / sw))) {
+      *dOut = 0;
+      return 0.0;
+    }
+    double d = hr / hh;
+    *dOut = d;
+    return d > 0 ? hr * hr / hh : 0.0;
+  }
+};
+
+constexpr int kProfileGrid = 240;
+
 }  // namespace
 
-HingeFit fitHinge(const std::vector<double>& u, const std::vector<double>& y) { return fitHingeAggregate(aggregate(u, y)); }
+PointMeans pointMeans(const std::vector<double>& u, const std::vector<double>& z, double prior_df) {
+  std::map<double, std::vector<double>> by;
+  for (std::size_t i = 0; i < u.size(); ++i) by[u[i]].push_back(z[i]);
+  PointMeans p;
+  double ss = 0, df = 0;
+  std::vector<double> s2;
+  for (auto& [uu, v] : by) {
+    p.u.push_back(uu);
+    p.n.push_back(static_cast<double>(v.size()));
+    p.mean.push_back(gsl_stats_mean(v.data(), 1, v.size()));
+    double var = v.size() > 1 ? gsl_stats_variance(v.data(), 1, v.size()) : 0.0;
+    s2.push_back(var);
+    if (v.size() > 1) {
+      ss += var * (v.size() - 1.0);
+      df += v.size() - 1.0;
+    }
+  }
+  p.pooled_df = df;
+  p.pooled_var = df > 0 ? ss / df : 0.0;
+  // Moderated variances: each point's own (n_j - 1) degrees of freedom plus prior_df of the pooled
+  // variance, so a 2-seed point's variance is not estimated from one degree of freedom alone.
+  // A floor of 1e-6 of the pooled variance (and an absolute 1e-12) keeps exact data finite.
+  const double tiny = std::max(1e-12, 1e-6 * p.pooled_var);
+  for (std::size_t j = 0; j < p.u.size(); ++j) {
+    double own = p.n[j] - 1.0;
+    double v = (own + prior_df) > 0 ? (own * s2[j] + prior_df * p.pooled_var) / (own + prior_df) : p.pooled_var;
+    p.var.push_back(std::max(v, tiny));
+  }
+  return p;
+}
+
+OnsetFit fitOnset(const std::vector<double>& u, const std::vector<double>& z, double prior_df) {
+  OnsetFit f;
+  f.n = u.size();
+  PointMeans p = pointMeans(u, z, prior_df);
+  f.distinct = p.u.size();
+  if (f.distinct < 4) {
+    f.why = "fewer than 4 distinct velocities (" + std::to_string(f.distinct) + ")";
+    return f;
+  }
+  if (p.pooled_df < 1) {
+    f.why = "no velocity with two or more realizations: the spread cannot be estimated";
+    return f;
+  }
+  const std::size_t k = p.u.size();
+  f.u_mean = gsl_stats_mean(p.u.data(), 1, k);
+  std::vector<double> x(k), w(k);
+  for (std::size_t j = 0; j < k; ++j) {
+    x[j] = p.u[j] - f.u_mean;
+    w[j] = p.n[j] / p.var[j];
+  }
+  double c0, c1, cov00, cov01, cov11, chisq;
+  if (gsl_fit_wlinear(x.data(), 1, w.data(), 1, p.mean.data(), 1, k, &c0, &c1, &cov00, &cov01, &cov11, &chisq) !=
+      GSL_SUCCESS) {
+    f.why = "the weighted straight line could not be fitted";
+    return f;
+  }
+  f.null_a = c0;
+  f.null_b = c1;
+  f.sse_null = chisq;
+  Profiler prof(p, f.u_mean, c0, c1);
+  const double lo = p.u.front(), hi = p.u.back();
+  double best = -1, bestUc = lo, bestD = 0;
+  for (int i = 0; i <= kProfileGrid; ++i) {
+    double uc = lo + (hi - lo) * i / kProfileGrid, d = 0;
+    double red = prof.reduction(uc, &d);
+    f.grid.push_back(uc);
+    f.profile.push_back(chisq - red);
+    if (red > best) {
+      best = red;
+      bestUc = uc;
+      bestD = d;
+    }
+  }
+  // Golden-section refinement between the neighbours of the best grid point.
+  {
+    double h = (hi - lo) / kProfileGrid, a = std::max(lo, bestUc - h), b = std::min(hi, bestUc + h);
+    const double g = (std::sqrt(5.0) - 1) / 2;
+    auto red = [&](double uc) {
+      double d;
+      return prof.reduction(uc, &d);
+    };
+    double c = b - g * (b - a), e = a + g * (b - a), fc = red(c), fe = red(e);
+    for (int it = 0; it < 40; ++it) {
+      if (fc > fe) {
+        b = e;
+        e = c;
+        fe = fc;
+        c = b - g * (b - a);
+        fc = red(c);
+      } else {
+        a = c;
+        c = e;
+        fc = fe;
+        e = a + g * (b - a);
+        fe = red(e);
+      }
+    }
+    double m = (a + b) / 2, dm = 0, rm = prof.reduction(m, &dm);
+    if (rm > best) {
+      best = rm;
+      bestUc = m;
+      bestD = dm;
+    }
+  }
+  f.uc = bestUc;
+  f.sse = chisq - std::max(best, 0.0);
+  // The three coefficients at the breakpoint, by gsl_multifit_wlinear (d = 0: the line).
+  if (bestD > 0 && best > 0) {
+    gsl_matrix* X = gsl_matrix_alloc(k, 3);
+    gsl_vector *yv = gsl_vector_alloc(k), *wv = gsl_vector_alloc(k), *cv = gsl_vector_alloc(3);
+    gsl_matrix* cov = gsl_matrix_alloc(3, 3);
+    for (std::size_t j = 0; j < k; ++j) {
+      gsl_matrix_set(X, j, 0, 1.0);
+      gsl_matrix_set(X, j, 1, x[j]);
+      gsl_matrix_set(X, j, 2, std::max(f.uc - p.u[j], 0.0));
+      gsl_vector_set(yv, j, p.mean[j]);
+      gsl_vector_set(wv, j, w[j]);
+    }
+    gsl_multifit_linear_workspace* ws = gsl_multifit_linear_alloc(k, 3);
+    double chi = 0;
+    int st = gsl_multifit_wlinear(X, wv, yv, cv, cov, &chi, ws);
+    if (st == GSL_SUCCESS) {
+      f.a = gsl_vector_get(cv, 0);
+      f.b = gsl_vector_get(cv, 1);
+      f.d = gsl_vector_get(cv, 2);
+    }
+    gsl_multifit_linear_free(ws);
+    gsl_matrix_free(X);
+    gsl_matrix_free(cov);
+    gsl_vector_free(yv);
+    gsl_vector_free(wv);
+    gsl_vector_free(cv);
+    if (st != GSL_SUCCESS) {
+      f.why = "the onset model could not be fitted at the best breakpoint";
+      return f;
+    }
+  } else {
+    f.a = c0;
+    f.b = c1;
+    f.d = 0;
+  }
+  f.dispersion = k > 4 ? std::max(1.0, f.sse / (static_cast<double>(k) - 4.0)) : 1.0;
+  f.ok = true;
+  return f;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Firth logistic regression.
+
+namespace {
+
+//! Penalised log-likelihood of logit P = b0 + b1 x with Firth's penalty 1/2 log det I(b0, b1) of the
+//! full two-parameter model (also where b1 is held fixed: the test and the profile use it).
+double penalisedLogLik(const std::vector<double>& x, const std::vector<int>& y, double b0, double b1) {
+  double ll = 0, i00 = 0, i01 = 0, i11 = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    double eta = b0 + b1 * x[i];
+    // log P and log(1 - P) without overflow.
+    double lp = eta >= 0 ? -std::log1p(std::exp(-eta)) : eta - std::log1p(std::exp(eta));
+    double lq = eta >= 0 ? -eta - std::log1p(std::exp(-eta)) : -std::log1p(std::exp(eta));
+    ll += y[i] ? lp : lq;
+    double w = std::exp(lp + lq);
+    i00 += w;
+    i01 += w * x[i];
+    i11 += w * x[i] * x[i];
+  }
+  double det = i00 * i11 - i01 * i01;
+  if (!(det > 0)) return -kInf;
+  return ll + 0.5 * std::log(det);
+}
+
+//! Maximum of a unimodal function on [lo, hi]: a scan of 48 points, then golden section around the best.
+double maximise1d(const std::function<double(double)>& f, double lo, double hi, double* arg) {
+  const int n = 48;
+  double best = -kInf, bx = lo;
+  for (int i = 0; i <= n; ++i) {
+    double x = lo + (hi - lo) * i / n, v = f(x);
+    if (v > best) {
+      best = v;
+      bx = x;
+    }
+  }
+  double h = (hi - lo) / n, a = std::max(lo, bx - h), b = std::min(hi, bx + h);
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  double c = b - g * (b - a), e = a + g * (b - a), fc = f(c), fe = f(e);
+  for (int it = 0; it < 60 && b - a > 1e-10 * (1 + std::fabs(a)); ++it) {
+    if (fc > fe) {
+      b = e; e = c; fe = fc; c = b - g * (b - a); fc = f(c);
+    } else {
+      a = c; c = e; fc = fe; e = a + g * (b - a); fe = f(e);
+    }
+  }
+  double m = (a + b) / 2, fm = f(m);
+  if (fm > best) {
+    best = fm;
+    bx = m;
+  }
+  *arg = bx;
+  return best;
+}
+
+// Standardised x = (U - u_mean) / sd keeps the search ranges in units of the design: the penalised
+// likelihood ratio and U_1/2 do not depend on the units of U (Firth's penalty is invariant to
+// linear reparametrisation up to a constant).
+constexpr double kSlopeRange = 40.0;  // |b1| per standard deviation of U
+constexpr double kInterceptRange = 40.0;
+
+struct Standardised {
+  std::vector<double> x;
+  double mean = 0, sd = 1;
+};
+Standardised standardise(const std::vector<double>& u) {
+  Standardised s;
+  s.mean = gsl_stats_mean(u.data(), 1, u.size());
+  s.sd = u.size() > 1 ? gsl_stats_sd_m(u.data(), 1, u.size(), s.mean) : 1.0;
+  if (!(s.sd > 0)) s.sd = 1.0;
+  for (double v : u) s.x.push_back((v - s.mean) / s.sd);
+  return s;
+}
+
+//! max over b1 of the penalised log-likelihood with logit P = b1 (x - x50).
+double profileAtCrossing(const std::vector<double>& x, const std::vector<int>& y, double x50) {
+  double arg;
+  return maximise1d([&](double b1) { return penalisedLogLik(x, y, -b1 * x50, b1); }, -kSlopeRange, kSlopeRange, &arg);
+}
+
+}  // namespace
 
 LogisticFit fitLogistic(const std::vector<double>& u, const std::vector<int>& unstable) {
   LogisticFit l;
@@ -335,113 +332,260 @@ LogisticFit fitLogistic(const std::vector<double>& u, const std::vector<int>& un
     l.why = "fewer than 2 realizations";
     return l;
   }
-  l.u_mean = mean(u);
-  std::vector<double> xc(u.size());
-  for (std::size_t i = 0; i < u.size(); ++i) xc[i] = u[i] - l.u_mean;
+  Standardised s = standardise(u);
   double spread = 0;
-  for (double v : xc) spread = std::max(spread, std::fabs(v));
-  if (spread == 0) {
+  for (double v : s.x) spread = std::max(spread, std::fabs(v));
+  if (u.size() < 2 || spread == 0 || *std::min_element(u.begin(), u.end()) == *std::max_element(u.begin(), u.end())) {
     l.why = "a single velocity";
     return l;
   }
-  FirthResult full = firth(xc, unstable, 2), null = firth(xc, unstable, 1);
-  if (!full.ok || !null.ok) {
+  const auto& x = s.x;
+  // Newton iterations with Firth's modified score (Heinze and Schemper 2002, eq. 2), step halving
+  // on the penalised log-likelihood.
+  double b[2] = {0, 0}, pll = penalisedLogLik(x, unstable, 0, 0);
+  for (int it = 0; it < 200; ++it) {
+    double i00 = 0, i01 = 0, i11 = 0;
+    std::vector<double> p(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      double eta = b[0] + b[1] * x[i];
+      p[i] = 1.0 / (1.0 + std::exp(-eta));
+      double w = p[i] * (1 - p[i]);
+      i00 += w;
+      i01 += w * x[i];
+      i11 += w * x[i] * x[i];
+    }
+    double det = i00 * i11 - i01 * i01;
+    if (!(det > 0)) break;
+    double v00 = i11 / det, v01 = -i01 / det, v11 = i00 / det;
+    double s0 = 0, s1 = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      double w = p[i] * (1 - p[i]);
+      double hdiag = w * (v00 + 2 * v01 * x[i] + v11 * x[i] * x[i]);
+      double r = unstable[i] - p[i] + hdiag * (0.5 - p[i]);
+      s0 += r;
+      s1 += r * x[i];
+    }
+    double st0 = v00 * s0 + v01 * s1, st1 = v01 * s0 + v11 * s1;
+    double t = 1.0, n0 = 0, n1 = 0, npll = -kInf;
+    bool accepted = false;
+    for (int h = 0; h < 30; ++h, t /= 2) {
+      n0 = b[0] + t * st0;
+      n1 = b[1] + t * st1;
+      npll = penalisedLogLik(x, unstable, n0, n1);
+      if (npll >= pll - 1e-12) {
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) break;
+    double change = std::fabs(n0 - b[0]) + std::fabs(n1 - b[1]);
+    b[0] = n0;
+    b[1] = n1;
+    pll = npll;
+    if (change < 1e-10) break;
+  }
+  if (!std::isfinite(pll) || !std::isfinite(b[0]) || !std::isfinite(b[1])) {
     l.why = "logistic fit did not converge";
     return l;
   }
-  l.b0 = full.beta[0];
-  l.b1 = full.beta[1];
-  l.u50 = l.b1 != 0 ? l.u_mean - l.b0 / l.b1 : std::numeric_limits<double>::quiet_NaN();
-  l.lr_stat = std::max(0.0, 2 * (full.penalisedLogLik - null.penalisedLogLik));
+  double arg;
+  l.pll = pll;
+  l.pll_slope0 = maximise1d([&](double b0) { return penalisedLogLik(x, unstable, b0, 0.0); }, -kInterceptRange,
+                            kInterceptRange, &arg);
+  l.u_mean = s.mean;
+  l.b0 = b[0];
+  l.b1 = b[1] / s.sd;  // per m/s
+  l.u50 = b[1] != 0 ? s.mean - s.sd * b[0] / b[1] : std::numeric_limits<double>::quiet_NaN();
+  l.lr_stat = std::max(0.0, 2 * (l.pll - l.pll_slope0));
   l.p_value = gsl_cdf_chisq_Q(l.lr_stat, 1.0);
   l.ok = true;
   return l;
 }
 
-json CriticalVelocity::toJson() const {
-  return {{"method", method},
-          {"supported", supported},
-          {"decision", decision},
-          {"estimate", optNum(estimate)},
-          {"ci", {optNum(ci_lo), optNum(ci_hi)}},
-          {"resamples", resamples},
-          {"failed_resamples", failed_resamples},
-          {"fit", fit}};
+Separation separation(const std::vector<double>& u, const std::vector<int>& unstable) {
+  Separation s;
+  std::map<double, std::pair<int, int>> by;  // U -> (unstable, stable)
+  for (std::size_t i = 0; i < u.size(); ++i) (unstable[i] ? by[u[i]].first : by[u[i]].second)++;
+  if (by.size() < 2) return s;
+  // lo: largest U up to which all realizations are unstable; hi: smallest U from which all are stable.
+  std::optional<double> lo, hi;
+  for (auto& [uu, c] : by) {
+    if (c.second > 0) break;
+    lo = uu;
+  }
+  for (auto it = by.rbegin(); it != by.rend(); ++it) {
+    if (it->second.first > 0) break;
+    hi = it->first;
+  }
+  if (!lo || !hi) return s;
+  // Separated when at most one velocity lies strictly between lo and hi (it then holds both kinds).
+  int between = 0;
+  for (auto& [uu, c] : by)
+    if (uu > *lo && uu < *hi) ++between;
+  if (between > 1) return s;
+  s.separated = true;
+  s.complete = between == 0;
+  s.lo = *lo;
+  s.hi = *hi;
+  return s;
 }
 
-CriticalVelocity hingeCriticalVelocity(const std::vector<double>& u, const std::vector<double>& y,
+json CriticalVelocity::toJson() const {
+  json j = {{"method", method},
+            {"supported", supported},
+            {"decision", decision},
+            {"estimate", optNum(estimate)},
+            {"ci", (ci_lo || ci_hi || (supported && !bracket_lo)) ? json::array({optNum(ci_lo), optNum(ci_hi)})
+                                                                : json(nullptr)},
+            {"ci_method", ci_method},
+            {"bracket", bracket_lo ? json::array({optNum(bracket_lo), optNum(bracket_hi)}) : json(nullptr)},
+            {"bootstrap_ci", boot_lo || boot_hi ? json::array({optNum(boot_lo), optNum(boot_hi)}) : json(nullptr)},
+            {"validity", validity},
+            {"resamples", resamples},
+            {"failed_resamples", failed_resamples},
+            {"fit", fit}};
+  return j;
+}
+
+std::optional<Interval> CriticalVelocity::range() const {
+  if (!supported) return std::nullopt;
+  if (bracket_lo && bracket_hi) return Interval{*bracket_lo, *bracket_hi};
+  return Interval{ci_lo ? *ci_lo : -kInf, ci_hi ? *ci_hi : kInf};
+}
+
+namespace {
+
+std::string designNote(const std::vector<int>& stratum, const char* method) {
+  auto strata = strataMembers(stratum);
+  std::size_t mn = strata.empty() ? 0 : strata.front().size();
+  for (const auto& s : strata) mn = std::min(mn, s.size());
+  std::string n = std::to_string(mn);
+  if (mn < 4)
+    return std::string(method) + ": as few as " + n +
+           " seeds per velocity; the interval's coverage was not validated for fewer than 4 seeds (docs/ANALYSIS.md, "
+           "Calibration): read it as indicative";
+  return std::string(method) + ": at least " + n + " seeds per velocity; coverage measured for such designs in docs/ANALYSIS.md";
+}
+
+}  // namespace
+
+CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::vector<double>& y,
                                        const std::vector<int>& stratum, const UcOptions& opt) {
   CriticalVelocity r;
-  r.method = "hinge";
-  HingeFit h = fitHinge(u, y);
-  r.fit = {{"ok", h.ok},
-           {"n", h.n},
-           {"distinct_u", h.distinct},
-           {"a", h.a},
-           {"b_left", h.b_left},
-           {"b_right", h.b_right},
-           {"uc", h.uc},
-           {"sse", h.sse},
-           {"line_a", h.line_a},
-           {"line_b", h.line_b},
-           {"sse_line", h.sse_line},
-           {"f_stat", std::isfinite(h.f_stat) ? json(h.f_stat) : json(nullptr)},
-           {"p_value", h.p_value},
-           {"used_nlinear", h.used_nlinear}};
-  if (!h.ok) {
-    r.decision = "no transition can be assessed: " + h.why;
+  r.method = "onset";
+  r.ci_method = "profile";
+  std::vector<double> z(y.size());
+  std::size_t clamped = 0;
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    clamped += y[i] < opt.floor ? 1 : 0;
+    z[i] = std::log(std::max(y[i], opt.floor));
+  }
+  OnsetFit f = fitOnset(u, z, opt.prior_df);
+  r.fit = {{"ok", f.ok},
+           {"model", "log y = a + b (U - u_mean) + d (U_c - U)_+, d >= 0"},
+           {"n", f.n},
+           {"distinct_u", f.distinct},
+           {"u_mean", f.u_mean},
+           {"a", f.a},
+           {"b", f.b},
+           {"d", f.d},
+           {"uc", f.uc},
+           {"sse", f.sse},
+           {"null_a", f.null_a},
+           {"null_b", f.null_b},
+           {"sse_null", f.sse_null},
+           {"dispersion", f.dispersion},
+           {"floor", opt.floor},
+           {"clamped_at_floor", clamped}};
+  if (!f.ok) {
+    r.decision = "no transition can be assessed: " + f.why;
     return r;
   }
-  if (!(h.p_value < opt.significance)) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "no transition supported: the hinge is not significantly better than a straight line "
-                  "(F = %.3g, p = %.3g >= %.3g)",
-                  h.f_stat, h.p_value, opt.significance);
-    r.decision = buf;
-    return r;
-  }
-  if (!(h.b_left < h.b_right)) {
-    r.decision = "no transition supported: the fitted kink has the wrong sense (RMS does not rise faster "
-                 "below the breakpoint than above it)";
-    return r;
-  }
-  // Bootstrap over seeds, stratified by grid point; deviations from the point mean are inflated by
-  // sqrt(n/(n-1)) so that each stratum's resampled variance is unbiased.
-  auto strata = strataMembers(stratum);
+  const double stat = f.sse_null - f.sse;
+  // Parametric bootstrap under no transition (Davies 1987: U_c is not identified under the null, so
+  // the statistic has no chi^2 law): realizations drawn from the fitted line with each velocity's
+  // moderated spread, the whole fit repeated.
+  PointMeans pm = pointMeans(u, z, opt.prior_df);
+  std::map<double, std::size_t> at;
+  for (std::size_t j = 0; j < pm.u.size(); ++j) at[pm.u[j]] = j;
   Rng rng(opt.seed);
-  std::vector<double> est;
-  std::vector<double> ub(u.size()), yb(y.size());
-  for (int b = 0; b < opt.resamples; ++b) {
-    std::size_t k = 0;
-    for (const auto& members : strata) {
-      double m = 0;
-      for (std::size_t i : members) m += y[i];
-      m /= members.size();
-      double inflate = members.size() > 1 ? std::sqrt(members.size() / (members.size() - 1.0)) : 0.0;
-      for (std::size_t t = 0; t < members.size(); ++t) {
-        std::size_t i = members[rng.uniformIndex(members.size())];
-        ub[k] = u[i];
-        yb[k] = m + inflate * (y[i] - m);
-        ++k;
-      }
+  int exceed = 0, valid = 0;
+  std::vector<double> zb(z.size());
+  for (int b = 0; b < opt.null_resamples; ++b) {
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      std::size_t j = at[u[i]];
+      zb[i] = f.null_a + f.null_b * (u[i] - f.u_mean) + rng.gaussian(std::sqrt(pm.var[j]));
     }
-    HingeFit hb = fitHinge(ub, yb);
-    if (hb.ok) est.push_back(hb.uc);
-    else ++r.failed_resamples;
+    OnsetFit fb = fitOnset(u, zb, opt.prior_df);
+    if (!fb.ok) continue;
+    ++valid;
+    if (fb.sse_null - fb.sse >= stat) ++exceed;
   }
-  r.resamples = opt.resamples;
-  auto [lo, hi] = percentile(est, opt.confidence);
+  const double p = (1.0 + exceed) / (1.0 + valid);
+  r.fit["statistic"] = stat;
+  r.fit["p_value"] = p;
+  r.fit["null_resamples"] = valid;
+  // Profile interval: U_c where the SSE is within the chi^2_1 quantile (scaled by the lack of fit).
+  const double q = gsl_cdf_chisq_Pinv(opt.confidence, 1.0) * f.dispersion;
+  double lo = kInf, hi = -kInf;
+  for (std::size_t i = 0; i < f.grid.size(); ++i)
+    if (f.profile[i] - f.sse <= q) {
+      lo = std::min(lo, f.grid[i]);
+      hi = std::max(hi, f.grid[i]);
+    }
+  lo = std::min(lo, f.uc);
+  hi = std::max(hi, f.uc);
+  const double umin = f.grid.front(), umax = f.grid.back();
+  r.fit["profile_threshold"] = q;
+  r.fit["profile_grid"] = f.grid;
+  r.fit["profile_sse"] = f.profile;
+  if (!(p < opt.significance) || !(f.d > 0)) {
+    r.decision = "no transition supported: the order parameter is no steeper below a breakpoint than a log-linear "
+                 "trend explains (parametric bootstrap p = " + fmt("%.3g", p) + " >= " + fmt("%.3g", opt.significance) +
+                 ")";
+    return r;
+  }
   r.supported = true;
-  r.estimate = h.uc;
-  r.ci_lo = lo;
-  r.ci_hi = hi;
-  char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "transition supported: the hinge beats a straight line (F = %.3g, p = %.2g < %.3g) and RMS rises "
-                "faster below the breakpoint",
-                h.f_stat, h.p_value, opt.significance);
-  r.decision = buf;
+  r.estimate = f.uc;
+  const double h = (umax - umin) / kProfileGrid;
+  if (lo > umin + h / 2) r.ci_lo = lo;
+  if (hi < umax - h / 2) r.ci_hi = hi;
+  r.decision = "transition supported: the log order parameter rises faster below U_c than the trend above it (parametric "
+               "bootstrap p = " + fmt("%.2g", p) + " < " + fmt("%.3g", opt.significance) + ")";
+  if (!r.ci_lo) r.decision += "; the interval reaches the lowest sampled velocity: U_c may lie below the sampled range";
+  if (!r.ci_hi) r.decision += "; the interval reaches the highest sampled velocity: U_c may lie above the sampled range";
+  r.validity = designNote(stratum, "onset");
+  // Bootstrap over seeds, stratified by grid point: only with >= 10 seeds per velocity, where a
+  // percentile bootstrap of so few resampled spreads is not dominated by its own discreteness.
+  auto strata = strataMembers(stratum);
+  std::size_t minSeeds = strata.empty() ? 0 : strata.front().size();
+  for (const auto& s : strata) minSeeds = std::min(minSeeds, s.size());
+  if (minSeeds >= 10) {
+    Rng rb(opt.seed + 17);
+    std::vector<double> est, ub(u.size()), yb(u.size());
+    for (int b = 0; b < opt.resamples; ++b) {
+      std::size_t k = 0;
+      for (const auto& members : strata)
+        for (std::size_t t = 0; t < members.size(); ++t) {
+          std::size_t i = members[rb.uniformIndex(members.size())];
+          ub[k] = u[i];
+          yb[k] = z[i];
+          ++k;
+        }
+      OnsetFit fb = fitOnset(ub, yb, opt.prior_df);
+      if (fb.ok && fb.d > 0) est.push_back(fb.uc);
+      else ++r.failed_resamples;
+    }
+    r.resamples = opt.resamples;
+    if (!est.empty()) {
+      double a = (1 - opt.confidence) / 2;
+      r.boot_lo = quantile(est, a);
+      r.boot_hi = quantile(est, 1 - a);
+    }
+  } else {
+    r.fit["bootstrap_note"] = "no bootstrap over seeds: fewer than 10 seeds at some velocity (" +
+                              std::to_string(minSeeds) + "), too few for a percentile bootstrap of the spread";
+  }
   return r;
 }
 
@@ -449,12 +593,22 @@ CriticalVelocity logisticCriticalVelocity(const std::vector<double>& u, const st
                                           const std::vector<int>& stratum, const UcOptions& opt) {
   CriticalVelocity r;
   r.method = "logistic";
+  r.ci_method = "profile penalised likelihood";
   LogisticFit l = fitLogistic(u, unstable);
-  r.fit = {{"ok", l.ok},           {"n", l.n},
-           {"unstable", l.unstable}, {"b0", l.b0},
-           {"b1", l.b1},           {"u_mean", l.u_mean},
-           {"u50", std::isfinite(l.u50) ? json(l.u50) : json(nullptr)},
-           {"lr_stat", l.lr_stat}, {"p_value", l.p_value}};
+  Separation sep = separation(u, unstable);
+  r.fit = {{"ok", l.ok},
+           {"n", l.n},
+           {"unstable", l.unstable},
+           {"b0", l.b0},
+           {"b1", l.b1},
+           {"u_mean", l.u_mean},
+           {"u50", finiteOrNull(l.u50)},
+           {"penalised_loglik", finiteOrNull(l.pll)},
+           {"penalised_loglik_slope0", finiteOrNull(l.pll_slope0)},
+           {"lr_stat", l.lr_stat},
+           {"p_value", l.p_value},
+           {"separated", sep.separated},
+           {"complete_separation", sep.complete}};
   if (l.n > 0 && l.unstable == 0) {
     r.decision = "no transition in the sampled range: all " + std::to_string(l.n) + " realizations are stable";
     return r;
@@ -472,75 +626,70 @@ CriticalVelocity logisticCriticalVelocity(const std::vector<double>& u, const st
     return r;
   }
   if (!(l.p_value < opt.significance)) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "no transition supported: P(unstable) does not depend significantly on U (LR = %.3g, p = %.3g)",
-                  l.lr_stat, l.p_value);
-    r.decision = buf;
+    r.decision = "no transition supported: P(unstable) does not depend significantly on U (penalised LR = " +
+                 fmt("%.3g", l.lr_stat) + ", p = " + fmt("%.3g", l.p_value) + ")";
     return r;
   }
-  double umin = *std::min_element(u.begin(), u.end()), umax = *std::max_element(u.begin(), u.end());
-  if (l.u50 < umin || l.u50 > umax) {
-    r.decision = "no transition supported inside the sampled range: the fitted 1/2 crossing lies outside [" +
-                 std::to_string(umin) + ", " + std::to_string(umax) + "]";
+  if (sep.separated) {
+    r.supported = true;
+    r.bracket_lo = sep.lo;
+    r.bracket_hi = sep.hi;
+    r.ci_method = "bracket";
+    r.decision = std::string(sep.complete ? "complete" : "quasi-complete") +
+                 " separation (penalised LR = " + fmt("%.3g", l.lr_stat) + ", p = " + fmt("%.2g", l.p_value) +
+                 "): every realization is unstable up to U = " + fmt("%g", sep.lo) +
+                 " and stable from U = " + fmt("%g", sep.hi) +
+                 "; the grid brackets U_c there and gives no point estimate";
+    r.validity = "a bracket is as wide as the grid gap; sample inside it to narrow it";
     return r;
   }
-  auto strata = strataMembers(stratum);
-  Rng rng(opt.seed + 1);
-  std::vector<double> est, ub(u.size());
-  std::vector<int> yb(u.size());
-  const double inf = std::numeric_limits<double>::infinity();
-  for (int b = 0; b < opt.resamples; ++b) {
-    std::size_t k = 0, nu = 0;
-    for (const auto& members : strata)
-      for (std::size_t t = 0; t < members.size(); ++t) {
-        std::size_t i = members[rng.uniformIndex(members.size())];
-        ub[k] = u[i];
-        yb[k] = unstable[i];
-        nu += unstable[i] ? 1 : 0;
-        ++k;
-      }
-    // A resample with no unstable realization has its crossing below every sampled U, one with only
-    // unstable ones above: they enter the percentiles as -inf / +inf rather than being dropped.
-    if (nu == 0) { est.push_back(-inf); continue; }
-    if (nu == ub.size()) { est.push_back(inf); continue; }
-    LogisticFit lb = fitLogistic(ub, yb);
-    if (!lb.ok || !(lb.b1 < 0)) {
-      ++r.failed_resamples;
-      continue;
+  const double umin = *std::min_element(u.begin(), u.end()), umax = *std::max_element(u.begin(), u.end());
+  // Profile penalised likelihood of U_1/2 on a grid over the range and a margin of one range each side.
+  Standardised s = standardise(u);
+  const double q = gsl_cdf_chisq_Pinv(opt.confidence, 1.0) / 2;
+  const double x50 = (l.u50 - s.mean) / s.sd;
+  const double xmin = (umin - s.mean) / s.sd, xmax = (umax - s.mean) / s.sd, span = xmax - xmin;
+  double lo = kInf, hi = -kInf;
+  const int grid = 200;
+  bool openLo = false, openHi = false;
+  for (int i = 0; i <= grid; ++i) {
+    double xc = xmin - span + 3 * span * i / grid;
+    if (l.pll - profileAtCrossing(s.x, unstable, xc) <= q) {
+      lo = std::min(lo, xc);
+      hi = std::max(hi, xc);
+      if (i == 0) openLo = true;
+      if (i == grid) openHi = true;
     }
-    est.push_back(lb.u50);
   }
-  r.resamples = opt.resamples;
-  auto [lo, hi] = percentile(est, opt.confidence);
+  lo = std::min(lo, x50);
+  hi = std::max(hi, x50);
+  // Refine each end by bisection between the last point inside and the first outside.
+  auto inside = [&](double xc) { return l.pll - profileAtCrossing(s.x, unstable, xc) <= q; };
+  auto refine = [&](double in, double out) {
+    for (int it = 0; it < 30; ++it) {
+      double m = (in + out) / 2;
+      (inside(m) ? in : out) = m;
+    }
+    return in;
+  };
+  const double step = 3 * span / grid;
+  if (!openLo) lo = refine(lo, lo - step);
+  if (!openHi) hi = refine(hi, hi + step);
+  if (l.u50 < umin || l.u50 > umax) {
+    r.decision = "no transition supported inside the sampled range: the fitted 1/2 crossing U = " + fmt("%.4g", l.u50) +
+                 " lies outside [" + fmt("%g", umin) + ", " + fmt("%g", umax) + "]";
+    return r;
+  }
   r.supported = true;
   r.estimate = l.u50;
-  r.ci_lo = lo;
-  r.ci_hi = hi;
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "transition supported: P(unstable) falls with U (LR = %.3g, p = %.2g) and crosses 1/2 inside the "
-                "sampled range",
-                l.lr_stat, l.p_value);
-  r.decision = buf;
-  // Complete separation: every unstable realization lies below every stable one. Every resample is
-  // separated the same way, so the bootstrap collapses; the grid only resolves U_c to the gap.
-  double maxUnstable = -inf, minStable = inf;
-  for (std::size_t i = 0; i < u.size(); ++i) {
-    if (unstable[i]) maxUnstable = std::max(maxUnstable, u[i]);
-    else minStable = std::min(minStable, u[i]);
-  }
-  r.fit["separated"] = maxUnstable < minStable;
-  if (maxUnstable < minStable) {
-    r.ci_lo = maxUnstable;
-    r.ci_hi = minStable;
-    std::snprintf(buf, sizeof buf,
-                  "transition supported (LR = %.3g, p = %.2g), but the data are completely separated: every "
-                  "realization at U <= %g is unstable and every one at U >= %g stable, so the grid resolves U_c only "
-                  "to that gap, which is reported as the interval",
-                  l.lr_stat, l.p_value, maxUnstable, minStable);
-    r.decision = buf;
-  }
+  if (!openLo) r.ci_lo = s.mean + s.sd * lo;
+  if (!openHi) r.ci_hi = s.mean + s.sd * hi;
+  r.decision = "transition supported: P(unstable) falls with U (penalised LR = " + fmt("%.3g", l.lr_stat) +
+               ", p = " + fmt("%.2g", l.p_value) + ") and crosses 1/2 inside the sampled range";
+  if (r.ci_lo && *r.ci_lo < umin) r.decision += "; the interval extends below the sampled range";
+  if (r.ci_hi && *r.ci_hi > umax) r.decision += "; the interval extends above the sampled range";
+  r.validity = designNote(stratum, "logistic");
+  (void)stratum;
   return r;
 }
 

@@ -1,10 +1,18 @@
 #pragma once
-//! The critical superficial velocity U_c by two stated methods, each with a bootstrap-over-seeds
-//! interval and an explicit decision whether the data support a transition at all:
-//!  (a) hinge: continuous two-segment fit of RMS vs U (gsl_multifit_nlinear, started from a
-//!      profile grid over the breakpoint), tested against a straight line (extra-sum-of-squares F);
-//!  (b) logistic: U at which P(unstable | U) = 1/2 from a Firth-penalised logistic fit, tested
-//!      against a constant probability (penalised likelihood ratio).
+//! The critical superficial velocity U_c from replicated realizations, by two stated methods, each
+//! with an explicit decision whether the data support a transition inside the sampled range
+//! (docs/ANALYSIS.md, "Critical velocity"):
+//!  (a) onset: the log order parameter is a straight line in U above U_c and rises faster below it,
+//!      log y = a + b (U - u_mean) + d (U_c - U)_+, d >= 0, fitted to the per-velocity means with
+//!      moderated per-velocity variances as weights; U_c by profile least squares over the whole
+//!      sampled range; the no-transition test (d = 0, U_c then undefined: Davies 1987) calibrated by a
+//!      parametric bootstrap; a profile interval, and a bootstrap over seeds from 10 seeds up;
+//!  (b) logistic: P(unstable | U) by Firth-penalised logistic regression (Firth 1993); the test of
+//!      slope 0 compares the full model's penalised likelihood with its maximum at slope 0 (Heinze
+//!      and Schemper 2002), so it does not depend on the units of U; a profile penalised-likelihood
+//!      interval for U_1/2; under complete or quasi-complete separation no point estimate, only the
+//!      bracket the grid gives.
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,51 +23,81 @@
 
 namespace riser::analysis {
 
-//! y = a + b_left * min(U - uc, 0) + b_right * max(U - uc, 0), least squares over all realizations.
-struct HingeFit {
-  bool ok = false;
-  std::string why;  //!< when !ok
-  double a = 0, b_left = 0, b_right = 0, uc = 0;
-  double sse = 0;
-  double line_a = 0, line_b = 0, sse_line = 0;  //!< straight line y = line_a + line_b U
-  std::size_t n = 0, distinct = 0;
-  double f_stat = 0, p_value = 1;  //!< hinge vs line, F(2, n - 4)
-  bool used_nlinear = false;       //!< the gsl_multifit_nlinear refinement was accepted
+//! Per distinct velocity: count, mean of z and its moderated variance (Smyth 2004: the sample
+//! variance shrunk toward the pooled one with prior_df degrees of freedom).
+struct PointMeans {
+  std::vector<double> u, n, mean, var;
+  double pooled_var = 0.0;
+  double pooled_df = 0.0;
 };
-HingeFit fitHinge(const std::vector<double>& u, const std::vector<double>& y);
+PointMeans pointMeans(const std::vector<double>& u, const std::vector<double>& z, double prior_df);
 
-//! logit P = b0 + b1 (U - u_mean) (Firth 1993 penalised maximum likelihood; finite under separation).
+struct OnsetFit {
+  bool ok = false;
+  std::string why;                   //!< when !ok
+  double uc = 0, a = 0, b = 0, d = 0;  //!< log y = a + b (U - u_mean) + d (uc - U)_+
+  double u_mean = 0;
+  double sse = 0;                    //!< weighted residual sum of squares of the means at uc
+  double null_a = 0, null_b = 0, sse_null = 0;  //!< log y = null_a + null_b (U - u_mean)
+  double dispersion = 1.0;           //!< max(1, sse / (k - 4)): lack of fit beyond the weights
+  std::size_t n = 0, distinct = 0;
+  std::vector<double> grid, profile; //!< uc candidates and sse(uc)
+};
+//! `z` = log of the order parameter (callers clamp at a floor first).
+OnsetFit fitOnset(const std::vector<double>& u, const std::vector<double>& z, double prior_df);
+
+//! logit P = b0 + b1 (U - u_mean), Firth-penalised maximum likelihood.
 struct LogisticFit {
   bool ok = false;
   std::string why;
   double b0 = 0, b1 = 0, u_mean = 0;
-  double u50 = 0;                 //!< u_mean - b0 / b1
-  double lr_stat = 0, p_value = 1;  //!< penalised LR test of b1 = 0, chi^2(1)
+  double u50 = 0;                   //!< u_mean - b0 / b1
+  double pll = 0;                   //!< penalised log-likelihood at the maximum
+  double pll_slope0 = 0;            //!< its maximum over b0 at b1 = 0, same (full-model) penalty
+  double lr_stat = 0, p_value = 1;  //!< 2 (pll - pll_slope0) against chi^2(1)
   std::size_t n = 0, unstable = 0;
 };
 LogisticFit fitLogistic(const std::vector<double>& u, const std::vector<int>& unstable);
 
-//! One method's answer: the decision, the estimate only when supported, and its interval.
+//! Complete or quasi-complete separation of unstable (low U) from stable (high U) realizations:
+//! `lo` the largest U up to which every realization is unstable, `hi` the smallest U from which
+//! every one is stable.
+struct Separation {
+  bool separated = false, complete = false;
+  double lo = 0, hi = 0;
+};
+Separation separation(const std::vector<double>& u, const std::vector<int>& unstable);
+
+//! One method's answer: the decision, the estimate only when supported, and its interval or bracket.
 struct CriticalVelocity {
   std::string method;
   bool supported = false;
-  std::string decision;  //!< one sentence: why (not) supported
-  std::optional<double> estimate;
-  std::optional<double> ci_lo, ci_hi;  //!< nullopt with supported: unbounded (beyond the sampled range)
+  std::string decision;                //!< one sentence: why (not) supported
+  std::optional<double> estimate;      //!< null when not supported or separated
+  std::optional<double> ci_lo, ci_hi;  //!< nullopt side with `supported`: open (beyond the sampled range)
+  std::string ci_method;               //!< "profile", "bootstrap", ...
+  std::optional<double> bracket_lo, bracket_hi;  //!< separated data: U_c lies in this grid gap
+  std::optional<double> boot_lo, boot_hi;        //!< bootstrap over seeds (onset, >= 10 seeds)
+  std::string validity;                //!< what the interval's coverage rests on (design caveats)
   int resamples = 0, failed_resamples = 0;
-  nlohmann::json fit;  //!< every fitted number, for report.json
+  nlohmann::json fit;                  //!< every fitted number, for report.json
   nlohmann::json toJson() const;
+  //! The range [lo, hi] U_c is reported in (interval or bracket); open sides are +-inf.
+  std::optional<Interval> range() const;
 };
 
 struct UcOptions {
   double confidence = 0.95;
   double significance = 0.05;
-  int resamples = 1000;
+  int resamples = 1000;          //!< bootstrap over seeds (onset, >= 10 seeds per velocity)
+  int null_resamples = 199;      //!< parametric bootstrap of the onset test
+  double floor = 0.02;           //!< order parameters below it are clamped before the log
+  double prior_df = 2.0;
   std::uint64_t seed = 1996;
 };
 
-//! `stratum[i]` groups realizations of one grid point; the bootstrap resamples within strata.
-CriticalVelocity hingeCriticalVelocity(const std::vector<double>& u, const std::vector<double>& y,
+//! `stratum[i]` groups realizations of one grid point; bootstraps resample within strata.
+CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::vector<double>& y,
                                        const std::vector<int>& stratum, const UcOptions& opt);
 CriticalVelocity logisticCriticalVelocity(const std::vector<double>& u, const std::vector<int>& unstable,
                                           const std::vector<int>& stratum, const UcOptions& opt);

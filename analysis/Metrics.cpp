@@ -70,6 +70,28 @@ json RealizationMetrics::toJson() const {
           {"rms_se", rms_se},
           {"rms_rel_se", rms_rel_se},
           {"rms_se_batch", rms_se_batch},
+          {"kappa", kappa},
+          {"dispersion_index", dispersion_index},
+          {"dispersion_index_se", dispersion_index_se},
+          {"rms_excess", rms_excess},
+          {"rms_excess_se", rms_excess_se},
+          {"rms_excess_relative", rms_excess_rel},
+          {"rms_excess_relative_se", rms_excess_rel_se},
+          {"rms_profile_relative", rms_profile_rel},
+          {"rms_fluctuation_excess_relative", rms_fluct_excess_rel},
+          {"developed_numbers",
+           {{"particles_per_cell", developed.particles_per_cell},
+            {"holdup_first", developed.holdup_first},
+            {"holdup_second", developed.holdup_second},
+            {"holdup_z", developed.holdup_z},
+            {"order_first", developed.order_first},
+            {"order_second", developed.order_second},
+            {"order_z", developed.order_z},
+            {"window_samples", developed.window_samples},
+            {"window_injected", developed.window_injected},
+            {"window_gain", developed.window_gain},
+            {"window_left_top", developed.window_left_top},
+            {"window_left_bottom", developed.window_left_bottom}}},
           {"mass_balance",
            {{"ok", mass.ok},
             {"samples", mass.samples},
@@ -121,6 +143,29 @@ RealizationMetrics RealizationMetrics::fromJson(const json& j) {
   m.rms_se = j.at("rms_se").get<double>();
   m.rms_rel_se = j.at("rms_rel_se").get<double>();
   m.rms_se_batch = j.at("rms_se_batch").get<double>();
+  m.kappa = j.at("kappa").get<double>();
+  m.dispersion_index = j.at("dispersion_index").get<double>();
+  m.dispersion_index_se = j.at("dispersion_index_se").get<double>();
+  m.rms_excess = j.at("rms_excess").get<double>();
+  m.rms_excess_se = j.at("rms_excess_se").get<double>();
+  m.rms_excess_rel = j.at("rms_excess_relative").get<double>();
+  m.rms_excess_rel_se = j.at("rms_excess_relative_se").get<double>();
+  m.rms_profile_rel = j.at("rms_profile_relative").get<double>();
+  m.rms_fluct_excess_rel = j.at("rms_fluctuation_excess_relative").get<double>();
+  const json& dn = j.at("developed_numbers");
+  auto& d = m.developed;
+  d.particles_per_cell = dn.at("particles_per_cell").get<double>();
+  d.holdup_first = dn.at("holdup_first").get<double>();
+  d.holdup_second = dn.at("holdup_second").get<double>();
+  d.holdup_z = dn.at("holdup_z").get<double>();
+  d.order_first = dn.at("order_first").get<double>();
+  d.order_second = dn.at("order_second").get<double>();
+  d.order_z = dn.at("order_z").get<double>();
+  d.window_samples = dn.at("window_samples").get<long long>();
+  d.window_injected = dn.at("window_injected").get<long long>();
+  d.window_gain = dn.at("window_gain").get<long long>();
+  d.window_left_top = dn.at("window_left_top").get<long long>();
+  d.window_left_bottom = dn.at("window_left_bottom").get<long long>();
   const json& mb = j.at("mass_balance");
   m.mass.ok = mb.at("ok").get<bool>();
   m.mass.samples = mb.at("samples").get<long long>();
@@ -183,6 +228,27 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
     m.mass.left_top = leftTop.back();
     m.mass.left_bottom = leftBottom.back();
   }
+  // The developed window of the series: particles injected, the domain's gain and the outflows.
+  if (f.exists("/series/time")) {
+    auto st = f.readDoubles("/series/time");
+    if (st.size() == injected.size()) {
+      std::size_t i0 = st.size();
+      for (std::size_t i = 0; i < st.size(); ++i)
+        if (st[i] + 1e-12 >= settings.developed.t_discard) {
+          i0 = i;
+          break;
+        }
+      if (i0 + 1 < st.size()) {
+        const std::size_t i1 = st.size() - 1;
+        auto& d = m.developed;
+        d.window_samples = static_cast<long long>(i1 - i0 + 1);
+        d.window_injected = injected[i1] - injected[i0];
+        d.window_gain = inDomain[i1] - inDomain[i0];
+        d.window_left_top = leftTop[i1] - leftTop[i0];
+        d.window_left_bottom = leftBottom[i1] - leftBottom[i0];
+      }
+    }
+  }
   if (!m.mass.ok && settings.exclude_mass_imbalance)
     throw RealizationRejected(path + ": mass balance violated (max |injected - in_domain - left_top - left_bottom| = " +
                               std::to_string(m.mass.max_discrepancy) + ")");
@@ -214,11 +280,15 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
   m.row_begin = rb;
   m.row_end = re;
 
-  std::vector<std::vector<double>> frames;
+  if (!f.exists("/fields/particle_count") || f.shape("/fields/particle_count") != dims)
+    throw RealizationRejected(path + ": no /fields/particle_count of the shape of /fields/solid_fraction (needed for "
+                              "the sampling floor of the order parameter)");
+  std::vector<std::vector<double>> frames, counts;
   std::vector<double> frameTimes;
   for (std::size_t t = 0; t < times.size(); ++t) {
     if (times[t] + 1e-12 < settings.developed.t_discard) continue;
     frames.push_back(f.readFrame("/fields/solid_fraction", t));
+    counts.push_back(f.readFrame("/fields/particle_count", t));
     frameTimes.push_back(times[t]);
   }
   if (frames.empty())
@@ -229,27 +299,46 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
   m.t_last = frameTimes.back();
   const int ny = g.ny;
   const std::size_t cellsPerFrame = static_cast<std::size_t>(re - rb) * ny;
+  const std::size_t nt = frames.size();
 
-  long double sum = 0, sumAll = 0;
-  for (const auto& fr : frames) {
+  long double sum = 0, sumAll = 0, sumN = 0;
+  std::vector<double> holdup(nt);  // m_t: mean c of the developed cells per snapshot
+  for (std::size_t t = 0; t < nt; ++t) {
+    const auto& fr = frames[t];
+    long double st = 0;
     for (int iz = rb; iz < re; ++iz)
-      for (int iy = 0; iy < ny; ++iy) sum += fr[iz * ny + iy];
+      for (int iy = 0; iy < ny; ++iy) {
+        st += fr[iz * ny + iy];
+        sumN += counts[t][iz * ny + iy];
+      }
+    sum += st;
+    holdup[t] = static_cast<double>(st / cellsPerFrame);
     for (double v : fr) sumAll += v;
     for (double v : fr)
       if (!std::isfinite(v)) throw RealizationRejected(path + ": non-finite solid fraction");
   }
-  m.mean_c = static_cast<double>(sum / (cellsPerFrame * frames.size()));
-  m.holdup_channel = static_cast<double>(sumAll / (static_cast<double>(g.ny) * g.nz * frames.size()));
+  m.mean_c = static_cast<double>(sum / (cellsPerFrame * nt));
+  m.holdup_channel = static_cast<double>(sumAll / (static_cast<double>(g.ny) * g.nz * nt));
+  // kappa = alpha V_p / V_cell is the same for every cell of the uniform grid; sum c / sum N
+  // recovers it from the files (and its average on a non-uniform one).
+  m.kappa = sumN > 0 ? static_cast<double>(sum / sumN) : 0.0;
+  m.developed.particles_per_cell = static_cast<double>(sumN / (cellsPerFrame * nt));
 
-  std::vector<double> s(frames.size());
-  for (std::size_t t = 0; t < frames.size(); ++t) {
+  // s_t: mean square deviation from mean_c at snapshot t, so var(c) = mean_t s_t; e_t = s_t -
+  // kappa m_t has mean var(c) - kappa mean_c, the excess over the Poisson floor.
+  std::vector<double> s(nt), e(nt), cellMean(cellsPerFrame, 0.0);
+  for (std::size_t t = 0; t < nt; ++t) {
     long double acc = 0;
+    std::size_t k = 0;
     for (int iz = rb; iz < re; ++iz)
-      for (int iy = 0; iy < ny; ++iy) {
-        double d = frames[t][iz * ny + iy] - m.mean_c;
+      for (int iy = 0; iy < ny; ++iy, ++k) {
+        double v = frames[t][iz * ny + iy];
+        double d = v - m.mean_c;
         acc += d * d;
+        cellMean[k] += v / static_cast<double>(nt);
       }
     s[t] = static_cast<double>(acc / cellsPerFrame);
+    e[t] = s[t] - m.kappa * holdup[t];
   }
   double ms = mean(s);
   m.rms_abs = std::sqrt(ms);
@@ -260,6 +349,48 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
     m.rms_se_batch = m.variance_series.se_batch / (2 * m.rms_abs);
   }
   m.rms_rel_se = m.mean_c > 0 ? m.rms_se / m.mean_c : 0.0;
+
+  const double floorVar = m.kappa * m.mean_c;
+  if (floorVar > 0) {
+    m.dispersion_index = ms / floorVar;
+    m.dispersion_index_se = m.variance_series.se_mean / floorVar;
+    Correlation ce = correlation(e);
+    double varEx = mean(e);
+    m.rms_excess = std::sqrt(std::max(varEx, 0.0));
+    // Delta method, kept finite where the excess is near 0 (its SE then tends to sqrt(se)/2).
+    m.rms_excess_se = ce.se_mean / (2 * std::max(m.rms_excess, std::sqrt(ce.se_mean)));
+    m.rms_excess_rel = m.rms_excess / m.mean_c;
+    m.rms_excess_rel_se = m.rms_excess_se / m.mean_c;
+    // Split: var(c) = var of the time-mean field (steady profile) + mean temporal variance per cell.
+    long double prof = 0;
+    for (double cm : cellMean) prof += (cm - m.mean_c) * (cm - m.mean_c);
+    double profVar = static_cast<double>(prof / cellsPerFrame);
+    m.rms_profile_rel = std::sqrt(profVar) / m.mean_c;
+    m.rms_fluct_excess_rel = std::sqrt(std::max(ms - profVar - floorVar, 0.0)) / m.mean_c;
+  }
+
+  // Two halves of the window: hold-up and excess variance, each mean's SE from its own effective
+  // sample size (slow cluster dynamics make both series strongly correlated).
+  if (nt >= 8) {
+    const std::size_t h = nt / 2;
+    auto half = [](const std::vector<double>& x, std::size_t b, std::size_t en) {
+      return std::vector<double>(x.begin() + static_cast<long>(b), x.begin() + static_cast<long>(en));
+    };
+    auto halvesZ = [&](const std::vector<double>& x, double* m1, double* m2) {
+      auto a = half(x, 0, h), b = half(x, nt - h, nt);
+      Correlation ca = correlation(a), cb = correlation(b);
+      *m1 = mean(a);
+      *m2 = mean(b);
+      double se = std::sqrt(ca.se_mean * ca.se_mean + cb.se_mean * cb.se_mean);
+      return se > 0 ? (*m2 - *m1) / se : 0.0;
+    };
+    auto& d = m.developed;
+    d.holdup_z = halvesZ(holdup, &d.holdup_first, &d.holdup_second);
+    double e1 = 0, e2 = 0;
+    d.order_z = halvesZ(e, &e1, &e2);
+    d.order_first = m.mean_c > 0 ? std::sqrt(std::max(e1, 0.0)) / m.mean_c : 0.0;
+    d.order_second = m.mean_c > 0 ? std::sqrt(std::max(e2, 0.0)) / m.mean_c : 0.0;
+  }
 
   // Clusters.
   auto& cs = m.clusters;

@@ -52,6 +52,19 @@ struct MassBalance {
   long long injected = 0, in_domain = 0, left_top = 0, left_bottom = 0;  // final sample
 };
 
+//! The numbers the developed-state check judges (docs/ANALYSIS.md, "Developed-state check"); the
+//! thresholds are applied by the study analysis, so the cache does not depend on them.
+struct DevelopedNumbers {
+  double particles_per_cell = 0.0;  // mean simulated particles per developed cell and snapshot
+  // Two halves of the developed window: hold-up (mean c of the developed cells per snapshot) ...
+  double holdup_first = 0.0, holdup_second = 0.0, holdup_z = 0.0;
+  // ... and the relative excess RMS of each half, with the z of the halves' excess variances.
+  double order_first = 0.0, order_second = 0.0, order_z = 0.0;
+  // /series over the developed window [t_discard, end]: particles injected, the domain's gain and
+  // the particles that left through the top and the bottom. window_samples < 2: no window.
+  long long window_samples = 0, window_injected = 0, window_gain = 0, window_left_top = 0, window_left_bottom = 0;
+};
+
 struct RealizationMetrics {
   std::string scene_hash;
   long long seed = 0;
@@ -68,6 +81,18 @@ struct RealizationMetrics {
   double rms_se = 0.0;          // standard error of rms_abs from n_eff (delta method)
   double rms_rel_se = 0.0;
   double rms_se_batch = 0.0;    // the same from batch means (cross-check)
+  // Corrected for the finite number of simulated particles: c = kappa N per cell, N Poisson for a
+  // homogeneous suspension, so var(c) has the floor kappa * mean_c (docs/ANALYSIS.md).
+  double kappa = 0.0;                   // solid fraction per simulated particle: sum c / sum N
+  double dispersion_index = 0.0;        // var(c) / (kappa mean_c): 1 homogeneous, > 1 structure
+  double dispersion_index_se = 0.0;
+  double rms_excess = 0.0;              // sqrt(max(var(c) - kappa mean_c, 0))
+  double rms_excess_se = 0.0;
+  double rms_excess_rel = 0.0;          // rms_excess / mean_c: the default order parameter
+  double rms_excess_rel_se = 0.0;
+  double rms_profile_rel = 0.0;         // RMS of the time-mean field about mean_c, / mean_c (steady profile)
+  double rms_fluct_excess_rel = 0.0;    // excess RMS of c about its time mean per cell, / mean_c
+  DevelopedNumbers developed;
   MassBalance mass;
   ClusterSummary clusters;
 

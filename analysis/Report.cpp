@@ -29,9 +29,20 @@ std::string ci(const std::optional<Interval>& i) {
 }
 std::string ciUc(const CriticalVelocity& c) {
   if (!c.supported) return "n/a";
+  if (c.bracket_lo && c.bracket_hi) return "bracket [" + num(*c.bracket_lo) + ", " + num(*c.bracket_hi) + "]";
   return "[" + (c.ci_lo ? num(*c.ci_lo) : std::string("below range")) + ", " +
          (c.ci_hi ? num(*c.ci_hi) : std::string("above range")) + "]";
 }
+constexpr double kHuge = 1e300;
+
+std::string metricLabel(const std::string& m) {
+  if (m == "rms_excess_relative") return "relative excess RMS of c";
+  if (m == "rms_relative") return "relative RMS of c";
+  if (m == "rms_absolute") return "RMS of c";
+  if (m == "dispersion_index") return "dispersion index var(c)/(kappa mean c)";
+  return m;
+}
+
 std::string htmlEscape(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -127,52 +138,118 @@ class Plotter {
     plots.push_back(p);
   }
 
-  void rmsVsU(std::size_t gi) {
+  //! U_c bands and lines of the supported methods, for a plot over U.
+  std::string ucBands(const GroupResult& g) {
+    std::ostringstream b;
+    const char* fill[] = {"#cce0ff", "#ffe0cc"};
+    const char* line[] = {"#1f4e9e", "#c0504d"};
+    int obj = 1;
+    for (std::size_t m = 0; m < g.uc.size() && m < 2; ++m) {
+      const auto& c = g.uc[m];
+      auto rg = c.range();
+      if (!rg) continue;
+      b << "set object " << obj++ << " rect from " << (std::isfinite(rg->lo) ? num(rg->lo, 8) : "graph 0") << (std::isfinite(rg->lo) ? ", graph 0" : "")
+        << " to " << (std::isfinite(rg->hi) ? num(rg->hi, 8) : "graph 1") << ", graph 1 fc rgb '" << fill[m]
+        << "' fs solid " << (m ? 0.4 : 0.6) << " noborder behind\n";
+      if (c.estimate)
+        b << "set arrow " << obj++ << " from " << num(*c.estimate, 8) << ", graph 0 to " << num(*c.estimate, 8)
+          << ", graph 1 nohead lc rgb '" << line[m] << "' lw 2" << (m ? " dt 2" : "") << "\n";
+    }
+    return b.str();
+  }
+
+  std::string ucLegend(const GroupResult& g) {
+    std::ostringstream b;
+    const std::string conf = num(100 * r_.settings.confidence, 3) + "%";
+    for (std::size_t m = 0; m < g.uc.size() && m < 2; ++m) {
+      const auto& c = g.uc[m];
+      if (!c.supported) continue;
+      b << ", NaN with lines lc rgb '" << (m ? "#c0504d" : "#1f4e9e") << "' lw 2" << (m ? " dt 2" : "") << " title '"
+        << c.method << " U_c" << (c.bracket_lo ? " (band: bracket)" : " (band: " + conf + " " + c.ci_method + " interval)")
+        << "'";
+    }
+    return b.str();
+  }
+
+  //! The order parameter (and the raw relative RMS with its sampling floor) against U.
+  void orderVsU(std::size_t gi, bool raw) {
     const auto& g = r_.groups[gi];
-    const std::string tag = r_.groups.size() > 1 ? "_g" + std::to_string(gi) : "";
-    const bool rel = r_.settings.unstable.metric == "rms_relative";
-    const std::string metric = rel ? "rms_rel" : "rms_abs";
-    fs::path pts = data_ / ("rms_points" + tag + ".dat"), real = data_ / ("rms_realizations" + tag + ".dat");
+    const std::string tag = (raw ? "rms_vs_u" : "order_vs_u") + (r_.groups.size() > 1 ? "_g" + std::to_string(gi) : "");
+    const std::string metric = raw ? "rms_relative" : r_.settings.unstable.metric;
+    const std::string pointName = metric == "rms_relative" ? "rms_rel" : metric == "rms_absolute" ? "rms_abs" : metric;
+    fs::path pts = data_ / (tag + "_points.dat"), dev = data_ / (tag + "_developed.dat"),
+             und = data_ / (tag + "_undeveloped.dat");
+    double ymin = kHuge, ymax = 0, umin = kHuge, umax = -kHuge;
+    bool anyUndeveloped = false;
     {
-      std::ofstream o(pts), q(real);
+      std::ofstream o(pts), q(dev), w(und);
       o << "# U mean t_lo t_hi n\n";
+      q << "# U value floor(1/sqrt(N))\n";
+      w << "# U value (not developed)\n";
       for (std::size_t pi : g.points) {
         const auto& p = r_.points[pi];
         for (const auto& m : p.metrics)
-          if (m.name == metric && m.s.n > 0)
-            o << p.velocity << " " << m.s.mean << " " << (m.s.t_ci ? m.s.t_ci->lo : m.s.mean) << " "
-              << (m.s.t_ci ? m.s.t_ci->hi : m.s.mean) << " " << m.s.n << "\n";
-        for (std::size_t i : p.members) q << r_.included[i].velocity << " " << metricValue(r_.included[i].metrics, metric) << "\n";
+          if (m.name == pointName && m.s.n > 0) {
+            double lo = m.s.t_ci ? m.s.t_ci->lo : m.s.mean, hi = m.s.t_ci ? m.s.t_ci->hi : m.s.mean;
+            o << p.velocity << " " << m.s.mean << " " << lo << " " << hi << " " << m.s.n << "\n";
+          }
+        auto emit = [&](std::ostream& f, std::size_t i) {
+          const auto& inc = r_.included[i];
+          double v = orderParameter(inc.metrics, metric);
+          double fl = inc.metrics.developed.particles_per_cell > 0 ? 1 / std::sqrt(inc.metrics.developed.particles_per_cell) : 0;
+          f << inc.velocity << " " << v << " " << fl << "\n";
+          if (v > 0) {
+            ymin = std::min(ymin, v);
+            ymax = std::max(ymax, v);
+          }
+          umin = std::min(umin, inc.velocity);
+          umax = std::max(umax, inc.velocity);
+        };
+        for (std::size_t i : p.members) emit(q, i);
+        for (std::size_t i : p.undeveloped) {
+          emit(w, i);
+          anyUndeveloped = true;
+        }
       }
     }
+    if (!(ymax > 0)) return;
+    const double thr = r_.settings.unstable.threshold;
+    const std::string conf = num(100 * r_.settings.confidence, 3) + "%";
     std::ostringstream b;
-    b << "size 900,600\n";
-    b << "set xlabel 'superficial gas velocity U [m/s]'\nset ylabel '" << (rel ? "relative RMS of c (RMS / mean)" : "RMS of c")
-      << "'\nset grid\nset key top right\n";
-    b << "set title \"RMS of the solid-concentration fluctuation, developed region (" << groupLabel(g.fixed) << ")\"\n";
-    const auto& h = g.uc[0];
-    const auto& l = g.uc[1];
-    std::string extra;
-    if (h.supported && h.ci_lo && h.ci_hi)
-      b << "set object 1 rect from " << *h.ci_lo << ", graph 0 to " << *h.ci_hi
-        << ", graph 1 fc rgb '#cce0ff' fs solid 0.6 noborder behind\n";
-    if (l.supported && l.ci_lo && l.ci_hi)
-      b << "set object 2 rect from " << *l.ci_lo << ", graph 0 to " << *l.ci_hi
-        << ", graph 1 fc rgb '#ffe0cc' fs solid 0.4 noborder behind\n";
-    if (h.supported) b << "set arrow 1 from " << *h.estimate << ", graph 0 to " << *h.estimate << ", graph 1 nohead lc rgb '#1f4e9e' lw 2\n";
-    if (l.supported) b << "set arrow 2 from " << *l.estimate << ", graph 0 to " << *l.estimate << ", graph 1 nohead lc rgb '#c0504d' lw 2 dt 2\n";
-    b << "plot '" << real.string() << "' using 1:2 with points pt 7 ps 0.5 lc rgb '#999999' title 'realizations', \\\n"
-      << "     '" << pts.string() << "' using 1:2:3:4 with yerrorbars pt 5 ps 1.2 lc rgb 'black' title 'mean, 95% t-interval'";
-    if (h.fit.value("ok", false)) {
-      double a = h.fit["a"], bl = h.fit["b_left"], br = h.fit["b_right"], uc = h.fit["uc"];
-      b << ", \\\n     " << a << " + " << bl << "*((x-" << uc << ")<0 ? (x-" << uc << ") : 0) + " << br << "*((x-" << uc
-        << ")>0 ? (x-" << uc << ") : 0) with lines lc rgb '#1f4e9e' lw 2 title '"
-        << (h.supported ? "hinge fit, U_c (band: 95% CI)" : "hinge fit (not significant)") << "'";
+    b << "size 960,640\n";
+    const double pad = 0.04 * std::max(umax - umin, 1.0);
+    b << "set xrange [" << umin - pad << ":" << umax + pad << "]\n";
+    b << "set logscale y\nset yrange [" << std::max(ymin, 1e-3) / 1.6 << ":" << ymax * 1.6 << "]\n";
+    b << "set xlabel 'superficial gas velocity U [m/s]'\nset ylabel '" << metricLabel(metric)
+      << " (log scale)'\nset grid\nset key outside bottom center horizontal maxrows 3\n";
+    b << "set title \"" << (raw ? "Raw relative RMS of c and its sampling floor" : "Order parameter") << ", developed region ("
+      << groupLabel(g.fixed) << ")\"\n";
+    if (!raw) b << ucBands(g);
+    b << "plot '" << dev.string() << "' using 1:2 with points pt 7 ps 0.6 lc rgb '#777777' title 'developed realizations'";
+    if (anyUndeveloped)
+      b << ", \\\n     '" << und.string() << "' using 1:2 with points pt 6 ps 0.8 lc rgb '#bbbbbb' title 'not developed (not used)'";
+    b << ", \\\n     '" << pts.string() << "' using 1:2:3:4 with yerrorbars pt 5 ps 1.1 lc rgb 'black' title 'mean, " << conf
+      << " t-interval'";
+    if (raw) {
+      b << ", \\\n     '" << dev.string() << "' using 1:3 with points pt 1 ps 0.8 lc rgb '#2a9d8f' title 'floor 1/sqrt(N) per realization'";
+    } else {
+      const auto& on = g.uc[0];
+      if (on.supported && on.fit.value("ok", false)) {
+        double a = on.fit["a"], bb = on.fit["b"], d = on.fit["d"], uc = on.fit["uc"], um = on.fit["u_mean"];
+        b << ", \\\n     exp(" << num(a, 10) << " + " << num(bb, 10) << "*(x-" << num(um, 10) << ") + " << num(d, 10)
+          << "*((" << num(uc, 10) << "-x)>0 ? (" << num(uc, 10) << "-x) : 0)) with lines lc rgb '#1f4e9e' lw 2 title 'onset fit'";
+      }
+      if (metric == r_.settings.unstable.metric)
+        b << ", \\\n     " << num(thr, 8) << " with lines dt 3 lc rgb '#c0504d' title 'unstable threshold " << num(thr, 3) << "'";
+      b << ucLegend(g);
     }
-    if (l.supported) b << ", NaN with lines lc rgb '#c0504d' dt 2 lw 2 title 'logistic U_{1/2} (band: 95% CI)'";
-    run("rms_vs_u" + tag, "RMS of the solid-concentration fluctuation vs U (" + groupLabel(g.fixed) +
-                               "): realizations (grey), means with 95 % Student-t intervals, the hinge fit, and U_c with its "
-                               "bootstrap interval where the data support a transition.",
+    run(tag,
+        raw ? "Raw relative RMS of the solid fraction (the paper's Fig. 4 quantity) against U (" + groupLabel(g.fixed) +
+                  "), with each realization's Poisson floor 1/sqrt(N) of its mean simulated particles per cell: where the "
+                  "two meet, the RMS is sampling noise of the simulated particles."
+            : metricLabel(metric) + " against U (" + groupLabel(g.fixed) + "): developed realizations (grey), not developed "
+                  "ones (open, not used), means with " + conf + " Student-t intervals, the onset fit where the data "
+                  "support a transition, and each supported method's U_c with its interval or bracket.",
         b.str());
   }
 
@@ -187,14 +264,19 @@ class Plotter {
     }
     const auto& l = g.uc[1];
     std::ostringstream b;
-    b << "size 800,500\nset xlabel 'U [m/s]'\nset ylabel 'fraction of unstable realizations'\nset yrange [-0.05:1.05]\nset grid\n";
+    b << "size 900,560\nset xlabel 'superficial gas velocity U [m/s]'\nset ylabel 'fraction of unstable realizations'\n"
+         "set yrange [-0.05:1.05]\nset grid\nset key outside bottom center horizontal\n";
     b << "set title \"P(unstable | U), unstable: " << r_.settings.unstable.metric << " > " << num(r_.settings.unstable.threshold)
       << "\"\n";
-    b << "plot '" << pts.string() << "' using 1:2 with points pt 7 ps 1.3 lc rgb 'black' title 'observed fraction'";
-    if (l.fit.value("ok", false)) {
-      double b0 = l.fit["b0"], b1 = l.fit["b1"], um = l.fit["u_mean"];
-      b << ", 1/(1+exp(-(" << b0 << " + " << b1 << "*(x-" << um << ")))) with lines lw 2 lc rgb '#c0504d' title 'Firth logistic fit'";
+    GroupResult only = g;
+    only.uc = {CriticalVelocity{}, l};
+    b << ucBands(only);
+    b << "plot '" << pts.string() << "' using 1:2 with points pt 7 ps 1.3 lc rgb 'black' title 'observed fraction (developed)'";
+    if (l.supported && !l.bracket_lo && l.fit.value("ok", false)) {
+      double b1 = l.fit["b1"], u50 = l.fit["u50"];
+      b << ", 1/(1+exp(-(" << num(b1, 10) << "*(x-" << num(u50, 10) << ")))) with lines lw 2 lc rgb '#c0504d' title 'Firth logistic fit'";
     }
+    b << ucLegend(only);
     b << ", 0.5 with lines dt 3 lc rgb 'gray' notitle";
     run("unstable_fraction" + tag, "Fraction of unstable realizations per grid point and the logistic fit (" +
                                        groupLabel(g.fixed) + ").",
@@ -277,21 +359,38 @@ class Plotter {
                      const RealizationMetrics& m, const std::string& prefix, const std::string& title) {
     double cmax = upperColour(fr);
     const int n = static_cast<int>(fr.size());
+    // Fixed pixel budget per panel plus room for the z axis on the left and the colour bar and its
+    // label on the right, so neither titles nor labels are clipped at any panel count.
+    const int panelPx = 120, leftPx = 90, rightPx = 150, width = leftPx + panelPx * n + rightPx;
+    const double l = static_cast<double>(leftPx) / width, rgt = 1.0 - static_cast<double>(rightPx) / width;
     std::ostringstream b;
-    b << "size " << std::max(420, 120 * n + 160) << ",900\n";
-    b << "set multiplot layout 1," << n << " title \"" << title << " (colour: solid fraction)\" margins 0.06,0.86,0.08,0.9 spacing 0.02,0\n";
-    b << "set palette defined (0 'white', 0.25 '#a0c4ff', 0.6 '#1f4e9e', 1 'black')\nset cbrange [0:" << cmax << "]\n";
-    b << "set xrange [0:" << m.width * 1000 << "]\nset yrange [0:" << m.height << "]\nset xtics " << num(m.width * 1000 / 2, 3)
-      << " font ',8'\nset ytics font ',8'\nunset colorbox\nset xlabel 'y [mm]' font ',8'\n";
+    b << "size " << width << ",940\n";
+    b << "set multiplot layout 1," << n << " title \"" << title << "\" font ',11' margins " << num(l, 4) << ","
+      << num(rgt, 4) << ",0.08,0.88 spacing " << num(8.0 / width, 3) << ",0\n";
+    b << "set palette defined (0 'white', 0.25 '#a0c4ff', 0.6 '#1f4e9e', 1 'black')\nset cbrange [0:" << num(cmax, 6) << "]\n";
+    b << "set xrange [0:" << num(m.width * 1000, 6) << "]\nset yrange [0:" << num(m.height, 6) << "]\nset xtics "
+      << num(m.width * 1000 / 2, 3) << " font ',8'\nset ytics font ',8'\nunset colorbox\nset xlabel 'y [mm]' font ',8'\n";
+    // The developed region, dashed.
+    const auto& d = r_.settings.developed;
+    if (d.given) {
+      b << "set arrow 101 from 0," << num(d.z_min, 6) << " to " << num(m.width * 1000, 6) << "," << num(d.z_min, 6)
+        << " nohead front dt 2 lw 1.5 lc rgb '#e76f51'\n";
+      if (std::isfinite(d.z_max) && d.z_max < m.height)
+        b << "set arrow 102 from 0," << num(d.z_max, 6) << " to " << num(m.width * 1000, 6) << "," << num(d.z_max, 6)
+          << " nohead front dt 2 lw 1.5 lc rgb '#e76f51'\n";
+    }
     const double dy = m.width * 1000 / m.ny, dz = m.height / m.nz;
     for (int k = 0; k < n; ++k) {
       fs::path f = data_ / (prefix + std::to_string(k) + ".dat");
       writeMatrix(f, fr[k], m.nz, m.ny);
-      if (k == n - 1) b << "set colorbox user origin screen 0.9, screen 0.3 size screen 0.025, screen 0.4\n";
-      b << "set title \"" << titles[k] << "\" font ',9'\n";
-      if (k == 0) b << "set ylabel 'z [m]' font ',8'\n";
+      if (k == n - 1)
+        b << "set colorbox user origin screen " << num(rgt + 30.0 / width, 4) << ", screen 0.3 size screen "
+          << num(22.0 / width, 4) << ", screen 0.4\nset cblabel 'solid fraction c' font ',9'\nset cbtics font ',8'\n";
+      b << "set title \"" << titles[k] << "\" font ',8'\n";
+      if (k == 0) b << "set ylabel 'z [m]' font ',9' offset 1,0\n";
       else b << "unset ylabel\nset format y ''\n";
-      b << "plot '" << f.string() << "' matrix using (($1+0.5)*" << dy << "):(($2+0.5)*" << dz << "):3 with image notitle\n";
+      b << "plot '" << f.string() << "' matrix using (($1+0.5)*" << num(dy, 8) << "):(($2+0.5)*" << num(dz, 8)
+        << "):3 with image notitle\n";
     }
     b << "unset multiplot";
     return b.str();
@@ -327,13 +426,14 @@ class Plotter {
       }
       geom = &inc.metrics;
       fr.push_back(f[0]);
-      titles.push_back(valuesLabel(r_.points[pi].values) + "\\nt=" + num(t[0], 3) + " s");
+      titles.push_back(valuesLabel(r_.points[pi].values) + "\\nt=" + num(t[0], 3) + " s" +
+                       (inc.developed ? "" : "\\n(not developed)"));
     }
     if (fr.empty()) return;
     run("snapshots",
         "Solid fraction of one realization per grid point (lowest seed index) at its last snapshot, channel side by side "
         "with the vertical scale compressed, as in the paper's Fig. 2.",
-        panels(fr, titles, *geom, "snap_", "Solid fraction, one realization per grid point"));
+        panels(fr, titles, *geom, "snap_", "Solid fraction, one realization per grid point (dashed: developed region)"));
   }
 
   void sequence() {
@@ -386,9 +486,18 @@ std::string methodsText(const StudyResult& r) {
   m << "- Developed region: snapshots with t >= " << num(s.developed.t_discard) << " s and cells with centre "
     << num(s.developed.z_min) << " m <= z <= " << (std::isfinite(s.developed.z_max) ? num(s.developed.z_max) + " m" : "top")
     << (s.developed.given ? "" : " (not given: defaults)") << ".\n";
-  m << "- RMS: sqrt(mean((c - mean c)^2)) over all developed cells and snapshots of one realization, c = solid "
-       "fraction; relative RMS = RMS / mean c. Its standard error uses the effective sample size of the per-snapshot "
-       "mean square deviation (integrated autocorrelation time, Geyer initial positive sequence), delta method.\n";
+  m << "- Order parameter: c = kappa N per cell (N simulated particles, kappa = sum c / sum N over the developed "
+       "set). A homogeneous suspension has Poisson N, so var(c) = kappa mean(c) is the sampling floor of the "
+       "simulated particles. Dispersion index D = var(c) / (kappa mean c) (1 when homogeneous; grows with N_IN "
+       "where there is structure); relative excess RMS = sqrt(max(var(c) - kappa mean c, 0)) / mean c (does not "
+       "move with N_IN). Raw RMS = sqrt(var(c)) over all developed cells and snapshots. Standard errors from the "
+       "effective sample size of the per-snapshot series (Geyer initial positive sequence), delta method.\n";
+  m << "- Developed-state check: at least " << num(s.check.min_particles_per_cell)
+    << " simulated particles per developed cell; hold-up and relative excess RMS stationary (halves of the window "
+       "differ by more than " << num(100 * s.check.max_relative_drift) << " % with |z| > " << num(s.check.stationarity_z)
+    << ", each half's SE from its own effective sample size); over the window the domain keeps at most "
+    << num(100 * s.check.max_accumulation) << " % of the injected solids and at most "
+    << num(100 * s.check.max_bottom_outflow) << " % fall out of the bottom (choking).\n";
   m << "- Clusters: " << s.cluster.connectivity << "-connected regions of cells with c > "
     << (s.cluster.threshold >= 0 ? num(s.cluster.threshold) + " (absolute)"
                                  : num(s.cluster.threshold_factor) + " x the realization's developed mean c")
@@ -396,19 +505,19 @@ std::string methodsText(const StudyResult& r) {
     << " W of a wall. Wall strand: near-wall share >= " << num(s.cluster.wall_share_min)
     << " and taller than wide. V-shaped: centroid within " << num(s.cluster.central_band)
     << " W of the centre line, near-wall share below that, >= 3 columns and V-index >= " << num(s.cluster.v_index_min)
-    << " (V-index: -c (extent_y/2)^2 / extent_z of the solids-weighted fit z = a + b u + c u^2, u = y - y_centroid; 1 "
-       "for a downward-facing parabola filling its box).\n";
-  m << "- Per grid point: mean, sample sd, Student-t " << num(100 * s.confidence) << " % interval and percentile "
-       "bootstrap interval (" << s.bootstrap_resamples << " resamples of the realizations) over seeds.\n";
-  m << "- U_c (a) hinge: continuous two-segment least-squares fit of " << s.unstable.metric
-    << " vs U over all realizations (profile grid over the breakpoint, refined with gsl_multifit_nlinear); a transition "
-       "is supported when the hinge beats a straight line (F test, p < " << num(s.significance)
-    << ") and RMS rises faster below the breakpoint. (b) logistic: a realization is unstable when " << s.unstable.metric
-    << " > " << num(s.unstable.threshold) << "; Firth-penalised logistic regression of P(unstable) on U, U_c where it "
-       "crosses 1/2; supported when the slope is negative, the penalised likelihood-ratio test gives p < "
-    << num(s.significance) << " and the crossing lies inside the sampled range. Both intervals: percentile bootstrap "
-       "over seeds, stratified by grid point, " << s.uc_resamples << " resamples (hinge: deviations from the point mean "
-       "inflated by sqrt(n/(n-1))).\n";
+    << ".\n";
+  m << "- Per grid point: mean, sample sd, Student-t " << num(100 * s.confidence) << " % interval (lower end held at 0) "
+       "and percentile bootstrap interval (" << s.bootstrap_resamples << " resamples) over the developed seeds.\n";
+  m << "- U_c (a) onset: log y = a + b (U - mean U) + d (U_c - U)_+ with d >= 0, y = " << s.unstable.metric
+    << " clamped at " << num(s.onset.floor) << ", fitted to the per-velocity means weighted by moderated variances "
+       "(each velocity's spread shrunk toward the pooled one with " << num(s.onset.prior_df)
+    << " degrees of freedom); U_c by profile least squares anywhere in the sampled range; supported when the "
+       "no-transition test (log-linear trend, parametric bootstrap of " << s.onset.null_resamples
+    << " resamples) gives p < " << num(s.significance) << "; interval: profile (chi^2_1 quantile times the lack of "
+       "fit); a bootstrap over seeds from 10 seeds per velocity up. (b) logistic: unstable when " << s.unstable.metric
+    << " > " << num(s.unstable.threshold) << "; Firth-penalised logistic regression; the slope test compares the "
+       "full model's penalised likelihood with its maximum at slope 0; interval by profile penalised likelihood; "
+       "under complete or quasi-complete separation no point estimate but the grid's bracket.\n";
   m << "- Excluded realizations (unreadable, wrong scene_hash or seed, status not complete, missing datasets, mass "
        "balance violated) are listed below and never enter any statistic. Details: docs/ANALYSIS.md.\n";
   return m.str();
@@ -424,7 +533,8 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
   Plotter pl(r, studyDir, dir);
   if (r.counts.included > 0) {
     for (std::size_t gi = 0; gi < r.groups.size(); ++gi) {
-      pl.rmsVsU(gi);
+      pl.orderVsU(gi, false);
+      pl.orderVsU(gi, true);
       pl.unstableFraction(gi);
     }
     pl.histograms();
@@ -473,74 +583,164 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
     html << "<p class=\"no\">Warning: " << htmlEscape(w) << "</p>\n";
   }
 
-  // Critical velocity.
-  md << "## Critical superficial velocity\n\n";
-  html << "<h2>Critical superficial velocity</h2>\n";
-  if (!r.velocity_in_grid) {
-    std::string s = "Not applicable: the grid does not vary " + r.settings.velocity_key + ".";
-    md << s << "\n\n";
-    html << "<p>" << htmlEscape(s) << "</p>\n";
-  } else {
-    md << "| group | method | U_c [m/s] | " << num(100 * r.settings.confidence) << " % CI | decision |\n|---|---|---|---|---|\n";
-    html << "<table><tr><th>group</th><th>method</th><th>U_c [m/s]</th><th>" << num(100 * r.settings.confidence)
-         << " % CI</th><th>decision</th></tr>\n";
-    for (const auto& g : r.groups)
-      for (const auto& u : g.uc) {
-        std::string est = u.supported && u.estimate ? num(*u.estimate) : "none";
-        md << "| " << groupLabel(g.fixed) << " | " << u.method << " | " << est << " | " << ciUc(u) << " | " << u.decision
-           << " |\n";
-        html << "<tr><td>" << htmlEscape(groupLabel(g.fixed)) << "</td><td>" << u.method << "</td><td>" << est
-             << "</td><td>" << ciUc(u) << "</td><td" << (u.supported ? "" : " class=\"no\"") << ">"
-             << htmlEscape(u.decision) << "</td></tr>\n";
+  // Tables are written once for both formats.
+  auto table = [&](const std::vector<std::string>& head, const std::vector<std::vector<std::string>>& rows,
+                   const std::vector<bool>& bad = {}) {
+    md << "|";
+    html << "<table><tr>";
+    for (const auto& h : head) {
+      md << " " << h << " |";
+      html << "<th>" << htmlEscape(h) << "</th>";
+    }
+    md << "\n|";
+    for (std::size_t i = 0; i < head.size(); ++i) md << "---|";
+    md << "\n";
+    html << "</tr>\n";
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      md << "|";
+      html << "<tr" << (k < bad.size() && bad[k] ? " class=\"no\"" : "") << ">";
+      for (const auto& c : rows[k]) {
+        md << " " << c << " |";
+        html << "<td>" << htmlEscape(c) << "</td>";
       }
+      md << "\n";
+      html << "</tr>\n";
+    }
     md << "\n";
     html << "</table>\n";
+  };
+  auto para = [&](const std::string& t, bool warn = false) {
+    md << t << "\n\n";
+    html << "<p" << (warn ? " class=\"no\"" : "") << ">" << htmlEscape(t) << "</p>\n";
+  };
+  auto heading = [&](const std::string& t) {
+    md << "## " << t << "\n\n";
+    html << "<h2>" << htmlEscape(t) << "</h2>\n";
+  };
+
+  // Critical velocity.
+  heading("Critical superficial velocity");
+  const std::string confPct = num(100 * r.settings.confidence, 3) + " %";
+  if (!r.velocity_in_grid) {
+    para("Not applicable: the grid does not vary " + r.settings.velocity_key + ".");
+  } else {
+    para("Order parameter: " + metricLabel(r.settings.unstable.metric) + " (`" + r.settings.unstable.metric +
+         "`); a realization is unstable when it exceeds " + num(r.settings.unstable.threshold) +
+         ". Only developed realizations enter (" + std::to_string(c.included - c.undeveloped) + " of " +
+         std::to_string(c.included) + ").");
+    std::vector<std::vector<std::string>> rows;
+    std::vector<bool> bad;
+    for (const auto& g : r.groups)
+      for (const auto& u : g.uc) {
+        std::string est = u.supported && u.estimate ? num(*u.estimate) : (u.supported && u.bracket_lo ? "none (separated)" : "none");
+        std::string boot = u.boot_lo && u.boot_hi ? "[" + num(*u.boot_lo) + ", " + num(*u.boot_hi) + "]"
+                                                  : (u.method == "onset" && u.supported ? "not computed (< 10 seeds)" : "n/a");
+        rows.push_back({groupLabel(g.fixed), u.method, est, ciUc(u), boot, u.decision, u.validity});
+        bad.push_back(!u.supported);
+      }
+    table({"group", "method", "U_c [m/s]", confPct + " interval or bracket", "bootstrap over seeds", "decision",
+           "validity"},
+          rows, bad);
+    for (const auto& g : r.groups)
+      for (const auto& n : g.notes) para("Note (" + groupLabel(g.fixed) + "): " + n, true);
+    if (!r.differences.empty()) {
+      heading("U_c differences between groups");
+      std::vector<std::vector<std::string>> dr;
+      for (const auto& d : r.differences) {
+        auto rng = d["range"];
+        std::string rs = rng.is_array() ? "[" + (rng[0].is_number() ? num(rng[0].get<double>()) : std::string("open")) + ", " +
+                                              (rng[1].is_number() ? num(rng[1].get<double>()) : std::string("open")) + "]"
+                                        : "n/a";
+        dr.push_back({groupLabel(d["group"]) + " minus " + groupLabel(d["reference"]), d["method"].get<std::string>(),
+                      d["difference"].is_number() ? num(d["difference"].get<double>()) : "n/a", rs,
+                      d["note"].get<std::string>()});
+      }
+      table({"groups", "method", "difference [m/s]", "range", "how"}, dr);
+    }
+    if (!r.sensitivity.empty()) {
+      heading("Sensitivity of U_c to the analysis choices");
+      std::vector<std::vector<std::string>> sr;
+      auto brief = [&](const json& m) {
+        if (!m.value("supported", false)) return std::string("not supported");
+        std::string e = m["estimate"].is_number() ? num(m["estimate"].get<double>()) : "-";
+        const json& rg = m["range"];
+        std::string rs = "[" + (rg[0].is_number() ? num(rg[0].get<double>()) : std::string("below")) + ", " +
+                         (rg[1].is_number() ? num(rg[1].get<double>()) : std::string("above")) + "]";
+        return e + " " + (m["range_kind"] == "bracket" ? "bracket " : "") + rs;
+      };
+      for (std::size_t gi = 0; gi < r.groups.size(); ++gi) {
+        std::vector<std::string> base = {groupLabel(r.groups[gi].fixed), "as reported"};
+        for (const auto& u : r.groups[gi].uc) {
+          json b = {{"supported", u.supported}, {"estimate", u.estimate ? json(*u.estimate) : json(nullptr)}};
+          auto rg = u.range();
+          b["range"] = rg ? json::array({std::isfinite(rg->lo) ? json(rg->lo) : json(nullptr),
+                                         std::isfinite(rg->hi) ? json(rg->hi) : json(nullptr)})
+                          : json(nullptr);
+          b["range_kind"] = u.bracket_lo ? "bracket" : "ci";
+          base.push_back(brief(b));
+        }
+        sr.push_back(base);
+        for (const auto& v : r.sensitivity) {
+          if (v.contains("error")) {
+            sr.push_back({groupLabel(r.groups[gi].fixed), v["description"].get<std::string>(), "error: " + v["error"].get<std::string>(), ""});
+            continue;
+          }
+          if (gi >= v["groups"].size()) continue;
+          const json& g = v["groups"][gi];
+          std::vector<std::string> row = {groupLabel(r.groups[gi].fixed), v["description"].get<std::string>()};
+          for (const auto& m : g["critical_velocity"]) row.push_back(brief(m));
+          sr.push_back(row);
+        }
+      }
+      table({"group", "analysis", "onset U_c and range", "logistic U_c and range"}, sr);
+    }
+  }
+
+  // Developed state.
+  heading("Developed-state check");
+  {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& inc : r.included)
+      if (!inc.developed)
+        rows.push_back({inc.entry.id, valuesLabel(inc.entry.values), std::to_string(inc.entry.seed_index),
+                        "not developed: " + inc.developed_reason});
+    if (rows.empty()) para("Every analysed realization passed the developed-state check.");
+    else {
+      para(std::to_string(rows.size()) + " realization(s) are not developed and enter no mean and no U_c estimate:", true);
+      table({"id", "point", "seed index", "reason"}, rows);
+    }
   }
 
   // Per point table.
-  md << "## Per grid point (mean over seeds)\n\n";
-  html << "<h2>Per grid point (mean over seeds)</h2>\n";
+  heading("Per grid point (developed realizations, mean over seeds)");
   auto find = [](const PointResult& p, const std::string& n) -> const Summary& {
     for (const auto& m : p.metrics)
       if (m.name == n) return m.s;
     throw std::logic_error(n);
   };
-  md << "| point | n / planned | RMS mean | RMS sd | RMS t-CI | RMS bootstrap CI | rel. RMS mean | rel. RMS t-CI | hold-up "
-        "mean c | clusters / snapshot | wall share | V-shaped / snapshot | P(unstable) |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  html << "<table><tr><th>point</th><th>n / planned</th><th>RMS mean</th><th>RMS sd</th><th>RMS t-CI</th><th>RMS "
-          "bootstrap CI</th><th>rel. RMS mean</th><th>rel. RMS t-CI</th><th>hold-up mean c</th><th>clusters / "
-          "snapshot</th><th>wall share</th><th>V-shaped / snapshot</th><th>P(unstable)</th></tr>\n";
-  for (const auto& p : r.points) {
-    const auto &ra = find(p, "rms_abs"), &rr = find(p, "rms_rel"), &h = find(p, "mean_c"),
-               &cl = find(p, "clusters_per_snapshot"), &ws = find(p, "cluster_wall_share"),
-               &vs = find(p, "v_shaped_per_snapshot");
-    bool any = !p.members.empty();
-    std::vector<std::string> cells = {valuesLabel(p.values),
-                                      std::to_string(p.members.size()) + " / " + std::to_string(p.planned),
-                                      any ? num(ra.mean) : "n/a",
-                                      any ? num(ra.sd) : "n/a",
-                                      ci(ra.t_ci),
-                                      ci(ra.boot_ci),
-                                      any ? num(rr.mean) : "n/a",
-                                      ci(rr.t_ci),
-                                      any ? num(h.mean) : "n/a",
-                                      any ? num(cl.mean) : "n/a",
-                                      any ? num(ws.mean) : "n/a",
-                                      any ? num(vs.mean) : "n/a",
-                                      any ? num(p.unstable_fraction) : "n/a"};
-    md << "|";
-    html << "<tr>";
-    for (const auto& s : cells) {
-      md << " " << s << " |";
-      html << "<td>" << htmlEscape(s) << "</td>";
+  {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& p : r.points) {
+      const auto &ex = find(p, "rms_excess_relative"), &di = find(p, "dispersion_index"), &rr = find(p, "rms_rel"),
+                 &ppc = find(p, "particles_per_cell"), &h = find(p, "mean_c"), &cl = find(p, "clusters_per_snapshot"),
+                 &ws = find(p, "cluster_wall_share"), &vs = find(p, "v_shaped_per_snapshot"),
+                 &pr = find(p, "rms_profile_relative");
+      bool any = !p.members.empty();
+      auto m = [&](const Summary& x) { return any ? num(x.mean) : std::string("n/a"); };
+      rows.push_back({valuesLabel(p.values),
+                      std::to_string(p.members.size()) + " / " + std::to_string(p.planned) +
+                          (p.undeveloped.empty() ? "" : " (" + std::to_string(p.undeveloped.size()) + " not developed)"),
+                      m(ex), ci(ex.t_ci), m(di), ci(di.t_ci), m(rr), m(pr), m(ppc), m(h), m(cl), m(ws), m(vs),
+                      any ? num(p.unstable_fraction) : "n/a"});
     }
-    md << "\n";
-    html << "</tr>\n";
+    table({"point", "developed / planned", "rel. excess RMS", "t-CI", "dispersion index D", "D t-CI", "raw rel. RMS",
+           "steady-profile rel. RMS", "particles / cell", "hold-up mean c", "clusters / snapshot", "wall share",
+           "V-shaped / snapshot", "P(unstable)"},
+          rows);
   }
-  md << "\nAll other per-point metrics (cluster areas, solids in clusters, wall strands, V-index, both intervals of "
-        "each) are in report.json.\n\n";
-  html << "</table>\n<p>All other per-point metrics are in <a href=\"report.json\">report.json</a>.</p>\n";
+  para("Intervals: Student-t over seeds (" + confPct + "), lower ends held at 0 for these non-negative quantities. "
+       "All other per-point metrics (absolute RMS, cluster areas, solids in clusters, wall strands, V-index, bootstrap "
+       "intervals) are in report.json.");
 
   // Plots.
   md << "## Plots\n\n";

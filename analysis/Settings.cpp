@@ -53,6 +53,11 @@ long long getInt(const json& obj, const std::string& key, long long def, long lo
 
 }  // namespace
 
+bool isOrderParameter(const std::string& name) {
+  return name == "rms_excess_relative" || name == "rms_relative" || name == "rms_absolute" ||
+         name == "dispersion_index";
+}
+
 AnalysisSettings parseSettings(const json& analysis, const json& developed, const std::string& origin) {
   AnalysisSettings s;
   const double inf = std::numeric_limits<double>::infinity();
@@ -68,7 +73,7 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
   const std::string a = "/analysis";
   checkKeys(analysis,
             {"velocity_key", "confidence", "significance", "cluster", "unstable", "bootstrap", "sequence_frames",
-             "exclude_mass_imbalance"},
+             "exclude_mass_imbalance", "developed_check", "onset"},
             origin, a);
   if (analysis.contains("velocity_key")) {
     if (!analysis["velocity_key"].is_string()) bad(origin, a + "/velocity_key", "expected a string");
@@ -107,10 +112,32 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
     if (u.contains("metric")) {
       if (!u["metric"].is_string()) bad(origin, p + "/metric", "expected a string");
       s.unstable.metric = u["metric"].get<std::string>();
-      if (s.unstable.metric != "rms_relative" && s.unstable.metric != "rms_absolute")
-        bad(origin, p + "/metric", "unknown metric '" + s.unstable.metric + "' (valid: rms_relative, rms_absolute)");
+      if (!isOrderParameter(s.unstable.metric))
+        bad(origin, p + "/metric",
+            "unknown metric '" + s.unstable.metric +
+                "' (valid: rms_excess_relative, rms_relative, rms_absolute, dispersion_index)");
     }
     s.unstable.threshold = getNumber(u, "threshold", s.unstable.threshold, 0.0, inf, origin, p);
+  }
+  if (analysis.contains("developed_check")) {
+    const json& d = analysis["developed_check"];
+    const std::string p = a + "/developed_check";
+    checkKeys(d, {"min_particles_per_cell", "stationarity_z", "max_relative_drift", "max_accumulation", "max_bottom_outflow"},
+              origin, p);
+    auto& dc = s.check;
+    dc.min_particles_per_cell = getNumber(d, "min_particles_per_cell", dc.min_particles_per_cell, 0.0, 1e9, origin, p);
+    dc.stationarity_z = getNumber(d, "stationarity_z", dc.stationarity_z, 0.0, 1e9, origin, p);
+    dc.max_relative_drift = getNumber(d, "max_relative_drift", dc.max_relative_drift, 0.0, 1e9, origin, p);
+    dc.max_accumulation = getNumber(d, "max_accumulation", dc.max_accumulation, 0.0, 1.0, origin, p);
+    dc.max_bottom_outflow = getNumber(d, "max_bottom_outflow", dc.max_bottom_outflow, 0.0, 1.0, origin, p);
+  }
+  if (analysis.contains("onset")) {
+    const json& o = analysis["onset"];
+    const std::string p = a + "/onset";
+    checkKeys(o, {"floor", "null_resamples", "prior_df"}, origin, p);
+    s.onset.floor = getNumber(o, "floor", s.onset.floor, 1e-12, 1e9, origin, p);
+    s.onset.null_resamples = static_cast<int>(getInt(o, "null_resamples", s.onset.null_resamples, 19, 100000, origin, p));
+    s.onset.prior_df = getNumber(o, "prior_df", s.onset.prior_df, 0.0, 1e6, origin, p);
   }
   if (analysis.contains("bootstrap")) {
     const json& b = analysis["bootstrap"];
@@ -139,6 +166,12 @@ nlohmann::json AnalysisSettings::toJson() const {
                   {"central_band", cluster.central_band},
                   {"v_index_min", cluster.v_index_min}};
   j["unstable"] = {{"metric", unstable.metric}, {"threshold", unstable.threshold}};
+  j["developed_check"] = {{"min_particles_per_cell", check.min_particles_per_cell},
+                          {"stationarity_z", check.stationarity_z},
+                          {"max_relative_drift", check.max_relative_drift},
+                          {"max_accumulation", check.max_accumulation},
+                          {"max_bottom_outflow", check.max_bottom_outflow}};
+  j["onset"] = {{"floor", onset.floor}, {"null_resamples", onset.null_resamples}, {"prior_df", onset.prior_df}};
   j["velocity_key"] = velocity_key;
   j["confidence"] = confidence;
   j["significance"] = significance;

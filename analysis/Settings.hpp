@@ -12,7 +12,7 @@
 namespace riser::analysis {
 
 //! Bumped whenever a per-realization metric changes meaning, so stale caches are recomputed.
-inline constexpr int kMetricsVersion = 1;
+inline constexpr int kMetricsVersion = 2;
 
 struct DevelopedRegion {
   double t_discard = 0.0;                                  // [s] snapshots with t >= t_discard
@@ -32,15 +32,37 @@ struct ClusterSettings {
   double v_index_min = 0.3;       // [-] V-shaped: v_index at least this
 };
 
+//! The order parameter that classes a realization and that the onset fit models. The default is
+//! the relative excess RMS: the fluctuation above the sampling floor of the simulated particles,
+//! which does not move with N_IN (docs/ANALYSIS.md, "Order parameter").
 struct UnstableRule {
-  std::string metric = "rms_relative";  // "rms_relative" or "rms_absolute"
-  double threshold = 0.5;               // a realization is unstable when metric > threshold
+  std::string metric = "rms_excess_relative";  // rms_excess_relative | rms_relative | rms_absolute | dispersion_index
+  double threshold = 0.6;                      // a realization is unstable when metric > threshold
+};
+
+//! When a realization counts as developed (docs/ANALYSIS.md, "Developed-state check"). A realization
+//! that fails any test is reported as "not developed: REASON" and enters no U_c estimate.
+struct DevelopedCheck {
+  double min_particles_per_cell = 10.0;  // [-] mean simulated particles per developed cell
+  double stationarity_z = 3.0;           // [-] |z| of the two-halves test that flags a drift ...
+  double max_relative_drift = 0.2;       // [-] ... when the halves' means also differ by more than this
+  double max_accumulation = 0.1;         // [-] share of the window's injected particles still in the domain
+  double max_bottom_outflow = 0.5;       // [-] share of the window's injected particles that fell out at the bottom
+};
+
+//! The onset fit of the order parameter (docs/ANALYSIS.md, "Onset fit").
+struct OnsetSettings {
+  double floor = 0.02;      // [-] order parameters below this are set to it before the log (censoring floor)
+  int null_resamples = 199; // parametric bootstrap of the no-transition test
+  double prior_df = 2.0;    // [-] degrees of freedom of the pooled variance in the moderated per-point variances
 };
 
 struct AnalysisSettings {
   DevelopedRegion developed;
   ClusterSettings cluster;
   UnstableRule unstable;
+  DevelopedCheck check;
+  OnsetSettings onset;
   std::string velocity_key = "gas.superficial_velocity";
   double confidence = 0.95;     // [-] level of every interval
   double significance = 0.05;   // [-] level of the transition tests
@@ -49,11 +71,15 @@ struct AnalysisSettings {
   std::uint64_t bootstrap_seed = 1996;
   int sequence_frames = 8;      // frames in the Fig. 3 style time sequence
   bool exclude_mass_imbalance = true;
+  std::string cache_tag;  //!< "" for the main analysis; alternative analyses cache under their own tag
 
   nlohmann::json toJson() const;
   //! hex16 of the canonical dump of toJson() and kMetricsVersion: the metrics cache key.
   std::string hash() const;
 };
+
+//! true for the names `unstable.metric` accepts.
+bool isOrderParameter(const std::string& name);
 
 //! Parse `analysis` (object or null) and `developed` (object or null). `origin` prefixes errors
 //! (e.g. "results/demo/index.json"). Throws riser::SceneError naming the JSON path.

@@ -1,10 +1,16 @@
 #include "analysis/Study.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <iostream>
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <sstream>
 
 #include "core/util/Errors.hpp"
 #include "core/util/Hash.hpp"
@@ -16,7 +22,8 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string>& pointMetricNames() {
   static const std::vector<std::string> names = {
-      "rms_abs",          "rms_rel",           "mean_c",          "holdup_channel",  "clusters_per_snapshot",
+      "rms_excess_relative", "dispersion_index", "rms_excess", "rms_abs", "rms_rel", "rms_profile_relative",
+      "rms_fluctuation_excess_relative", "particles_per_cell", "mean_c", "holdup_channel", "clusters_per_snapshot",
       "cluster_mean_area", "solids_in_clusters", "cluster_wall_share", "wall_strands_per_snapshot",
       "v_shaped_per_snapshot", "cluster_mean_v_index"};
   return names;
@@ -25,6 +32,12 @@ const std::vector<std::string>& pointMetricNames() {
 double metricValue(const RealizationMetrics& m, const std::string& n) {
   const auto& c = m.clusters;
   const double snaps = c.snapshots > 0 ? static_cast<double>(c.snapshots) : 1.0;
+  if (n == "rms_excess_relative") return m.rms_excess_rel;
+  if (n == "dispersion_index") return m.dispersion_index;
+  if (n == "rms_excess") return m.rms_excess;
+  if (n == "rms_profile_relative") return m.rms_profile_rel;
+  if (n == "rms_fluctuation_excess_relative") return m.rms_fluct_excess_rel;
+  if (n == "particles_per_cell") return m.developed.particles_per_cell;
   if (n == "rms_abs") return m.rms_abs;
   if (n == "rms_rel") return m.rms_rel;
   if (n == "mean_c") return m.mean_c;
@@ -39,7 +52,91 @@ double metricValue(const RealizationMetrics& m, const std::string& n) {
   throw std::invalid_argument("unknown metric " + n);
 }
 
+double orderParameter(const RealizationMetrics& m, const std::string& metric) {
+  if (metric == "rms_excess_relative") return m.rms_excess_rel;
+  if (metric == "rms_relative") return m.rms_rel;
+  if (metric == "rms_absolute") return m.rms_abs;
+  if (metric == "dispersion_index") return m.dispersion_index;
+  throw std::invalid_argument("unknown order parameter " + metric);
+}
+
+std::string developedReason(const RealizationMetrics& m, const DevelopedCheck& c) {
+  std::vector<std::string> why;
+  char b[320];
+  const auto& d = m.developed;
+  if (!(d.particles_per_cell >= c.min_particles_per_cell)) {
+    std::snprintf(b, sizeof b, "%.3g simulated particles per developed cell (at least %.3g needed)",
+                  d.particles_per_cell, c.min_particles_per_cell);
+    why.push_back(b);
+  }
+  if (d.window_samples >= 2 && d.window_injected > 0) {
+    double acc = static_cast<double>(d.window_gain) / static_cast<double>(d.window_injected);
+    double bottom = static_cast<double>(d.window_left_bottom) / static_cast<double>(d.window_injected);
+    if (bottom > c.max_bottom_outflow) {
+      std::snprintf(b, sizeof b, "choking: %.0f %% of the solids injected over the window fell out of the bottom (at most %.0f %%)",
+                    100 * bottom, 100 * c.max_bottom_outflow);
+      why.push_back(b);
+    }
+    if (acc > c.max_accumulation) {
+      std::snprintf(b, sizeof b,
+                    "accumulating: the domain kept %.0f %% of the solids injected over the window (at most %.0f %%)",
+                    100 * acc, 100 * c.max_accumulation);
+      why.push_back(b);
+    }
+  }
+  auto drift = [&](const char* what, double a, double bb, double z, double scale) {
+    double rel = scale > 0 ? (bb - a) / scale : 0.0;
+    if (std::fabs(z) > c.stationarity_z && std::fabs(rel) > c.max_relative_drift) {
+      std::snprintf(b, sizeof b, "not stationary: %s %.3g in the first half of the window, %.3g in the second (%+.0f %%, z = %.2g)",
+                    what, a, bb, 100 * rel, z);
+      why.push_back(b);
+    }
+  };
+  if (d.particles_per_cell > 0) {
+    drift("hold-up", d.holdup_first, d.holdup_second, d.holdup_z, d.holdup_first);
+    drift("relative excess RMS", d.order_first, d.order_second, d.order_z, std::max(d.order_first, d.order_second));
+  }
+  std::string out;
+  for (const auto& w : why) out += (out.empty() ? "" : "; ") + w;
+  return out;
+}
+
 namespace {
+
+//! Progress of a long loop: one updating line on a terminal; off a terminal (a log file) a
+//! newline-terminated line at most every 10 s and at the end.
+class ProgressLine {
+ public:
+  ProgressLine(std::ostream& log, std::string who, std::string what)
+      : log_(log), who_(std::move(who)), what_(std::move(what)),
+        tty_(&log == &std::cerr && isatty(STDERR_FILENO)), last_(std::chrono::steady_clock::now()) {}
+  void operator()(std::size_t k, std::size_t n) {
+    n_ = n;
+    k_ = k;
+    if (tty_) {
+      log_ << "\r" << who_ << ": " << k << "/" << n << " " << what_ << std::flush;
+      return;
+    }
+    auto now = std::chrono::steady_clock::now();
+    if (now - last_ >= std::chrono::seconds(10) && k < n) {
+      last_ = now;
+      log_ << who_ << ": " << k << "/" << n << " " << what_ << "\n" << std::flush;
+    }
+  }
+  void finish() {
+    if (n_ == 0) return;
+    if (tty_) log_ << "\n";
+    else log_ << who_ << ": " << k_ << "/" << n_ << " " << what_ << "\n";
+    log_ << std::flush;
+  }
+
+ private:
+  std::ostream& log_;
+  std::string who_, what_;
+  bool tty_;
+  std::chrono::steady_clock::time_point last_;
+  std::size_t k_ = 0, n_ = 0;
+};
 
 [[noreturn]] void bad(const std::string& origin, const std::string& path, const std::string& what) {
   throw SceneError(origin + ": " + path + ": " + what);
@@ -111,8 +208,76 @@ std::vector<IndexEntry> parseIndexRealizations(const json& index, const std::str
   return out;
 }
 
+namespace {
+
+std::vector<CriticalVelocity> groupCriticalVelocity(const StudyResult& r, const GroupResult& g,
+                                                    const AnalysisSettings& settings, const UnstableRule& rule,
+                                                    std::size_t gi) {
+  std::vector<double> u, y;
+  std::vector<int> unstable, stratum;
+  for (std::size_t pi : g.points)
+    for (std::size_t i : r.points[pi].members) {  // developed realizations only
+      const auto& inc = r.included[i];
+      if (!std::isfinite(inc.velocity)) continue;
+      u.push_back(inc.velocity);
+      double op = orderParameter(inc.metrics, rule.metric);
+      y.push_back(op);
+      unstable.push_back(op > rule.threshold ? 1 : 0);
+      stratum.push_back(static_cast<int>(pi));
+    }
+  UcOptions opt;
+  opt.confidence = settings.confidence;
+  opt.significance = settings.significance;
+  opt.resamples = settings.uc_resamples;
+  opt.null_resamples = settings.onset.null_resamples;
+  opt.floor = settings.onset.floor;
+  opt.prior_df = settings.onset.prior_df;
+  opt.seed = settings.bootstrap_seed + 7919 * (gi + 1);
+  return {onsetCriticalVelocity(u, y, stratum, opt), logisticCriticalVelocity(u, unstable, stratum, opt)};
+}
+
+std::string rangeText(const Interval& i) {
+  char b[96];
+  std::snprintf(b, sizeof b, "[%s, %s]", std::isfinite(i.lo) ? std::to_string(i.lo).substr(0, 6).c_str() : "below range",
+                std::isfinite(i.hi) ? std::to_string(i.hi).substr(0, 6).c_str() : "above range");
+  return b;
+}
+
+//! A note when the supported methods' ranges (interval or bracket) do not overlap.
+std::vector<std::string> disagreement(const std::vector<CriticalVelocity>& uc) {
+  std::vector<std::string> notes;
+  for (std::size_t a = 0; a < uc.size(); ++a)
+    for (std::size_t b = a + 1; b < uc.size(); ++b) {
+      auto ra = uc[a].range(), rb = uc[b].range();
+      if (!ra || !rb) continue;
+      if (ra->hi < rb->lo || rb->hi < ra->lo)
+        notes.push_back("the " + uc[a].method + " range " + rangeText(*ra) + " and the " + uc[b].method + " range " +
+                        rangeText(*rb) + " do not overlap: the two methods answer different questions (where the "
+                        "order parameter's rise steepens, and where half the realizations exceed the threshold); "
+                        "read both");
+    }
+  return notes;
+}
+
+json ucBrief(const CriticalVelocity& c) {
+  json j = {{"method", c.method}, {"supported", c.supported},
+            {"estimate", c.estimate ? json(*c.estimate) : json(nullptr)}};
+  auto rg = c.range();
+  j["range"] = rg ? json::array({std::isfinite(rg->lo) ? json(rg->lo) : json(nullptr),
+                                  std::isfinite(rg->hi) ? json(rg->hi) : json(nullptr)})
+                  : json(nullptr);
+  j["range_kind"] = c.bracket_lo ? "bracket" : (c.supported ? "ci" : "none");
+  return j;
+}
+
+}  // namespace
+
+void sensitivity(StudyResult& r, const std::string& studyDir, const json& index, const AnalysisSettings& base,
+                 std::ostream& log);
+void groupDifferences(StudyResult& r);
+
 StudyResult analyzeStudy(const std::string& studyDir, const json& index, const AnalysisSettings& settings,
-                         std::ostream& log) {
+                         std::ostream& log, bool withSensitivity) {
   const std::string origin = (fs::path(studyDir) / "index.json").string();
   StudyResult r;
   r.settings = settings;
@@ -166,6 +331,7 @@ StudyResult analyzeStudy(const std::string& studyDir, const json& index, const A
                                                            : std::numeric_limits<double>::quiet_NaN();
   }
 
+  ProgressLine progress(log, "analyze", "realizations read");
   std::size_t k = 0;
   for (const auto& e : entries) {
     ++k;
@@ -183,7 +349,10 @@ StudyResult analyzeStudy(const std::string& studyDir, const json& index, const A
     ++r.counts.done;
     fs::path file = fs::path(studyDir) / e.path;
     std::string id = e.id.empty() ? file.stem().string() : e.id;
-    fs::path cache = fs::path(studyDir) / "runs" / (id + ".metrics.json");
+    // The main analysis caches in runs/<id>.metrics.json; an alternative region or window (the
+    // sensitivity analyses) in a file of its own settings hash, so neither evicts the other.
+    fs::path cache = fs::path(studyDir) / "runs" /
+                     (id + (settings.cache_tag.empty() ? "" : "." + settings.cache_tag) + ".metrics.json");
     try {
       if (!fs::exists(file)) throw RealizationRejected(file.string() + ": file missing although the index says done");
       fs::create_directories(cache.parent_path());
@@ -199,18 +368,21 @@ StudyResult analyzeStudy(const std::string& studyDir, const json& index, const A
       auto it = e.values.find(settings.velocity_key);
       inc.velocity = (it != e.values.end() && it->is_number()) ? it->get<double>()
                                                                : r.points[pointIndex[e.point_id]].velocity;
-      double um = settings.unstable.metric == "rms_absolute" ? inc.metrics.rms_abs : inc.metrics.rms_rel;
-      inc.unstable = um > settings.unstable.threshold;
+      inc.unstable = orderParameter(inc.metrics, settings.unstable.metric) > settings.unstable.threshold;
+      inc.developed_reason = developedReason(inc.metrics, settings.check);
+      inc.developed = inc.developed_reason.empty();
       if (inc.from_cache) ++r.counts.from_cache;
-      r.points[pointIndex[e.point_id]].members.push_back(r.included.size());
+      auto& pt = r.points[pointIndex[e.point_id]];
+      (inc.developed ? pt.members : pt.undeveloped).push_back(r.included.size());
+      if (!inc.developed) ++r.counts.undeveloped;
       r.included.push_back(std::move(inc));
     } catch (const std::exception& ex) {
       // Corrupt, foreign or rejected files are listed with the reason and never averaged in.
       r.excluded.push_back({e, ex.what()});
     }
-    log << "\ranalyze: " << k << "/" << entries.size() << " realizations read" << std::flush;
+    progress(k, entries.size());
   }
-  if (!entries.empty()) log << "\n";
+  progress.finish();
   r.counts.included = r.included.size();
   r.counts.excluded = r.excluded.size();
 
@@ -220,7 +392,11 @@ StudyResult analyzeStudy(const std::string& studyDir, const json& index, const A
     for (const auto& name : pointMetricNames()) {
       std::vector<double> x;
       for (std::size_t i : p.members) x.push_back(metricValue(r.included[i].metrics, name));
-      p.metrics.push_back({name, summarize(x, settings.confidence, settings.bootstrap_resamples, rng)});
+      Summary sm = summarize(x, settings.confidence, settings.bootstrap_resamples, rng);
+      // Every per-point metric is non-negative: an interval never reaches below 0.
+      if (sm.t_ci) sm.t_ci->lo = std::max(sm.t_ci->lo, 0.0);
+      if (sm.boot_ci) sm.boot_ci->lo = std::max(sm.boot_ci->lo, 0.0);
+      p.metrics.push_back({name, sm});
     }
     std::size_t nu = 0;
     for (std::size_t i : p.members) nu += r.included[i].unstable ? 1 : 0;
@@ -244,9 +420,14 @@ StudyResult analyzeStudy(const std::string& studyDir, const json& index, const A
     };
     pool(true, p.size_mean, p.size_se, p.size_total);
     pool(false, p.position_mean, p.position_se, p.position_total);
-    for (std::size_t i : p.members)
-      if (!p.representative || r.included[i].entry.seed_index < r.included[*p.representative].entry.seed_index)
-        p.representative = i;
+    // The lowest seed index among the developed members (else among the undeveloped: a choked
+    // point still gets its snapshot, marked as such).
+    for (const auto* set : {&p.members, &p.undeveloped}) {
+      for (std::size_t i : *set)
+        if (!p.representative || r.included[i].entry.seed_index < r.included[*p.representative].entry.seed_index)
+          p.representative = i;
+      if (p.representative) break;
+    }
   }
 
   // Critical velocity per group of points sharing the other grid keys.
@@ -259,30 +440,128 @@ StudyResult analyzeStudy(const std::string& studyDir, const json& index, const A
       std::string gk = fixed.dump();
       if (!groupIndex.count(gk)) {
         groupIndex[gk] = r.groups.size();
-        r.groups.push_back({fixed, {}, {}});
+        r.groups.push_back({fixed, {}, {}, {}});
       }
       r.groups[groupIndex[gk]].points.push_back(pi);
     }
     for (std::size_t gi = 0; gi < r.groups.size(); ++gi) {
       auto& g = r.groups[gi];
-      std::vector<double> u, y;
-      std::vector<int> unstable, stratum;
-      for (std::size_t pi : g.points)
-        for (std::size_t i : r.points[pi].members) {
-          const auto& inc = r.included[i];
-          if (!std::isfinite(inc.velocity)) continue;
-          u.push_back(inc.velocity);
-          y.push_back(settings.unstable.metric == "rms_absolute" ? inc.metrics.rms_abs : inc.metrics.rms_rel);
-          unstable.push_back(inc.unstable ? 1 : 0);
-          stratum.push_back(static_cast<int>(pi));
-        }
-      UcOptions opt{settings.confidence, settings.significance, settings.uc_resamples,
-                    settings.bootstrap_seed + 7919 * (gi + 1)};
-      g.uc.push_back(hingeCriticalVelocity(u, y, stratum, opt));
-      g.uc.push_back(logisticCriticalVelocity(u, unstable, stratum, opt));
+      g.uc = groupCriticalVelocity(r, g, settings, settings.unstable, gi);
+      g.notes = disagreement(g.uc);
     }
+    if (withSensitivity) sensitivity(r, studyDir, index, settings, log);
+    groupDifferences(r);
   }
   return r;
+}
+
+void sensitivity(StudyResult& r, const std::string& studyDir, const json& index, const AnalysisSettings& base,
+                 std::ostream& log) {
+  struct Variant {
+    std::string name, description;
+    AnalysisSettings s;
+    bool reread;
+  };
+  std::vector<Variant> vs;
+  auto add = [&](std::string n, std::string d, AnalysisSettings s, bool reread) {
+    vs.push_back({std::move(n), std::move(d), std::move(s), reread});
+  };
+  {
+    AnalysisSettings s = base;
+    s.unstable.threshold = base.unstable.threshold / 1.5;
+    add("threshold_low", "unstable threshold / 1.5 (" + std::to_string(s.unstable.threshold).substr(0, 5) + ")", s, false);
+    s.unstable.threshold = base.unstable.threshold * 1.5;
+    add("threshold_high", "unstable threshold x 1.5 (" + std::to_string(s.unstable.threshold).substr(0, 5) + ")", s, false);
+  }
+  if (base.unstable.metric != "rms_relative") {
+    AnalysisSettings s = base;
+    s.unstable.metric = "rms_relative";
+    s.unstable.threshold = 0.5;
+    add("raw_rms", "raw relative RMS (sampling floor not removed), threshold 0.5", s, false);
+  }
+  double tLast = 0;
+  for (const auto& inc : r.included) tLast = std::max(tLast, inc.metrics.t_last);
+  if (tLast > base.developed.t_discard) {
+    AnalysisSettings s = base;
+    s.developed.t_discard = base.developed.t_discard + (tLast - base.developed.t_discard) / 3;
+    s.cache_tag = "w" + s.hash();
+    add("later_window", "developed window starting a third later (t >= " + std::to_string(s.developed.t_discard).substr(0, 5) +
+                            " s)", s, true);
+  }
+  {
+    double zmax = base.developed.z_max;
+    for (const auto& inc : r.included) zmax = std::min(zmax, inc.metrics.height);
+    if (std::isfinite(zmax) && zmax > base.developed.z_min) {
+      AnalysisSettings s = base;
+      s.developed.z_min = (base.developed.z_min + zmax) / 2;
+      s.cache_tag = "z" + s.hash();
+      add("upper_region", "upper half of the developed region (z >= " + std::to_string(s.developed.z_min).substr(0, 5) +
+                              " m)", s, true);
+    }
+  }
+  for (const auto& v : vs) {
+    json entry = {{"variant", v.name}, {"description", v.description}};
+    json groups = json::array();
+    try {
+      std::ostringstream quiet;
+      StudyResult alt;
+      if (v.reread) {
+        alt = analyzeStudy(studyDir, index, v.s, quiet, false);
+      } else {
+        alt = r;  // same files and region: only the classification or the parameter changes
+        alt.settings = v.s;
+        for (auto& inc : alt.included)
+          inc.unstable = orderParameter(inc.metrics, v.s.unstable.metric) > v.s.unstable.threshold;
+      }
+      for (std::size_t gi = 0; gi < alt.groups.size(); ++gi) {
+        auto uc = v.reread ? alt.groups[gi].uc : groupCriticalVelocity(alt, alt.groups[gi], v.s, v.s.unstable, gi);
+        json gj = {{"fixed", alt.groups[gi].fixed}};
+        json m = json::array();
+        for (const auto& c : uc) m.push_back(ucBrief(c));
+        gj["critical_velocity"] = m;
+        std::size_t dev = 0;
+        for (std::size_t pi : alt.groups[gi].points) dev += alt.points[pi].members.size();
+        gj["developed_realizations"] = dev;
+        groups.push_back(gj);
+      }
+      entry["groups"] = groups;
+    } catch (const std::exception& e) {
+      entry["error"] = e.what();
+    }
+    r.sensitivity.push_back(entry);
+  }
+  log << "analyze: " << vs.size() << " sensitivity variants done\n";
+}
+
+void groupDifferences(StudyResult& r) {
+  if (r.groups.size() < 2) return;
+  const auto& ref = r.groups.front();
+  for (std::size_t gi = 1; gi < r.groups.size(); ++gi)
+    for (std::size_t m = 0; m < r.groups[gi].uc.size() && m < ref.uc.size(); ++m) {
+      const auto &a = r.groups[gi].uc[m], &b = ref.uc[m];
+      json d = {{"group", r.groups[gi].fixed}, {"reference", ref.fixed}, {"method", a.method}};
+      auto ra = a.range(), rb = b.range();
+      if (!ra || !rb) {
+        d["difference"] = nullptr;
+        d["range"] = nullptr;
+        d["note"] = "not both supported";
+      } else if (a.estimate && b.estimate) {
+        // Independent groups: the interval half-widths combined in quadrature (approximate).
+        double est = *a.estimate - *b.estimate;
+        double lo = std::sqrt(std::pow(*a.estimate - ra->lo, 2) + std::pow(rb->hi - *b.estimate, 2));
+        double hi = std::sqrt(std::pow(ra->hi - *a.estimate, 2) + std::pow(*b.estimate - rb->lo, 2));
+        d["difference"] = est;
+        d["range"] = json::array({std::isfinite(lo) ? json(est - lo) : json(nullptr),
+                                  std::isfinite(hi) ? json(est + hi) : json(nullptr)});
+        d["note"] = "estimate difference; interval: the two intervals' half-widths combined in quadrature (approximate)";
+      } else {
+        double lo = ra->lo - rb->hi, hi = ra->hi - rb->lo;
+        d["difference"] = nullptr;
+        d["range"] = json::array({std::isfinite(lo) ? json(lo) : json(nullptr), std::isfinite(hi) ? json(hi) : json(nullptr)});
+        d["note"] = "range of differences between the two ranges (brackets or intervals)";
+      }
+      r.differences.push_back(d);
+    }
 }
 
 json StudyResult::toJson() const {
@@ -295,14 +574,18 @@ json StudyResult::toJson() const {
   j["grid_keys"] = grid_keys;
   j["counts"] = {{"planned", counts.planned},   {"done", counts.done},         {"failed", counts.failed},
                  {"missing", counts.missing},   {"running", counts.running},   {"excluded", counts.excluded},
-                 {"included", counts.included}, {"metrics_from_cache", counts.from_cache}};
+                 {"included", counts.included}, {"metrics_from_cache", counts.from_cache},
+                 {"not_developed", counts.undeveloped}};
   j["warnings"] = warnings;
-  j["rms_used_for_uc"] = settings.unstable.metric;
+  j["order_parameter"] = settings.unstable.metric;
   json inc = json::array();
   for (const auto& i : included) {
     json e = entryJson(i.entry);
     e["velocity"] = optNum(i.velocity);
     e["unstable"] = i.unstable;
+    e["developed"] = i.developed;
+    e["developed_reason"] = i.developed_reason;
+    e["order_parameter"] = orderParameter(i.metrics, settings.unstable.metric);
     e["metrics_from_cache"] = i.from_cache;
     e["metrics"] = i.metrics.toJson();
     inc.push_back(e);
@@ -327,6 +610,7 @@ json StudyResult::toJson() const {
                {"velocity", optNum(p.velocity)},
                {"planned", p.planned},
                {"n", p.members.size()},
+               {"not_developed", p.undeveloped.size()},
                {"unstable_fraction", p.unstable_fraction}};
     json ids = json::array();
     for (std::size_t i : p.members) ids.push_back(included[i].entry.id);
@@ -359,9 +643,12 @@ json StudyResult::toJson() const {
     json ucs = json::array();
     for (const auto& u : g.uc) ucs.push_back(u.toJson());
     gj["critical_velocity"] = ucs;
+    gj["notes"] = g.notes;
     gs.push_back(gj);
   }
   j["groups"] = gs;
+  j["sensitivity"] = sensitivity;
+  j["differences"] = differences;
   j["critical_velocity_applicable"] = velocity_in_grid;
   return j;
 }

@@ -29,7 +29,14 @@ struct IncludedRealization {
   bool from_cache = false;
   double velocity = 0.0;  //!< values[velocity_key], NaN when the key is not in the values
   bool unstable = false;
+  bool developed = true;          //!< passed the developed-state check (docs/ANALYSIS.md)
+  std::string developed_reason;   //!< "" when developed; otherwise every failed test, with its numbers
 };
+
+//! The developed-state check of one realization: "" when developed, else the reasons ("; "-joined).
+std::string developedReason(const RealizationMetrics& m, const DevelopedCheck& check);
+//! The order parameter named by `unstable.metric` (isOrderParameter) of one realization.
+double orderParameter(const RealizationMetrics& m, const std::string& metric);
 
 struct ExcludedRealization {
   IndexEntry entry;
@@ -47,7 +54,8 @@ struct PointResult {
   nlohmann::json values;
   double velocity = 0.0;
   std::size_t planned = 0;            //!< realizations of this point in the index
-  std::vector<std::size_t> members;   //!< indices into StudyResult::included
+  std::vector<std::size_t> members;   //!< developed realizations: indices into StudyResult::included
+  std::vector<std::size_t> undeveloped;  //!< included but not developed: listed, never averaged
   std::vector<MetricSummary> metrics;
   double unstable_fraction = 0.0;
   //! Pooled histograms: per bin the mean over realizations of clusters per snapshot, and its
@@ -60,12 +68,13 @@ struct PointResult {
 struct GroupResult {
   nlohmann::json fixed;               //!< values of the grid keys other than the velocity key
   std::vector<std::size_t> points;    //!< indices into StudyResult::points
-  std::vector<CriticalVelocity> uc;   //!< hinge, logistic
+  std::vector<CriticalVelocity> uc;   //!< onset, logistic
+  std::vector<std::string> notes;     //!< e.g. where the methods' intervals disagree
 };
 
 struct StudyCounts {
   std::size_t planned = 0, done = 0, failed = 0, missing = 0, running = 0, excluded = 0, included = 0,
-              from_cache = 0;
+              from_cache = 0, undeveloped = 0;
 };
 
 struct StudyResult {
@@ -80,6 +89,10 @@ struct StudyResult {
   std::vector<PointResult> points;
   std::vector<GroupResult> groups;
   std::vector<std::string> warnings;
+  //! U_c under alternative analysis choices (threshold, window, region, raw parameter).
+  nlohmann::json sensitivity = nlohmann::json::array();
+  //! U_c of each group minus that of the first group, per method, with an approximate interval.
+  nlohmann::json differences = nlohmann::json::array();
   nlohmann::json toJson() const;
 };
 
@@ -87,8 +100,9 @@ struct StudyResult {
 std::vector<IndexEntry> parseIndexRealizations(const nlohmann::json& index, const std::string& origin);
 
 //! The whole study analysis; `studyDir` is results/<name>. Progress lines go to `log`.
+//! `withSensitivity` false skips the alternative analyses (they re-read the files).
 StudyResult analyzeStudy(const std::string& studyDir, const nlohmann::json& index, const AnalysisSettings& settings,
-                         std::ostream& log);
+                         std::ostream& log, bool withSensitivity = true);
 
 //! Names of the per-point metrics, in table order.
 const std::vector<std::string>& pointMetricNames();

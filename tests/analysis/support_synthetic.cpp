@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
+#include <cstdlib>
 #include <random>
 
 #include "core/io/H5.hpp"
@@ -16,14 +18,19 @@ void writeRealization(const std::string& path, const Run& r) {
   f.writeAttribute("/", "seed", static_cast<std::int64_t>(r.seed));
   f.writeAttribute("/", "version", std::string("test"));
   f.writeAttribute("/", "status", r.status);
-  std::vector<double> st;
-  std::vector<std::int64_t> inj, dom, top, bot;
-  for (int k = 0; k <= 10; ++k) {
-    st.push_back(0.1 * k);
-    inj.push_back(100 * k);
-    dom.push_back(60 * k);
-    top.push_back(30 * k);
-    bot.push_back(10 * k + ((!r.mass_ok && k == 7) ? 1 : 0));
+  std::vector<double> st = r.series_time;
+  std::vector<std::int64_t> inj(r.injected.begin(), r.injected.end()), dom(r.in_domain.begin(), r.in_domain.end()),
+      top(r.left_top.begin(), r.left_top.end()), bot(r.left_bottom.begin(), r.left_bottom.end());
+  if (st.empty()) {
+    // A developed riser: the domain holds 50 particles from the first sample on; what enters
+    // leaves, 10 a sample at the bottom and the rest at the top.
+    for (int k = 0; k <= 10; ++k) {
+      st.push_back(0.1 * k);
+      inj.push_back(100 * k);
+      dom.push_back(k > 0 ? 50 : 0);
+      bot.push_back(10 * k + ((!r.mass_ok && k == 7) ? 1 : 0));
+      top.push_back(k > 0 ? 90 * k - 50 : 0);
+    }
   }
   f.write("/series/time", st);
   f.write("/series/injected", inj);
@@ -43,6 +50,17 @@ void writeRealization(const std::string& path, const Run& r) {
       for (int iy = 0; iy < r.ny; ++iy) fr[iz * r.ny + iy] = r.field(static_cast<int>(t), iz, iy);
     f.appendFrame("/fields/solid_fraction", fr);
   }
+  if (r.with_counts) {
+    f.createFrames("/fields/particle_count", r.nz, r.ny);
+    for (std::size_t t = 0; t < r.times.size(); ++t) {
+      std::vector<double> fr(static_cast<std::size_t>(r.nz) * r.ny);
+      for (int iz = 0; iz < r.nz; ++iz)
+        for (int iy = 0; iy < r.ny; ++iy)
+          fr[iz * r.ny + iy] = r.count ? r.count(static_cast<int>(t), iz, iy)
+                                       : std::round(r.field(static_cast<int>(t), iz, iy) / r.kappa);
+      f.appendFrame("/fields/particle_count", fr);
+    }
+  }
   f.write("/fields/time", r.times);
 }
 
@@ -55,7 +73,7 @@ TempDir::TempDir() {
 }
 TempDir::~TempDir() {
   std::error_code ec;
-  std::filesystem::remove_all(path, ec);
+  if (!std::getenv("RISER_KEEP_TMP")) std::filesystem::remove_all(path, ec);
 }
 
 std::vector<std::vector<double>> readField(const std::string& path) {

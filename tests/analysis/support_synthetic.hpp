@@ -16,11 +16,19 @@ struct Run {
   double width = 0.08, height = 2.0;
   std::vector<double> times;                       // snapshot times
   std::function<double(int, int, int)> field;     // (t, iz, iy) -> solid fraction
+  //! (t, iz, iy) -> simulated particles in the cell; unset: round(field / kappa).
+  std::function<double(int, int, int)> count;
+  double kappa = 1e-4;  // solid fraction per simulated particle when `count` is unset
   std::string scene_hash = "00000000deadbeef";
   long long seed = 1;
   std::string status = "complete";
   bool mass_ok = true;
   bool with_fields = true;
+  bool with_counts = true;  // false: no /fields/particle_count (an old or foreign file)
+  //! /series: cumulative counts per sample; unset: t = 0.1 k, k = 0..10, 100 k injected, 50 in the
+  //! domain from k = 1 on, 10 k left at the bottom and the rest at the top (a developed riser).
+  std::vector<double> series_time;
+  std::vector<long long> injected, in_domain, left_top, left_bottom;
 };
 
 void writeRealization(const std::string& path, const Run& run);

@@ -1,5 +1,7 @@
-// Critical velocity methods: recovery of known breakpoints and the coverage of their 95 %
-// bootstrap intervals over 100 synthetic replicates (fixed gsl_rng seeds: deterministic).
+// Critical velocity methods on constructed data: the onset fit recovers a known breakpoint, finds
+// none in a log-linear trend, and reaches the edge of the range when U_c lies there; the Firth
+// logistic test does not depend on the units of U, and separated data give a bracket, not an
+// estimate. Coverage and false-positive rates over realistic designs: test_calibration.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,94 +14,157 @@ using namespace riser::analysis;
 
 namespace {
 
-// Synthetic Fig. 4: RMS falls steeply as U rises to uc, then is nearly flat.
-double hingeTruth(double u, double uc) { return 0.05 + (u < uc ? -0.08 * (u - uc) : -0.004 * (u - uc)); }
+// The real riser's shape (docs/ANALYSIS.md): relative excess RMS 0.15 at U = 10 rising slowly to
+// 0.34 at 6, then steeply below U_c.
+double onsetTruth(double u, double uc) { return 0.15 * std::exp(0.1 * (10 - u) + 2.5 * std::max(uc - u, 0.0)); }
 
 struct Design {
   std::vector<double> u, y;
   std::vector<int> stratum, unstable;
 };
 
-Design hingeData(const Rng& rng, double uc, double sigma, int seeds) {
+Design onsetData(const Rng& rng, const std::vector<double>& grid, int seeds, double uc, double sdLog) {
   Design d;
-  int k = 0;
-  for (double u = 3.0; u <= 10.0 + 1e-9; u += 1.0, ++k)
+  for (std::size_t k = 0; k < grid.size(); ++k)
     for (int s = 0; s < seeds; ++s) {
-      d.u.push_back(u);
-      d.y.push_back(hingeTruth(u, uc) + rng.gaussian(sigma));
-      d.stratum.push_back(k);
+      double y = onsetTruth(grid[k], uc) * std::exp(rng.gaussian(sdLog));
+      d.u.push_back(grid[k]);
+      d.y.push_back(y);
+      d.stratum.push_back(static_cast<int>(k));
+      d.unstable.push_back(y > 0.6 ? 1 : 0);
     }
   return d;
 }
 
-Design logisticData(const Rng& rng, double u50, double slope, int seeds) {
-  Design d;
-  int k = 0;
-  for (double u = 3.0; u <= 8.0 + 1e-9; u += 0.5, ++k)
-    for (int s = 0; s < seeds; ++s) {
-      double p = 1.0 / (1.0 + std::exp(slope * (u - u50)));
-      d.u.push_back(u);
-      d.unstable.push_back(rng.uniform() < p ? 1 : 0);
-      d.stratum.push_back(k);
-    }
-  return d;
+const std::vector<double> kDense = {4.5, 4.75, 5.0, 5.25, 5.5, 5.75, 6.0, 6.25, 6.5, 7.0, 8.0, 10.0};
+
+UcOptions options(std::uint64_t seed) {
+  UcOptions o;
+  o.null_resamples = 199;
+  o.seed = seed;
+  return o;
 }
 
 }  // namespace
 
-TEST(Hinge, RecoversNoiselessBreakpoint) {
-  std::vector<double> u, y;
-  for (double v = 3; v <= 10; v += 0.5) {
-    u.push_back(v);
-    y.push_back(hingeTruth(v, 5.3));
-  }
-  // Exact data has SSE 0: a straight line is strictly worse, the breakpoint is exact.
-  HingeFit h = fitHinge(u, y);
-  ASSERT_TRUE(h.ok) << h.why;
-  EXPECT_NEAR(h.uc, 5.3, 1e-6);
-  EXPECT_NEAR(h.b_left, -0.08, 1e-6);
-  EXPECT_NEAR(h.b_right, -0.004, 1e-6);
-  EXPECT_LT(h.p_value, 1e-6);
+TEST(Onset, RecoversBreakpointOfNoiselessShape) {
+  std::vector<double> u, z;
+  for (double v : kDense)
+    for (int s = 0; s < 2; ++s) {
+      u.push_back(v);
+      z.push_back(std::log(onsetTruth(v, 5.6)));
+    }
+  OnsetFit f = fitOnset(u, z, 2.0);
+  ASSERT_TRUE(f.ok) << f.why;
+  EXPECT_NEAR(f.uc, 5.6, 1e-3);
+  EXPECT_NEAR(f.d, 2.5, 1e-3);
+  EXPECT_NEAR(f.b, -0.1, 1e-3);
 }
 
-TEST(Hinge, StraightLineIsNotATransition) {
-  Rng rng(7);
-  std::vector<double> u, y;
-  std::vector<int> st;
-  for (int k = 0; k < 8; ++k)
-    for (int s = 0; s < 6; ++s) {
-      u.push_back(3.0 + k);
-      y.push_back(0.1 - 0.01 * (3.0 + k) + rng.gaussian(0.01));
-      st.push_back(k);
+TEST(Onset, SupportedAndIntervalAcrossTheBreakpoint) {
+  Rng rng(11);
+  Design d = onsetData(rng, kDense, 6, 5.6, 0.15);
+  CriticalVelocity r = onsetCriticalVelocity(d.u, d.y, d.stratum, options(3));
+  ASSERT_TRUE(r.supported) << r.decision;
+  ASSERT_TRUE(r.estimate && r.ci_lo && r.ci_hi);
+  EXPECT_LT(*r.ci_lo, 5.6);
+  EXPECT_GT(*r.ci_hi, 5.6);
+  EXPECT_LT(*r.ci_hi - *r.ci_lo, 1.0);
+  EXPECT_FALSE(r.boot_lo.has_value()) << "6 seeds: no bootstrap over seeds";
+}
+
+TEST(Onset, LogLinearTrendIsNoTransition) {
+  // Smooth exponential data without a kink: the test must not call it a transition.
+  Rng rng(5);
+  Design d;
+  for (std::size_t k = 0; k < kDense.size(); ++k)
+    for (int s = 0; s < 4; ++s) {
+      d.u.push_back(kDense[k]);
+      d.y.push_back(0.15 * std::exp(0.6 * (10 - kDense[k]) + rng.gaussian(0.1)));
+      d.stratum.push_back(static_cast<int>(k));
     }
-  CriticalVelocity r = hingeCriticalVelocity(u, y, st, {0.95, 0.05, 200, 11});
+  CriticalVelocity r = onsetCriticalVelocity(d.u, d.y, d.stratum, options(9));
   EXPECT_FALSE(r.supported) << r.decision;
   EXPECT_FALSE(r.estimate.has_value());
-  EXPECT_NE(r.decision.find("not significantly better than a straight line"), std::string::npos) << r.decision;
 }
 
-TEST(Hinge, TooFewVelocities) {
+TEST(Onset, BreakpointNearTheLowerEdgeIsFound) {
+  // The hinge of old could not place U_c below the second velocity; the onset fit uses the whole range.
+  Rng rng(21);
+  std::vector<double> grid = {4, 5, 6, 7, 8, 10};
+  Design d = onsetData(rng, grid, 6, 4.6, 0.1);
+  CriticalVelocity r = onsetCriticalVelocity(d.u, d.y, d.stratum, options(4));
+  ASSERT_TRUE(r.supported) << r.decision;
+  EXPECT_LT(*r.estimate, 5.0);
+  EXPECT_TRUE(!r.ci_lo || *r.ci_lo <= 4.6);
+  EXPECT_TRUE(!r.ci_hi || *r.ci_hi >= 4.6);
+}
+
+TEST(Onset, TooFewVelocities) {
   std::vector<double> u = {4, 4, 5, 5, 6, 6}, y = {1, 1.1, 0.5, 0.4, 0.1, 0.12};
-  CriticalVelocity r = hingeCriticalVelocity(u, y, {0, 0, 1, 1, 2, 2}, {});
+  CriticalVelocity r = onsetCriticalVelocity(u, y, {0, 0, 1, 1, 2, 2}, {});
   EXPECT_FALSE(r.supported);
   EXPECT_NE(r.decision.find("fewer than 4 distinct"), std::string::npos) << r.decision;
 }
 
-TEST(Hinge, CoverageOfBootstrapInterval) {
-  const double uc = 5.4;
-  int covered = 0, supported = 0;
-  for (int rep = 0; rep < 100; ++rep) {
-    Rng rng(1000 + rep);
-    Design d = hingeData(rng, uc, 0.02, 8);
-    CriticalVelocity r = hingeCriticalVelocity(d.u, d.y, d.stratum, {0.95, 0.05, 500, 5000u + rep});
-    if (!r.supported) continue;
-    ++supported;
-    if (r.ci_lo && r.ci_hi && *r.ci_lo <= uc && uc <= *r.ci_hi) ++covered;
+TEST(Logistic, TestDoesNotDependOnTheUnitsOfU) {
+  Rng rng(2);
+  Design d = onsetData(rng, kDense, 3, 5.5, 0.3);
+  LogisticFit ms = fitLogistic(d.u, d.unstable);
+  ASSERT_TRUE(ms.ok) << ms.why;
+  for (double scale : {0.01, 100.0}) {
+    std::vector<double> us;
+    for (double v : d.u) us.push_back(v * scale);
+    LogisticFit l = fitLogistic(us, d.unstable);
+    ASSERT_TRUE(l.ok) << l.why;
+    EXPECT_NEAR(l.p_value, ms.p_value, 1e-6 * ms.p_value + 1e-12) << "scale " << scale;
+    EXPECT_NEAR(l.lr_stat, ms.lr_stat, 1e-6 * ms.lr_stat) << "scale " << scale;
+    EXPECT_NEAR(l.u50 / scale, ms.u50, 1e-6 * ms.u50) << "scale " << scale;
   }
-  std::printf("hinge: %d of 100 supported, true uc inside the 95%% interval in %d of 100\n", supported, covered);
-  RecordProperty("hinge_coverage", covered);
-  EXPECT_EQ(supported, 100);
-  EXPECT_GE(covered, 90);
+}
+
+TEST(Logistic, CompleteSeparationGivesTheGridGapNotAnEstimate) {
+  std::vector<double> u = {4, 4, 5, 5, 6, 6, 7, 7, 8, 8};
+  std::vector<int> y = {1, 1, 1, 1, 0, 0, 0, 0, 0, 0};
+  CriticalVelocity r = logisticCriticalVelocity(u, y, {0, 0, 1, 1, 2, 2, 3, 3, 4, 4}, {});
+  ASSERT_TRUE(r.supported) << r.decision;
+  EXPECT_FALSE(r.estimate.has_value());
+  ASSERT_TRUE(r.bracket_lo && r.bracket_hi);
+  EXPECT_EQ(*r.bracket_lo, 5.0);
+  EXPECT_EQ(*r.bracket_hi, 6.0);
+  EXPECT_NE(r.decision.find("complete separation"), std::string::npos) << r.decision;
+}
+
+TEST(Logistic, QuasiCompleteSeparationBracketsTheMixedVelocity) {
+  std::vector<double> u = {4, 4, 5, 5, 6, 6, 7, 7, 8, 8};
+  std::vector<int> y = {1, 1, 1, 0, 0, 0, 0, 0, 0, 0};
+  CriticalVelocity r = logisticCriticalVelocity(u, y, {0, 0, 1, 1, 2, 2, 3, 3, 4, 4}, {});
+  ASSERT_TRUE(r.supported) << r.decision;
+  EXPECT_FALSE(r.estimate.has_value());
+  EXPECT_EQ(*r.bracket_lo, 4.0);
+  EXPECT_EQ(*r.bracket_hi, 6.0);
+  EXPECT_NE(r.decision.find("quasi-complete"), std::string::npos) << r.decision;
+}
+
+TEST(Logistic, OverlapGivesAnEstimateWithAProfileInterval) {
+  // Outcomes mix over three velocities (5, 5.5, 6): no separation, a finite U_1/2 near 5.5.
+  std::vector<double> u;
+  std::vector<int> y, st;
+  const std::vector<std::vector<int>> outcomes = {{1, 1, 1, 1}, {1, 1, 1, 0}, {1, 1, 0, 0}, {1, 0, 0, 0}, {0, 0, 0, 0}};
+  for (std::size_t k = 0; k < outcomes.size(); ++k)
+    for (int v : outcomes[k]) {
+      u.push_back(4.5 + 0.5 * k);
+      y.push_back(v);
+      st.push_back(static_cast<int>(k));
+    }
+  ASSERT_FALSE(separation(u, y).separated);
+  CriticalVelocity r = logisticCriticalVelocity(u, y, st, {});
+  ASSERT_TRUE(r.supported) << r.decision;
+  ASSERT_TRUE(r.estimate && r.ci_lo && r.ci_hi);
+  EXPECT_NEAR(*r.estimate, 5.5, 0.05);  // symmetric outcomes about 5.5
+  EXPECT_LT(*r.ci_lo, 5.3);
+  EXPECT_GT(*r.ci_hi, 5.7);
+  EXPECT_LT(*r.ci_hi - *r.ci_lo, 2.5);
 }
 
 TEST(Logistic, FirthFiniteUnderSeparation) {
@@ -118,23 +183,4 @@ TEST(Logistic, AllStableIsNoTransition) {
   EXPECT_FALSE(r.supported);
   EXPECT_FALSE(r.estimate.has_value());
   EXPECT_NE(r.decision.find("all 4 realizations are stable"), std::string::npos) << r.decision;
-}
-
-TEST(Logistic, CoverageOfBootstrapInterval) {
-  const double u50 = 5.4;
-  int covered = 0, supported = 0;
-  for (int rep = 0; rep < 100; ++rep) {
-    Rng rng(2000 + rep);
-    Design d = logisticData(rng, u50, 2.0, 8);
-    CriticalVelocity r = logisticCriticalVelocity(d.u, d.unstable, d.stratum, {0.95, 0.05, 500, 7000u + rep});
-    if (!r.supported) continue;
-    ++supported;
-    // An unbounded side (nullopt) covers everything on that side.
-    bool lo = !r.ci_lo || *r.ci_lo <= u50, hi = !r.ci_hi || u50 <= *r.ci_hi;
-    if (lo && hi) ++covered;
-  }
-  std::printf("logistic: %d of 100 supported, true u50 inside the 95%% interval in %d of 100\n", supported, covered);
-  RecordProperty("logistic_coverage", covered);
-  EXPECT_EQ(supported, 100);
-  EXPECT_GE(covered, 90);
 }

@@ -161,8 +161,8 @@ TEST(Report, SyntheticStudyEndToEnd) {
   }
   json j = readJson(rep / "report.json");
   if (j["gnuplot"]["available"].get<bool>()) {
-    EXPECT_GE(images, 6);  // rms_vs_u, unstable_fraction, 2 histograms, snapshots, sequence
-    for (const char* f : {"rms_vs_u.png", "cluster_sizes.png", "snapshots.png", "sequence.png"})
+    EXPECT_GE(images, 7);  // order_vs_u, rms_vs_u, unstable_fraction, 2 histograms, snapshots, sequence
+    for (const char* f : {"order_vs_u.png", "rms_vs_u.png", "cluster_sizes.png", "snapshots.png", "sequence.png"})
       EXPECT_TRUE(fs::exists(rep / f)) << f;
   } else {
     EXPECT_NE(html.find("No plots: gnuplot"), std::string::npos);
@@ -230,12 +230,22 @@ TEST(Report, SyntheticStudyEndToEnd) {
     for (const auto& id : p["realizations"]) unstable += byId[id]["unstable"].get<bool>() ? 1 : 0;
     EXPECT_NEAR(p["unstable_fraction"].get<double>(), unstable / 4.0, 1e-15);
   }
-  // The synthetic transition sits at U = 6 with rel. RMS ~ amplitude: the hinge must find it.
+  // The synthetic transition sits at U = 6 with rel. RMS ~ amplitude: the onset fit must find it.
   ASSERT_EQ(j["groups"].size(), 1u);
-  const auto& hinge = j["groups"][0]["critical_velocity"][0];
-  EXPECT_EQ(hinge["method"], "hinge");
-  EXPECT_TRUE(hinge["supported"].get<bool>()) << hinge["decision"];
-  EXPECT_NEAR(hinge["estimate"].get<double>(), 6.0, 0.5);
+  const auto& onset = j["groups"][0]["critical_velocity"][0];
+  EXPECT_EQ(onset["method"], "onset");
+  EXPECT_TRUE(onset["supported"].get<bool>()) << onset["decision"];
+  // Its profile interval must hold the true breakpoint and say something (narrower than 2 m/s); the
+  // estimate itself is loose here because the synthetic floor scatters by 10 % per realization.
+  ASSERT_TRUE(onset["ci"][0].is_number() && onset["ci"][1].is_number()) << onset;
+  EXPECT_LE(onset["ci"][0].get<double>(), 6.0);
+  EXPECT_GE(onset["ci"][1].get<double>(), 6.0);
+  EXPECT_LT(onset["ci"][1].get<double>() - onset["ci"][0].get<double>(), 2.0);
+  // Complete separation between 5 and 6: the logistic gives the bracket, no number.
+  const auto& logistic = j["groups"][0]["critical_velocity"][1];
+  EXPECT_TRUE(logistic["estimate"].is_null());
+  EXPECT_EQ(logistic["bracket"], json::array({5.0, 6.0}));
+  for (const auto& r : j["realizations"]) EXPECT_TRUE(r["developed"].get<bool>()) << r["developed_reason"];
 
   // Second run: metrics come from the cache and the numbers are identical.
   ASSERT_EQ(runAnalyze({s.spec.string(), "--results", s.root.string(), "--quiet"}), 0);
