@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -26,6 +27,28 @@ json readJson(const fs::path& p, const std::string& what) {
   } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999 (hardening finding)
     throw SceneError(p.string() + ": not valid JSON: " + e.what());
   }
+}
+
+std::string fmtU(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+
+//! "U_c (all points), onset: 5.6 m/s, 95 % interval [5.4, 5.8]" or why there is none.
+std::string ucLine(const GroupResult& g, const CriticalVelocity& c) {
+  std::string who = "U_c (";
+  if (g.fixed.empty()) who += "all points";
+  for (auto it = g.fixed.begin(); it != g.fixed.end(); ++it)
+    who += (it == g.fixed.begin() ? "" : ", ") + it.key() + "=" + it->dump();
+  who += "), " + c.method + ": ";
+  if (!c.supported) return who + "none (" + c.decision + ")";
+  if (c.bracket_lo && c.bracket_hi)
+    return who + "between " + fmtU(*c.bracket_lo) + " and " + fmtU(*c.bracket_hi) + " m/s (bracket of the grid)";
+  std::string s = who + (c.estimate ? fmtU(*c.estimate) + " m/s" : std::string("-")) + ", interval [" +
+                  (c.ci_lo ? fmtU(*c.ci_lo) : std::string("below range")) + ", " +
+                  (c.ci_hi ? fmtU(*c.ci_hi) : std::string("above range")) + "]";
+  return s;
 }
 
 }  // namespace
@@ -76,6 +99,9 @@ int analyzeMain(int argc, char** argv) {
     a.developed = settings.developed;
     StudyResult result = analyzeStudy(studyDir.string(), index, a, log);
     ReportOutcome out = writeReport(result, studyDir.string(), log);
+    // The headline in one line per group and method, then where the report is.
+    for (const auto& g : result.groups)
+      for (const auto& c : g.uc) std::cout << ucLine(g, c) << "\n";
     std::cout << (fs::path(out.dir) / "report.html").string() << "\n";
     return 0;
   } catch (const SceneError& e) {

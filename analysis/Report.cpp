@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "analysis/Gnuplot.hpp"
+#include "analysis/Tables.hpp"
 #include "core/io/H5.hpp"
 
 namespace riser::analysis {
@@ -557,6 +558,7 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
                   {"terminal", pl.gnuplot().terminal()},
                   {"why_not", pl.gnuplot().why()}};
   writeText(dir / "report.json", j.dump(1) + "\n");
+  writeTables(j, dir);  // realizations.csv and points.csv from the same document
 
   // Markdown and HTML from the same tables.
   const auto& c = r.counts;

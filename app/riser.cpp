@@ -1,6 +1,7 @@
 //! riser: the command line. Sub-commands dispatch to the layers; exit status 0 ok, 1 run failed,
 //! 2 bad input.
 #include <CLI/CLI.hpp>
+#include <gsl/gsl_errno.h>
 
 #include <cstdio>
 #include <iostream>
@@ -132,6 +133,8 @@ int cmdScene(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // GSL reports through return codes, which the analysis checks; its default handler would abort.
+  gsl_set_error_handler_off();
   if (argc < 2) return usage(), 2;
   std::string cmd = argv[1];
   try {

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <gsl/gsl_errno.h>
+
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -10,6 +12,11 @@
 #include "core/io/H5.hpp"
 
 namespace synth {
+
+namespace {
+// As riser's main does: GSL reports through return codes, which the analysis checks.
+const bool kGslQuiet = (gsl_set_error_handler_off(), true);
+}  // namespace
 
 void writeRealization(const std::string& path, const Run& r) {
   auto f = riser::h5::File::create(path);

@@ -1,0 +1,34 @@
+# The paper's studies (docs/RESULTS.md), included by Makefile.studies. Each target runs what is
+# missing of its study through the make front door (an interrupted run continues where it
+# stopped), analyses it and copies the report (md, json, csv, png; never HDF5) to docs/results/.
+#
+#   make -f Makefile.studies paper -j2          every paper study and its report
+#   make -f Makefile.studies fig4 -j2           one study (fig4, fig5, fig6, regime-map, convergence-uc)
+#   make -f Makefile.studies publish STUDY=...  analyse a study and copy its report to docs/results/
+
+PAPER_STUDIES = fig4_velocity fig5_wide fig6_restitution_friction regime_map convergence_uc
+DOCS_RESULTS ?= docs/results
+
+.PHONY: paper fig4 fig5 fig6 regime-map convergence-uc publish
+
+# Analyse and copy one study's report (STUDY=studies/<name>.json).
+publish: | build
+	$(_study_check)
+	$(_study_riser) analyze $(STUDY) --results $(RESULTS)
+	@name=$$(basename $(STUDY) .json); src=$(RESULTS)/$$name/report; dst=$(DOCS_RESULTS)/$$name; \
+	  mkdir -p $$dst && rm -f $$dst/*.png && \
+	  cp $$src/report.md $$src/report.json $$src/*.csv $$dst/ && cp $$src/*.png $$dst/ 2>/dev/null; \
+	  echo "published: $$dst"
+
+define paper_study
+$(1): | build
+	-$$(MAKE) -f Makefile.studies --no-print-directory study STUDY=studies/$(2).json
+	$$(MAKE) -f Makefile.studies --no-print-directory publish STUDY=studies/$(2).json
+endef
+$(eval $(call paper_study,fig4,fig4_velocity))
+$(eval $(call paper_study,fig5,fig5_wide))
+$(eval $(call paper_study,fig6,fig6_restitution_friction))
+$(eval $(call paper_study,regime-map,regime_map))
+$(eval $(call paper_study,convergence-uc,convergence_uc))
+
+paper: fig4 fig5 fig6 regime-map convergence-uc
