@@ -437,6 +437,96 @@ class Plotter {
         panels(fr, titles, *geom, "snap_", "Solid fraction, one realization per grid point (dashed: developed region)"));
   }
 
+  //! Fig. 5 style close-up, vertical scale not compressed: the largest V-shaped cluster among the
+  //! points' representatives, its solid fraction with the gas velocity as arrows (and the particles'
+  //! mean axial velocity as thin vertical arrows: the fields hold only its z component).
+  void closeUp() {
+    struct Best {
+      double solids = 0;
+      std::size_t inc = 0, frame = 0;
+      Cluster c;
+    } best;
+    bool found = false;
+    for (const auto& p : r_.points) {
+      if (!p.representative) continue;
+      const auto& inc = r_.included[*p.representative];
+      if (inc.metrics.clusters.v_shaped == 0) continue;
+      std::string err;
+      auto idx = developedFrameIndices(inc, &err);
+      auto fr = frames(inc, idx, nullptr, &err);
+      FieldGrid g{inc.metrics.ny, inc.metrics.nz, inc.metrics.width, inc.metrics.height};
+      for (std::size_t k = 0; k < fr.size(); ++k)
+        for (const auto& c : findClusters(fr[k], g, inc.metrics.row_begin, inc.metrics.row_end,
+                                          inc.metrics.clusters.threshold, r_.settings.cluster))
+          if (c.kind == ClusterKind::VShaped && c.solids > best.solids) {
+            best = {c.solids, *p.representative, idx[k], c};
+            found = true;
+          }
+    }
+    if (!found) {
+      notes.push_back("close-up: no V-shaped cluster in the points' representative realizations");
+      return;
+    }
+    const auto& inc = r_.included[best.inc];
+    const auto& m = inc.metrics;
+    std::vector<double> c, uy, uz, vz, t;
+    try {
+      h5::File f = h5::File::openRead((fs::path(studyDir_) / inc.entry.path).string());
+      c = f.readFrame("/fields/solid_fraction", best.frame);
+      uy = f.readFrame("/fields/gas_velocity_y", best.frame);
+      uz = f.readFrame("/fields/gas_velocity_z", best.frame);
+      vz = f.readFrame("/fields/particle_velocity_z", best.frame);
+      t = f.readDoubles("/fields/time");
+    } catch (const std::exception& e) {
+      notes.push_back(std::string("close-up: cannot read the velocity fields: ") + e.what());
+      return;
+    }
+    const double dy = m.width / m.ny, dz = m.height / m.nz;
+    // A window of twice the cluster's extent around its centroid, as wide as tall (unscaled).
+    double half = std::max({best.c.extent_y, best.c.extent_z, 6 * dy});
+    double y0 = std::max(0.0, best.c.y_centroid - half), y1 = std::min(m.width, best.c.y_centroid + half);
+    double z0 = std::max(0.0, best.c.z_centroid - half), z1 = std::min(m.height, best.c.z_centroid + half);
+    fs::path img = data_ / "closeup_c.dat", gas = data_ / "closeup_gas.dat", part = data_ / "closeup_particles.dat";
+    double umax = 0;
+    {
+      std::ofstream o(img), q(gas), w(part);
+      for (int iz = 0; iz < m.nz; ++iz)
+        for (int iy = 0; iy < m.ny; ++iy) {
+          double y = (iy + 0.5) * dy, z = (iz + 0.5) * dz;
+          if (y < y0 || y > y1 || z < z0 || z > z1) continue;
+          std::size_t k = static_cast<std::size_t>(iz) * m.ny + iy;
+          o << y * 1000 << " " << z * 1000 << " " << c[k] << "\n";
+          umax = std::max(umax, std::hypot(uy[k], uz[k]));
+        }
+      // Arrows: one per cell, length scaled so the fastest gas arrow spans 1.5 cells.
+      const double scale = umax > 0 ? 1.5 * std::min(dy, dz) * 1000 / umax : 0;
+      for (int iz = 0; iz < m.nz; ++iz)
+        for (int iy = 0; iy < m.ny; ++iy) {
+          double y = (iy + 0.5) * dy, z = (iz + 0.5) * dz;
+          if (y < y0 || y > y1 || z < z0 || z > z1) continue;
+          std::size_t k = static_cast<std::size_t>(iz) * m.ny + iy;
+          q << y * 1000 << " " << z * 1000 << " " << uy[k] * scale << " " << uz[k] * scale << "\n";
+          w << y * 1000 + 0.3 * dy * 1000 << " " << z * 1000 << " 0 " << vz[k] * scale << "\n";
+        }
+    }
+    std::ostringstream b;
+    b << "size 820,820\nset size ratio -1\nset xrange [" << y0 * 1000 << ":" << y1 * 1000 << "]\nset yrange ["
+      << z0 * 1000 << ":" << z1 * 1000 << "]\n";
+    b << "set xlabel 'y [mm]'\nset ylabel 'z [mm]'\nset cblabel 'solid fraction c'\n"
+      << "set palette defined (0 'white', 0.25 '#a0c4ff', 0.6 '#1f4e9e', 1 'black')\n"
+      << "set key outside bottom center horizontal\n";
+    b << "set title \"V-shaped cluster, " << valuesLabel(inc.entry.values) << ", t=" << num(t.at(best.frame), 4)
+      << " s (scale not compressed; fastest gas arrow " << num(umax, 3) << " m/s)\"\n";
+    b << "plot '" << img.string() << "' using 1:2:3 with image notitle, \\\n     '" << gas.string()
+      << "' using 1:2:3:4 with vectors head filled size screen 0.008,20 lc rgb '#e76f51' lw 1.3 title 'gas velocity', \\\n     '"
+      << part.string() << "' using 1:2:3:4 with vectors nohead lc rgb '#2a9d8f' lw 1 title 'particles: mean axial velocity'";
+    run("closeup",
+        "Close-up of the largest V-shaped cluster (realization " + inc.entry.id + ", " + valuesLabel(inc.entry.values) +
+            "), as in the paper's Fig. 5 close-up: solid fraction, gas velocity arrows and the particles' mean axial "
+            "velocity (thin, offset right; same scale), vertical scale not compressed.",
+        b.str());
+  }
+
   void sequence() {
     // The most unstable point (largest mean RMS): its representative's last consecutive snapshots.
     std::optional<std::size_t> best;
@@ -541,6 +631,7 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
     pl.histograms();
     pl.snapshots();
     pl.sequence();
+    pl.closeUp();
   }
   ReportOutcome out;
   out.dir = dir.string();
