@@ -110,6 +110,7 @@ json RealizationMetrics::toJson() const {
             {"mean_solids", c.mean_solids},
             {"solids_in_clusters", c.solids_in_clusters},
             {"wall_share", c.wall_share},
+            {"central_share", c.central_share},
             {"mean_y_over_w", c.mean_y_over_w},
             {"mean_aspect", c.mean_aspect},
             {"mean_v_index", c.mean_v_index},
@@ -185,6 +186,7 @@ RealizationMetrics RealizationMetrics::fromJson(const json& j) {
   s.mean_solids = c.at("mean_solids").get<double>();
   s.solids_in_clusters = c.at("solids_in_clusters").get<double>();
   s.wall_share = c.at("wall_share").get<double>();
+  s.central_share = c.at("central_share").get<double>();
   s.mean_y_over_w = c.at("mean_y_over_w").get<double>();
   s.mean_aspect = c.at("mean_aspect").get<double>();
   s.mean_v_index = c.at("mean_v_index").get<double>();
@@ -397,7 +399,8 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
   cs.threshold = settings.cluster.threshold >= 0 ? settings.cluster.threshold
                                                  : settings.cluster.threshold_factor * m.mean_c;
   cs.snapshots = m.frames_used;
-  double sumCells = 0, sumArea = 0, sumSolids = 0, sumWallSolids = 0, sumY = 0, sumAspect = 0, sumV = 0;
+  double sumCells = 0, sumArea = 0, sumSolids = 0, sumWallSolids = 0, sumCentralSolids = 0, sumY = 0, sumAspect = 0,
+         sumV = 0;
   long long nV = 0;
   double solidsTotal = 0, solidsInClusters = 0;
   const double cellArea = g.dy() * g.dz();
@@ -411,6 +414,7 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
       sumArea += c.area;
       sumSolids += c.solids;
       sumWallSolids += c.wall_share * c.solids;
+      if (std::fabs(c.y_over_w - 0.5) <= settings.cluster.central_band) sumCentralSolids += c.solids;
       sumY += c.y_over_w;
       sumAspect += c.aspect;
       if (c.columns >= 3) {
@@ -433,6 +437,7 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
     cs.mean_area = sumArea / cs.total;
     cs.mean_solids = sumSolids / cs.total;
     cs.wall_share = sumSolids > 0 ? sumWallSolids / sumSolids : 0.0;
+    cs.central_share = sumSolids > 0 ? sumCentralSolids / sumSolids : 0.0;
     cs.mean_y_over_w = sumY / cs.total;
     cs.mean_aspect = sumAspect / cs.total;
   }

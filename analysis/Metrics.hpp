@@ -36,6 +36,7 @@ struct ClusterSummary {
   double mean_solids = 0.0;        // [m^2] solids per metre depth per cluster
   double solids_in_clusters = 0.0; // [-] share of the developed region's solids held in clusters
   double wall_share = 0.0;         // [-] solids-weighted near-wall share over all clusters
+  double central_share = 0.0;      // [-] share of the clusters' solids whose centroid is in the central band
   double mean_y_over_w = 0.0;      // [-] mean centroid position
   double mean_aspect = 0.0;        // [-] mean extent_z / extent_y
   double mean_v_index = 0.0;       // [-] over clusters with >= 3 columns (0 if none)

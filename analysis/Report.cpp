@@ -817,18 +817,20 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
       const auto &ex = find(p, "rms_excess_relative"), &di = find(p, "dispersion_index"), &rr = find(p, "rms_rel"),
                  &ppc = find(p, "particles_per_cell"), &h = find(p, "mean_c"), &cl = find(p, "clusters_per_snapshot"),
                  &ws = find(p, "cluster_wall_share"), &vs = find(p, "v_shaped_per_snapshot"),
+                 &cs = find(p, "cluster_central_share"),
                  &pr = find(p, "rms_profile_relative");
       bool any = !p.members.empty();
       auto m = [&](const Summary& x) { return any ? num(x.mean) : std::string("n/a"); };
       rows.push_back({valuesLabel(p.values),
                       std::to_string(p.members.size()) + " / " + std::to_string(p.planned) +
                           (p.undeveloped.empty() ? "" : " (" + std::to_string(p.undeveloped.size()) + " not developed)"),
-                      m(ex), ci(ex.t_ci), m(di), ci(di.t_ci), m(rr), m(pr), m(ppc), m(h), m(cl), m(ws), m(vs),
+                      m(ex), ci(ex.t_ci), m(di), ci(di.t_ci), m(rr), m(pr), m(ppc), m(h), m(cl), m(ws),
+                      m(cs) + " " + ci(cs.t_ci), m(vs),
                       any ? num(p.unstable_fraction) : "n/a"});
     }
     table({"point", "developed / planned", "rel. excess RMS", "t-CI", "dispersion index D", "D t-CI", "raw rel. RMS",
            "steady-profile rel. RMS", "particles / cell", "hold-up mean c", "clusters / snapshot", "wall share",
-           "V-shaped / snapshot", "P(unstable)"},
+           "central-band share (t-CI)", "V-shaped / snapshot", "P(unstable)"},
           rows);
   }
   para("Intervals: Student-t over seeds (" + confPct + "), lower ends held at 0 for these non-negative quantities. "

@@ -24,8 +24,8 @@ const std::vector<std::string>& pointMetricNames() {
   static const std::vector<std::string> names = {
       "rms_excess_relative", "dispersion_index", "rms_excess", "rms_abs", "rms_rel", "rms_profile_relative",
       "rms_fluctuation_excess_relative", "particles_per_cell", "mean_c", "holdup_channel", "clusters_per_snapshot",
-      "cluster_mean_area", "solids_in_clusters", "cluster_wall_share", "wall_strands_per_snapshot",
-      "v_shaped_per_snapshot", "cluster_mean_v_index"};
+      "cluster_mean_area", "solids_in_clusters", "cluster_wall_share", "cluster_central_share",
+      "wall_strands_per_snapshot", "v_shaped_per_snapshot", "cluster_mean_v_index"};
   return names;
 }
 
@@ -46,6 +46,7 @@ double metricValue(const RealizationMetrics& m, const std::string& n) {
   if (n == "cluster_mean_area") return c.mean_area;
   if (n == "solids_in_clusters") return c.solids_in_clusters;
   if (n == "cluster_wall_share") return c.wall_share;
+  if (n == "cluster_central_share") return c.central_share;
   if (n == "wall_strands_per_snapshot") return c.wall_strands / snaps;
   if (n == "v_shaped_per_snapshot") return c.v_shaped / snaps;
   if (n == "cluster_mean_v_index") return c.mean_v_index;
