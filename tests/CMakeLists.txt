@@ -1,5 +1,5 @@
 # One GoogleTest executable per test file (tests/<layer>/<name>.cpp -> riser_test_<layer>_<name>),
-# so a layer's tests build and run independently. Labels: the layer name.
+# so a layer's tests build and run independently. Labels: the layer name; test_*_full.cpp also `slow`.
 file(GLOB_RECURSE _test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
 foreach(_src ${_test_sources})
   get_filename_component(_name ${_src} NAME_WE)
@@ -22,5 +22,12 @@ foreach(_src ${_test_sources})
   endif()
   target_compile_definitions(${_target} PRIVATE
     RISER_BIN="$<TARGET_FILE:riser>" RISER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${_target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${_layer} TIMEOUT 600)
+  if(_name MATCHES "^test_.*_full$")
+    # Slow sets (e.g. the >= 400-replicate calibration): one ctest test per executable, labels
+    # <layer> and `slow`; the default suite runs `ctest -LE slow` (Makefile.studies test / test-slow).
+    add_test(NAME ${_target} COMMAND ${_target})
+    set_tests_properties(${_target} PROPERTIES LABELS "${_layer};slow" TIMEOUT 3600)
+  else()
+    gtest_discover_tests(${_target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${_layer} TIMEOUT 600)
+  endif()
 endforeach()
