@@ -18,10 +18,10 @@ struct Table {
 };
 
 //! The rows of report["realizations"]: id, point_id, seed_index, seed; the grid values (columns
-//! named by the grid key); velocity, unstable, developed, developed_reason, then every other
-//! scalar field of the entry (alphabetical); then every number and boolean of "metrics", flattened
-//! with dotted names (arrays by index: clusters.size_hist.0, ...). Throws riser::SceneError naming
-//! the JSON path when the document does not have the report's shape.
+//! named by the grid key); velocity, order_parameter, unstable, developed, developed_reason, then
+//! every other scalar field of the entry (alphabetical); then every number and boolean of
+//! "metrics", flattened with dotted names (arrays by index: clusters.size_hist.0, ...). Throws
+//! riser::SceneError naming the JSON path when the document does not have the report's shape.
 Table realizationsTable(const nlohmann::json& report);
 //! The rows of report["points"]: point_id; the grid values; velocity, n, planned,
 //! unstable_fraction, then every other scalar field (alphabetical); then for each metric of
