@@ -3,6 +3,7 @@
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_fit.h>
 #include <gsl/gsl_multifit.h>
+#include <gsl/gsl_sf_psi.h>
 #include <gsl/gsl_statistics_double.h>
 
 #include <algorithm>
@@ -114,13 +115,41 @@ PointMeans pointMeans(const std::vector<double>& u, const std::vector<double>& z
   }
   p.pooled_df = df;
   p.pooled_var = df > 0 ? ss / df : 0.0;
-  // Moderated variances: each point's own (n_j - 1) degrees of freedom plus prior_df of the pooled
-  // variance, so a 2-seed point's variance is not estimated from one degree of freedom alone.
+  // The prior each velocity's variance is shrunk toward: a local (Gaussian-kernel) average of the
+  // neighbouring velocities' log variances, bandwidth a tenth of the sampled range, each corrected
+  // for the bias of the log of a chi^2 variate (E log s^2 = log sigma^2 + psi(nu/2) - log(nu/2)) and
+  // weighted by its degrees of freedom (Smyth's moderated variances with a trend, as limma-trend).
+  // The spread of replicated runs grows sharply toward instability: shrinking toward one pooled
+  // value over-weights the noisy unstable side and undercovers (docs/results/calibration.md).
+  std::vector<double> prior(p.u.size(), p.pooled_var);
+  {
+    std::vector<double> xu, ly, wv;
+    for (std::size_t j = 0; j < p.u.size(); ++j) {
+      double nu = p.n[j] - 1.0;
+      if (nu < 1 || !(s2[j] > 0)) continue;
+      xu.push_back(p.u[j]);
+      ly.push_back(std::log(s2[j]) - (gsl_sf_psi(nu / 2) - std::log(nu / 2)));
+      wv.push_back(nu);
+    }
+    const double h = 0.1 * (p.u.back() - p.u.front());
+    if (!xu.empty() && h > 0)
+      for (std::size_t j = 0; j < p.u.size(); ++j) {
+        double sw = 0, sl = 0;
+        for (std::size_t i = 0; i < xu.size(); ++i) {
+          double d = (xu[i] - p.u[j]) / h, w = wv[i] * std::exp(-0.5 * d * d);
+          sw += w;
+          sl += w * ly[i];
+        }
+        if (sw > 0) prior[j] = std::exp(sl / sw);
+      }
+  }
+  // Moderated variances: each point's own (n_j - 1) degrees of freedom plus prior_df of the trend,
+  // so a 2-seed point's variance is not estimated from one degree of freedom alone.
   // A floor of 1e-6 of the pooled variance (and an absolute 1e-12) keeps exact data finite.
   const double tiny = std::max(1e-12, 1e-6 * p.pooled_var);
   for (std::size_t j = 0; j < p.u.size(); ++j) {
     double own = p.n[j] - 1.0;
-    double v = (own + prior_df) > 0 ? (own * s2[j] + prior_df * p.pooled_var) / (own + prior_df) : p.pooled_var;
+    double v = (own + prior_df) > 0 ? (own * s2[j] + prior_df * prior[j]) / (own + prior_df) : prior[j];
     p.var.push_back(std::max(v, tiny));
   }
   return p;
@@ -240,6 +269,25 @@ OnsetFit fitOnset(const std::vector<double>& u, const std::vector<double>& z, do
   f.dispersion = k > 4 ? std::max(1.0, f.sse / (static_cast<double>(k) - 4.0)) : 1.0;
   f.ok = true;
   return f;
+}
+
+double onsetSseAt(const std::vector<double>& u, const std::vector<double>& z, double prior_df, double uc) {
+  PointMeans p = pointMeans(u, z, prior_df);
+  const std::size_t k = p.u.size();
+  if (k < 3) return kInf;
+  double um = gsl_stats_mean(p.u.data(), 1, k);
+  std::vector<double> x(k), w(k);
+  for (std::size_t j = 0; j < k; ++j) {
+    x[j] = p.u[j] - um;
+    w[j] = p.n[j] / p.var[j];
+  }
+  double c0, c1, cov00, cov01, cov11, chisq;
+  if (gsl_fit_wlinear(x.data(), 1, w.data(), 1, p.mean.data(), 1, k, &c0, &c1, &cov00, &cov01, &cov11, &chisq) !=
+      GSL_SUCCESS)
+    return kInf;
+  Profiler prof(p, um, c0, c1);
+  double d;
+  return chisq - prof.reduction(uc, &d);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -525,8 +573,35 @@ CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::
   r.fit["statistic"] = stat;
   r.fit["p_value"] = p;
   r.fit["null_resamples"] = valid;
-  // Profile interval: U_c where the SSE is within the chi^2_1 quantile (scaled by the lack of fit).
-  const double q = gsl_cdf_chisq_Pinv(opt.confidence, 1.0) * f.dispersion;
+  // Profile interval: U_c where the SSE is within a threshold of its minimum. The breakpoint is a
+  // non-regular parameter and the weights are estimated, so the chi^2_1 quantile undercovers
+  // (85 % at nominal 95 % on the dense designs of docs/results/calibration.md); the threshold is
+  // the conf-quantile of the same profile statistic at the fitted U_c over realizations drawn from
+  // the fitted onset model with the moderated spreads (a parametric bootstrap calibration),
+  // each scaled by its own lack of fit and the result by the data's.
+  double q = gsl_cdf_chisq_Pinv(opt.confidence, 1.0) * f.dispersion;
+  std::string qMethod = "chi2_1";
+  std::vector<double> ucStar;  // U_c refitted to each realization set drawn from the fitted model
+  if (p < opt.significance && f.d > 0) {
+    Rng rq(opt.seed + 29);
+    std::vector<double> lr;
+    for (int b = 0; b < opt.null_resamples; ++b) {
+      for (std::size_t i = 0; i < u.size(); ++i) {
+        std::size_t j = at[u[i]];
+        zb[i] = f.a + f.b * (u[i] - f.u_mean) + f.d * std::max(f.uc - u[i], 0.0) + rq.gaussian(std::sqrt(pm.var[j]));
+      }
+      OnsetFit fb = fitOnset(u, zb, opt.prior_df);
+      if (!fb.ok) continue;
+      ucStar.push_back(fb.uc);
+      double at0 = onsetSseAt(u, zb, opt.prior_df, f.uc);
+      if (std::isfinite(at0)) lr.push_back(std::max(at0 - fb.sse, 0.0) / fb.dispersion);
+    }
+    if (lr.size() >= 19) {
+      q = quantile(lr, opt.confidence) * f.dispersion;
+      qMethod = "parametric bootstrap (" + std::to_string(lr.size()) + " resamples)";
+    }
+  }
+  r.fit["profile_threshold_method"] = qMethod;
   double lo = kInf, hi = -kInf;
   for (std::size_t i = 0; i < f.grid.size(); ++i)
     if (f.profile[i] - f.sse <= q) {
@@ -535,7 +610,18 @@ CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::
     }
   lo = std::min(lo, f.uc);
   hi = std::max(hi, f.uc);
+  // Union with the basic parametric-bootstrap interval [2 U_c - q_hi, 2 U_c - q_lo] of the refitted
+  // breakpoints: where U_c falls between design points the profile set alone undercovers.
+  if (ucStar.size() >= 19) {
+    double a = (1 - opt.confidence) / 2;
+    double qlo = quantile(ucStar, a), qhi = quantile(ucStar, 1 - a);
+    r.fit["parametric_bootstrap_uc"] = {qlo, qhi};
+    lo = std::min(lo, 2 * f.uc - qhi);
+    hi = std::max(hi, 2 * f.uc - qlo);
+  }
   const double umin = f.grid.front(), umax = f.grid.back();
+  lo = std::max(lo, umin);
+  hi = std::min(hi, umax);
   r.fit["profile_threshold"] = q;
   r.fit["profile_grid"] = f.grid;
   r.fit["profile_sse"] = f.profile;

@@ -45,6 +45,8 @@ struct OnsetFit {
 };
 //! `z` = log of the order parameter (callers clamp at a floor first).
 OnsetFit fitOnset(const std::vector<double>& u, const std::vector<double>& z, double prior_df);
+//! The weighted SSE of the onset model with its breakpoint held at `uc` (inf when it cannot be fitted).
+double onsetSseAt(const std::vector<double>& u, const std::vector<double>& z, double prior_df, double uc);
 
 //! logit P = b0 + b1 (U - u_mean), Firth-penalised maximum likelihood.
 struct LogisticFit {
