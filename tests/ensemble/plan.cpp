@@ -247,8 +247,9 @@ TEST(Plan, ErrorsNameThePathAndWhatWasExpected) {
 }
 
 TEST(Plan, ShippedStudiesAllExpand) {
-  std::map<std::string, std::size_t> expected = {{"demo.json", 6},  {"tiny.json", 4},  {"fig4_velocity.json", 64},
-                                                 {"fig5_wide.json", 4}, {"fig6_restitution_friction.json", 72}};
+  std::map<std::string, std::size_t> expected = {
+      {"demo.json", 8},      {"tiny.json", 4},          {"fig4_velocity.json", 78},  {"fig5_wide.json", 8},
+      {"fig6_restitution_friction.json", 60}, {"regime_map.json", 84}, {"convergence_uc.json", 75}};
   std::size_t seen = 0;
   for (auto& e : fs::directory_iterator(RISER_SOURCE_DIR "/studies")) {
     if (e.path().extension() != ".json") continue;
@@ -268,7 +269,7 @@ TEST(Plan, ShippedStudiesAllExpand) {
     u.push_back(pt.values["gas.superficial_velocity"].get<double>());
     EXPECT_EQ(pt.scene["inlet"]["particles_per_step"], u.back() < 8.0 ? 25 : 50);
   }
-  EXPECT_EQ(u, (std::vector<double>{4.0, 4.5, 5.0, 5.5, 6.0, 7.0, 8.0, 10.0}));
+  EXPECT_EQ(u, (std::vector<double>{4.0, 4.5, 4.75, 5.0, 5.25, 5.5, 5.75, 6.0, 6.25, 6.5, 7.0, 8.0, 10.0}));
 }
 
 TEST(Plan, CommittedSceneSchemaMatchesTheDefaults) {
