@@ -521,7 +521,7 @@ CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::
                                        const std::vector<int>& stratum, const UcOptions& opt) {
   CriticalVelocity r;
   r.method = "onset";
-  r.ci_method = "profile";
+  r.ci_method = "profile + parametric bootstrap";
   std::vector<double> z(y.size());
   std::size_t clamped = 0;
   for (std::size_t i = 0; i < y.size(); ++i) {

@@ -91,7 +91,8 @@ json RealizationMetrics::toJson() const {
             {"window_injected", developed.window_injected},
             {"window_gain", developed.window_gain},
             {"window_left_top", developed.window_left_top},
-            {"window_left_bottom", developed.window_left_bottom}}},
+            {"window_left_bottom", developed.window_left_bottom},
+            {"window_mean_in_domain", developed.window_mean_in_domain}}},
           {"mass_balance",
            {{"ok", mass.ok},
             {"samples", mass.samples},
@@ -167,6 +168,7 @@ RealizationMetrics RealizationMetrics::fromJson(const json& j) {
   d.window_gain = dn.at("window_gain").get<long long>();
   d.window_left_top = dn.at("window_left_top").get<long long>();
   d.window_left_bottom = dn.at("window_left_bottom").get<long long>();
+  d.window_mean_in_domain = dn.at("window_mean_in_domain").get<double>();
   const json& mb = j.at("mass_balance");
   m.mass.ok = mb.at("ok").get<bool>();
   m.mass.samples = mb.at("samples").get<long long>();
@@ -248,6 +250,9 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
         d.window_gain = inDomain[i1] - inDomain[i0];
         d.window_left_top = leftTop[i1] - leftTop[i0];
         d.window_left_bottom = leftBottom[i1] - leftBottom[i0];
+        long double sd = 0;
+        for (std::size_t i = i0; i <= i1; ++i) sd += inDomain[i];
+        d.window_mean_in_domain = static_cast<double>(sd / (i1 - i0 + 1));
       }
     }
   }

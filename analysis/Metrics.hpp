@@ -64,6 +64,7 @@ struct DevelopedNumbers {
   // /series over the developed window [t_discard, end]: particles injected, the domain's gain and
   // the particles that left through the top and the bottom. window_samples < 2: no window.
   long long window_samples = 0, window_injected = 0, window_gain = 0, window_left_top = 0, window_left_bottom = 0;
+  double window_mean_in_domain = 0.0;  // mean simulated particles in the domain over the window
 };
 
 struct RealizationMetrics {

@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 const std::vector<std::string>& pointMetricNames() {
   static const std::vector<std::string> names = {
       "rms_excess_relative", "dispersion_index", "rms_excess", "rms_abs", "rms_rel", "rms_profile_relative",
-      "rms_fluctuation_excess_relative", "particles_per_cell", "mean_c", "holdup_channel", "clusters_per_snapshot",
+      "rms_fluctuation_excess_relative", "particles_per_cell", "particles_in_domain", "mean_c", "holdup_channel", "clusters_per_snapshot",
       "cluster_mean_area", "solids_in_clusters", "cluster_wall_share", "cluster_central_share",
       "wall_strands_per_snapshot", "v_shaped_per_snapshot", "cluster_mean_v_index"};
   return names;
@@ -38,6 +38,7 @@ double metricValue(const RealizationMetrics& m, const std::string& n) {
   if (n == "rms_profile_relative") return m.rms_profile_rel;
   if (n == "rms_fluctuation_excess_relative") return m.rms_fluct_excess_rel;
   if (n == "particles_per_cell") return m.developed.particles_per_cell;
+  if (n == "particles_in_domain") return m.developed.window_mean_in_domain;
   if (n == "rms_abs") return m.rms_abs;
   if (n == "rms_rel") return m.rms_rel;
   if (n == "mean_c") return m.mean_c;
