@@ -54,7 +54,7 @@ struct Profiler {
     x.resize(k);
     r.resize(k);
     for (std::size_t j = 0; j < k; ++j) {
-      w[j] = p.n[j] / p.var[j];
+      w[j] = p.weight(j);
       x[j] = p.u[j] - uMean;
       r[j] = p.mean[j] - (a + b * x[j]);
       sw += w[j];
@@ -155,10 +155,51 @@ PointMeans pointMeans(const std::vector<double>& u, const std::vector<double>& z
   return p;
 }
 
+namespace {
+OnsetFit fitOnsetWith(const PointMeans& p, std::size_t n);
+}  // namespace
+
 OnsetFit fitOnset(const std::vector<double>& u, const std::vector<double>& z, double prior_df) {
-  OnsetFit f;
-  f.n = u.size();
   PointMeans p = pointMeans(u, z, prior_df);
+  OnsetFit f = fitOnsetWith(p, u.size());
+  const double k = static_cast<double>(p.u.size());
+  // The model is an idealisation: a smooth, convex rise is not piecewise log-linear, and with the
+  // sampling variances alone as weights the most precise velocities (the homogeneous side, where
+  // seeds agree to 0.1 %) would place the breakpoint wherever they first leave a straight line. A
+  // between-velocity discrepancy variance tau^2 (random-effects meta-regression; the Paule-Mandel
+  // estimator: the weighted SSE of the fit equals its degrees of freedom) is added to every mean's
+  // variance. It is 0 when the model fits within the sampling noise.
+  if (!f.ok || k <= 4 || !(f.sse > k - 4)) return f;
+  auto excess = [&](double t2) {
+    PointMeans q = p;
+    q.tau2 = t2;
+    OnsetFit g = fitOnsetWith(q, u.size());
+    return g.ok ? g.sse - (k - 4) : 0.0;
+  };
+  // Q(tau^2) falls monotonically: bracket from the spread of the means, then bisect on the log
+  // scale to 0.5 % (the weights, not tau^2 itself, are what matters).
+  double hi = std::max(gsl_stats_variance(p.mean.data(), 1, p.mean.size()), 1e-12);
+  for (int it = 0; it < 60 && excess(hi) > 0; ++it) hi *= 4;
+  double lo = hi * 1e-6;
+  if (excess(lo) <= 0) {
+    hi = lo;
+  } else {
+    for (int it = 0; it < 40 && hi > 1.005 * lo; ++it) {
+      double m = std::sqrt(lo * hi);
+      (excess(m) > 0 ? lo : hi) = m;
+    }
+  }
+  p.tau2 = hi;
+  OnsetFit g = fitOnsetWith(p, u.size());
+  g.tau2 = p.tau2;
+  return g;
+}
+
+namespace {
+OnsetFit fitOnsetWith(const PointMeans& p, std::size_t n) {
+  OnsetFit f;
+  f.n = n;
+  f.tau2 = p.tau2;
   f.distinct = p.u.size();
   if (f.distinct < 4) {
     f.why = "fewer than 4 distinct velocities (" + std::to_string(f.distinct) + ")";
@@ -173,7 +214,7 @@ OnsetFit fitOnset(const std::vector<double>& u, const std::vector<double>& z, do
   std::vector<double> x(k), w(k);
   for (std::size_t j = 0; j < k; ++j) {
     x[j] = p.u[j] - f.u_mean;
-    w[j] = p.n[j] / p.var[j];
+    w[j] = p.weight(j);
   }
   double c0, c1, cov00, cov01, cov11, chisq;
   if (gsl_fit_wlinear(x.data(), 1, w.data(), 1, p.mean.data(), 1, k, &c0, &c1, &cov00, &cov01, &cov11, &chisq) !=
@@ -270,16 +311,19 @@ OnsetFit fitOnset(const std::vector<double>& u, const std::vector<double>& z, do
   f.ok = true;
   return f;
 }
+}  // namespace
 
-double onsetSseAt(const std::vector<double>& u, const std::vector<double>& z, double prior_df, double uc) {
+double onsetSseAt(const std::vector<double>& u, const std::vector<double>& z, double prior_df, double uc,
+                  double tau2) {
   PointMeans p = pointMeans(u, z, prior_df);
+  p.tau2 = tau2;
   const std::size_t k = p.u.size();
   if (k < 3) return kInf;
   double um = gsl_stats_mean(p.u.data(), 1, k);
   std::vector<double> x(k), w(k);
   for (std::size_t j = 0; j < k; ++j) {
     x[j] = p.u[j] - um;
-    w[j] = p.n[j] / p.var[j];
+    w[j] = p.weight(j);
   }
   double c0, c1, cov00, cov01, cov11, chisq;
   if (gsl_fit_wlinear(x.data(), 1, w.data(), 1, p.mean.data(), 1, k, &c0, &c1, &cov00, &cov01, &cov11, &chisq) !=
@@ -543,6 +587,7 @@ CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::
            {"null_b", f.null_b},
            {"sse_null", f.sse_null},
            {"dispersion", f.dispersion},
+           {"tau2", f.tau2},
            {"floor", opt.floor},
            {"clamped_at_floor", clamped}};
   if (!f.ok) {
@@ -559,10 +604,15 @@ CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::
   Rng rng(opt.seed);
   int exceed = 0, valid = 0;
   std::vector<double> zb(z.size());
+  // Each set: every realization's own spread, and one discrepancy per velocity (tau^2, estimated
+  // under the onset model, which holds the line: consistent under both).
+  std::vector<double> delta(pm.u.size());
+  const double tau = std::sqrt(f.tau2);
   for (int b = 0; b < opt.null_resamples; ++b) {
+    for (auto& dj : delta) dj = tau > 0 ? rng.gaussian(tau) : 0.0;
     for (std::size_t i = 0; i < u.size(); ++i) {
       std::size_t j = at[u[i]];
-      zb[i] = f.null_a + f.null_b * (u[i] - f.u_mean) + rng.gaussian(std::sqrt(pm.var[j]));
+      zb[i] = f.null_a + f.null_b * (u[i] - f.u_mean) + delta[j] + rng.gaussian(std::sqrt(pm.var[j]));
     }
     OnsetFit fb = fitOnset(u, zb, opt.prior_df);
     if (!fb.ok) continue;
@@ -586,14 +636,16 @@ CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::
     Rng rq(opt.seed + 29);
     std::vector<double> lr;
     for (int b = 0; b < opt.null_resamples; ++b) {
+      for (auto& dj : delta) dj = tau > 0 ? rq.gaussian(tau) : 0.0;
       for (std::size_t i = 0; i < u.size(); ++i) {
         std::size_t j = at[u[i]];
-        zb[i] = f.a + f.b * (u[i] - f.u_mean) + f.d * std::max(f.uc - u[i], 0.0) + rq.gaussian(std::sqrt(pm.var[j]));
+        zb[i] = f.a + f.b * (u[i] - f.u_mean) + f.d * std::max(f.uc - u[i], 0.0) + delta[j] +
+                rq.gaussian(std::sqrt(pm.var[j]));
       }
       OnsetFit fb = fitOnset(u, zb, opt.prior_df);
       if (!fb.ok) continue;
       ucStar.push_back(fb.uc);
-      double at0 = onsetSseAt(u, zb, opt.prior_df, f.uc);
+      double at0 = onsetSseAt(u, zb, opt.prior_df, f.uc, fb.tau2);
       if (std::isfinite(at0)) lr.push_back(std::max(at0 - fb.sse, 0.0) / fb.dispersion);
     }
     if (lr.size() >= 19) {

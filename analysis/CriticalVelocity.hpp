@@ -29,6 +29,9 @@ struct PointMeans {
   std::vector<double> u, n, mean, var;
   double pooled_var = 0.0;
   double pooled_df = 0.0;
+  double tau2 = 0.0;  //!< between-velocity discrepancy variance added to each mean's variance
+  //! Weight of velocity j's mean: 1 / (var_j / n_j + tau2).
+  double weight(std::size_t j) const { return 1.0 / (var[j] / n[j] + tau2); }
 };
 PointMeans pointMeans(const std::vector<double>& u, const std::vector<double>& z, double prior_df);
 
@@ -40,13 +43,15 @@ struct OnsetFit {
   double sse = 0;                    //!< weighted residual sum of squares of the means at uc
   double null_a = 0, null_b = 0, sse_null = 0;  //!< log y = null_a + null_b (U - u_mean)
   double dispersion = 1.0;           //!< max(1, sse / (k - 4)): lack of fit beyond the weights
+  double tau2 = 0.0;                 //!< discrepancy variance (Paule-Mandel) the weights include
   std::size_t n = 0, distinct = 0;
   std::vector<double> grid, profile; //!< uc candidates and sse(uc)
 };
 //! `z` = log of the order parameter (callers clamp at a floor first).
 OnsetFit fitOnset(const std::vector<double>& u, const std::vector<double>& z, double prior_df);
 //! The weighted SSE of the onset model with its breakpoint held at `uc` (inf when it cannot be fitted).
-double onsetSseAt(const std::vector<double>& u, const std::vector<double>& z, double prior_df, double uc);
+double onsetSseAt(const std::vector<double>& u, const std::vector<double>& z, double prior_df, double uc,
+                  double tau2 = 0.0);
 
 //! logit P = b0 + b1 (U - u_mean), Firth-penalised maximum likelihood.
 struct LogisticFit {
