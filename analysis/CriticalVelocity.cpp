@@ -698,7 +698,7 @@ CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::
   auto strata = strataMembers(stratum);
   std::size_t minSeeds = strata.empty() ? 0 : strata.front().size();
   for (const auto& s : strata) minSeeds = std::min(minSeeds, s.size());
-  if (minSeeds >= 10) {
+  if (minSeeds >= kMinBootstrapSample) {
     Rng rb(opt.seed + 17);
     std::vector<double> est, ub(u.size()), yb(u.size());
     for (int b = 0; b < opt.resamples; ++b) {

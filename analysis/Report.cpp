@@ -266,7 +266,7 @@ class Plotter {
     const auto& l = g.uc[1];
     std::ostringstream b;
     b << "size 900,560\nset xlabel 'superficial gas velocity U [m/s]'\nset ylabel 'fraction of unstable realizations'\n"
-         "set yrange [-0.05:1.05]\nset grid\nset key outside bottom center horizontal\n";
+         "set yrange [-0.05:1.05]\nset offsets graph 0.04, graph 0.04, 0, 0\nset grid\nset key outside bottom center horizontal\n";
     b << "set title \"P(unstable | U), unstable: " << r_.settings.unstable.metric << " > " << num(r_.settings.unstable.threshold)
       << "\"\n";
     GroupResult only = g;

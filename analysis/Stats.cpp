@@ -2,6 +2,7 @@
 
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_randist.h>
+#include <gsl/gsl_statistics_double.h>
 
 #include <algorithm>
 #include <cmath>
@@ -22,26 +23,19 @@ double Rng::gaussian(double sigma) const { return gsl_ran_gaussian(r_, sigma); }
 
 double mean(const std::vector<double>& x) {
   if (x.empty()) return 0.0;
-  long double s = 0;
-  for (double v : x) s += v;
-  return static_cast<double>(s / x.size());
+  return gsl_stats_mean(x.data(), 1, x.size());
 }
 
 double sampleSd(const std::vector<double>& x) {
   if (x.size() < 2) return 0.0;
-  double m = mean(x);
-  long double s = 0;
-  for (double v : x) s += (v - m) * (v - m);
-  return std::sqrt(static_cast<double>(s / (x.size() - 1)));
+  return gsl_stats_sd(x.data(), 1, x.size());
 }
 
 double quantile(std::vector<double> x, double p) {
   if (x.empty()) throw std::invalid_argument("quantile of an empty sample");
   std::sort(x.begin(), x.end());
-  double h = (x.size() - 1) * p;
-  std::size_t lo = static_cast<std::size_t>(std::floor(h));
-  std::size_t hi = std::min(lo + 1, x.size() - 1);
-  return x[lo] + (h - lo) * (x[hi] - x[lo]);
+  // Linear interpolation between order statistics (type 7), as GSL defines it.
+  return gsl_stats_quantile_from_sorted_data(x.data(), 1, x.size(), p);
 }
 
 std::optional<Interval> studentInterval(const std::vector<double>& x, double conf) {
@@ -71,7 +65,9 @@ Summary summarize(const std::vector<double>& x, double conf, int resamples, cons
   s.sd = sampleSd(x);
   s.se = s.n > 0 ? s.sd / std::sqrt(static_cast<double>(s.n)) : 0.0;
   s.t_ci = studentInterval(x, conf);
-  s.boot_ci = bootstrapMeanInterval(x, conf, resamples, rng);
+  // A percentile bootstrap of fewer than 10 values is too discrete (and too narrow by (n-1)/n)
+  // to report: the Student-t interval stands alone there.
+  if (s.n >= kMinBootstrapSample) s.boot_ci = bootstrapMeanInterval(x, conf, resamples, rng);
   return s;
 }
 

@@ -41,7 +41,10 @@ std::optional<Interval> studentInterval(const std::vector<double>& x, double con
 std::optional<Interval> bootstrapMeanInterval(const std::vector<double>& x, double conf, int resamples,
                                               const Rng& rng);
 
-//! Mean, sd and both intervals of one sample.
+//! Smallest sample given a percentile bootstrap interval (per point and for U_c over seeds).
+inline constexpr std::size_t kMinBootstrapSample = 10;
+
+//! Mean, sd and both intervals of one sample (the bootstrap one from kMinBootstrapSample values).
 struct Summary {
   std::size_t n = 0;
   double mean = 0, sd = 0, se = 0;

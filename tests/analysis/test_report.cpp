@@ -218,8 +218,7 @@ TEST(Report, SyntheticStudyEndToEnd) {
     auto t = riser::analysis::studentInterval(x, 0.95);
     EXPECT_NEAR(m["t_ci"][0].get<double>(), t->lo, 1e-14);
     EXPECT_NEAR(m["t_ci"][1].get<double>(), t->hi, 1e-14);
-    EXPECT_LE(m["bootstrap_ci"][0].get<double>(), m["mean"].get<double>());
-    EXPECT_GE(m["bootstrap_ci"][1].get<double>(), m["mean"].get<double>());
+    EXPECT_TRUE(m["bootstrap_ci"].is_null()) << "4 seeds: no percentile bootstrap interval";
     // Pooled histogram: totals are the sums of the realizations' bins.
     for (int b = 0; b < 12; ++b) {
       long long tot = 0;
