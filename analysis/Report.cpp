@@ -369,8 +369,10 @@ class Plotter {
     b << "set multiplot layout 1," << n << " title \"" << title << "\" font ',11' margins " << num(l, 4) << ","
       << num(rgt, 4) << ",0.08,0.88 spacing " << num(8.0 / width, 3) << ",0\n";
     b << "set palette defined (0 'white', 0.25 '#a0c4ff', 0.6 '#1f4e9e', 1 'black')\nset cbrange [0:" << num(cmax, 6) << "]\n";
+    // x tics at W/4 and 3W/4: tics at the edges of adjacent panels would run together.
     b << "set xrange [0:" << num(m.width * 1000, 6) << "]\nset yrange [0:" << num(m.height, 6) << "]\nset xtics "
-      << num(m.width * 1000 / 2, 3) << " font ',8'\nset ytics font ',8'\nunset colorbox\nset xlabel 'y [mm]' font ',8'\n";
+      << num(m.width * 1000 / 4, 3) << "," << num(m.width * 1000 / 2, 3)
+      << " font ',8'\nset ytics font ',8'\nunset colorbox\nset xlabel 'y [mm]' font ',8'\n";
     // The developed region, dashed.
     const auto& d = r_.settings.developed;
     if (d.given) {
