@@ -530,7 +530,7 @@ class Plotter {
   }
 
   void sequence() {
-    // The most unstable point (largest mean RMS): its representative's last consecutive snapshots.
+    // The most unstable point (largest mean order parameter): its representative's last snapshots.
     std::optional<std::size_t> best;
     double bestRms = -1;
     for (std::size_t pi = 0; pi < r_.points.size(); ++pi) {
@@ -549,8 +549,21 @@ class Plotter {
       notes.push_back("sequence: cannot read " + inc.entry.path + ": " + err);
       return;
     }
-    std::size_t n = std::min<std::size_t>(idx.size(), static_cast<std::size_t>(r_.settings.sequence_frames));
-    std::vector<std::size_t> which(idx.end() - static_cast<long>(n), idx.end());
+    // Backward from the last developed snapshot, frames at least sequence_interval apart, so that
+    // growth, coalescence and clusters sliding down a wall have time to show.
+    std::vector<double> allT;
+    try {
+      allT = h5::File::openRead((fs::path(studyDir_) / inc.entry.path).string()).readDoubles("/fields/time");
+    } catch (const std::exception& e) {
+      notes.push_back(std::string("sequence: cannot read the times: ") + e.what());
+      return;
+    }
+    std::vector<std::size_t> which;
+    for (auto it = idx.rbegin(); it != idx.rend() && which.size() < static_cast<std::size_t>(r_.settings.sequence_frames);
+         ++it)
+      if (which.empty() || allT.at(which.back()) - allT.at(*it) >= r_.settings.sequence_interval - 1e-9) which.push_back(*it);
+    std::reverse(which.begin(), which.end());
+    const std::size_t n = which.size();
     std::vector<double> t;
     auto fr = frames(inc, which, &t, &err);
     if (fr.empty()) {
@@ -560,7 +573,8 @@ class Plotter {
     std::vector<std::string> titles;
     for (double v : t) titles.push_back("t=" + num(v, 4) + " s");
     run("sequence",
-        "Time sequence of the solid fraction (last " + std::to_string(n) + " consecutive snapshots) of realization " +
+        "Time sequence of the solid fraction (the last " + std::to_string(n) + " snapshots at least " +
+            num(r_.settings.sequence_interval) + " s apart) of realization " +
             inc.entry.id + " at the most unstable grid point (" + valuesLabel(r_.points[*best].values) +
             "), as in the paper's Fig. 3.",
         panels(fr, titles, inc.metrics, "seq_", "Time sequence, " + valuesLabel(r_.points[*best].values)));

@@ -72,7 +72,7 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
   if (analysis.is_null()) return s;
   const std::string a = "/analysis";
   checkKeys(analysis,
-            {"velocity_key", "confidence", "significance", "cluster", "unstable", "bootstrap", "sequence_frames",
+            {"velocity_key", "confidence", "significance", "cluster", "unstable", "bootstrap", "sequence_frames", "sequence_interval",
              "exclude_mass_imbalance", "developed_check", "onset"},
             origin, a);
   if (analysis.contains("velocity_key")) {
@@ -82,6 +82,7 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
   s.confidence = getNumber(analysis, "confidence", s.confidence, 0.5, 0.999, origin, a);
   s.significance = getNumber(analysis, "significance", s.significance, 1e-6, 0.5, origin, a);
   s.sequence_frames = static_cast<int>(getInt(analysis, "sequence_frames", s.sequence_frames, 1, 64, origin, a));
+  s.sequence_interval = getNumber(analysis, "sequence_interval", s.sequence_interval, 0.0, 1e6, origin, a);
   if (analysis.contains("exclude_mass_imbalance")) {
     if (!analysis["exclude_mass_imbalance"].is_boolean()) bad(origin, a + "/exclude_mass_imbalance", "expected a boolean");
     s.exclude_mass_imbalance = analysis["exclude_mass_imbalance"].get<bool>();
@@ -177,6 +178,7 @@ nlohmann::json AnalysisSettings::toJson() const {
   j["significance"] = significance;
   j["bootstrap"] = {{"resamples", bootstrap_resamples}, {"uc_resamples", uc_resamples}, {"seed", bootstrap_seed}};
   j["sequence_frames"] = sequence_frames;
+  j["sequence_interval"] = sequence_interval;
   j["exclude_mass_imbalance"] = exclude_mass_imbalance;
   return j;
 }

@@ -70,6 +70,7 @@ struct AnalysisSettings {
   int uc_resamples = 1000;          // bootstrap over seeds for U_c
   std::uint64_t bootstrap_seed = 1996;
   int sequence_frames = 8;      // frames in the Fig. 3 style time sequence
+  double sequence_interval = 0.1;  // [s] at least this apart (0: consecutive snapshots)
   bool exclude_mass_imbalance = true;
   std::string cache_tag;  //!< "" for the main analysis; alternative analyses cache under their own tag
 
