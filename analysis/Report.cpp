@@ -484,10 +484,10 @@ class Plotter {
       return;
     }
     const double dy = m.width / m.ny, dz = m.height / m.nz;
-    // A window of twice the cluster's extent around its centroid, as wide as tall (unscaled).
-    double half = std::max({best.c.extent_y, best.c.extent_z, 6 * dy});
-    double y0 = std::max(0.0, best.c.y_centroid - half), y1 = std::min(m.width, best.c.y_centroid + half);
-    double z0 = std::max(0.0, best.c.z_centroid - half), z1 = std::min(m.height, best.c.z_centroid + half);
+    // The channel's whole width and twice that in height around the cluster's centroid, unscaled.
+    double y0 = 0, y1 = m.width;
+    double z0 = std::max(0.0, best.c.z_centroid - m.width), z1 = std::min(m.height, z0 + 2 * m.width);
+    z0 = std::max(0.0, z1 - 2 * m.width);
     fs::path img = data_ / "closeup_c.dat", gas = data_ / "closeup_gas.dat", part = data_ / "closeup_particles.dat";
     double umax = 0;
     {
@@ -500,8 +500,8 @@ class Plotter {
           o << y * 1000 << " " << z * 1000 << " " << c[k] << "\n";
           umax = std::max(umax, std::hypot(uy[k], uz[k]));
         }
-      // Arrows: one per cell, length scaled so the fastest gas arrow spans 1.5 cells.
-      const double scale = umax > 0 ? 1.5 * std::min(dy, dz) * 1000 / umax : 0;
+      // Arrows: one per cell, length scaled so the fastest gas arrow spans one cell height.
+      const double scale = umax > 0 ? dz * 1000 / umax : 0;
       for (int iz = 0; iz < m.nz; ++iz)
         for (int iy = 0; iy < m.ny; ++iy) {
           double y = (iy + 0.5) * dy, z = (iz + 0.5) * dz;
@@ -512,15 +512,15 @@ class Plotter {
         }
     }
     std::ostringstream b;
-    b << "size 820,820\nset size ratio -1\nset xrange [" << y0 * 1000 << ":" << y1 * 1000 << "]\nset yrange ["
+    b << "size 700,980\nset size ratio -1\nset xtics " << num(m.width * 1000 / 4, 3) << "\nset xrange [" << y0 * 1000 << ":" << y1 * 1000 << "]\nset yrange ["
       << z0 * 1000 << ":" << z1 * 1000 << "]\n";
     b << "set xlabel 'y [mm]'\nset ylabel 'z [mm]'\nset cblabel 'solid fraction c'\n"
       << "set palette defined (0 'white', 0.25 '#a0c4ff', 0.6 '#1f4e9e', 1 'black')\n"
       << "set key outside bottom center horizontal\n";
     b << "set title \"V-shaped cluster, " << valuesLabel(inc.entry.values) << ", t=" << num(t.at(best.frame), 4)
-      << " s (scale not compressed; fastest gas arrow " << num(umax, 3) << " m/s)\"\n";
+      << " s\\nunscaled; longest gas arrow " << num(umax, 3) << " m/s\" font ',10'\n";
     b << "plot '" << img.string() << "' using 1:2:3 with image notitle, \\\n     '" << gas.string()
-      << "' using 1:2:3:4 with vectors head filled size screen 0.008,20 lc rgb '#e76f51' lw 1.3 title 'gas velocity', \\\n     '"
+      << "' using 1:2:3:4 with vectors head filled size graph 0.012,20 lc rgb '#e76f51' lw 1.3 title 'gas velocity', \\\n     '"
       << part.string() << "' using 1:2:3:4 with vectors nohead lc rgb '#2a9d8f' lw 1 title 'particles: mean axial velocity'";
     run("closeup",
         "Close-up of the largest V-shaped cluster (realization " + inc.entry.id + ", " + valuesLabel(inc.entry.values) +
