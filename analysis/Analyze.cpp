@@ -84,9 +84,11 @@ int analyzeMain(int argc, char** argv) {
     if (!index.is_object()) throw SceneError(indexPath.string() + ": expected a JSON object");
     // The index carries what the ensemble resolved; the spec is the fallback.
     std::string aOrigin = indexPath.string(), dOrigin = indexPath.string();
+    // Analysis settings change no realization: the spec the user passes now wins over the copy
+    // the index took when the study was planned (an edited `analysis` block takes effect at once).
     json analysis = index.value("analysis", json(nullptr));
-    if (analysis.is_null() || (analysis.is_object() && analysis.empty() && spec.contains("analysis"))) {
-      analysis = spec.value("analysis", json(nullptr));
+    if (spec.contains("analysis")) {
+      analysis = spec["analysis"];
       aOrigin = specPath;
     }
     json developed = index.value("developed", json(nullptr));
