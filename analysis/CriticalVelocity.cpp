@@ -539,6 +539,14 @@ json CriticalVelocity::toJson() const {
   return j;
 }
 
+json CriticalVelocity::brief() const {
+  json j = {{"method", method}, {"supported", supported}, {"estimate", optNum(estimate)}};
+  auto rg = range();
+  j["range"] = rg ? json::array({finiteOrNull(rg->lo), finiteOrNull(rg->hi)}) : json(nullptr);
+  j["range_kind"] = bracket_lo ? "bracket" : (supported ? "ci" : "none");
+  return j;
+}
+
 std::optional<Interval> CriticalVelocity::range() const {
   if (!supported) return std::nullopt;
   if (bracket_lo && bracket_hi) return Interval{*bracket_lo, *bracket_hi};
@@ -612,12 +620,17 @@ CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::
   // under the onset model, which holds the line: consistent under both).
   std::vector<double> delta(pm.u.size());
   const double tau = std::sqrt(f.tau2);
-  for (int b = 0; b < opt.null_resamples; ++b) {
-    for (auto& dj : delta) dj = tau > 0 ? rng.gaussian(tau) : 0.0;
+  auto draw = [&](const Rng& g, bool onset) {
+    for (auto& dj : delta) dj = tau > 0 ? g.gaussian(tau) : 0.0;
     for (std::size_t i = 0; i < u.size(); ++i) {
       std::size_t j = at[u[i]];
-      zb[i] = f.null_a + f.null_b * (u[i] - f.u_mean) + delta[j] + rng.gaussian(std::sqrt(pm.var[j]));
+      double m = onset ? f.a + f.b * (u[i] - f.u_mean) + f.d * std::max(f.uc - u[i], 0.0)
+                       : f.null_a + f.null_b * (u[i] - f.u_mean);
+      zb[i] = m + delta[j] + g.gaussian(std::sqrt(pm.var[j]));
     }
+  };
+  for (int b = 0; b < opt.null_resamples; ++b) {
+    draw(rng, false);
     OnsetFit fb = fitOnset(u, zb, opt.prior_df);
     if (!fb.ok) continue;
     ++valid;
@@ -640,12 +653,7 @@ CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::
     Rng rq(opt.seed + 29);
     std::vector<double> lr;
     for (int b = 0; b < opt.null_resamples; ++b) {
-      for (auto& dj : delta) dj = tau > 0 ? rq.gaussian(tau) : 0.0;
-      for (std::size_t i = 0; i < u.size(); ++i) {
-        std::size_t j = at[u[i]];
-        zb[i] = f.a + f.b * (u[i] - f.u_mean) + f.d * std::max(f.uc - u[i], 0.0) + delta[j] +
-                rq.gaussian(std::sqrt(pm.var[j]));
-      }
+      draw(rq, true);
       OnsetFit fb = fitOnset(u, zb, opt.prior_df);
       if (!fb.ok) continue;
       ucStar.push_back(fb.uc);
@@ -831,7 +839,6 @@ CriticalVelocity logisticCriticalVelocity(const std::vector<double>& u, const st
   if (r.ci_lo && *r.ci_lo < umin) r.decision += "; the interval extends below the sampled range";
   if (r.ci_hi && *r.ci_hi > umax) r.decision += "; the interval extends above the sampled range";
   r.validity = designNote(stratum, "logistic");
-  (void)stratum;
   return r;
 }
 

@@ -89,6 +89,8 @@ struct CriticalVelocity {
   int resamples = 0, failed_resamples = 0;
   nlohmann::json fit;                  //!< every fitted number, for report.json
   nlohmann::json toJson() const;
+  //! method, supported, estimate, range (interval or bracket, null sides open), range_kind.
+  nlohmann::json brief() const;
   //! The range [lo, hi] U_c is reported in (interval or bracket); open sides are +-inf.
   std::optional<Interval> range() const;
 };

@@ -779,15 +779,7 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
       };
       for (std::size_t gi = 0; gi < r.groups.size(); ++gi) {
         std::vector<std::string> base = {groupLabel(r.groups[gi].fixed), "as reported"};
-        for (const auto& u : r.groups[gi].uc) {
-          json b = {{"supported", u.supported}, {"estimate", u.estimate ? json(*u.estimate) : json(nullptr)}};
-          auto rg = u.range();
-          b["range"] = rg ? json::array({std::isfinite(rg->lo) ? json(rg->lo) : json(nullptr),
-                                         std::isfinite(rg->hi) ? json(rg->hi) : json(nullptr)})
-                          : json(nullptr);
-          b["range_kind"] = u.bracket_lo ? "bracket" : "ci";
-          base.push_back(brief(b));
-        }
+        for (const auto& u : r.groups[gi].uc) base.push_back(brief(u.brief()));
         sr.push_back(base);
         for (const auto& v : r.sensitivity) {
           if (v.contains("error")) {

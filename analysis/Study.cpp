@@ -261,17 +261,6 @@ std::vector<std::string> disagreement(const std::vector<CriticalVelocity>& uc) {
   return notes;
 }
 
-json ucBrief(const CriticalVelocity& c) {
-  json j = {{"method", c.method}, {"supported", c.supported},
-            {"estimate", c.estimate ? json(*c.estimate) : json(nullptr)}};
-  auto rg = c.range();
-  j["range"] = rg ? json::array({std::isfinite(rg->lo) ? json(rg->lo) : json(nullptr),
-                                  std::isfinite(rg->hi) ? json(rg->hi) : json(nullptr)})
-                  : json(nullptr);
-  j["range_kind"] = c.bracket_lo ? "bracket" : (c.supported ? "ci" : "none");
-  return j;
-}
-
 }  // namespace
 
 void sensitivity(StudyResult& r, const std::string& studyDir, const json& index, const AnalysisSettings& base,
@@ -506,20 +495,16 @@ void sensitivity(StudyResult& r, const std::string& studyDir, const json& index,
     json groups = json::array();
     try {
       std::ostringstream quiet;
-      StudyResult alt;
-      if (v.reread) {
-        alt = analyzeStudy(studyDir, index, v.s, quiet, false);
-      } else {
-        alt = r;  // same files and region: only the classification or the parameter changes
-        alt.settings = v.s;
-        for (auto& inc : alt.included)
-          inc.unstable = orderParameter(inc.metrics, v.s.unstable.metric) > v.s.unstable.threshold;
-      }
+      // Another region or window re-reads the files; another threshold or order parameter only
+      // refits the groups of this analysis under the variant's rule.
+      StudyResult reread;
+      if (v.reread) reread = analyzeStudy(studyDir, index, v.s, quiet, false);
+      const StudyResult& alt = v.reread ? reread : r;
       for (std::size_t gi = 0; gi < alt.groups.size(); ++gi) {
-        auto uc = v.reread ? alt.groups[gi].uc : groupCriticalVelocity(alt, alt.groups[gi], v.s, v.s.unstable, gi);
+        auto uc = v.reread ? alt.groups[gi].uc : groupCriticalVelocity(r, r.groups[gi], v.s, v.s.unstable, gi);
         json gj = {{"fixed", alt.groups[gi].fixed}};
         json m = json::array();
-        for (const auto& c : uc) m.push_back(ucBrief(c));
+        for (const auto& c : uc) m.push_back(c.brief());
         gj["critical_velocity"] = m;
         std::size_t dev = 0;
         for (std::size_t pi : alt.groups[gi].points) dev += alt.points[pi].members.size();
