@@ -37,6 +37,7 @@ find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 add_subdirectory(core)
 add_subdirectory(ensemble)
 add_subdirectory(analysis)
+add_subdirectory(adaptive)
 add_subdirectory(app)
 
 if(RISER_BUILD_TESTS)

@@ -53,6 +53,25 @@ std::string ucLine(const GroupResult& g, const CriticalVelocity& c) {
 
 }  // namespace
 
+AnalysisSettings studySettings(const json& index, const std::string& index_origin, const json& spec,
+                               const std::string& spec_origin) {
+  std::string aOrigin = index_origin, dOrigin = index_origin;
+  json analysis = index.value("analysis", json(nullptr));
+  if (spec.contains("analysis")) {
+    analysis = spec["analysis"];
+    aOrigin = spec_origin;
+  }
+  json developed = index.value("developed", json(nullptr));
+  if (developed.is_null()) {
+    developed = spec.value("developed", json(nullptr));
+    dOrigin = spec_origin;
+  }
+  AnalysisSettings settings = parseSettings(json(nullptr), developed, dOrigin);
+  AnalysisSettings a = parseSettings(analysis, json(nullptr), aOrigin);
+  a.developed = settings.developed;
+  return a;
+}
+
 int analyzeMain(int argc, char** argv) {
   CLI::App app{"Analyse a study's realizations and write its report", "riser analyze"};
   std::string specPath, resultsDir = "results";
@@ -82,23 +101,7 @@ int analyzeMain(int argc, char** argv) {
       throw SceneError(indexPath.string() + ": no study index (run `riser study plan/run " + specPath + "` first)");
     json index = readJson(indexPath, "study index");
     if (!index.is_object()) throw SceneError(indexPath.string() + ": expected a JSON object");
-    // The index carries what the ensemble resolved; the spec is the fallback.
-    std::string aOrigin = indexPath.string(), dOrigin = indexPath.string();
-    // Analysis settings change no realization: the spec the user passes now wins over the copy
-    // the index took when the study was planned (an edited `analysis` block takes effect at once).
-    json analysis = index.value("analysis", json(nullptr));
-    if (spec.contains("analysis")) {
-      analysis = spec["analysis"];
-      aOrigin = specPath;
-    }
-    json developed = index.value("developed", json(nullptr));
-    if (developed.is_null()) {
-      developed = spec.value("developed", json(nullptr));
-      dOrigin = specPath;
-    }
-    AnalysisSettings settings = parseSettings(json(nullptr), developed, dOrigin);
-    AnalysisSettings a = parseSettings(analysis, json(nullptr), aOrigin);
-    a.developed = settings.developed;
+    AnalysisSettings a = studySettings(index, indexPath.string(), spec, specPath);
     StudyResult result = analyzeStudy(studyDir.string(), index, a, log);
     ReportOutcome out = writeReport(result, studyDir.string(), log);
     // The headline in one line per group and method, then where the report is.

@@ -4,7 +4,19 @@
 //! and writes DIR/<name>/report/{report.md, report.html, report.json, *.png}.
 //! Exit status: 0 ok, 1 runtime fault, 2 bad input (the message names the file or JSON path).
 
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/Settings.hpp"
+
 namespace riser::analysis {
+
+//! The settings a study is analysed with: the developed region from the index (what the ensemble
+//! resolved; `spec_developed` when the index has none), the `analysis` block from the spec when it
+//! has one (it changes no realization, so an edited block takes effect at once), else the index's.
+AnalysisSettings studySettings(const nlohmann::json& index, const std::string& index_origin,
+                               const nlohmann::json& spec, const std::string& spec_origin);
 
 //! argv[0] is "analyze". Messages go to stderr, progress to stderr, the report path to stdout.
 int analyzeMain(int argc, char** argv);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "analysis/Analyze.hpp"
+#include "adaptive/Driver.hpp"
 #include "app/bench.hpp"
 #include "core/run/Runner.hpp"
 #include "core/scene/Scene.hpp"
@@ -141,7 +142,12 @@ int main(int argc, char** argv) {
     if (cmd == "run") return cmdRun(argc - 1, argv + 1);
     if (cmd == "validate") return cmdValidate(argc - 1, argv + 1);
     if (cmd == "scene") return cmdScene(argc - 1, argv + 1);
-    if (cmd == "study") return riser::ensemble::studyMain(argc - 1, argv + 1);
+    if (cmd == "study") {
+      // Adaptive specs are driven by the design layer, which sits above ensemble and analysis.
+      riser::ensemble::AdaptiveCommands adaptive{riser::adaptive::runDesign, riser::adaptive::designStatus,
+                                                 riser::adaptive::designPlan};
+      return riser::ensemble::studyMain(argc - 1, argv + 1, adaptive);
+    }
     if (cmd == "analyze") return riser::analysis::analyzeMain(argc - 1, argv + 1);
     if (cmd == "bench") return riser::app::benchMain(argc - 1, argv + 1);
     if (cmd == "version" || cmd == "--version") return std::puts(riser::programVersion()), 0;

@@ -15,3 +15,8 @@ target_link_libraries(riser_bench_work_precision_dsmc PRIVATE riser_core)
 # step loop. Not in the default suite; writes into docs/.
 add_executable(riser_bench_work_precision_integrators ${CMAKE_CURRENT_SOURCE_DIR}/work_precision_integrators.cpp)
 target_link_libraries(riser_bench_work_precision_integrators PRIVATE riser_core)
+
+# Adaptive threshold design vs a fixed grid on the synthetic riser (docs/ADAPTIVE.md, "Benchmark"):
+# core-hours, final width and coverage over many replicates. Not in the default suite.
+add_executable(riser_bench_adaptive ${CMAKE_CURRENT_SOURCE_DIR}/adaptive_design.cpp)
+target_link_libraries(riser_bench_adaptive PRIVATE riser_adaptive)

@@ -30,6 +30,24 @@ struct Developed {
 //! One key -> value assignment, dotted scene key (`gas.superficial_velocity`).
 using Assignment = std::pair<std::string, nlohmann::json>;
 
+//! `design.adaptive`: a sequential threshold design (docs/ADAPTIVE.md). The velocities are chosen
+//! batch by batch from the results so far; the spec then has no `grid` and no `points`, and
+//! `seeds.count` is the number of seeds each newly chosen velocity gets.
+struct AdaptiveDesign {
+  bool enabled = false;
+  std::string target = "critical_velocity";
+  std::string estimator = "onset";  //!< the U_c method whose interval the stopping rule reads: onset | logistic
+  std::string velocity_key = "gas.superficial_velocity";  //!< analysis.velocity_key
+  double u_lo = 0, u_hi = 0;        //!< [m/s] the range the design may sample
+  double interval_width = 0;        //!< [m/s] stop when the U_c interval is at most this wide
+  double budget_core_hours = 0;     //!< stop before a batch would take the spent core-hours past this
+  int batch = 4;                    //!< realizations per batch (after the first)
+  int initial_velocities = 4;       //!< velocities of the first batch, evenly spaced over u_range
+  double resolution = 0;            //!< [m/s] lattice the velocities are snapped to (0: interval_width / 2)
+  int max_batches = 30;             //!< a hard cap on batches, the initial one included
+  double step() const { return resolution > 0 ? resolution : 0.5 * interval_width; }
+};
+
 //! Bounds on the size of one study, checked by parseSpec before anything is expanded (docs/
 //! ENSEMBLE.md): each point holds its resolved scene (~11 KB), each realization ~100 bytes, and
 //! every command (plan, status, make, analyze) expands the whole plan.
@@ -53,6 +71,7 @@ struct StudySpec {
   Developed developed;
   bool developed_z_max_given = false;
   nlohmann::json analysis = nlohmann::json::object();
+  AdaptiveDesign design;  //!< `design.adaptive`; disabled for grid studies
 };
 
 struct Point {
@@ -86,6 +105,14 @@ StudySpec loadSpec(const std::string& path);
 //! Expand to points and realizations; resolves and validates every point's scene.
 Plan expand(const StudySpec& spec);
 inline Plan loadPlan(const std::string& path) { return expand(loadSpec(path)); }
+//! A velocity chosen by an adaptive design and how many seeds it has so far (seed indices 0..seeds-1).
+struct DesignPoint {
+  double u = 0;
+  int seeds = 0;
+};
+//! The plan of an adaptive spec at the given velocities: one point per velocity (in the order given),
+//! its first `seeds` seeds, ids and seeds derived exactly as for a grid point with those values.
+Plan expandAt(const StudySpec& spec, const std::vector<DesignPoint>& at);
 
 //! Seed and id derivation (docs/DETERMINISM.md).
 std::string pointId(const nlohmann::json& values);

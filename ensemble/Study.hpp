@@ -1,6 +1,20 @@
 #pragma once
 //! `riser study ...`: the command-line entry of the ensemble layer (docs/ENSEMBLE.md).
+#include <functional>
+#include <string>
+
+#include "ensemble/Runner.hpp"
+#include "ensemble/Spec.hpp"
+
 namespace riser::ensemble {
+
+//! The commands of an adaptive spec (`design.adaptive`), supplied by the program: the design's
+//! driver needs the analysis, which this layer does not know (docs/ADAPTIVE.md).
+struct AdaptiveCommands {
+  std::function<int(const StudySpec&, const std::string& results, const PoolOptions&, bool mpi)> run;
+  std::function<int(const StudySpec&, const std::string& results, bool as_json)> status;
+  std::function<int(const StudySpec&, const std::string& results, bool as_json)> plan;
+};
 
 //! argv[0] is "study"; the rest is a sub-command and its options:
 //!   plan SPEC [--results DIR] [--json]
@@ -12,6 +26,7 @@ namespace riser::ensemble {
 //!   schema scene                             (prints the JSON Schema of scenes)
 //! Exit status: 0 ok (for run/exec: every realization asked for is done), 1 some realization
 //! failed or a runtime fault, 2 bad input (spec, scene, command line); bad input runs nothing.
-int studyMain(int argc, char** argv);
+//! Adaptive specs: plan, run and status go to `adaptive`; makefile and slurm write a driver job.
+int studyMain(int argc, char** argv, const AdaptiveCommands& adaptive = {});
 
 }  // namespace riser::ensemble

@@ -1,0 +1,255 @@
+#include "adaptive/Design.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+
+namespace riser::adaptive {
+
+using analysis::CriticalVelocity;
+using ensemble::AdaptiveDesign;
+using ensemble::DesignPoint;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+// What the outcomes say about one velocity.
+struct Site {
+  int runs = 0, developed = 0, unstable = 0, choking = 0, failed = 0, pending = 0;
+  double cost = 0;
+  int costed = 0;
+  bool choked() const { return choking > 0 && 2 * choking >= runs - pending; }
+  bool blocked() const { return failed >= 2 || choked(); }
+};
+
+std::map<double, Site> sites(const std::vector<Outcome>& so_far) {
+  std::map<double, Site> m;
+  for (const auto& o : so_far) {
+    Site& s = m[o.u];
+    ++s.runs;
+    switch (o.kind) {
+      case Outcome::Kind::Pending: ++s.pending; break;
+      case Outcome::Kind::Developed:
+        ++s.developed;
+        s.unstable += o.unstable;
+        break;
+      case Outcome::Kind::Undeveloped: s.choking += o.choking; break;
+      case Outcome::Kind::Failed: ++s.failed; break;
+    }
+    if (o.kind != Outcome::Kind::Pending && o.core_seconds > 0) s.cost += o.core_seconds, ++s.costed;
+  }
+  return m;
+}
+
+// Mean recorded cost of a realization at the sampled velocity nearest to u (with a cost), else of all.
+double costNear(const std::map<double, Site>& m, double u) {
+  double best = kInf, cost = 0, all = 0;
+  int n = 0;
+  for (const auto& [v, s] : m) {
+    if (s.costed == 0) continue;
+    all += s.cost, n += s.costed;
+    if (std::abs(v - u) < best) best = std::abs(v - u), cost = s.cost / s.costed;
+  }
+  return std::isfinite(best) ? cost : (n ? all / n : 0.0);
+}
+
+}  // namespace
+
+double snap(const AdaptiveDesign& d, double u) {
+  const double h = d.step();
+  double k = std::round((u - d.u_lo) / h);
+  double s = std::clamp(d.u_lo + k * h, d.u_lo, d.u_hi);
+  return std::round(s * 1e9) / 1e9;
+}
+
+double rangeWidth(const CriticalVelocity* est) {
+  if (!est) return kInf;
+  auto r = est->range();
+  if (!r || !std::isfinite(r->lo) || !std::isfinite(r->hi)) return kInf;
+  return r->hi - r->lo;
+}
+
+std::vector<DesignPoint> accumulate(std::vector<DesignPoint> points, const std::vector<DesignPoint>& add) {
+  for (const auto& a : add) {
+    auto it = std::find_if(points.begin(), points.end(), [&](const DesignPoint& p) { return p.u == a.u; });
+    if (it == points.end()) points.push_back(a);
+    else it->seeds += a.seeds;
+  }
+  return points;
+}
+
+Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vector<Outcome>& so_far,
+                const CriticalVelocity* est, int batches) {
+  Decision out;
+  const int seeds = std::max(1, seeds_per_velocity);
+  if (batches >= d.max_batches) {
+    out.stop = "max_batches";
+    out.why = "the design reached its cap of " + std::to_string(d.max_batches) + " batches";
+    return out;
+  }
+  if (batches == 0) {
+    out.phase = "initial";
+    const int n = d.initial_velocities;
+    for (int k = 0; k < n; ++k) {
+      double u = k == 0 ? d.u_lo : k == n - 1 ? d.u_hi : snap(d, d.u_lo + k * (d.u_hi - d.u_lo) / (n - 1));
+      out.add = accumulate(out.add, {{u, seeds}});
+    }
+    out.why = std::to_string(out.add.size()) + " velocities evenly over [" + num(d.u_lo) + ", " + num(d.u_hi) +
+              "] m/s, " + std::to_string(seeds) + " seed" + (seeds == 1 ? "" : "s") + " each";
+    return out;
+  }
+
+  const auto m = sites(so_far);
+  double spent = 0;
+  for (const auto& o : so_far) spent += o.core_seconds / 3600.0;
+  const double width = rangeWidth(est);
+  if (width <= d.interval_width) {
+    out.stop = "interval_width";
+    out.why = "the " + est->method + " range is " + num(width) + " m/s wide, at most the target " +
+              num(d.interval_width) + " m/s";
+    return out;
+  }
+  if (spent >= d.budget_core_hours) {
+    out.stop = "budget";
+    out.why = "spent " + num(spent) + " of the " + num(d.budget_core_hours) + " core-hour budget";
+    return out;
+  }
+
+  // Velocities at or below one that chokes are outside the riser's operating range.
+  double floorU = d.u_lo;
+  bool chokedFloor = false;
+  for (const auto& [u, s] : m)
+    if (s.choked() && u >= floorU) floorU = u, chokedFloor = true;
+  auto usable = [&](double u) {
+    auto it = m.find(u);
+    if (chokedFloor && u <= floorU) return false;
+    return it == m.end() || !it->second.blocked();
+  };
+
+  std::vector<double> chosen;
+  auto range = est ? est->range() : std::nullopt;
+  const int parts = std::max(1, d.batch / seeds);
+  if (range) {
+    double lo = std::isfinite(range->lo) ? range->lo : floorU;
+    double hi = std::isfinite(range->hi) ? range->hi : d.u_hi;
+    lo = std::clamp(lo, floorU, d.u_hi);
+    hi = std::clamp(hi, lo, d.u_hi);
+    for (int k = 1; k <= parts; ++k) {
+      double u = snap(d, lo + k * (hi - lo) / (parts + 1));
+      if (usable(u)) chosen.push_back(u);
+    }
+    out.phase = "refine";
+    out.why = "split the " + est->method + " range [" + num(lo) + ", " + num(hi) + "] m/s into " +
+              std::to_string(parts + 1) + " parts";
+  }
+  if (chosen.empty()) {
+    // Explore: the widest gaps between the velocities sampled so far, within the usable range; when
+    // every developed realization is stable (unstable) the transition lies below (above) them.
+    std::vector<double> edges;
+    double minStable = kInf, maxUnstable = -kInf;
+    int developed = 0;
+    for (const auto& [u, s] : m) {
+      if (chokedFloor && u <= floorU) continue;
+      edges.push_back(u);
+      developed += s.developed;
+      if (s.developed > s.unstable) minStable = std::min(minStable, u);
+      if (s.unstable > 0) maxUnstable = std::max(maxUnstable, u);
+    }
+    edges.push_back(floorU);
+    edges.push_back(d.u_hi);
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    const bool allStable = developed > 0 && !std::isfinite(maxUnstable);
+    const bool allUnstable = developed > 0 && !std::isfinite(minStable);
+    struct Gap {
+      double lo, hi;
+    };
+    std::vector<Gap> gaps;
+    for (std::size_t i = 0; i + 1 < edges.size(); ++i) {
+      Gap g{edges[i], edges[i + 1]};
+      if (allStable && g.hi > minStable) continue;
+      if (allUnstable && g.lo < maxUnstable) continue;
+      double mid = snap(d, 0.5 * (g.lo + g.hi));
+      if (mid <= g.lo || mid >= g.hi || !usable(mid)) continue;  // nothing new fits in this gap
+      gaps.push_back(g);
+    }
+    std::stable_sort(gaps.begin(), gaps.end(), [](const Gap& a, const Gap& b) { return a.hi - a.lo > b.hi - b.lo; });
+    for (std::size_t i = 0; i < gaps.size() && static_cast<int>(i) < parts; ++i)
+      chosen.push_back(snap(d, 0.5 * (gaps[i].lo + gaps[i].hi)));
+    out.phase = "explore";
+    out.why = std::string(est && est->supported ? "the range gives no new velocity" : "no transition supported yet") +
+              (allStable ? "; every developed realization is stable, so below them" : "") +
+              (allUnstable ? "; every developed realization is unstable, so above them" : "") +
+              ": bisect the widest gaps";
+    if (chosen.empty()) {
+      // The lattice is exhausted between the sampled velocities: replicate where there are fewest.
+      std::vector<std::pair<int, double>> few;
+      for (const auto& [u, s] : m)
+        if (usable(u)) few.emplace_back(s.developed, u);
+      std::stable_sort(few.begin(), few.end(), [](auto& a, auto& b) { return a.first < b.first; });
+      for (std::size_t i = 0; i < few.size() && static_cast<int>(i) < parts; ++i) chosen.push_back(few[i].second);
+      out.why += "; no gap is wider than the lattice, so more seeds where there are fewest";
+    }
+  }
+  if (chosen.empty()) {
+    out.stop = "exhausted";
+    out.phase.clear();
+    out.why = "no usable velocity is left in the range (every candidate chokes or failed twice)";
+    return out;
+  }
+  std::sort(chosen.begin(), chosen.end());
+  for (double u : chosen) out.add = accumulate(out.add, {{u, seeds}});
+
+  // The budget: predict the batch from the recorded costs nearby; drop its most expensive runs
+  // until it fits, and stop when not even one does.
+  auto predict = [&] {
+    double c = 0;
+    for (const auto& a : out.add) c += a.seeds * costNear(m, a.u) / 3600.0;
+    return c;
+  };
+  out.predicted_core_hours = predict();
+  while (!out.add.empty() && spent + out.predicted_core_hours > d.budget_core_hours) {
+    auto worst = std::max_element(out.add.begin(), out.add.end(),
+                                  [&](auto& a, auto& b) { return costNear(m, a.u) < costNear(m, b.u); });
+    if (--worst->seeds == 0) out.add.erase(worst);
+    out.predicted_core_hours = predict();
+  }
+  if (out.add.empty()) {
+    out.stop = "budget";
+    out.phase.clear();
+    out.why = "the next realization would take the spent " + num(spent) + " core-hours past the budget of " +
+              num(d.budget_core_hours);
+  }
+  return out;
+}
+
+CriticalVelocity estimate(const std::vector<Outcome>& so_far, const std::string& estimator,
+                          const analysis::UcOptions& opt) {
+  std::vector<double> u, y;
+  std::vector<int> unstable, stratum;
+  std::vector<double> distinct;
+  for (const auto& o : so_far)
+    if (o.kind == Outcome::Kind::Developed) distinct.push_back(o.u);
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  for (const auto& o : so_far) {
+    if (o.kind != Outcome::Kind::Developed) continue;
+    u.push_back(o.u);
+    y.push_back(o.y);
+    unstable.push_back(o.unstable ? 1 : 0);
+    stratum.push_back(static_cast<int>(std::lower_bound(distinct.begin(), distinct.end(), o.u) - distinct.begin()));
+  }
+  return estimator == "logistic" ? analysis::logisticCriticalVelocity(u, unstable, stratum, opt)
+                                 : analysis::onsetCriticalVelocity(u, y, stratum, opt);
+}
+
+}  // namespace riser::adaptive

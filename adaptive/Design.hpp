@@ -1,0 +1,73 @@
+#pragma once
+//! The sequential threshold design (docs/ADAPTIVE.md): from the realizations so far and the current
+//! U_c estimate, where the next batch runs (new velocities) and how much (more seeds at a velocity
+//! already sampled), or why the design stops. A pure function: no files, no clock, no randomness,
+//! so a design resumed after a crash takes the decisions an uninterrupted one takes.
+//!
+//! The rule is the three-phase scheme of sequential sensitivity testing (Wu & Tian 2014; Neyer
+//! 1994), with the threshold issue's estimators in place of a parametric probit:
+//!  1. initial: `initial_velocities` evenly spaced over u_range, `seeds.count` seeds each;
+//!  2. explore, while the estimator supports no transition: bisect the widest gaps between the
+//!     velocities sampled so far (Robbins-Monro style bracketing; under one-sided data only the
+//!     side where the transition must lie);
+//!  3. refine, once it does: split the current U_c range (interval or bracket) into equal parts and
+//!     sample its interior points, snapped to a lattice of step `resolution`; a lattice site that is
+//!     already sampled gets more seeds instead, which is how replicates pile up once the range is
+//!     as narrow as the lattice (probabilistic bisection with batched replicates, Waeber, Frazier
+//!     and Henderson 2013; Rodriguez and Ludkovski 2020).
+//! Failed or choking realizations are data: a velocity whose realizations mostly choke bounds the
+//! range from below, one with two numerical failures gets no more seeds.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/CriticalVelocity.hpp"
+#include "ensemble/Spec.hpp"
+
+namespace riser::adaptive {
+
+//! One decided realization as its files say.
+struct Outcome {
+  enum class Kind { Pending, Developed, Undeveloped, Failed };
+  double u = 0;
+  int seed_index = 0;
+  Kind kind = Kind::Pending;
+  double y = 0;             //!< the order parameter (Developed)
+  bool unstable = false;    //!< y above the unstable threshold (Developed)
+  bool choking = false;     //!< Undeveloped because most of the solids fell out of the bottom
+  double core_seconds = 0;  //!< recorded wall time of the realization (Developed, Undeveloped, Failed)
+  std::string cause;        //!< why not developed, or the failure
+};
+
+struct Decision {
+  std::vector<ensemble::DesignPoint> add;  //!< velocities and how many more seeds each gets
+  std::string phase;                       //!< initial | explore | refine (empty when stopping)
+  std::string stop;                        //!< "" (go on) | interval_width | budget | max_batches | exhausted
+  std::string why;                         //!< one sentence, for the history and the report
+  double predicted_core_hours = 0;         //!< of `add`, from the recorded costs nearby
+};
+
+//! The lattice site nearest to u: u_lo + k * step, clamped to [u_lo, u_hi], rounded to 1e-9 m/s so
+//! a velocity has one spelling (its point id depends on it).
+double snap(const ensemble::AdaptiveDesign& d, double u);
+
+//! The next decision. `est` is the design's estimator on the developed outcomes (null before the
+//! first batch); `batches` how many batches were decided before this one.
+Decision decide(const ensemble::AdaptiveDesign& d, int seeds_per_velocity, const std::vector<Outcome>& so_far,
+                const analysis::CriticalVelocity* est, int batches);
+
+//! Velocities with how many seeds they have, in first-decided order, after applying `add`.
+std::vector<ensemble::DesignPoint> accumulate(std::vector<ensemble::DesignPoint> points,
+                                              const std::vector<ensemble::DesignPoint>& add);
+
+//! The width of the estimator's range (interval or bracket), +inf when open or unsupported.
+double rangeWidth(const analysis::CriticalVelocity* est);
+
+//! The estimator on outcomes directly (the synthetic benchmark; the driver uses the analysis of the
+//! files, which calls the same functions): developed outcomes, strata by velocity.
+analysis::CriticalVelocity estimate(const std::vector<Outcome>& so_far, const std::string& estimator,
+                                    const analysis::UcOptions& opt);
+
+}  // namespace riser::adaptive
