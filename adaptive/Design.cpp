@@ -151,6 +151,26 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
     out.why = "split the " + est->method + " range [" + num(lo) + ", " + num(hi) + "] m/s into " +
               std::to_string(parts + 1) + " parts";
   }
+  if (chosen.empty() && !range) {
+    // No transition supported, but the developed realizations already change class: the evidence
+    // is thin (one unstable run), not absent. Sample between the highest unstable and the lowest
+    // stable velocity (or across their overlap), so that the test gains power where it is decided.
+    double minStable = kInf, maxUnstable = -kInf;
+    for (const auto& [u, s] : m) {
+      if (s.developed > s.unstable) minStable = std::min(minStable, u);
+      if (s.unstable > 0) maxUnstable = std::max(maxUnstable, u);
+    }
+    if (std::isfinite(minStable) && std::isfinite(maxUnstable)) {
+      const double lo = std::min(minStable, maxUnstable), hi = std::max(minStable, maxUnstable);
+      for (int k = 1; k <= parts; ++k) {
+        double u = snap(d, lo + k * (hi - lo) / (parts + 1));
+        if (usable(u)) chosen.push_back(u);
+      }
+      out.phase = "straddle";
+      out.why = "no transition supported yet, but the developed realizations change class between " + num(lo) +
+                " and " + num(hi) + " m/s: sample there";
+    }
+  }
   if (chosen.empty()) {
     // Explore: the widest gaps between the velocities sampled so far, within the usable range; when
     // every developed realization is stable (unstable) the transition lies below (above) them.

@@ -10,6 +10,9 @@
 //!  2. explore, while the estimator supports no transition: bisect the widest gaps between the
 //!     velocities sampled so far (Robbins-Monro style bracketing; under one-sided data only the
 //!     side where the transition must lie);
+//!  2b. straddle, while it supports none but the developed realizations already change class (one
+//!     unstable run is thin evidence): sample between the highest unstable and the lowest stable
+//!     velocity, replicating their ends once the lattice between them is used up;
 //!  3. refine, once it does: split the current U_c range (interval or bracket) into equal parts and
 //!     sample its interior points, snapped to a lattice of step `resolution`; a lattice site that is
 //!     already sampled gets more seeds instead, which is how replicates pile up once the range is
@@ -43,7 +46,7 @@ struct Outcome {
 
 struct Decision {
   std::vector<ensemble::DesignPoint> add;  //!< velocities and how many more seeds each gets
-  std::string phase;                       //!< initial | explore | refine (empty when stopping)
+  std::string phase;                       //!< initial | explore | straddle | refine (empty when stopping)
   std::string stop;                        //!< "" (go on) | interval_width | budget | max_batches | exhausted
   std::string why;                         //!< one sentence, for the history and the report
   double predicted_core_hours = 0;         //!< of `add`, from the recorded costs nearby

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <ostream>
 
@@ -11,6 +12,7 @@
 #include "analysis/Study.hpp"
 #include "core/util/Errors.hpp"
 #include "core/util/Hash.hpp"
+#include "ensemble/Mpi.hpp"
 #include "ensemble/Results.hpp"
 
 namespace riser::adaptive {
@@ -59,7 +61,21 @@ json loadState(const StudySpec& spec, const StudyDir& dir) {
   return j;
 }
 
-void saveState(const StudyDir& dir, const json& j) { ensemble::writeJsonAtomic(statePath(dir), j); }
+// The design's settings as this spec has them (the stopping ones may change between runs).
+json settingsJson(const StudySpec& spec) {
+  const auto& d = spec.design;
+  return {{"target", d.target},           {"estimator", d.estimator},
+          {"velocity_key", d.velocity_key}, {"u_lo", d.u_lo},
+          {"u_hi", d.u_hi},               {"interval_width", d.interval_width},
+          {"budget_core_hours", d.budget_core_hours}, {"batch", d.batch},
+          {"initial_velocities", d.initial_velocities}, {"resolution", d.step()},
+          {"max_batches", d.max_batches}, {"seeds_per_velocity", spec.seed_count}};
+}
+
+void saveState(const StudySpec& spec, const StudyDir& dir, json& j) {
+  j["settings"] = settingsJson(spec);
+  ensemble::writeJsonAtomic(statePath(dir), j);
+}
 
 std::vector<DesignPoint> pointsOf(const json& state) {
   std::vector<DesignPoint> pts;
@@ -179,15 +195,18 @@ std::string designHash(const StudySpec& spec) {
   return hex16(fnv1a64("riser.design:" + raw.dump()));
 }
 
-int runDesign(const StudySpec& spec, const std::string& results, const ensemble::PoolOptions& pool, bool mpi) {
-  if (mpi)
-    throw SceneError(spec.origin + ": /design/adaptive: --mpi does not drive adaptive designs yet; run them with "
-                                   "--jobs N (the local pool), make or the Slurm script (docs/ADAPTIVE.md)");
+namespace {
+
+// Runs one batch's missing realizations (the local pool, or the MPI workers).
+using BatchFn = std::function<void(const Plan&, const StudyDir&, const ensemble::PoolOptions&,
+                                   const std::vector<DesignPoint>&)>;
+
+int designLoop(const StudySpec& spec, const std::string& results, const ensemble::PoolOptions& pool,
+               const BatchFn& runBatch) {
   const auto& d = spec.design;
   StudyDir dir(results, spec.name);
   fs::create_directories(dir.runs());
   json state = loadState(spec, dir);
-  const std::string exe = ensemble::riserExecutable();
   auto say = [&](const std::string& s) {
     if (!pool.quiet) std::fprintf(stderr, "[%s] %s\n", spec.name.c_str(), s.c_str());
   };
@@ -201,7 +220,7 @@ int runDesign(const StudySpec& spec, const std::string& results, const ensemble:
       ensemble::PoolOptions p = pool;
       p.next.clear();
       p.quiet = true;  // the design prints its own lines; the pool's summary would repeat per batch
-      ensemble::runLocal(plan, dir, p, exe);
+      runBatch(plan, dir, p, points);
       auto states = ensemble::scanAll(plan, dir);
       for (std::size_t i = 0; i < states.size(); ++i)
         if (states[i].status == Status::Missing || states[i].status == Status::Running) {
@@ -212,7 +231,7 @@ int runDesign(const StudySpec& spec, const std::string& results, const ensemble:
       Analysed a = analyse(spec, plan, dir, states);
       b["state"] = "done";
       b["after"] = afterJson(a);
-      saveState(dir, state);
+      saveState(spec, dir, state);
       say("after batch " + b["index"].dump() + ": " + num(a.core_hours) + " core-hours, " + rangeText(b["after"]["uc"]) +
           (b["after"]["width"].is_null() ? "" : " (width " + num(b["after"]["width"].get<double>()) + ", target " +
                                                    num(d.interval_width) + ")"));
@@ -230,7 +249,7 @@ int runDesign(const StudySpec& spec, const std::string& results, const ensemble:
                       {"batches", batches.size()}, {"uc", a.est ? a.est->brief() : json(nullptr)}};
       bool again = !state["stopped"].is_null() && state["stopped"] == stopped;
       state["stopped"] = stopped;
-      saveState(dir, state);
+      saveState(spec, dir, state);
       if (again) say("the design is finished (" + dec.stop + ": " + dec.why + "); nothing to run");
       else say("design stopped after " + std::to_string(batches.size()) + " batches (" + dec.stop + "): " + dec.why);
       if (!pool.quiet && !pool.next.empty()) std::fprintf(stderr, "%s\n", pool.next.c_str());
@@ -248,8 +267,23 @@ int runDesign(const StudySpec& spec, const std::string& results, const ensemble:
                        {"predicted_core_hours", dec.predicted_core_hours},
                        {"realizations", batchIds(plan, points, dec.add, d.velocity_key)},
                        {"state", "decided"}});
-    saveState(dir, state);  // decided before anything runs: a crash now resumes this batch
+    saveState(spec, dir, state);  // decided before anything runs: a crash now resumes this batch
   }
+}
+
+}  // namespace
+
+int runDesign(const StudySpec& spec, const std::string& results, const ensemble::PoolOptions& pool, bool mpi) {
+  if (mpi)
+    return ensemble::runMpiSession(spec, results, [&](ensemble::BatchRunner& runner) {
+      return designLoop(spec, results, pool, [&](const Plan& plan, const StudyDir& dir, const ensemble::PoolOptions& p,
+                                                 const std::vector<DesignPoint>& points) {
+        runner.run(plan, dir, p, points);
+      });
+    });
+  const std::string exe = ensemble::riserExecutable();
+  return designLoop(spec, results, pool, [&](const Plan& plan, const StudyDir& dir, const ensemble::PoolOptions& p,
+                                            const std::vector<DesignPoint>&) { ensemble::runLocal(plan, dir, p, exe); });
 }
 
 int designStatus(const StudySpec& spec, const std::string& results, bool as_json) {

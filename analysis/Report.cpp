@@ -254,6 +254,36 @@ class Plotter {
         b.str());
   }
 
+  //! An adaptive design's U_c range after each batch against the core-hours spent (design.json).
+  void designHistory(const json& design) {
+    if (!design.is_object() || !design.contains("batches")) return;
+    const double lo0 = design["settings"].value("u_lo", 0.0), hi0 = design["settings"].value("u_hi", 0.0);
+    fs::path pts = data_ / "design_history.dat";
+    int rows = 0;
+    {
+      std::ofstream o(pts);
+      for (const auto& b : design["batches"]) {
+        if (!b.contains("after") || !b["after"]["uc"].is_object() || b["after"]["uc"]["range"].is_null()) continue;
+        const auto& rg = b["after"]["uc"]["range"];
+        double lo = rg[0].is_null() ? lo0 : rg[0].get<double>(), hi = rg[1].is_null() ? hi0 : rg[1].get<double>();
+        double mid = b["after"]["uc"]["estimate"].is_null() ? 0.5 * (lo + hi) : b["after"]["uc"]["estimate"].get<double>();
+        o << b["after"].value("core_hours", 0.0) << " " << mid << " " << lo << " " << hi << " " << b["index"] << "\n";
+        ++rows;
+      }
+    }
+    if (rows == 0) return;
+    std::ostringstream b;
+    b << "size 900,560\nset xlabel 'core-hours spent'\nset ylabel 'U_c range [m/s]'\nset grid\n"
+         "set key outside bottom center horizontal\nset offsets graph 0.04, graph 0.04, graph 0.04, graph 0.04\n";
+    b << "set title 'adaptive design: the " << design["settings"].value("estimator", std::string("onset"))
+      << " U_c range after each batch (open sides drawn at the edge of u_range)'\n";
+    b << "plot '" << pts.string() << "' using 1:2:3:4 with yerrorbars pt 7 lc rgb '#1f4e9c' title 'U_c range after the batch', "
+      << "'' using 1:2:(sprintf('%d', $5)) with labels offset 1.2,0.8 notitle";
+    run("design_history", "The adaptive design's U_c range (interval or bracket) after each batch against the core-hours "
+                          "spent; labels are batch numbers.",
+        b.str());
+  }
+
   void unstableFraction(std::size_t gi) {
     const auto& g = r_.groups[gi];
     const std::string tag = r_.groups.size() > 1 ? "_g" + std::to_string(gi) : "";
@@ -649,6 +679,29 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
     pl.sequence();
     pl.closeUp();
   }
+  // An adaptive design's history, from its state file (docs/ADAPTIVE.md).
+  json design;
+  if (fs::exists(fs::path(studyDir) / "design.json")) {
+    std::ifstream in(fs::path(studyDir) / "design.json");
+    try {
+      json d = json::parse(in);
+      design = {{"settings", d.value("settings", json::object())},
+                {"history", json::array()},
+                {"stopped", d.value("stopped", json(nullptr))}};
+      for (const auto& b : d.value("batches", json::array()))
+        design["history"].push_back({{"batch", b.value("index", 0)},
+                                     {"phase", b.value("phase", "")},
+                                     {"why", b.value("why", "")},
+                                     {"velocities", b.value("add", json::array())},
+                                     {"realizations", b.value("realizations", json::array()).size()},
+                                     {"state", b.value("state", "")},
+                                     {"core_hours", b.contains("after") ? json(b["after"].value("core_hours", 0.0)) : json(nullptr)},
+                                     {"uc", b.contains("after") ? b["after"].value("uc", json(nullptr)) : json(nullptr)}});
+      pl.designHistory(d.contains("settings") ? d : json(nullptr));
+    } catch (const json::exception& e) {
+      log << "warning: " << (fs::path(studyDir) / "design.json").string() << ": unreadable (" << e.what() << ")\n";
+    }
+  }
   ReportOutcome out;
   out.dir = dir.string();
   out.gnuplot = pl.gnuplot().available();
@@ -659,6 +712,7 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
     p.made ? ++out.plots_made : ++out.plots_failed;
   }
   j["plots"] = plots;
+  if (!design.is_null()) j["design"] = design;
   j["plot_notes"] = pl.notes;
   j["gnuplot"] = {{"available", pl.gnuplot().available()},
                   {"executable", pl.gnuplot().executable()},
@@ -844,6 +898,32 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
   para("Intervals: Student-t over seeds (" + confPct + "), lower ends held at 0 for these non-negative quantities. "
        "All other per-point metrics (absolute RMS, cluster areas, solids in clusters, wall strands, V-index, bootstrap "
        "intervals) are in report.json.");
+
+  if (!design.is_null()) {
+    md << "## Adaptive design\n\n";
+    html << "<h2>Adaptive design</h2>\n";
+    const json& st = design["stopped"];
+    para(st.is_null() ? std::string("The design has not stopped yet (`riser study run` continues it).")
+                      : "Stopped after " + std::to_string(design["history"].size()) + " batches, " +
+                            num(st.value("core_hours", 0.0), 3) + " core-hours: " + st.value("reason", std::string()) +
+                            " (" + st.value("why", std::string()) + ").");
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& b : design["history"]) {
+      std::string us;
+      for (const auto& a : b["velocities"]) us += (us.empty() ? "" : ", ") + num(a.value("u", 0.0)) + " x" + a["seeds"].dump();
+      std::string range = "-";
+      if (b["uc"].is_object() && !b["uc"]["range"].is_null()) {
+        const auto& rg = b["uc"]["range"];
+        range = "[" + (rg[0].is_null() ? std::string("below") : num(rg[0].get<double>())) + ", " +
+                (rg[1].is_null() ? std::string("above") : num(rg[1].get<double>())) + "]" +
+                (b["uc"].value("range_kind", std::string()) == "bracket" ? " bracket" : "");
+      }
+      rows.push_back({b["batch"].dump(), b.value("phase", std::string()), us,
+                      b["core_hours"].is_null() ? "-" : num(b["core_hours"].get<double>(), 3), range,
+                      b.value("why", std::string())});
+    }
+    table({"batch", "phase", "velocities x new seeds", "core-hours after", "U_c range after", "why"}, rows);
+  }
 
   // Plots.
   md << "## Plots\n\n";
