@@ -33,7 +33,7 @@ _study_check = @test -x $(_study_riser) || { echo "$(RISER) is not built (cmake 
 study:
 	$(_study_check)
 	@mf=$$($(_study_riser) study makefile $(STUDY) --results $(RESULTS)) || exit $$?; \
-	  $(MAKE) --no-print-directory -k -f "$$mf" RISER=$(_study_riser) STUDY_FLAGS="$(_study_retry)" all; rc=$$?; \
+	  $(MAKE) --no-print-directory -k -f "$$mf" RISER=$(_study_riser) JOBS=$(JOBS) STUDY_FLAGS="$(_study_retry)" all; rc=$$?; \
 	  $(_study_riser) study status $(STUDY) --results $(RESULTS) | head -n 2; exit $$rc
 
 study-status:

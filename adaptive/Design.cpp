@@ -29,6 +29,8 @@ struct Site {
   int costed = 0;
   bool choked() const { return choking > 0 && 2 * choking >= runs - pending; }
   bool blocked() const { return failed >= 2 || choked(); }
+  //! Every completed realization ran but none developed (choking, or not stationary in the run).
+  bool barren() const { return developed == 0 && failed < runs - pending; }
 };
 
 std::map<double, Site> sites(const std::vector<Outcome>& so_far) {
@@ -124,11 +126,16 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
     return out;
   }
 
-  // Velocities at or below one that chokes are outside the riser's operating range.
+  // Velocities at or below one that chokes are outside the riser's operating range, and so are
+  // those below every developed one where nothing developed (runs too short to fill the riser
+  // there): no site is placed at or under the highest of them.
+  double minDeveloped = kInf, maxDeveloped = -kInf;
+  for (const auto& [u, s] : m)
+    if (s.developed > 0) minDeveloped = std::min(minDeveloped, u), maxDeveloped = std::max(maxDeveloped, u);
   double floorU = d.u_lo;
   bool chokedFloor = false;
   for (const auto& [u, s] : m)
-    if (s.choked() && u >= floorU) floorU = u, chokedFloor = true;
+    if ((s.choked() || (s.barren() && u < minDeveloped)) && u >= floorU) floorU = u, chokedFloor = true;
   auto usable = [&](double u) {
     auto it = m.find(u);
     if (chokedFloor && u <= floorU) return false;
@@ -143,13 +150,25 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
     double hi = std::isfinite(range->hi) ? range->hi : d.u_hi;
     lo = std::clamp(lo, floorU, d.u_hi);
     hi = std::clamp(hi, lo, d.u_hi);
-    for (int k = 1; k <= parts; ++k) {
-      double u = snap(d, lo + k * (hi - lo) / (parts + 1));
+    // An open side: the data end before the range does, so the first site goes out there, halfway
+    // from the outermost developed velocity to the usable edge.
+    std::string outward;
+    if (!std::isfinite(range->lo) && std::isfinite(minDeveloped)) {
+      double u = snap(d, 0.5 * (floorU + minDeveloped));
+      if (u > floorU && u < minDeveloped && usable(u)) chosen.push_back(u), outward = "; open below, so first " + num(u);
+    }
+    if (!std::isfinite(range->hi) && std::isfinite(maxDeveloped) && static_cast<int>(chosen.size()) < parts) {
+      double u = snap(d, 0.5 * (maxDeveloped + d.u_hi));
+      if (u > maxDeveloped && u < d.u_hi && usable(u)) chosen.push_back(u), outward += "; open above, so " + num(u);
+    }
+    const int rest = parts - static_cast<int>(chosen.size());
+    for (int k = 1; k <= rest; ++k) {
+      double u = snap(d, lo + k * (hi - lo) / (rest + 1));
       if (usable(u)) chosen.push_back(u);
     }
     out.phase = "refine";
     out.why = "split the " + est->method + " range [" + num(lo) + ", " + num(hi) + "] m/s into " +
-              std::to_string(parts + 1) + " parts";
+              std::to_string(rest + 1) + " parts" + outward;
   }
   if (chosen.empty() && !range) {
     // No transition supported, but the developed realizations already change class: the evidence

@@ -175,3 +175,41 @@ TEST(AdaptiveDecide, SyntheticDesignsAreBitwiseReproducible) {
   EXPECT_EQ(a.stop, b.stop);
   EXPECT_GT(a.batches, 1);
 }
+
+TEST(AdaptiveDecide, AnOpenSideIsSampledOutwardUntilNothingDevelopsThere) {
+  AdaptiveDesign d = design();
+  d.estimator = "onset";
+  d.interval_width = 0.5;
+  d.batch = 2;  // one velocity per batch with two seeds
+  Outcome choke;
+  choke.u = 4.5;
+  choke.kind = Outcome::Kind::Undeveloped;
+  choke.choking = true;
+  choke.core_seconds = 60;
+  std::vector<Outcome> o = {choke, developed(5.25, 0, true), developed(6.0, 0, false), developed(7.5, 0, false)};
+  CriticalVelocity ci;
+  ci.method = "onset";
+  ci.supported = true;
+  ci.estimate = 5.6;
+  ci.ci_hi = 6.2;  // open below
+  Decision dec = decide(d, 2, o, &ci, 2);
+  EXPECT_EQ(dec.phase, "refine");
+  EXPECT_EQ(us(dec), (std::vector<double>{4.9}));  // halfway from the choking 4.5 to the lowest developed 5.25
+  // 4.9 ran but did not develop (still filling at the end of the run): it becomes the floor.
+  Outcome filling = choke;
+  filling.u = 4.9;
+  filling.choking = false;
+  filling.cause = "accumulating";
+  o.push_back(filling);
+  dec = decide(d, 2, o, &ci, 3);
+  EXPECT_EQ(us(dec), (std::vector<double>{5.1}));
+  // Once no lattice site is left between the floor and 5.25, the range itself is split.
+  for (double u : {5.1, 5.15, 5.2}) {
+    filling.u = u;
+    o.push_back(filling);
+  }
+  dec = decide(d, 2, o, &ci, 4);
+  ASSERT_EQ(dec.add.size(), 1u);
+  EXPECT_GT(dec.add[0].u, 5.2);
+  EXPECT_EQ(dec.why.find("open below"), std::string::npos) << dec.why;
+}
