@@ -1,0 +1,97 @@
+// Golden fingerprints: short runs of the paper's riser (Nanbu and NTC, CIC weighting, the CVODE
+// integrator, one-way coupling), the box and the single particle through `riser run`, every HDF5
+// dataset hashed (FNV-1a over its stored bytes) and compared with tests/core/golden/fingerprints.json.
+// A change that alters any result bit shows up here by dataset name: a refactoring (docs/ARCHITECTURE.md,
+// "one paper step per file") must leave them all unchanged; a change meant to alter results updates
+// the file (RISER_GOLDEN_WRITE=1 ./riser_test_core_test_golden) and says why in its commit.
+// The fingerprints are per platform (compiler, C library, CPU architecture, AVX2 or not): libm and
+// the compiler may round differently elsewhere, where the test skips and prints what to record.
+#include <gtest/gtest.h>
+
+#include <gnu/libc-version.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include "core/util/Hash.hpp"
+#include "tests/core/support_run.hpp"
+#include "tests/ensemble/Support.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+struct Case {
+  const char* name;
+  const char* scene;
+  const char* sets;  // riser run --set arguments
+};
+
+const Case kCases[] = {
+    {"paper", "paper", "--set run.t_end=0.1 --set output.field_interval=0.02"},
+    {"paper_ntc_cic", "paper",
+     "--set run.t_end=0.1 --set output.field_interval=0.02 --set numerics.collision_scheme=\"ntc\" "
+     "--set gas.weighting=\"cic\""},
+    {"paper_cvode_one_way", "paper",
+     "--set run.t_end=0.05 --set output.field_interval=0.025 --set numerics.integrator=\"cvode\" "
+     "--set gas.coupling=\"one_way\""},
+    {"box", "box", "--set run.t_end=0.05"},
+    {"particle", "particle", ""},
+};
+
+std::string platform() {
+  std::string p = std::string("gcc-") + __VERSION__ + "/glibc-" + gnu_get_libc_version();
+#if defined(__x86_64__)
+  p += "/x86_64";
+  __builtin_cpu_init();
+  p += __builtin_cpu_supports("avx2") ? "+avx2" : "";
+#elif defined(__aarch64__)
+  p += "/aarch64";
+#endif
+  return p;
+}
+
+json fingerprint(const std::string& file) {
+  json out = json::object();
+  for (const auto& [name, bytes] : ens_test::datasetBytes(file)) out[name] = riser::hex16(riser::fnv1a64(bytes));
+  return out;
+}
+
+const std::string kStore = std::string(RISER_SOURCE_DIR) + "/tests/core/golden/fingerprints.json";
+
+}  // namespace
+
+TEST(Golden, EveryDatasetOfTheReferenceRunsIsUnchanged) {
+  riser::test::TempDir dir;
+  json now = json::object();
+  for (const Case& c : kCases) {
+    std::string out = dir.file(std::string(c.name) + ".h5"), err;
+    int rc = riser::test::runCli(std::string("run ") + c.scene + " " + c.sets + " --seed 20261215 --quiet --out " + out, &err);
+    ASSERT_EQ(rc, 0) << c.name << ": " << err;
+    now[c.name] = fingerprint(out);
+    ASSERT_FALSE(now[c.name].empty()) << c.name << ": no datasets in " << out;
+  }
+  json store = ens_test::readJson(kStore);
+  if (!store.is_object()) store = json::object();
+  const std::string key = platform();
+  if (std::getenv("RISER_GOLDEN_WRITE")) {
+    store[key] = now;
+    std::ofstream(kStore) << store.dump(1) << "\n";
+    GTEST_SKIP() << "wrote the fingerprints of " << key << " to " << kStore;
+  }
+  if (!store.contains(key))
+    GTEST_SKIP() << "no fingerprints recorded for platform " << key << " in " << kStore
+                 << " (record them with RISER_GOLDEN_WRITE=1 and commit)";
+  const json& want = store[key];
+  for (const Case& c : kCases) {
+    ASSERT_TRUE(want.contains(c.name)) << c.name << " not recorded for " << key;
+    for (auto it = want[c.name].begin(); it != want[c.name].end(); ++it) {
+      ASSERT_TRUE(now[c.name].contains(it.key())) << c.name << ": dataset " << it.key() << " is gone";
+      EXPECT_EQ(now[c.name][it.key()], it.value()) << c.name << ": dataset " << it.key() << " changed";
+    }
+    for (auto it = now[c.name].begin(); it != now[c.name].end(); ++it)
+      EXPECT_TRUE(want[c.name].contains(it.key())) << c.name << ": new dataset " << it.key() << " (not recorded)";
+  }
+}
