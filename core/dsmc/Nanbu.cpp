@@ -1,0 +1,159 @@
+#include "core/run/Simulation.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <array>
+#include <ctime>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <utility>
+
+#include "core/gas/Weighting.hpp"
+#include "core/physics/Collision.hpp"
+#include "core/util/Clones.hpp"
+#include "core/util/CpuTime.hpp"
+#include "core/physics/CvodeIntegrator.hpp"
+#include "core/physics/Drag.hpp"
+#include "core/physics/Integrators.hpp"
+#include "core/physics/Lift.hpp"
+#include "core/physics/Torque.hpp"
+#include "core/util/Errors.hpp"
+#include "core/dsmc/Contact.hpp"
+
+namespace riser {
+
+using physics::ImpactParams;
+
+namespace {
+// Modified Nanbu's test for every particle i of a cell (PHYSICS.md §5): candidate
+// k = min(floor(R N), N - 1) from the first two words of i's block; collision if k != i and
+// R > (k+1)/N - P_ik, P_ik = baseSub |v_i - v_k|. Writes k and the decision per particle and
+// returns the number of P_ik > 1/N. No branch and no dependence between particles: the compiler
+// vectorises it (AVX2 clone: the partner's velocity by a gather). The same arithmetic as one
+// particle at a time, so the same decisions.
+RISER_AVX2_CLONES std::int64_t nanbuScreen(
+    int N, double invN, double baseSub, const std::uint32_t* __restrict w0, const std::uint32_t* __restrict w1,
+    const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
+    std::int32_t* __restrict partner, std::uint8_t* __restrict hit) {
+  std::int64_t violations = 0;
+  for (int i = 0; i < N; ++i) {
+    const double R = CounterRng::uniform(w0[i], w1[i]);
+    const int kk = std::min(static_cast<int>(R * N), N - 1);
+    const Vec3 g{vx[i] - vx[kk], vy[i] - vy[kk], vz[i] - vz[kk]};
+    const double P = baseSub * norm(g);
+    const bool other = kk != i;
+    violations += other & (P > invN);
+    hit[i] = other & (R > (kk + 1) * invN - P);
+    partner[i] = kk;
+  }
+  return violations;
+}
+}  // namespace
+
+RISER_AVX2_CLONES double Simulation::relativeSpeedBound(int o, int N) const {
+  // Upper bound of |g_ij| over a cell: twice the largest speed about the cell mean.
+  double mean[3] = {0, 0, 0};
+  for (int q = 0; q < N; ++q) mean[0] += p_.vx[o + q], mean[1] += p_.vy[o + q], mean[2] += p_.vz[o + q];
+  for (double& x : mean) x /= N;
+  // The largest c^2 as the largest bit pattern (non-negative doubles order like their bits), so
+  // that the loop vectorises: the same value as a floating-point max; a NaN is skipped as
+  // std::max(c2max, NaN) would skip it.
+  const double* __restrict vx = p_.vx.data() + o;
+  const double* __restrict vy = p_.vy.data() + o;
+  const double* __restrict vz = p_.vz.data() + o;
+  std::int64_t c2bits = 0;
+  for (int q = 0; q < N; ++q) {
+    const double ax = vx[q] - mean[0], ay = vy[q] - mean[1], az = vz[q] - mean[2];
+    const double c2 = ax * ax + ay * ay + az * az;
+    const std::int64_t b = c2 == c2 ? std::bit_cast<std::int64_t>(c2) : 0;
+    c2bits = b > c2bits ? b : c2bits;
+  }
+  return 2.0 * std::sqrt(std::bit_cast<double>(c2bits));
+}
+
+void Simulation::collideNanbu() {
+  // Modified Nanbu (Illner-Neunzert), PHYSICS.md §5: each particle i draws R, candidate
+  // k = floor(R N); collides if k != i and R > (k+1)/N - P_ik, and only i is updated. Partners are
+  // read from the velocities before this (sub-)step, so the result does not depend on the order
+  // in which particles are visited.
+  const auto& s = scene_;
+  const int cells = grid_.cells();
+  const double d = s.particles.diameter, m = s.particles.mass(), I = s.particles.inertia();
+  const double nOverN = s.numberDensityPerSimulated();  // Eq. 17
+  const double base = nOverN * std::numbers::pi * d * d * s.numerics.dt;  // Eq. 2 without |g|
+  const ImpactParams pair{s.particles.restitution, s.particles.friction, 0.5 * m, m, I, d};
+  const bool spin = active_.spin;
+  for (int c = 0; c < cells; ++c) {
+    const int N = cellCount_[c];
+    if (N < 2) continue;
+    if (N >= (1 << 20)) throw SolverError("step " + std::to_string(step_) + ": cell " + std::to_string(c) + " holds " + std::to_string(N) + " particles (limit 2^20)");
+    const int o = cellStart_[c];
+    const double gBound = relativeSpeedBound(o, N);
+    int sub = 1;
+    if (s.numerics.subcycling) {
+      double worst = N * base * gBound;  // N P_ij bound; must be <= 1
+      if (worst > 1.0) {
+        // Compared in double before the conversion: a huge bound must fail, not overflow an int.
+        const double need = std::ceil(worst);
+        if (!(need <= s.numerics.max_subcycles)) {
+          std::ostringstream os;
+          os << "step " << step_ << ": collision cell " << c << " needs " << need
+             << " sub-cycles to keep P_ij <= 1/N (numerics.max_subcycles = " << s.numerics.max_subcycles
+             << "); reduce numerics.dt";
+          throw SolverError(os.str());
+        }
+        sub = static_cast<int>(need);
+        ++c_.subcycled_cells;
+      }
+    }
+    const double baseSub = base / sub;
+    const double invN = 1.0 / N;
+    // Padded to whole vector groups (the batch's remainder is done one at a time); the extra
+    // blocks belong to counters no particle uses.
+    const std::size_t nPad = (static_cast<std::size_t>(N) + 15) & ~std::size_t{15};
+    drawWords_.resize(4 * nPad);
+    std::uint32_t* const words[4] = {drawWords_.data(), drawWords_.data() + nPad, drawWords_.data() + 2 * nPad,
+                                     drawWords_.data() + 3 * nPad};
+    partner_.resize(N);
+    hit_.resize(N);
+    const double* vx = p_.vx.data() + o;
+    const double* vy = p_.vy.data() + o;
+    const double* vz = p_.vz.data() + o;
+    const double* wx = p_.wx.data() + o;
+    const double* wy = p_.wy.data() + o;
+    const double* wz = p_.wz.data() + o;
+    for (int k = 0; k < sub; ++k) {
+      // One block per particle, counter b = (k << 20) | i, all of the cell's at once.
+      rng_.blocks(Stream::Candidate, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c),
+                  static_cast<std::uint32_t>(k) << 20, nPad, words);
+      c_.nanbu_violations += nanbuScreen(N, invN, baseSub, words[0], words[1], vx, vy, vz, partner_.data(), hit_.data());
+      // The collisions, in the order of i. Partners are read from the velocities before this
+      // (sub-)step: the new velocities wait in pending_ until the sub-step is done.
+      pending_.clear();
+      for (int i = 0; i < N; ++i) {
+        if (!hit_[i]) continue;
+        const int kk = partner_[i];
+        Vec3 vi{vx[i], vy[i], vz[i]}, vk{vx[kk], vy[kk], vz[kk]};
+        Vec3 g = vi - vk;
+        double gmag = norm(g);
+        // Geometry from the other two words of the same block (32-bit resolution is ample for
+        // the impact point; one Philox evaluation per particle per step).
+        Vec3 n = contactNormal(g, gmag, words[2][i] * 0x1.0p-32, words[3][i] * 0x1.0p-32);
+        Vec3 wi{wx[i], wy[i], wz[i]}, wk{wx[kk], wy[kk], wz[kk]};
+        physics::Impulse J = physics::impulse(pair, n, vk - vi, spin ? wi + wk : Vec3{});
+        Vec3 vnew = vi + (1.0 / m) * J.total();
+        Vec3 wnew = spin ? wi + physics::spinChange(pair, n, J) : wi;
+        pending_.push_back({o + i, vnew, wnew});
+        ++c_.collisions;
+      }
+      for (const PendingVelocity& u : pending_) {
+        p_.vx[u.index] = u.v.x, p_.vy[u.index] = u.v.y, p_.vz[u.index] = u.v.z;
+        if (spin) p_.wx[u.index] = u.w.x, p_.wy[u.index] = u.w.y, p_.wz[u.index] = u.w.z;
+      }
+    }
+  }
+}
+
+}  // namespace riser

@@ -1,0 +1,133 @@
+#include "core/run/Simulation.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <array>
+#include <ctime>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <utility>
+
+#include "core/gas/Weighting.hpp"
+#include "core/physics/Collision.hpp"
+#include "core/util/Clones.hpp"
+#include "core/util/CpuTime.hpp"
+#include "core/physics/CvodeIntegrator.hpp"
+#include "core/physics/Drag.hpp"
+#include "core/physics/Integrators.hpp"
+#include "core/physics/Lift.hpp"
+#include "core/physics/Torque.hpp"
+#include "core/util/Errors.hpp"
+
+namespace riser {
+
+using physics::ImpactParams;
+
+// ---------------------------------------------------------------------------------------------
+// Diagnostics
+
+namespace {
+// <|a - <a>|^2> over the particles of a 3-vector field stored as three arrays (PHYSICS notation:
+// temperatures are always peculiar).
+double peculiarMeanSquare(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z) {
+  const std::size_t n = x.size();
+  if (n == 0) return 0.0;
+  double s[3] = {0, 0, 0}, s2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    s[0] += x[i], s[1] += y[i], s[2] += z[i];
+    s2 += x[i] * x[i] + y[i] * y[i] + z[i] * z[i];
+  }
+  double mean2 = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) / (double(n) * n);
+  return std::max(0.0, s2 / n - mean2);
+}
+}  // namespace
+
+double Simulation::temperatureTranslational() const {
+  return scene_.particles.mass() / 3.0 * peculiarMeanSquare(p_.vx, p_.vy, p_.vz);
+}
+
+double Simulation::temperatureRotational() const {
+  return scene_.particles.inertia() / 3.0 * peculiarMeanSquare(p_.wx, p_.wy, p_.wz);
+}
+
+double Simulation::kineticEnergy() const {
+  double e = 0;
+  const double m = scene_.particles.mass(), I = scene_.particles.inertia();
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    e += 0.5 * m * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]) +
+         0.5 * I * (p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i]);
+  return e;
+}
+
+std::size_t Simulation::particleMemoryBytes() const {
+  std::size_t b = 0;
+  for (auto* a : p_.arrays()) b += a->capacity() * sizeof(double);
+  for (auto* a : scratch_.arrays()) b += a->capacity() * sizeof(double);
+  b += cell_.capacity() * sizeof(std::int32_t);
+  b += pending_.capacity() * sizeof(PendingVelocity) + partner_.capacity() * sizeof(std::int32_t) + hit_.capacity();
+  b += drawWords_.capacity() * sizeof(std::uint32_t);
+  return b;
+}
+
+void Simulation::fieldFrame(FieldFrame& f) const {
+  const int cells = grid_.cells();
+  const double cellVol = grid_.dy * grid_.dz, alpha = scene_.alpha(), vp = scene_.particles.volume();
+  f.solid_fraction.assign(cells, 0.0);
+  f.particle_count.assign(cells, 0.0);
+  f.particle_velocity_z.assign(cells, 0.0);
+  std::vector<double> weighted;
+  if (active_.cic) cicCounts(weighted);
+  for (int c = 0; c < cells; ++c) {
+    // 1 - eps of Eq. 20, unfloored, with the scene's weighting
+    f.solid_fraction[c] = alpha * (active_.cic ? weighted[c] : static_cast<double>(cellCount_[c])) * vp / cellVol;
+    f.particle_count[c] = cellCount_[c];
+    double s = 0;
+    for (int q = cellStart_[c]; q < cellStart_[c] + cellCount_[c]; ++q) s += p_.vz[q];
+    f.particle_velocity_z[c] = cellCount_[c] > 0 ? s / cellCount_[c] : 0.0;
+  }
+  f.gas_velocity_y = fields_.uy;
+  f.gas_velocity_z = fields_.uz;
+  f.pressure = solver_ ? gas_.p : std::vector<double>(cells, 0.0);
+  if (f.pressure.size() != static_cast<std::size_t>(cells)) f.pressure.assign(cells, 0.0);
+}
+
+bool Simulation::allFinite() const {
+  // x * 0 is 0 for finite x and NaN otherwise: one vectorisable pass per array.
+  double acc = 0.0;
+  for (const auto* a : p_.arrays())
+    for (double x : *a) acc += x * 0.0;
+  if (solver_)
+    for (const auto* a : {&gas_.uy, &gas_.uz, &gas_.p})
+      for (double x : *a) acc += x * 0.0;
+  return acc == 0.0;
+}
+
+void Simulation::checkFinite() const {
+  static const char* names[8] = {"y", "z", "vx", "vy", "vz", "wx", "wy", "wz"};
+  auto arrs = p_.arrays();
+  for (std::size_t a = 0; a < arrs.size(); ++a)
+    for (std::size_t i = 0; i < arrs[a]->size(); ++i)
+      if (!std::isfinite((*arrs[a])[i])) {
+        std::ostringstream os;
+        os << "step " << step_ << " (t = " << time() << " s): particle " << i << " has non-finite " << names[a] << " = "
+           << (*arrs[a])[i];
+        throw SolverError(os.str());
+      }
+  if (!solver_) return;
+  auto checkGas = [&](const std::vector<double>& v, const char* what, int stride) {
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i])) {
+        std::ostringstream os;
+        os << "step " << step_ << " (t = " << time() << " s): gas " << what << " is " << v[i] << " at index " << i
+           << " (j " << (i % stride) << ", k " << (i / stride) << ")";
+        throw SolverError(os.str());
+      }
+  };
+  checkGas(gas_.uy, "velocity u_y", grid_.ny + 1);
+  checkGas(gas_.uz, "velocity u_z", grid_.ny);
+  checkGas(gas_.p, "pressure", grid_.ny);
+}
+
+}  // namespace riser

@@ -1,0 +1,450 @@
+#include "core/run/Simulation.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <array>
+#include <ctime>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <utility>
+
+#include "core/gas/Weighting.hpp"
+#include "core/physics/Collision.hpp"
+#include "core/util/Clones.hpp"
+#include "core/util/CpuTime.hpp"
+#include "core/physics/CvodeIntegrator.hpp"
+#include "core/physics/Drag.hpp"
+#include "core/physics/Integrators.hpp"
+#include "core/physics/Lift.hpp"
+#include "core/physics/Torque.hpp"
+#include "core/util/Errors.hpp"
+#include "core/particles/CellIndex.hpp"
+
+namespace riser {
+
+using physics::ImpactParams;
+
+namespace {
+
+// Compile-time variants of the free-flight kernel: bits of the mask select the terms.
+// kCic: cloud-in-cell interpolation of the gas field and deposit of the force (gas.weighting).
+constexpr unsigned kFluid = 1, kField = 2, kSpin = 4, kMagnus = 8, kTorque = 16, kSaffman = 32, kWalls = 64,
+                   kCic = 128;
+constexpr unsigned kMasks = 256;
+
+constexpr unsigned normaliseMask(unsigned m) {
+  if (!(m & kFluid)) m &= ~(kField | kMagnus | kTorque | kSaffman);
+  if (!(m & kSpin)) m &= ~(kMagnus | kTorque);
+  if (!(m & kField)) m &= ~(kSaffman | kCic);
+  return m;
+}
+
+struct MoveContext {
+  ParticleStore* p;
+  double* forceY;
+  double* forceZ;
+  double* forceK;  // per cell: sum of dF/du (implicit drag reaction in the gas solve)
+  const double *uy, *uz, *duzdy, *curl;  // cell-centred gas fields
+  double uniformUy, uniformUz;
+  int ny, nz;
+  double dy, dz, W, L, d, m, I, dt, gy, gz;
+  physics::DragParams drag;
+  physics::LiftParams lift;
+  physics::TorqueParams torque;
+  ImpactParams wall;
+  double invM, invI;  // 1/m, 1/I: multiplications in the per-particle forces
+  physics::CvodeIntegrator* cvode = nullptr;
+  const double* rootShear;  // per cell: signedRootShear(du_z/dy) for Saffman (nearest weighting)
+  // The collision cells of the previous sort: particles [cellStart[c], cellStart[c+1]) are in
+  // cell c (their force cell, nearest weighting); those from `sorted` on were injected this step.
+  const std::int32_t* cellStart;
+  int cells;
+  std::size_t sorted;
+  // Output for the sort (fused, so that it needs no pass of its own over the positions): the
+  // collision cell of each particle's new position, -1 if it left through the top or the
+  // bottom; the count per cell (slot `cells` collects the departed); the departures.
+  std::int32_t* newCell;
+  std::int32_t* newCount;
+  std::int64_t leftTop = 0, leftBottom = 0, wallHits = 0;
+  bool finite = true;  // every new position finite (else the sort's own pass names the particle)
+};
+
+inline double crossingTime(double y0, double v, double a, double yb, double tmax) {
+  double c = y0 - yb;
+  double best = -1.0;
+  auto consider = [&](double t) {
+    if (t > 0.0 && t <= tmax && (best < 0.0 || t < best)) best = t;
+  };
+  if (a == 0.0) {
+    if (v != 0.0) consider(-c / v);
+    return best;
+  }
+  double disc = v * v - 2.0 * a * c;
+  if (disc < 0.0) return -1.0;
+  double sq = std::sqrt(disc);
+  // Numerically stable roots of (a/2) t^2 + v t + c = 0.
+  double q = -0.5 * (v + std::copysign(sq, v));
+  if (q != 0.0) {
+    consider(q / (0.5 * a));
+    consider(c / q);
+  } else {
+    consider(std::sqrt(-2.0 * c / a));
+  }
+  return best;
+}
+
+// The fluid force and torque on one particle (Eq. 5-10), with the gas state of its cell frozen.
+template <unsigned M>
+struct LocalForces {
+  const MoveContext& cx;
+  double ugy = 0, ugz = 0, duzdy = 0, curl = 0;
+  LocalForces(const MoveContext& c, const gas::CicStencil& st) : cx(c) {
+    if constexpr (M & kCic) {
+      ugy = st.interpolate(cx.uy), ugz = st.interpolate(cx.uz);
+      duzdy = st.interpolate(cx.duzdy), curl = st.interpolate(cx.curl);
+    } else if constexpr (M & kField) {
+      const int cell = st.c00;  // the nearest cell
+      ugy = cx.uy[cell], ugz = cx.uz[cell], curl = cx.curl[cell];
+      if constexpr (M & kSaffman) duzdy = cx.rootShear[cell];  // here: the signed root of du_z/dy
+    } else {
+      ugy = cx.uniformUy, ugz = cx.uniformUz;
+    }
+  }
+  double mass() const { return cx.m; }
+  double inertia() const { return cx.I; }
+  Vec3 gravity() const { return {0.0, cx.gy, cx.gz}; }
+  Vec3 gasVelocity() const { return {0.0, ugy, ugz}; }
+  Vec3 halfVorticity() const { return {0.5 * curl, 0.0, 0.0}; }
+  [[gnu::always_inline]] physics::ForceEval eval(Vec3 v, Vec3 w) const {
+    physics::ForceEval e;
+    e.a = gravity();
+    if constexpr (M & kFluid) {
+      Vec3 uR{-v.x, ugy - v.y, ugz - v.z};
+      double uRmag = norm(uR);
+      e.kd = physics::dragFactor(cx.drag, uRmag);
+      Vec3 F = e.kd * uR;  // Eq. 6, drag
+      if constexpr (M & kSpin) {
+        Vec3 wR = w;
+        if constexpr (M & kField) wR.x -= 0.5 * curl;  // Eq. 7
+        if constexpr (M & kMagnus) F = F + physics::magnusForce(cx.lift, uR, uRmag, wR);
+        if constexpr (M & kTorque) {
+          e.kt = physics::torqueFactor(cx.torque, norm(wR));
+          e.aw = (-e.kt * cx.invI) * wR;  // Eq. 10
+        }
+      }
+      if constexpr (M & kSaffman) {  // Eq. 9
+        if constexpr (M & kCic)
+          F.y += physics::saffmanForceY(cx.lift, uR.z, duzdy);
+        else
+          F.y += physics::saffmanForceYFromRoot(cx.lift, uR.z, duzdy);
+      }
+      e.a = e.a + cx.invM * F;
+      e.F = F;
+    }
+    return e;
+  }
+};
+
+// One step of an integrator of plain arithmetic (all but CVODE, which needs the solver object).
+template <Integrator Int, class Forces>
+[[gnu::always_inline]] inline physics::StepResult stepWith(const Forces& forces, Vec3 v, Vec3 w, double dt) {
+  if constexpr (Int == Integrator::Euler)
+    return physics::stepEuler(forces, v, w, dt);
+  else if constexpr (Int == Integrator::SemiImplicit)
+    return physics::stepSemiImplicit(forces, v, w, dt);
+  else if constexpr (Int == Integrator::Rk2)
+    return physics::stepRk2(forces, v, w, dt);
+  else
+    return physics::stepExponential(forces, v, w, dt);
+}
+
+template <unsigned M>
+void cvodeRhs(const double* y, double* ydot, void* ctx) {
+  const auto& f = *static_cast<const LocalForces<M>*>(ctx);
+  physics::ForceEval e = f.eval(Vec3{y[0], y[1], y[2]}, Vec3{y[3], y[4], y[5]});
+  ydot[0] = e.a.x, ydot[1] = e.a.y, ydot[2] = e.a.z, ydot[3] = e.aw.x, ydot[4] = e.aw.y, ydot[5] = e.aw.z;
+}
+
+// Free flight over dt (Eq. 5-15 with the integrator Int) of every particle: force and dF/du
+// onto the force accumulators of its cell, new state, and the collision cell of its new
+// position for the sort.
+// Compiled for AVX2 and for the baseline, chosen at load time: the blocked loop below runs four
+// particles per instruction instead of two. Without FMA contraction (CMakeLists.txt) both
+// versions give the same bits.
+template <unsigned M, Integrator Int>
+RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
+  // A local copy of the constants and restrict-qualified array views: stores to the particle
+  // arrays cannot alias them, so the compiler keeps them (and the run's constant factors of
+  // the force laws) in registers instead of reloading and recomputing them per particle.
+  const MoveContext k = cx;
+  ParticleStore& p = *k.p;
+  const std::size_t n = p.size();
+  const double dt = k.dt, m = k.m, ylo = 0.5 * k.d, yhi = k.W - 0.5 * k.d, L = k.L;
+  const double invDy = 1.0 / k.dy, invDz = 1.0 / k.dz;
+  const int ny = k.ny, nz = k.nz, cells = k.cells;
+  double* __restrict py = p.y.data();
+  double* __restrict pz = p.z.data();
+  double* __restrict pvx = p.vx.data();
+  double* __restrict pvy = p.vy.data();
+  double* __restrict pvz = p.vz.data();
+  double* __restrict pwx = p.wx.data();
+  double* __restrict pwy = p.wy.data();
+  double* __restrict pwz = p.wz.data();
+  std::int32_t* __restrict newCell = k.newCell;
+  std::int32_t* __restrict newCount = k.newCount;
+  double* __restrict forceY = k.forceY;
+  double* __restrict forceZ = k.forceZ;
+  double* __restrict forceK = k.forceK;
+  std::int64_t top = 0, bottom = 0, wallHits = 0;
+  double finiteAcc = 0;  // x * 0 is 0 for finite x, NaN otherwise
+
+  // The end of a particle's step: walls (the exact crossing on the constant-acceleration path),
+  // or the periodic box; the new state; the sort's classification. v, w: the state at the start
+  // of the step; a, aw: the step's mean accelerations (both from wallInputs(), called only when
+  // the path crosses a wall: a few particles per step); y1, z1, v1, w1: the free flight.
+  struct WallInputs {
+    Vec3 v, w, a, aw;
+  };
+  auto finish = [&](std::size_t i, double y1, double z1, Vec3 v1, Vec3 w1, auto&& wallInputs)
+      __attribute__((always_inline)) {
+    if constexpr (M & kWalls) {
+      if (y1 < ylo || y1 > yhi) [[unlikely]] {
+        const WallInputs in = wallInputs();
+        const Vec3 v = in.v, w = in.w, a = in.a, aw = in.aw;
+        // The path crosses a wall: find the contact time on the constant-acceleration path,
+        // apply the impulse there (Eq. 11-15 with M = m), continue for the rest of the step.
+        double yc = py[i], zc = pz[i], trem = dt;
+        Vec3 vc = v, wc = w;
+        for (int bounce = 0; bounce < 16; ++bounce) {
+          double yb = (y1 < ylo) ? ylo : yhi;
+          double tc = crossingTime(yc, vc.y, a.y, yb, trem);
+          if (tc < 0.0) tc = trem;  // grazing round-off: treat as contact at the end
+          zc += vc.z * tc + 0.5 * a.z * tc * tc;
+          vc = vc + tc * a;
+          if constexpr (M & kSpin) wc = wc + tc * aw;
+          yc = yb;
+          trem -= tc;
+          Vec3 nrm{0.0, yb == ylo ? -1.0 : 1.0, 0.0};
+          physics::Impulse J = physics::impulse(k.wall, nrm, Vec3{-vc.x, -vc.y, -vc.z}, wc);
+          if (J.normal.y != 0.0) {
+            ++wallHits;
+            vc = vc + (1.0 / m) * J.total();
+            if constexpr (M & kSpin) wc = wc + physics::spinChange(k.wall, nrm, J);
+          }
+          y1 = yc + vc.y * trem + 0.5 * a.y * trem * trem;
+          z1 = zc + vc.z * trem + 0.5 * a.z * trem * trem;
+          v1 = vc + trem * a;
+          if constexpr (M & kSpin) w1 = wc + trem * aw;
+          if (y1 >= ylo && y1 <= yhi) break;
+          if (trem <= 0.0 || bounce == 15) {  // resting contact: stay on the wall
+            y1 = std::clamp(y1, ylo, yhi);
+            if ((yb == ylo && v1.y < 0) || (yb == yhi && v1.y > 0)) v1.y = 0.0;
+            break;
+          }
+        }
+      }
+    } else {
+      y1 -= k.W * std::floor(y1 / k.W);  // periodic box
+      z1 -= k.L * std::floor(z1 / k.L);
+    }
+    py[i] = y1;
+    pz[i] = z1;
+    pvx[i] = v1.x, pvy[i] = v1.y, pvz[i] = v1.z;
+    if constexpr (M & kSpin) pwx[i] = w1.x, pwy[i] = w1.y, pwz[i] = w1.z;
+    // The sort's classification (Simulation::sortIntoCells): out through the top or the bottom,
+    // else the collision cell; no branch (departures are a few per step).
+    finiteAcc += y1 * 0.0 + z1 * 0.0;
+    const bool above = z1 > L, below = z1 < 0.0;
+    top += above;
+    bottom += below;
+    const int c = (above || below) ? k.cells : cellOf(y1, z1, invDy, invDz, ny, nz);
+    newCell[i] = c == k.cells ? -1 : c;
+    ++newCount[c];
+  };
+
+  // cell: the particle's nearest cell (its force cell); fy, fz, fk: where its force goes under
+  // nearest weighting (the caller's per-cell sums).
+  auto one = [&](std::size_t i, int cell, double& fy, double& fz, double& fk) __attribute__((always_inline)) {
+    Vec3 v{pvx[i], pvy[i], pvz[i]};
+    Vec3 w{pwx[i], pwy[i], pwz[i]};
+    gas::CicStencil st;  // nearest weighting: only c00, the particle's cell
+    if constexpr (M & kCic)
+      st = gas::cicStencil(py[i], pz[i], invDy, invDz, ny, nz);
+    else
+      st.c00 = cell;
+    const LocalForces<M> forces(k, st);
+    physics::StepResult r;
+    if constexpr (Int != Integrator::Cvode) {
+      r = stepWith<Int>(forces, v, w, dt);
+    } else {
+      double y[6] = {v.x, v.y, v.z, w.x, w.y, w.z};
+      k.cvode->advance(&cvodeRhs<M>, const_cast<LocalForces<M>*>(&forces), y, dt);
+      r.v1 = {y[0], y[1], y[2]};
+      r.w1 = {y[3], y[4], y[5]};
+      r = physics::withMeanAcceleration(r, v, w, dt);
+      r.F = m * (r.a - forces.gravity());
+      r.dFdu = forces.eval(v, w).kd;  // the start-of-step factor (CVODE's internal steps are not exposed)
+    }
+    if constexpr (M & kCic) {  // the transpose of the interpolation: equal and opposite exchange
+      st.deposit(forceY, r.F.y);
+      st.deposit(forceZ, r.F.z);
+      st.deposit(forceK, r.dFdu);
+    } else if constexpr (M & kFluid) {
+      fy += r.F.y;
+      fz += r.F.z;
+      fk += r.dFdu;
+    }
+    // Position with the mean of old and new velocity: exact for constant acceleration, so
+    // ballistic flight has no step error. Walls use the step's mean acceleration.
+    const double y1 = py[i] + 0.5 * dt * (v.y + r.v1.y);
+    const double z1 = pz[i] + 0.5 * dt * (v.z + r.v1.z);
+    finish(i, y1, z1, r.v1, r.w1, [&] { return WallInputs{v, w, r.a, r.aw}; });
+  };
+
+  // Particles sorted at the end of the last step, cell by cell: the force cell is known and the
+  // force sums stay in registers (the same additions in the same order as one at a time).
+  // With nearest weighting and an integrator of plain arithmetic the cell's particles go in
+  // blocks through two loops: the first has no branch and no dependence between particles (the
+  // compiler vectorises it: sqrt, division and the selects of the force laws), the second does
+  // what cannot be vectorised in the original order (force sums, walls, classification). The
+  // arithmetic per particle is the same, so are the bits.
+  constexpr bool kBlocked = !(M & kCic) && (Int == Integrator::Euler || Int == Integrator::SemiImplicit ||
+                                            Int == Integrator::Rk2);
+  constexpr int B = 64;
+  struct Block {
+    double v1x[B], v1y[B], v1z[B], w1x[B], w1y[B], w1z[B], y1[B], z1[B];
+    double fy[B], fz[B], fk[B];
+  };
+  Block blk;
+  for (int c = 0; c < cells; ++c) {
+    double fy = 0.0, fz = 0.0, fk = 0.0;
+    const auto e = static_cast<std::size_t>(k.cellStart[c + 1]);
+    if constexpr (kBlocked) {
+      gas::CicStencil st;
+      st.c00 = c;
+      const LocalForces<M> forces(k, st);
+      for (auto i0 = static_cast<std::size_t>(k.cellStart[c]); i0 < e; i0 += B) {
+        const int nb = static_cast<int>(std::min<std::size_t>(B, e - i0));
+        const double* __restrict qy = py + i0;
+        const double* __restrict qz = pz + i0;
+        const double* __restrict qvx = pvx + i0;
+        const double* __restrict qvy = pvy + i0;
+        const double* __restrict qvz = pvz + i0;
+        const double* __restrict qwx = pwx + i0;
+        const double* __restrict qwy = pwy + i0;
+        const double* __restrict qwz = pwz + i0;
+        for (int b = 0; b < nb; ++b) {
+          const Vec3 v{qvx[b], qvy[b], qvz[b]};
+          const Vec3 w{qwx[b], qwy[b], qwz[b]};
+          const physics::StepResult r = stepWith<Int>(forces, v, w, dt);
+          blk.v1x[b] = r.v1.x, blk.v1y[b] = r.v1.y, blk.v1z[b] = r.v1.z;
+          blk.w1x[b] = r.w1.x, blk.w1y[b] = r.w1.y, blk.w1z[b] = r.w1.z;
+          blk.y1[b] = qy[b] + 0.5 * dt * (v.y + r.v1.y);
+          blk.z1[b] = qz[b] + 0.5 * dt * (v.z + r.v1.z);
+          blk.fy[b] = r.F.y, blk.fz[b] = r.F.z, blk.fk[b] = r.dFdu;
+        }
+        for (int b = 0; b < nb; ++b) {
+          const std::size_t i = i0 + b;
+          if constexpr (M & kFluid) fy += blk.fy[b], fz += blk.fz[b], fk += blk.fk[b];
+          // At a wall the step is evaluated again for this particle (the same inputs and
+          // operations, so the same values) rather than keeping every particle's accelerations.
+          finish(i, blk.y1[b], blk.z1[b], Vec3{blk.v1x[b], blk.v1y[b], blk.v1z[b]},
+                 Vec3{blk.w1x[b], blk.w1y[b], blk.w1z[b]}, [&] {
+                   const Vec3 v{pvx[i], pvy[i], pvz[i]}, w{pwx[i], pwy[i], pwz[i]};
+                   const physics::StepResult r = stepWith<Int>(forces, v, w, dt);
+                   return WallInputs{v, w, r.a, r.aw};
+                 });
+        }
+      }
+    } else {
+      for (auto i = static_cast<std::size_t>(k.cellStart[c]); i < e; ++i) one(i, c, fy, fz, fk);
+    }
+    if constexpr ((M & kFluid) && !(M & kCic)) forceY[c] = fy, forceZ[c] = fz, forceK[c] = fk;
+  }
+  // Injected this step: after the sorted ones, as before.
+  double unused[3];
+  for (std::size_t i = k.sorted; i < n; ++i) {
+    if constexpr ((M & kFluid) && !(M & kCic)) {
+      const int c = cellOf(py[i], pz[i], invDy, invDz, ny, nz);
+      one(i, c, forceY[c], forceZ[c], forceK[c]);
+    } else {
+      one(i, 0, unused[0], unused[1], unused[2]);
+    }
+  }
+  cx.leftTop = top;
+  cx.leftBottom = bottom;
+  cx.wallHits = wallHits;
+  cx.finite = finiteAcc == 0.0;
+}
+
+using MoveFn = void (*)(MoveContext&);
+template <Integrator Int, std::size_t... Is>
+constexpr std::array<MoveFn, sizeof...(Is)> makeMoveTable(std::index_sequence<Is...>) {
+  return {&moveKernel<normaliseMask(static_cast<unsigned>(Is)), Int>...};
+}
+// One table per integrator; each entry is the kernel for the normalised mask of active terms.
+constexpr std::array<std::array<MoveFn, kMasks>, 5> moveTables = {
+    makeMoveTable<Integrator::Euler>(std::make_index_sequence<kMasks>{}),
+    makeMoveTable<Integrator::SemiImplicit>(std::make_index_sequence<kMasks>{}),
+    makeMoveTable<Integrator::Rk2>(std::make_index_sequence<kMasks>{}),
+    makeMoveTable<Integrator::Exponential>(std::make_index_sequence<kMasks>{}),
+    makeMoveTable<Integrator::Cvode>(std::make_index_sequence<kMasks>{})};
+
+}  // namespace
+
+void Simulation::move() {
+  const auto& s = scene_;
+  const double d = s.particles.diameter;
+  MoveContext cx;
+  cx.p = &p_;
+  std::fill(forceY_.begin(), forceY_.end(), 0.0);
+  std::fill(forceZ_.begin(), forceZ_.end(), 0.0);
+  std::fill(forceK_.begin(), forceK_.end(), 0.0);
+  cx.forceY = forceY_.data();
+  cx.forceZ = forceZ_.data();
+  cx.forceK = forceK_.data();
+  cx.uy = fields_.uy.data();
+  cx.uz = fields_.uz.data();
+  cx.duzdy = fields_.duzdy.data();
+  cx.curl = fields_.curl.data();
+  cx.uniformUy = s.gas.uniform_velocity[0];
+  cx.uniformUz = s.gas.uniform_velocity[1];
+  cx.ny = grid_.ny, cx.nz = grid_.nz, cx.dy = grid_.dy, cx.dz = grid_.dz;
+  cx.W = s.geometry.width, cx.L = s.geometry.height, cx.d = d;
+  cx.m = s.particles.mass(), cx.I = s.particles.inertia(), cx.dt = s.numerics.dt;
+  cx.gy = s.physics.gravity[0], cx.gz = s.physics.gravity[1];
+  const double area = std::numbers::pi * d * d / 4.0;
+  cx.drag = {s.gas.density, s.gas.kinematic_viscosity, d, area};
+  cx.lift = {s.gas.density, s.gas.mu(), d, area};
+  cx.torque = {s.gas.density, s.gas.kinematic_viscosity, d};
+  cx.wall = {s.walls.restitution, s.walls.friction, cx.m, cx.m, cx.I, d};
+  unsigned mask = (active_.fluid ? kFluid : 0) | (active_.field ? kField : 0) | (active_.spin ? kSpin : 0) |
+                  (active_.magnus ? kMagnus : 0) | (active_.torque ? kTorque : 0) |
+                  (active_.saffman ? kSaffman : 0) | (active_.walls ? kWalls : 0) | (active_.cic ? kCic : 0);
+  if (s.numerics.integrator == Integrator::Cvode && !cvode_)
+    cvode_ = std::make_unique<physics::CvodeIntegrator>(s.numerics.rtol, 1e-12, 1e-9);
+  cx.cvode = cvode_.get();
+  cx.invM = 1.0 / cx.m;
+  cx.invI = 1.0 / cx.I;
+  cx.rootShear = rootShear_.data();
+  cx.cellStart = cellStart_.data();
+  cx.cells = grid_.cells();
+  cx.sorted = static_cast<std::size_t>(cellStart_[grid_.cells()]);
+  if (cx.sorted > p_.size())
+    throw Error("step " + std::to_string(step_) + ": " + std::to_string(p_.size()) + " particles but " +
+                std::to_string(cx.sorted) + " sorted into cells: particles were removed outside the step loop");
+  const std::size_t n = p_.size();
+  reserveGrowth(cell_, n);
+  cell_.resize(n);
+  newCount_.assign(grid_.cells() + 1, 0);
+  cx.newCell = cell_.data();
+  cx.newCount = newCount_.data();
+  moveTables[static_cast<int>(s.numerics.integrator)][mask](cx);
+  c_.wall_collisions += cx.wallHits;
+  classified_ = {cx.finite, cx.leftTop, cx.leftBottom};
+}
+
+
+}  // namespace riser
