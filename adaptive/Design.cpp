@@ -135,7 +135,8 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
   double floorU = d.u_lo;
   bool chokedFloor = false;
   for (const auto& [u, s] : m)
-    if ((s.choked() || (s.barren() && u < minDeveloped)) && u >= floorU) floorU = u, chokedFloor = true;
+    if ((s.choked() || (s.barren() && std::isfinite(minDeveloped) && u < minDeveloped)) && u >= floorU)
+      floorU = u, chokedFloor = true;
   auto usable = [&](double u) {
     auto it = m.find(u);
     if (chokedFloor && u <= floorU) return false;

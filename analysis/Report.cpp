@@ -501,13 +501,16 @@ class Plotter {
     }
     const auto& inc = r_.included[best.inc];
     const auto& m = inc.metrics;
-    std::vector<double> c, uy, uz, vz, t;
+    std::vector<double> c, uy, uz, vy, vz, t;
     try {
       h5::File f = h5::File::openRead((fs::path(studyDir_) / inc.entry.path).string());
       c = f.readFrame("/fields/solid_fraction", best.frame);
       uy = f.readFrame("/fields/gas_velocity_y", best.frame);
       uz = f.readFrame("/fields/gas_velocity_z", best.frame);
       vz = f.readFrame("/fields/particle_velocity_z", best.frame);
+      // Files written before the cross-stream particle velocity was recorded lack it (docs/OUTPUT.md); then only
+      // the axial component is drawn.
+      if (f.exists("/fields/particle_velocity_y")) vy = f.readFrame("/fields/particle_velocity_y", best.frame);
       t = f.readDoubles("/fields/time");
     } catch (const std::exception& e) {
       notes.push_back(std::string("close-up: cannot read the velocity fields: ") + e.what());
@@ -538,7 +541,8 @@ class Plotter {
           if (y < y0 || y > y1 || z < z0 || z > z1) continue;
           std::size_t k = static_cast<std::size_t>(iz) * m.ny + iy;
           q << y * 1000 << " " << z * 1000 << " " << uy[k] * scale << " " << uz[k] * scale << "\n";
-          w << y * 1000 + 0.3 * dy * 1000 << " " << z * 1000 << " 0 " << vz[k] * scale << "\n";
+          w << y * 1000 + 0.3 * dy * 1000 << " " << z * 1000 << " " << (vy.empty() ? 0.0 : vy[k] * scale) << " "
+            << vz[k] * scale << "\n";
         }
     }
     std::ostringstream b;
@@ -551,11 +555,15 @@ class Plotter {
       << " s\\nunscaled; longest gas arrow " << num(umax, 3) << " m/s\" font ',10'\n";
     b << "plot '" << img.string() << "' using 1:2:3 with image notitle, \\\n     '" << gas.string()
       << "' using 1:2:3:4 with vectors head filled size graph 0.012,20 lc rgb '#e76f51' lw 1.3 title 'gas velocity', \\\n     '"
-      << part.string() << "' using 1:2:3:4 with vectors nohead lc rgb '#2a9d8f' lw 1 title 'particles: mean axial velocity'";
+      << part.string() << "' using 1:2:3:4 with vectors " << (vy.empty() ? "nohead" : "head size graph 0.008,20")
+      << " lc rgb '#2a9d8f' lw 1 title '" << (vy.empty() ? "particles: mean axial velocity" : "particle velocity (cell mean)")
+      << "'";
     run("closeup",
         "Close-up of the largest V-shaped cluster (realization " + inc.entry.id + ", " + valuesLabel(inc.entry.values) +
-            "), as in the paper's Fig. 5 close-up: solid fraction, gas velocity arrows and the particles' mean axial "
-            "velocity (thin, offset right; same scale), vertical scale not compressed.",
+            "), as in the paper's Fig. 5 close-up: solid fraction, gas velocity arrows and the particles' mean " +
+            (vy.empty() ? std::string("axial velocity (this file has no cross-stream particle velocity)")
+                        : std::string("velocity per cell")) +
+            " (thin, offset right; same scale), vertical scale not compressed.",
         b.str());
   }
 

@@ -77,15 +77,17 @@ void Simulation::fieldFrame(FieldFrame& f) const {
   f.solid_fraction.assign(cells, 0.0);
   f.particle_count.assign(cells, 0.0);
   f.particle_velocity_z.assign(cells, 0.0);
+  f.particle_velocity_y.assign(cells, 0.0);
   std::vector<double> weighted;
   if (active_.cic) cicCounts(weighted);
   for (int c = 0; c < cells; ++c) {
     // 1 - eps of Eq. 20, unfloored, with the scene's weighting
     f.solid_fraction[c] = alpha * (active_.cic ? weighted[c] : static_cast<double>(cellCount_[c])) * vp / cellVol;
     f.particle_count[c] = cellCount_[c];
-    double s = 0;
-    for (int q = cellStart_[c]; q < cellStart_[c] + cellCount_[c]; ++q) s += p_.vz[q];
+    double s = 0, sy = 0;
+    for (int q = cellStart_[c]; q < cellStart_[c] + cellCount_[c]; ++q) s += p_.vz[q], sy += p_.vy[q];
     f.particle_velocity_z[c] = cellCount_[c] > 0 ? s / cellCount_[c] : 0.0;
+    f.particle_velocity_y[c] = cellCount_[c] > 0 ? sy / cellCount_[c] : 0.0;
   }
   f.gas_velocity_y = fields_.uy;
   f.gas_velocity_z = fields_.uz;

@@ -85,7 +85,7 @@ struct Series {
 };
 
 const char* kFieldNames[] = {"solid_fraction", "gas_velocity_y", "gas_velocity_z", "pressure", "particle_velocity_z",
-                             "particle_count"};
+                             "particle_count", "particle_velocity_y"};
 
 struct FieldWriter {
   std::vector<double> times;
@@ -101,7 +101,7 @@ struct FieldWriter {
     FieldFrame fr;
     sim.fieldFrame(fr);
     const std::vector<double>* data[] = {&fr.solid_fraction, &fr.gas_velocity_y, &fr.gas_velocity_z, &fr.pressure,
-                                         &fr.particle_velocity_z, &fr.particle_count};
+                                         &fr.particle_velocity_z, &fr.particle_count, &fr.particle_velocity_y};
     for (std::size_t i = 0; i < std::size(kFieldNames); ++i) f.appendFrame(std::string("/fields/") + kFieldNames[i], *data[i]);
     times.push_back(sim.time());
   }

@@ -46,7 +46,8 @@ ActiveTerms decideActiveTerms(const Scene& s);
 
 //! Per-cell diagnostic frame for field output ([z][y] row-major, ny x nz).
 struct FieldFrame {
-  std::vector<double> solid_fraction, gas_velocity_y, gas_velocity_z, pressure, particle_velocity_z, particle_count;
+  std::vector<double> solid_fraction, gas_velocity_y, gas_velocity_z, pressure, particle_velocity_z, particle_count,
+      particle_velocity_y;
 };
 
 //! CPU time of the stepping thread spent per phase of the step [s], accumulated (for the

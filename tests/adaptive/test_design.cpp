@@ -213,3 +213,21 @@ TEST(AdaptiveDecide, AnOpenSideIsSampledOutwardUntilNothingDevelopsThere) {
   EXPECT_GT(dec.add[0].u, 5.2);
   EXPECT_EQ(dec.why.find("open below"), std::string::npos) << dec.why;
 }
+
+TEST(AdaptiveDecide, NothingDevelopedAnywhereKeepsExploring) {
+  // Where no velocity developed, no velocity can be "below every developed one": the range stays
+  // open and the design explores (the budget or the cap ends it), rather than calling it exhausted.
+  std::vector<Outcome> o;
+  for (double u : {4.5, 6.75, 9.0}) {
+    Outcome x;
+    x.u = u;
+    x.kind = Outcome::Kind::Undeveloped;
+    x.cause = "fewer than 10 particles per cell";
+    x.core_seconds = 1;
+    o.push_back(x);
+  }
+  CriticalVelocity n = none();
+  Decision d = decide(design(), 1, o, &n, 1);
+  EXPECT_EQ(d.phase, "explore");
+  EXPECT_EQ(us(d), (std::vector<double>{5.65, 7.9}));
+}

@@ -42,7 +42,7 @@ inline int expectSameDatasets(const std::string& a, const std::string& b) {
   if (fa.exists("/fields/time")) {
     EXPECT_EQ(fa.readDoubles("/fields/time"), fb.readDoubles("/fields/time"));
     for (const char* k : {"solid_fraction", "gas_velocity_y", "gas_velocity_z", "pressure", "particle_velocity_z",
-                          "particle_count"}) {
+                          "particle_count", "particle_velocity_y"}) {
       std::string name = std::string("/fields/") + k;
       EXPECT_EQ(fa.shape(name), fb.shape(name)) << name;
       for (hsize_t t = 0; t < fa.shape(name)[0]; ++t) EXPECT_EQ(fa.readFrame(name, t), fb.readFrame(name, t)) << name << " frame " << t;

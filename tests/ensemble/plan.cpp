@@ -226,7 +226,7 @@ TEST(Plan, ErrorsNameThePathAndWhatWasExpected) {
   // Top-level keys, seeds, developed region, names.
   EXPECT_EQ(errorOf(R"({"name": "d", "scene": "paper", "seed": {"count": 2}})"),
             "t.json: /seed: unknown key (did you mean 'seeds'?); allowed here: name, description, scene, set, grid, "
-            "points, rules, seeds, developed, analysis");
+            "points, rules, seeds, developed, analysis, design");
   EXPECT_EQ(errorOf(R"({"name": "d", "scene": "paper", "seeds": {"count": 0}})"),
             "t.json: /seeds/count: expected an integer in [1, 1000000], got 0");
   EXPECT_EQ(errorOf(R"({"name": "d", "scene": "paper", "set": {"run.t_end": 0.3}, "developed": {"t_discard": 0.5}})"),
@@ -251,7 +251,7 @@ TEST(Plan, ShippedStudiesAllExpand) {
       {"demo.json", 8},      {"tiny.json", 4},          {"fig4_velocity.json", 78},  {"fig5_wide.json", 8},
       {"fig6_restitution_friction.json", 60}, {"regime_map.json", 84}, {"convergence_uc.json", 75},
       {"nin50_sweep.json", 8},
-      {"adaptive_threshold.json", 2}};  // an adaptive spec expands to both ends of its u_range
+      {"adaptive_threshold.json", 4}};  // an adaptive spec expands to both ends of its u_range x seeds.count
   std::size_t seen = 0;
   for (auto& e : fs::directory_iterator(RISER_SOURCE_DIR "/studies")) {
     if (e.path().extension() != ".json") continue;
