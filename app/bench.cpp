@@ -86,7 +86,7 @@ int benchMain(int argc, char** argv) {
   Scene develScene = loadScene("paper", {"run.t_end=" + std::to_string(develop), "output.field_interval=0"});
   if (checkpoint.empty())
     checkpoint =
-        (ensureUserCacheDir() / benchCheckpointName(programVersion(), sceneHash(develScene.resolved))).string();
+        (ensureUserCacheDir() / benchCheckpointName(programVersion(), kCheckpointFormat, sceneHash(develScene.resolved))).string();
   if (!std::filesystem::exists(checkpoint)) {
     const std::filesystem::path parent = std::filesystem::path(checkpoint).parent_path();
     if (!parent.empty() && !std::filesystem::is_directory(parent))

@@ -153,6 +153,28 @@ void writeRootAttributes(h5::File& f, const Scene& s, std::uint64_t seed, const 
   f.writeAttribute("/", "status", std::string("running"));
 }
 
+// The checkpoint's counters, each under its own name in /state/counters/NAME: adding a counter to
+// Counters is one line here, and a checkpoint that lacks one is refused naming it.
+struct CounterField {
+  const char* name;
+  std::int64_t Counters::*i = nullptr;
+  double Counters::*d = nullptr;
+};
+const CounterField kCounterFields[] = {
+    {"injected", &Counters::injected},
+    {"left_top", &Counters::left_top},
+    {"left_bottom", &Counters::left_bottom},
+    {"collisions", &Counters::collisions},
+    {"wall_collisions", &Counters::wall_collisions},
+    {"subcycled_cells", &Counters::subcycled_cells},
+    {"nanbu_violations", &Counters::nanbu_violations},
+    {"floored_cells", &Counters::floored_cells},
+    {"unconverged_steps", &Counters::unconverged_steps},
+    {"last_simple_iterations", &Counters::last_simple_iterations},
+    {"last_simple_residual", nullptr, &Counters::last_simple_residual},
+    {"worst_simple_residual", nullptr, &Counters::worst_simple_residual},
+};
+
 // Checkpoint: the whole state (step index is the RNG state: all draws are counter-based),
 // series so far and field frames so far.
 void writeCheckpoint(const std::string& path, const Simulation& sim, const Series& series, h5::File* part,
@@ -163,12 +185,13 @@ void writeCheckpoint(const std::string& path, const Simulation& sim, const Serie
     writeRootAttributes(f, sim.scene(), sim.seed(), sim.activeTerms());
     f.writeAttribute("/", "kind", std::string("riser-checkpoint"));
     f.writeAttribute("/", "step", static_cast<std::int64_t>(sim.stepIndex()));
+    f.writeAttribute("/", "checkpoint_format", static_cast<std::int64_t>(kCheckpointFormat));
     const Counters& c = sim.counters();
-    std::vector<std::int64_t> ci = {c.injected, c.left_top, c.left_bottom, c.collisions, c.wall_collisions,
-                                    c.subcycled_cells, c.nanbu_violations, c.floored_cells, c.unconverged_steps,
-                                    c.last_simple_iterations};
-    f.write("/state/counters_int", ci);
-    f.write("/state/counters_double", std::vector<double>{c.last_simple_residual, c.worst_simple_residual});
+    for (const auto& k : kCounterFields) {
+      const std::string name = std::string("/state/counters/") + k.name;
+      if (k.i) f.write(name, std::vector<std::int64_t>{c.*k.i});
+      else f.write(name, std::vector<double>{c.*k.d});
+    }
     writeParticles(f, "/state/particles", sim.particles());
     const auto& g = sim.gasState();
     f.write("/state/gas/uy", g.uy);
@@ -186,14 +209,6 @@ void writeCheckpoint(const std::string& path, const Simulation& sim, const Serie
   }
   std::filesystem::rename(tmp, path);
 }
-
-struct Loop {
-  Simulation& sim;
-  const RunOptions& opt;
-  Series series;
-  FieldWriter fields;
-  std::int64_t seriesEvery = 1, fieldEvery = 0, checkpointEvery = 0;
-};
 
 std::int64_t everySteps(double interval, double dt) {
   if (interval <= 0) return 0;
@@ -336,14 +351,26 @@ std::unique_ptr<Simulation> restore(const h5::File& ck, const std::string& check
   auto sim = std::make_unique<Simulation>(scene, seed);
   Simulation::State st;
   st.step = ck.readIntAttribute("/", "step");
-  auto ci = ck.readInts("/state/counters_int");
-  auto cd = ck.readDoubles("/state/counters_double");
-  if (ci.size() != 10 || cd.size() != 2) throw IoError(checkpoint + ": corrupt counters");
+  const std::int64_t format = ck.hasAttribute("/", "checkpoint_format") ? ck.readIntAttribute("/", "checkpoint_format") : 1;
+  if (format != kCheckpointFormat)
+    throw SceneError(checkpoint + ": checkpoint format " + std::to_string(format) +
+                     (format == 1 ? " (positional counters, written by an earlier riser)" : "") + "; this riser (" +
+                     programVersion() + ") reads format " + std::to_string(kCheckpointFormat) +
+                     ": rerun from the scene, or resume with the riser that wrote it");
   Counters& c = st.counters;
-  c.injected = ci[0], c.left_top = ci[1], c.left_bottom = ci[2], c.collisions = ci[3], c.wall_collisions = ci[4];
-  c.subcycled_cells = ci[5], c.nanbu_violations = ci[6], c.floored_cells = ci[7], c.unconverged_steps = ci[8];
-  c.last_simple_iterations = ci[9];
-  c.last_simple_residual = cd[0], c.worst_simple_residual = cd[1];
+  for (const auto& k : kCounterFields) {
+    const std::string name = std::string("/state/counters/") + k.name;
+    if (!ck.exists(name)) throw SceneError(checkpoint + ": no counter '" + k.name + "' (" + name + ")");
+    if (k.i) {
+      auto v = ck.readInts(name);
+      if (v.size() != 1) throw SceneError(checkpoint + ": " + name + ": expected one value, got " + std::to_string(v.size()));
+      c.*k.i = v[0];
+    } else {
+      auto v = ck.readDoubles(name);
+      if (v.size() != 1) throw SceneError(checkpoint + ": " + name + ": expected one value, got " + std::to_string(v.size()));
+      c.*k.d = v[0];
+    }
+  }
   readParticles(ck, "/state/particles", st.particles);
   st.gas.uy = ck.readDoubles("/state/gas/uy");
   st.gas.uz = ck.readDoubles("/state/gas/uz");

@@ -11,6 +11,10 @@
 
 namespace riser {
 
+//! The checkpoint file format (root attribute `checkpoint_format`): 2 = counters by name under
+//! /state/counters/. A checkpoint of another format is refused, naming both (docs/OUTPUT.md).
+inline constexpr int kCheckpointFormat = 2;
+
 struct RunOptions {
   std::string out;                    //!< FILE.h5 (written as FILE.h5.part, renamed when complete)
   std::string checkpoint;             //!< checkpoint file; "" = FILE.h5.ckpt

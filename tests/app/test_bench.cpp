@@ -62,7 +62,7 @@ std::string benchCmd(const fs::path& cwd, const fs::path& cache, const fs::path&
 
 std::string expectedName(double develop) {
   riser::Scene s = riser::loadScene("paper", {"run.t_end=" + std::to_string(develop), "output.field_interval=0"});
-  return riser::app::benchCheckpointName(riser::programVersion(), riser::sceneHash(s.resolved));
+  return riser::app::benchCheckpointName(riser::programVersion(), riser::kCheckpointFormat, riser::sceneHash(s.resolved));
 }
 
 }  // namespace
@@ -78,9 +78,9 @@ TEST(BenchCache, DirectoryFollowsXdgThenHome) {
   EXPECT_THROW(userCacheDir("relative", ""), riser::SceneError);
 }
 
-TEST(BenchCache, FileNameIsKeyedByVersionAndSceneHash) {
-  EXPECT_EQ(riser::app::benchCheckpointName("0.1.0", "0123456789abcdef"),
-            "bench-reference-0.1.0-0123456789abcdef.ckpt");
+TEST(BenchCache, FileNameIsKeyedByVersionFormatAndSceneHash) {
+  EXPECT_EQ(riser::app::benchCheckpointName("0.1.0", 2, "0123456789abcdef"),
+            "bench-reference-0.1.0-ck2-0123456789abcdef.ckpt");
   // Another transient (or any other change of the developing scene) gives another file.
   EXPECT_NE(expectedName(6.0), expectedName(0.05));
   EXPECT_EQ(expectedName(6.0), expectedName(6.0));

@@ -2,6 +2,8 @@
 // run bitwise, for every dataset (VERIFICATION.md "Whole riser: Resume").
 #include <gtest/gtest.h>
 
+#include <hdf5.h>
+
 #include <filesystem>
 
 #include "support_compare.hpp"
@@ -63,4 +65,49 @@ TEST(Checkpoint, ResumeAtEndIsRefused) {
   } catch (const SceneError& e) {
     EXPECT_NE(std::string(e.what()).find("run.t_end"), std::string::npos) << e.what();
   }
+}
+
+// Counters are stored by name with a format version (core/run/Runner.cpp, kCounterFields): an older
+// or foreign checkpoint is refused with a message that names what differs, never misread.
+TEST(Checkpoint, OtherFormatsAndMissingCountersAreRefusedByName) {
+  TempDir dir;
+  RunOptions opt;
+  opt.checkpoint = dir.file("c.ckpt");
+  opt.checkpointAtEnd = true;
+  runToFile(dir, "a.h5", scene("paper", {"geometry.cells=[10,50]", "run.t_end=0.01"}), 1, opt);
+  auto refusal = [&](const std::string& path) {
+    try {
+      simulationFromCheckpoint(path, {});
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(refusal(opt.checkpoint), "");  // this program's own checkpoint restores
+  {
+    h5::File f = h5::File::openReadWrite(opt.checkpoint);
+    EXPECT_EQ(f.readIntAttribute("/", "checkpoint_format"), kCheckpointFormat);
+    for (const char* k : {"injected", "left_bottom", "collisions", "worst_simple_residual"})
+      EXPECT_TRUE(f.exists(std::string("/state/counters/") + k)) << k;
+    f.writeAttribute("/", "checkpoint_format", static_cast<std::int64_t>(7));
+  }
+  std::string e = refusal(opt.checkpoint);
+  EXPECT_NE(e.find("checkpoint format 7"), std::string::npos) << e;
+  EXPECT_NE(e.find("reads format " + std::to_string(kCheckpointFormat)), std::string::npos) << e;
+
+  // A checkpoint without one of the counters (a foreign or hand-made file) names the counter.
+  runToFile(dir, "x.h5", scene("paper", {"geometry.cells=[10,50]", "run.t_end=0.01"}), 1, [&] {
+    RunOptions o;
+    o.checkpoint = dir.file("e.ckpt");
+    o.checkpointAtEnd = true;
+    return o;
+  }());
+  {
+    hid_t f = H5Fopen(dir.file("e.ckpt").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    EXPECT_GE(H5Ldelete(f, "/state/counters/wall_collisions", H5P_DEFAULT), 0);
+    H5Fclose(f);
+  }
+  e = refusal(dir.file("e.ckpt"));
+  EXPECT_NE(e.find("no counter 'wall_collisions'"), std::string::npos) << e;
 }
