@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "core/util/Errors.hpp"
+#include "core/util/JsonText.hpp"
 
 namespace riser::ensemble {
 
@@ -210,14 +211,6 @@ RealizationState runBlocking(const Plan& plan, std::size_t index, const StudyDir
 
 // ---------------------------------------------------------------------------------------------
 
-static std::string formatDuration(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  long t = std::lround(s);
-  char buf[32];
-  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
-  else std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
-  return buf;
-}
 
 Progress::Progress(std::string name, std::size_t total, std::size_t done_before, std::size_t failed_before,
                    int parallel, bool quiet, double interval)

@@ -11,6 +11,7 @@
 #include "core/scene/Scene.hpp"
 #include "core/util/Errors.hpp"
 #include "core/util/Hash.hpp"
+#include "core/util/JsonText.hpp"
 #include "core/util/TextFile.hpp"
 
 namespace riser::ensemble {
@@ -21,20 +22,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string shortDump(const json& v) {
-  std::string s = v.dump();
-  return s.size() > 60 ? s.substr(0, 57) + "..." : s;
-}
-
-template <typename J>
-std::string typeName(const J& v) {
-  if (v.is_null()) return "null";
-  if (v.is_boolean()) return "a boolean";
-  if (v.is_number()) return "a number";
-  if (v.is_string()) return "a string";
-  if (v.is_array()) return "an array";
-  return "an object";
-}
+// Spec messages show values up to 60 characters (scene messages: 40).
+std::string dumpForMessage(const json& v) { return shortDump(v, 60); }
 
 // JSON pointer component escaping (RFC 6901), for messages.
 std::string esc(const std::string& key) {
@@ -125,18 +114,18 @@ std::uint64_t readUnsigned(const Ctx& c, const std::string& path, const ordered_
   if (ok) x = v.is_number_float() ? static_cast<std::uint64_t>(v.get<double>()) : v.get<std::uint64_t>();
   if (!ok || x < lo || x > hi)
     c.fail(path, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                     shortDump(toJson(v)));
+                     dumpForMessage(toJson(v)));
   return x;
 }
 
 double readNumber(const Ctx& c, const std::string& path, const ordered_json& v, double lo, const std::string& desc) {
   if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < lo)
-    c.fail(path, "expected " + desc + ", got " + shortDump(toJson(v)));
+    c.fail(path, "expected " + desc + ", got " + dumpForMessage(toJson(v)));
   return v.get<double>();
 }
 
 void requireObject(const Ctx& c, const std::string& path, const ordered_json& v) {
-  if (!v.is_object()) c.fail(path, "expected an object, got " + typeName(v));
+  if (!v.is_object()) c.fail(path, "expected an object, got " + jsonTypeName(v));
 }
 
 void checkKeys(const Ctx& c, const std::string& path, const ordered_json& obj, const std::vector<std::string>& allowed) {
@@ -231,12 +220,12 @@ void parseDesign(const Ctx& c, const ordered_json& doc, StudySpec& s) {
   x.enabled = true;
   if (a.contains("target")) {
     if (!a["target"].is_string() || a["target"].get<std::string>() != "critical_velocity")
-      c.fail(P + "/target", "expected \"critical_velocity\", got " + shortDump(toJson(a["target"])));
+      c.fail(P + "/target", "expected \"critical_velocity\", got " + dumpForMessage(toJson(a["target"])));
   }
   if (a.contains("estimator")) {
     const auto& e = a["estimator"];
     if (!e.is_string() || (e.get<std::string>() != "onset" && e.get<std::string>() != "logistic"))
-      c.fail(P + "/estimator", "expected \"onset\" or \"logistic\", got " + shortDump(toJson(e)));
+      c.fail(P + "/estimator", "expected \"onset\" or \"logistic\", got " + dumpForMessage(toJson(e)));
     x.estimator = e.get<std::string>();
   }
   for (const char* k : {"u_range", "interval_width", "budget_core_hours"})
@@ -245,12 +234,12 @@ void parseDesign(const Ctx& c, const ordered_json& doc, StudySpec& s) {
   if (!r.is_array() || r.size() != 2 || !r[0].is_number() || !r[1].is_number() ||
       !std::isfinite(r[0].get<double>()) || !std::isfinite(r[1].get<double>()) || r[0].get<double>() <= 0 ||
       r[1].get<double>() <= r[0].get<double>())
-    c.fail(P + "/u_range", "expected [U_lo, U_hi] with 0 < U_lo < U_hi [m/s], got " + shortDump(toJson(r)));
+    c.fail(P + "/u_range", "expected [U_lo, U_hi] with 0 < U_lo < U_hi [m/s], got " + dumpForMessage(toJson(r)));
   x.u_lo = r[0].get<double>();
   x.u_hi = r[1].get<double>();
   auto positive = [&](const char* k, double& out, const std::string& unit) {
     out = readNumber(c, P + "/" + k, a[k], 0.0, "a number > 0 " + unit);
-    if (out <= 0) c.fail(P + "/" + k, "expected a number > 0 " + unit + ", got " + shortDump(toJson(a[k])));
+    if (out <= 0) c.fail(P + "/" + k, "expected a number > 0 " + unit + ", got " + dumpForMessage(toJson(a[k])));
   };
   positive("interval_width", x.interval_width, "[m/s]");
   if (x.interval_width >= x.u_hi - x.u_lo)
@@ -289,7 +278,7 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
   s.origin = origin;
   s.base_dir = base_dir;
   s.raw = doc;
-  if (!doc.is_object()) c.fail("", "expected a JSON object at the top level, got " + typeName(doc));
+  if (!doc.is_object()) c.fail("", "expected a JSON object at the top level, got " + jsonTypeName(doc));
   checkKeys(c, "", doc, {"$schema", "name", "description", "scene", "set", "grid", "points", "rules", "seeds",
                          "developed", "analysis", "design"});
 
@@ -300,7 +289,7 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
   if (nameOk)
     for (char ch : name.get<std::string>())
       if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.')) nameOk = false;
-  if (!nameOk) c.fail("/name", "expected a non-empty string of letters, digits, '_', '-', '.', got " + shortDump(toJson(name)));
+  if (!nameOk) c.fail("/name", "expected a non-empty string of letters, digits, '_', '-', '.', got " + dumpForMessage(toJson(name)));
   s.name = name.get<std::string>();
 
   // scene: built-in name, a path (relative to the spec's directory), or an inline document.
@@ -332,7 +321,7 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
       s.scene_origin = p.string();
     }
   } else {
-    c.fail("/scene", "expected a built-in scene name, a path or an inline scene object, got " + typeName(sc));
+    c.fail("/scene", "expected a built-in scene name, a path or an inline scene object, got " + jsonTypeName(sc));
   }
 
   // set: dotted key -> value.
@@ -343,7 +332,7 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
       std::string path = "/set/" + esc(it.key());
       const json& leaf = requireSceneKey(c, path, it.key());
       json v = toJson(it.value());
-      if (!matchesLeaf(leaf, v)) c.fail(path, "expected " + expectedOf(leaf, false) + ", got " + shortDump(v));
+      if (!matchesLeaf(leaf, v)) c.fail(path, "expected " + expectedOf(leaf, false) + ", got " + dumpForMessage(v));
       s.set.emplace_back(it.key(), canonical(leaf, v));
     }
   }
@@ -357,7 +346,7 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
       std::string path = "/grid/" + esc(it.key());
       const json& leaf = requireSceneKey(c, path, it.key());
       if (!it.value().is_array() || it.value().empty())
-        c.fail(path, "expected a non-empty array of " + expectedOf(leaf, true) + ", got " + shortDump(toJson(it.value())));
+        c.fail(path, "expected a non-empty array of " + expectedOf(leaf, true) + ", got " + dumpForMessage(toJson(it.value())));
       if (it.value().size() > kMaxPoints)  // before the duplicate check, which is quadratic
         c.fail(path, "expected at most " + std::to_string(kMaxPoints) + " values (points in one study), got " +
                          std::to_string(it.value().size()));
@@ -365,7 +354,7 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
       for (std::size_t i = 0; i < it.value().size(); ++i) {
         json v = toJson(it.value()[i]);
         if (!matchesLeaf(leaf, v))
-          c.fail(path + "/" + std::to_string(i), "expected " + expectedOf(leaf, false) + ", got " + shortDump(v));
+          c.fail(path + "/" + std::to_string(i), "expected " + expectedOf(leaf, false) + ", got " + dumpForMessage(v));
         v = canonical(leaf, v);
         if (std::find(vals.begin(), vals.end(), v) != vals.end())
           c.fail(path + "/" + std::to_string(i), "duplicate value " + v.dump());
@@ -380,7 +369,7 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
   if (doc.contains("points")) {
     const auto& pts = doc["points"];
     if (!pts.is_array() || pts.empty())
-      c.fail("/points", "expected a non-empty array of objects (scene key -> value), got " + shortDump(toJson(pts)));
+      c.fail("/points", "expected a non-empty array of objects (scene key -> value), got " + dumpForMessage(toJson(pts)));
     if (pts.size() > kMaxPoints)
       c.fail("/points", "expected at most " + std::to_string(kMaxPoints) + " points in one study, got " +
                             std::to_string(pts.size()));
@@ -395,7 +384,7 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
         const json& leaf = requireSceneKey(c, path, it.key());
         if (gridKeys.count(it.key())) c.fail(path, "'" + it.key() + "' is also a grid key; use one or the other");
         json v = toJson(it.value());
-        if (!matchesLeaf(leaf, v)) c.fail(path, "expected " + expectedOf(leaf, false) + ", got " + shortDump(v));
+        if (!matchesLeaf(leaf, v)) c.fail(path, "expected " + expectedOf(leaf, false) + ", got " + dumpForMessage(v));
         point.emplace_back(it.key(), canonical(leaf, v));
         keys.push_back(it.key());
       }
@@ -431,7 +420,7 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
         s.inlet_rule.from = static_cast<int>(readUnsigned(c, "/rules/inlet_count/from", r["from"], 1, 10000000));
       } else {
         c.fail("/rules/inlet_count",
-               "expected \"paper\", \"off\" or {\"threshold\": U, \"below\": n, \"from\": n}, got " + shortDump(toJson(r)));
+               "expected \"paper\", \"off\" or {\"threshold\": U, \"below\": n, \"from\": n}, got " + dumpForMessage(toJson(r)));
       }
     }
   }
@@ -458,7 +447,7 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
       s.developed.z_max = readNumber(c, "/developed/z_max", dv["z_max"], 0.0, "a number > /developed/z_min [m]");
       if (s.developed.z_max <= s.developed.z_min)
         c.fail("/developed/z_max", "expected a number > /developed/z_min (" + std::to_string(s.developed.z_min) +
-                                       "), got " + shortDump(toJson(dv["z_max"])));
+                                       "), got " + dumpForMessage(toJson(dv["z_max"])));
       s.developed_z_max_given = true;
     }
   }

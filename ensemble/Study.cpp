@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "core/util/Errors.hpp"
+#include "core/util/JsonText.hpp"
 #include "ensemble/Generate.hpp"
 #include "ensemble/Mpi.hpp"
 #include "ensemble/Results.hpp"
@@ -38,14 +39,6 @@ struct Options {
 
 std::string absolute(const std::string& p) { return fs::absolute(p).lexically_normal().string(); }
 
-std::string fmtSeconds(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  long t = std::lround(s);
-  char buf[32];
-  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
-  else std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
-  return buf;
-}
 
 int cmdPlan(const Options& o) {
   Plan plan = loadPlan(o.spec);
@@ -153,7 +146,7 @@ int cmdStatus(const Options& o) {
     double mean = wall / static_cast<double>(walls);
     int jobs = o.jobs < 1 ? 1 : o.jobs;
     std::printf("  time left: ~%s with %d job%s (mean %.2f s per realization over %zu done)\n",
-                fmtSeconds(mean * static_cast<double>(left) / jobs).c_str(), jobs, jobs == 1 ? "" : "s", mean, walls);
+                formatDuration(mean * static_cast<double>(left) / jobs).c_str(), jobs, jobs == 1 ? "" : "s", mean, walls);
   }
   return 0;
 }

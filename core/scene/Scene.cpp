@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/util/Errors.hpp"
+#include "core/util/JsonText.hpp"
 #include "core/util/TextFile.hpp"
 
 namespace riser {
@@ -103,20 +104,6 @@ std::string closestKey(const std::string& key, const std::vector<std::string>& c
   return best;
 }
 
-static std::string typeName(const json& v) {
-  if (v.is_boolean()) return "a boolean";
-  if (v.is_number()) return "a number";
-  if (v.is_string()) return "a string";
-  if (v.is_array()) return "an array";
-  if (v.is_object()) return "an object";
-  return "null";
-}
-
-static std::string shortDump(const json& v) {
-  // `replace`: a --set value is raw command-line text and may hold invalid UTF-8 (fuzz finding).
-  std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
-  return s.size() > 40 ? s.substr(0, 37) + "..." : s;
-}
 
 // An integer value as long long, or false when it is not an integer or beyond long long's range
 // (a float such as 1e300 or an unsigned above 2^63 - 1 would make the cast undefined; fuzz finding).
@@ -138,7 +125,7 @@ static bool asInteger(const json& v, long long& out) {
 static void mergeChecked(json& base, const json& user, const std::string& pointer, const std::string& origin) {
   if (!user.is_object())
     throw SceneError(origin + ": " + (pointer.empty() ? "/" : pointer) + ": expected an object, got " +
-                     typeName(user));
+                     jsonTypeName(user));
   for (auto it = user.begin(); it != user.end(); ++it) {
     std::string path = pointer + "/" + it.key();
     if (!base.contains(it.key())) {
