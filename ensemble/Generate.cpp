@@ -87,31 +87,6 @@ std::string slurmText(const Plan& plan, const StudyDir& dir, const GenerateConte
 
 namespace {
 
-// The string choices of a scene key, asked of the core itself: parseScene refuses an unknown
-// name with `expected one of "a" | "b", got ...`, so the schema cannot drift from the parser.
-std::vector<std::string> choicesOf(const std::string& ptr) {
-  json doc = defaultSceneJson();
-  doc[json::json_pointer(ptr)] = "\x01 not a choice";
-  std::string msg;
-  try {
-    parseScene(doc);
-    return {};
-  } catch (const std::exception& e) {
-    msg = e.what();
-  }
-  auto from = msg.find(ptr + ": expected one of ");
-  if (from == std::string::npos) return {};
-  auto end = msg.find(", got", from);
-  std::vector<std::string> out;
-  for (auto q = msg.find('"', from); q != std::string::npos && q < end;) {
-    auto q2 = msg.find('"', q + 1);
-    if (q2 == std::string::npos || q2 > end) break;
-    out.push_back(msg.substr(q + 1, q2 - q - 1));
-    q = msg.find('"', q2 + 1);
-  }
-  return out;
-}
-
 json leafSchema(const json& v, const std::string& ptr) {
   json s;
   if (v.is_boolean()) s["type"] = "boolean";
@@ -119,7 +94,7 @@ json leafSchema(const json& v, const std::string& ptr) {
   else if (v.is_number()) s["type"] = "number";
   else if (v.is_string()) {
     s["type"] = "string";
-    auto options = choicesOf(ptr);
+    auto options = sceneChoices(ptr);  // the parser's own table (core/scene/Scene.cpp)
     if (!options.empty()) s["enum"] = options;
   } else if (v.is_array()) {
     s["type"] = "array";

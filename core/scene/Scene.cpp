@@ -1,10 +1,12 @@
 #include "core/scene/Scene.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <sstream>
 
@@ -207,6 +209,43 @@ void applyOverride(json& doc, const std::string& assignment) {
 }
 
 namespace {
+
+// The string choices of every enumerated scene key, each with its JSON pointer: the parser reads
+// them (Reader::choice) and sceneChoices() hands the same names to the JSON Schema, so the schema's
+// enums cannot drift from the parser and nothing is recovered from error messages.
+template <class E, std::size_t N>
+struct EnumKey {
+  const char* pointer;
+  std::array<std::pair<const char*, E>, N> names;
+};
+constexpr EnumKey<SceneKind, 3> kKindKey{
+    "/kind", {{{"riser", SceneKind::Riser}, {"box", SceneKind::Box}, {"particle", SceneKind::Particle}}}};
+constexpr EnumKey<GasModel, 3> kGasModelKey{
+    "/gas/model", {{{"simple", GasModel::Simple}, {"uniform", GasModel::Uniform}, {"off", GasModel::Off}}}};
+constexpr EnumKey<Coupling, 2> kCouplingKey{"/gas/coupling",
+                                            {{{"two_way", Coupling::TwoWay}, {"one_way", Coupling::OneWay}}}};
+constexpr EnumKey<Weighting, 2> kWeightingKey{"/gas/weighting",
+                                              {{{"nearest", Weighting::Nearest}, {"cic", Weighting::CloudInCell}}}};
+constexpr EnumKey<DragCoupling, 2> kDragCouplingKey{
+    "/gas/drag_coupling", {{{"implicit", DragCoupling::Implicit}, {"explicit", DragCoupling::Explicit}}}};
+constexpr EnumKey<MomentumSolver, 2> kMomentumSolverKey{
+    "/gas/momentum_solver", {{{"jacobi", MomentumSolver::Jacobi}, {"gauss_seidel", MomentumSolver::GaussSeidel}}}};
+constexpr EnumKey<DragLaw, 2> kDragKey{"/physics/drag",
+                                       {{{"morsi_alexander", DragLaw::MorsiAlexander}, {"off", DragLaw::Off}}}};
+constexpr EnumKey<CollisionScheme, 2> kCollisionSchemeKey{
+    "/numerics/collision_scheme", {{{"nanbu", CollisionScheme::Nanbu}, {"ntc", CollisionScheme::Ntc}}}};
+constexpr EnumKey<Integrator, 5> kIntegratorKey{"/numerics/integrator",
+                                                {{{"euler", Integrator::Euler},
+                                                  {"semi_implicit", Integrator::SemiImplicit},
+                                                  {"rk2", Integrator::Rk2},
+                                                  {"exponential", Integrator::Exponential},
+                                                  {"cvode", Integrator::Cvode}}}};
+
+template <class E, std::size_t N>
+void addNames(std::map<std::string, std::vector<std::string>>& m, const EnumKey<E, N>& k) {
+  for (const auto& [name, e] : k.names) m[k.pointer].push_back(name);
+}
+
 // Typed, range-checked reads of a resolved document; messages name the JSON pointer.
 struct Reader {
   const json& doc;
@@ -233,25 +272,43 @@ struct Reader {
     return x;
   }
   bool boolean(const std::string& ptr) const { return at(ptr).get<bool>(); }
-  template <typename E>
-  E choice(const std::string& ptr, std::initializer_list<std::pair<const char*, E>> options) const {
-    const json& v = at(ptr);
+  template <typename E, std::size_t N>
+  E choice(const EnumKey<E, N>& key) const {
+    const json& v = at(key.pointer);
     std::string s = v.get<std::string>();
     std::string list;
-    for (auto& [name, e] : options) {
+    for (auto& [name, e] : key.names) {
       if (s == name) return e;
       list += std::string(list.empty() ? "" : " | ") + "\"" + name + "\"";
     }
-    bad(ptr, "one of " + list, v);
+    bad(key.pointer, "one of " + list, v);
   }
 };
 }  // namespace
+
+std::vector<std::string> sceneChoices(const std::string& pointer) {
+  static const std::map<std::string, std::vector<std::string>> all = [] {
+    std::map<std::string, std::vector<std::string>> m;
+    addNames(m, kKindKey);
+    addNames(m, kGasModelKey);
+    addNames(m, kCouplingKey);
+    addNames(m, kWeightingKey);
+    addNames(m, kDragCouplingKey);
+    addNames(m, kMomentumSolverKey);
+    addNames(m, kDragKey);
+    addNames(m, kCollisionSchemeKey);
+    addNames(m, kIntegratorKey);
+    return m;
+  }();
+  auto it = all.find(pointer);
+  return it == all.end() ? std::vector<std::string>{} : it->second;
+}
 
 Scene parseScene(const json& doc) {
   Reader r{doc};
   Scene s;
   s.resolved = doc;
-  s.kind = r.choice<SceneKind>("/kind", {{"riser", SceneKind::Riser}, {"box", SceneKind::Box}, {"particle", SceneKind::Particle}});
+  s.kind = r.choice(kKindKey);
 
   s.geometry.width = r.positive("/geometry/width");
   s.geometry.height = r.positive("/geometry/height");
@@ -259,25 +316,23 @@ Scene parseScene(const json& doc) {
   s.geometry.nz = static_cast<int>(r.integer("/geometry/cells/1", 1, 65536));
 
   auto& g = s.gas;
-  g.model = r.choice<GasModel>("/gas/model", {{"simple", GasModel::Simple}, {"uniform", GasModel::Uniform}, {"off", GasModel::Off}});
+  g.model = r.choice(kGasModelKey);
   g.superficial_velocity = r.number("/gas/superficial_velocity", 0.0, 1000.0, false, false, "a number in [0, 1000] m/s");
   g.density = r.positive("/gas/density");
   g.kinematic_viscosity = r.positive("/gas/kinematic_viscosity");
   for (int i = 0; i < 2; ++i)
     g.uniform_velocity[i] = r.number("/gas/uniform_velocity/" + std::to_string(i), -1000, 1000, false, false,
                                      "a number in [-1000, 1000] m/s");
-  g.coupling = r.choice<Coupling>("/gas/coupling", {{"two_way", Coupling::TwoWay}, {"one_way", Coupling::OneWay}});
-  g.weighting = r.choice<Weighting>("/gas/weighting", {{"nearest", Weighting::Nearest}, {"cic", Weighting::CloudInCell}});
-  g.drag_coupling = r.choice<DragCoupling>("/gas/drag_coupling",
-                                         {{"implicit", DragCoupling::Implicit}, {"explicit", DragCoupling::Explicit}});
+  g.coupling = r.choice(kCouplingKey);
+  g.weighting = r.choice(kWeightingKey);
+  g.drag_coupling = r.choice(kDragCouplingKey);
   g.eps_min = r.number("/gas/eps_min", 0.0, 1.0, true, true, "a number in (0, 1)");
   g.tolerance = r.number("/gas/tolerance", 0.0, 1.0, true, true, "a number in (0, 1)");
   g.max_iterations = static_cast<int>(r.integer("/gas/max_iterations", 1, 100000));
   g.max_unconverged_steps = static_cast<int>(r.integer("/gas/max_unconverged_steps", 0, 1LL << 40));
   g.relax_velocity = r.number("/gas/relax_velocity", 0.0, 1.0, true, false, "a number in (0, 1]");
   g.relax_pressure = r.number("/gas/relax_pressure", 0.0, 1.0, true, false, "a number in (0, 1]");
-  g.momentum_solver = r.choice<MomentumSolver>(
-      "/gas/momentum_solver", {{"jacobi", MomentumSolver::Jacobi}, {"gauss_seidel", MomentumSolver::GaussSeidel}});
+  g.momentum_solver = r.choice(kMomentumSolverKey);
 
   auto& p = s.particles;
   p.diameter = r.positive("/particles/diameter");
@@ -297,7 +352,7 @@ Scene parseScene(const json& doc) {
   auto& ph = s.physics;
   for (int i = 0; i < 2; ++i)
     ph.gravity[i] = r.number("/physics/gravity/" + std::to_string(i), -1000, 1000, false, false, "a number in [-1000, 1000]");
-  ph.drag = r.choice<DragLaw>("/physics/drag", {{"morsi_alexander", DragLaw::MorsiAlexander}, {"off", DragLaw::Off}});
+  ph.drag = r.choice(kDragKey);
   ph.magnus = r.boolean("/physics/magnus");
   ph.saffman = r.boolean("/physics/saffman");
   ph.torque = r.boolean("/physics/torque");
@@ -306,14 +361,10 @@ Scene parseScene(const json& doc) {
   auto& nu = s.numerics;
   nu.dt = r.positive("/numerics/dt");
   nu.collision_scheme =
-      r.choice<CollisionScheme>("/numerics/collision_scheme", {{"nanbu", CollisionScheme::Nanbu}, {"ntc", CollisionScheme::Ntc}});
+      r.choice(kCollisionSchemeKey);
   nu.subcycling = r.boolean("/numerics/subcycling");
   nu.max_subcycles = static_cast<int>(r.integer("/numerics/max_subcycles", 1, 1 << 20));
-  nu.integrator = r.choice<Integrator>("/numerics/integrator", {{"euler", Integrator::Euler},
-                                                                {"semi_implicit", Integrator::SemiImplicit},
-                                                                {"rk2", Integrator::Rk2},
-                                                                {"exponential", Integrator::Exponential},
-                                                                {"cvode", Integrator::Cvode}});
+  nu.integrator = r.choice(kIntegratorKey);
   nu.rtol = r.number("/numerics/rtol", 0.0, 1e-2, true, false, "a number in (0, 1e-2]");
 
   s.run.t_end = r.positive("/run/t_end");

@@ -166,6 +166,9 @@ nlohmann::json readJsonFile(const std::string& path);
 
 //! Closest key by edit distance among `candidates`, or "" if none is close.
 std::string closestKey(const std::string& key, const std::vector<std::string>& candidates);
+//! The accepted names of an enumerated scene key by its JSON pointer ("/numerics/integrator"), in
+//! the parser's order; empty for a key that is not an enumeration. The parser's own table.
+std::vector<std::string> sceneChoices(const std::string& pointer);
 
 }  // namespace riser
 

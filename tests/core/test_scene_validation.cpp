@@ -4,7 +4,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
 
+#include "core/util/Errors.hpp"
 #include "support_run.hpp"
 
 using namespace riser::test;
@@ -76,4 +80,46 @@ TEST(SceneValidation, BuiltinScenesAreValid) {
   std::string err;
   EXPECT_EQ(runCli("scene nosuch", &err), 2);
   EXPECT_NE(err.find("valid scenes: paper, box, particle"), std::string::npos) << err;
+}
+
+// Every string key of the default scene is an enumeration with its names in sceneChoices() (the
+// parser's table, which the JSON Schema reads), and the parser accepts exactly those names: a new
+// enumerated key added to the parser but not to the table would fail here.
+TEST(SceneValidation, EveryEnumeratedKeyHasItsNamesInTheOneTable) {
+  std::vector<std::string> pointers;
+  std::function<void(const nlohmann::json&, const std::string&)> walk = [&](const nlohmann::json& n, const std::string& p) {
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      if (it.value().is_object()) walk(it.value(), p + "/" + it.key());
+      else if (it.value().is_string()) pointers.push_back(p + "/" + it.key());
+    }
+  };
+  walk(riser::defaultSceneJson(), "");
+  ASSERT_GE(pointers.size(), 9u);
+  for (const auto& ptr : pointers) {
+    SCOPED_TRACE(ptr);
+    auto names = riser::sceneChoices(ptr);
+    ASSERT_FALSE(names.empty()) << "a string key without a table of names";
+    for (const auto& name : names) {
+      nlohmann::json doc = riser::defaultSceneJson();
+      doc[nlohmann::json::json_pointer(ptr)] = name;
+      // The name is accepted; a check across keys (the box has no gas phase) may still refuse the
+      // document, but never by the list of names.
+      try {
+        riser::parseScene(doc);
+      } catch (const riser::SceneError& e) {
+        EXPECT_EQ(std::string(e.what()).find(ptr + ": expected one of"), std::string::npos) << name << ": " << e.what();
+      }
+    }
+    nlohmann::json doc = riser::defaultSceneJson();
+    doc[nlohmann::json::json_pointer(ptr)] = "not a choice";
+    std::string msg;
+    try {
+      riser::parseScene(doc);
+    } catch (const riser::SceneError& e) {
+      msg = e.what();
+    }
+    std::string list;
+    for (const auto& name : names) list += (list.empty() ? "" : " | ") + ("\"" + name + "\"");
+    EXPECT_NE(msg.find(ptr + ": expected one of " + list), std::string::npos) << msg;
+  }
 }
