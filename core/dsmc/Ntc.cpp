@@ -1,24 +1,11 @@
 #include "core/run/Simulation.hpp"
 
 #include <algorithm>
-#include <bit>
-#include <array>
-#include <ctime>
 #include <cmath>
-#include <limits>
+#include <cstdint>
 #include <numbers>
-#include <sstream>
-#include <utility>
 
-#include "core/gas/Weighting.hpp"
 #include "core/physics/Collision.hpp"
-#include "core/util/Clones.hpp"
-#include "core/util/CpuTime.hpp"
-#include "core/physics/CvodeIntegrator.hpp"
-#include "core/physics/Drag.hpp"
-#include "core/physics/Integrators.hpp"
-#include "core/physics/Lift.hpp"
-#include "core/physics/Torque.hpp"
 #include "core/util/Errors.hpp"
 #include "core/dsmc/Contact.hpp"
 

@@ -1,29 +1,9 @@
 #include "core/run/Simulation.hpp"
 
-#include <algorithm>
-#include <bit>
-#include <array>
-#include <ctime>
-#include <cmath>
-#include <limits>
-#include <numbers>
-#include <sstream>
-#include <utility>
-
-#include "core/gas/Weighting.hpp"
-#include "core/physics/Collision.hpp"
-#include "core/util/Clones.hpp"
-#include "core/util/CpuTime.hpp"
-#include "core/physics/CvodeIntegrator.hpp"
-#include "core/physics/Drag.hpp"
-#include "core/physics/Integrators.hpp"
-#include "core/physics/Lift.hpp"
-#include "core/physics/Torque.hpp"
-#include "core/util/Errors.hpp"
+#include <string>
+#include <vector>
 
 namespace riser {
-
-using physics::ImpactParams;
 
 // ---------------------------------------------------------------------------------------------
 // Which terms are active
