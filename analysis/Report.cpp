@@ -254,6 +254,51 @@ class Plotter {
         b.str());
   }
 
+  //! U_c of each group against the one numeric key that tells the groups apart (a flow-regime map,
+  //! e.g. U_c against inlet.solids_mass_flux), with the intervals or brackets; nothing otherwise.
+  void ucVsGroupKey() {
+    if (r_.groups.size() < 2) return;
+    std::string key;
+    for (const auto& g : r_.groups) {
+      if (g.fixed.size() != 1 || !g.fixed.begin()->is_number()) return;
+      if (key.empty()) key = g.fixed.begin().key();
+      else if (key != g.fixed.begin().key()) return;
+    }
+    fs::path pts = data_ / "uc_vs_group.dat";
+    int rows = 0;
+    double xmin = HUGE_VAL, xmax = -HUGE_VAL;
+    {
+      std::ofstream o(pts);
+      for (std::size_t m = 0; m < 2; ++m)
+        for (const auto& g : r_.groups) {
+          if (m >= g.uc.size()) continue;
+          auto rg = g.uc[m].range();
+          if (!rg) continue;
+          const double x = g.fixed.begin()->get<double>();
+          xmin = std::min(xmin, x), xmax = std::max(xmax, x);
+          const double lo = std::isfinite(rg->lo) ? rg->lo : NAN, hi = std::isfinite(rg->hi) ? rg->hi : NAN;
+          const double mid = g.uc[m].estimate ? *g.uc[m].estimate : 0.5 * (lo + hi);
+          o << m << " " << x << " " << mid << " " << lo << " " << hi << "\n";
+          ++rows;
+        }
+    }
+    if (rows == 0) return;
+    std::ostringstream b;
+    const bool logx = xmin > 0 && xmax > 4 * xmin;  // fluxes over a decade: equal ratios, equal steps
+    b << "size 900,560\nset xlabel '" << key << "'\nset ylabel 'U_c [m/s]'\nset grid\n"
+      << (logx ? "set logscale x\nset xrange [" + num(xmin / 1.4, 4) + ":" + num(xmax * 1.4, 4) + "]\n"
+               : std::string("set offsets graph 0.06, graph 0.06, 0, 0\n"))
+      << "set key outside bottom center horizontal\nset offsets " << (logx ? "0, 0" : "graph 0.06, graph 0.06")
+      << ", graph 0.06, graph 0.06\n"
+         "set title 'critical velocity against " << key << " (unstable below the curve)'\n";
+    b << "plot '" << pts.string() << "' using ($1==0?$2:1/0):3:4:5 with yerrorlines pt 7 lw 2 lc rgb '#1f4e9c' "
+         "title 'onset fit, " << num(100 * r_.settings.confidence, 3) << " % interval', '' using ($1==1?$2*1.04:1/0):3:4:5 "
+         "with yerrorbars pt 6 lc rgb '#c0504d' title 'logistic (interval, or bracket of the grid)'";
+    run("uc_vs_group", "U_c of each group against " + key + ": the onset estimate with its interval (line) and the logistic "
+                       "range (open circles, offset right); unsupported methods are not drawn.",
+        b.str());
+  }
+
   //! An adaptive design's U_c range after each batch against the core-hours spent (design.json).
   void designHistory(const json& design) {
     if (!design.is_object() || !design.contains("batches")) return;
@@ -682,6 +727,7 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
       pl.orderVsU(gi, true);
       pl.unstableFraction(gi);
     }
+    pl.ucVsGroupKey();
     pl.histograms();
     pl.snapshots();
     pl.sequence();
