@@ -12,7 +12,7 @@ DOCS_RESULTS ?= docs/results
 .PHONY: paper fig4 fig5 fig6 regime-map convergence-uc publish
 
 # Analyse and copy one study's report (STUDY=studies/<name>.json).
-publish: | build
+publish: | build-riser
 	$(_study_check)
 	$(_study_riser) analyze $(STUDY) --results $(RESULTS)
 	@name=$$(basename $(STUDY) .json); src=$(RESULTS)/$$name/report; dst=$(DOCS_RESULTS)/$$name; \
@@ -21,7 +21,7 @@ publish: | build
 	  echo "published: $$dst"
 
 define paper_study
-$(1): | build
+$(1): | build-riser
 	-$$(MAKE) -f Makefile.studies --no-print-directory study STUDY=studies/$(2).json
 	$$(MAKE) -f Makefile.studies --no-print-directory publish STUDY=studies/$(2).json
 endef
