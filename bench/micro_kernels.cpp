@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "core/gas/Coupling.hpp"
 #include "core/gas/Simple.hpp"
 #include "core/particles/Rng.hpp"
 #include "core/physics/Collision.hpp"
@@ -100,15 +101,15 @@ BENCHMARK(BM_PhiloxBatch);
 // derivative for the implicit reaction. Warmed up for 200 steps; reports the SIMPLE iterations.
 static void BM_SimpleStep(benchmark::State& st) {
   using namespace riser::gas;
-  const GasGrid g;
+  const GasGrid g = gridOf(riser::Geometry{});
   SimpleSettings set;
   set.superficial_velocity = 5;
   if (st.range(0) == 0) {
     set.relax_velocity = set.relax_pressure = 1.0;
-    set.momentum_solver = SimpleSettings::MomentumSolver::Jacobi;
+    set.momentum_solver = MomentumSolver::Jacobi;
   } else {
     set.relax_velocity = set.relax_pressure = 0.8;
-    set.momentum_solver = SimpleSettings::MomentumSolver::GaussSeidel;
+    set.momentum_solver = MomentumSolver::GaussSeidel;
   }
   SimpleSolver solver(g, set);
   GasState s;

@@ -1,3 +1,5 @@
+#include "core/gas/Coupling.hpp"
+
 #include "core/run/Simulation.hpp"
 
 #include <algorithm>
@@ -10,6 +12,25 @@
 #include "core/util/Errors.hpp"
 
 namespace riser {
+
+namespace gas {
+
+GasGrid gridOf(const Geometry& g) { return {g.ny, g.nz, g.dy(), g.dz()}; }
+
+SimpleSettings settingsOf(const GasParams& g) {
+  SimpleSettings set;
+  set.density = g.density;
+  set.superficial_velocity = g.superficial_velocity;
+  set.eps_min = g.eps_min;
+  set.tolerance = g.tolerance;
+  set.max_iterations = g.max_iterations;
+  set.relax_velocity = g.relax_velocity;
+  set.relax_pressure = g.relax_pressure;
+  set.momentum_solver = g.momentum_solver;
+  return set;
+}
+
+}  // namespace gas
 
 void Simulation::cicCounts(std::vector<double>& w) const {
   const int ny = grid_.ny, nz = grid_.nz;

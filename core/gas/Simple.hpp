@@ -20,46 +20,9 @@
 #include <string>
 #include <vector>
 
+#include "core/gas/SimpleSettings.hpp"
+
 namespace riser::gas {
-
-struct GasGrid {
-  int ny = 20, nz = 100;
-  double dy = 0.004, dz = 0.02;  // [m]
-  int cells() const { return ny * nz; }
-};
-
-struct SimpleSettings {
-  double density = 1.205;            // [kg/m^3] rho_f
-  double superficial_velocity = 5;   // [m/s] U: eps uz at the inlet
-  double eps_min = 0.4;              // [-] floor for the solve (counted by the caller's deposit)
-  double tolerance = 1e-6;           // [-] scaled continuity residual for convergence
-  int max_iterations = 200;          // outer SIMPLE iterations per step
-  double relax_velocity = 0.7;       // [-]
-  double relax_pressure = 0.3;       // [-]
-  //! Scaled momentum residual for convergence (see Simple.cpp); <= 0 means "same as tolerance".
-  double momentum_tolerance = 0;     // [-]
-  //! How each outer iteration solves the (linearised, under-relaxed) momentum systems for u*.
-  //! Jacobi: one Jacobi update from the current velocities, computed in the same pass as the
-  //! momentum residual (no separate sweep). GaussSeidel: `momentum_sweeps` symmetric Gauss-Seidel
-  //! sweeps. At the riser's CFL (~0.1) the systems are strongly diagonally dominant (a_nb / a_P ~
-  //! CFL) and the outer iteration, not the inner solve, sets the convergence: measured on the
-  //! developed U = 5 riser, one Jacobi update, one forward Gauss-Seidel sweep and a symmetric one
-  //! take the same number of outer iterations at relaxation 1 / 1 (docs/PERFORMANCE.md). At
-  //! CFL >> 1 Gauss-Seidel converges in fewer outer iterations.
-  enum class MomentumSolver { Jacobi, GaussSeidel };
-  MomentumSolver momentum_solver = MomentumSolver::Jacobi;
-  int momentum_sweeps = 1;  // Gauss-Seidel only
-  //! Refactor the pressure-correction matrix when any of its face coefficients has moved by more
-  //! than this fraction since the factor was computed (0: refactor every outer iteration, i.e.
-  //! textbook SIMPLE). A stale factor is also refreshed when an iteration stalls.
-  double refactor_tolerance = 0.25;  // [-]
-  //! Boundary conditions. InletOutlet is the riser (PHYSICS.md §6). ClosedBox, for verification
-  //! only (the manufactured solution of VERIFICATION.md has zero normal flux on all four sides):
-  //! z = 0 and z = L are impermeable free-slip walls like y = 0, W, and the pressure level is
-  //! pinned by p' = 0 in cell 0 (p is defined up to a constant).
-  enum class Boundaries { InletOutlet, ClosedBox };
-  Boundaries boundaries = Boundaries::InletOutlet;
-};
 
 //! The gas state carried from step to step (part of a checkpoint).
 struct GasState {

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <utility>
 
+#include "core/gas/Coupling.hpp"
 #include "core/gas/Weighting.hpp"
 #include "core/physics/Collision.hpp"
 #include "core/util/Clones.hpp"
@@ -33,7 +34,7 @@ Simulation::Simulation(const Scene& scene, std::uint64_t seed)
     : scene_(scene), seed_(seed), rng_(seed), active_(decideActiveTerms(scene)) {
   if (scene_.stepCount() >= (1LL << 40)) throw SceneError("scene: /run/t_end: too many steps (>= 2^40)");
   const auto& g = scene_.geometry;
-  grid_ = {g.ny, g.nz, g.dy(), g.dz()};
+  grid_ = gas::gridOf(g);
   const int cells = grid_.cells();
   cellStart_.assign(cells + 1, 0);
   cellCount_.assign(cells, 0);
@@ -55,18 +56,7 @@ Simulation::Simulation(const Scene& scene, std::uint64_t seed)
     std::fill(fields_.uz.begin(), fields_.uz.end(), scene_.gas.uniform_velocity[1]);
   }
   if (scene_.gas.model == GasModel::Simple) {
-    gas::SimpleSettings set;
-    set.density = scene_.gas.density;
-    set.superficial_velocity = scene_.gas.superficial_velocity;
-    set.eps_min = scene_.gas.eps_min;
-    set.tolerance = scene_.gas.tolerance;
-    set.max_iterations = scene_.gas.max_iterations;
-    set.relax_velocity = scene_.gas.relax_velocity;
-    set.relax_pressure = scene_.gas.relax_pressure;
-    set.momentum_solver = scene_.gas.momentum_solver == MomentumSolver::Jacobi
-                              ? gas::SimpleSettings::MomentumSolver::Jacobi
-                              : gas::SimpleSettings::MomentumSolver::GaussSeidel;
-    solver_ = std::make_unique<gas::SimpleSolver>(grid_, set);
+    solver_ = std::make_unique<gas::SimpleSolver>(grid_, gas::settingsOf(scene_.gas));
     solver_->initialise(gas_);
     refreshCellFields();
   }

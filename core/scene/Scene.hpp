@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/gas/SimpleSettings.hpp"
+
 namespace riser {
 
 enum class SceneKind { Riser, Box, Particle };
@@ -19,7 +21,7 @@ enum class Weighting { Nearest, CloudInCell };
 //! source evaluated with the gas velocity the particles saw, or linearised in the new gas velocity
 //! (F_p - B (u - u_old), B = -dF_p/du from the particles' drag factors; Simple.cpp).
 enum class DragCoupling { Implicit, Explicit };
-enum class MomentumSolver { Jacobi, GaussSeidel };  // SIMPLE's u* update (core/gas/Simple.hpp)
+using MomentumSolver = gas::MomentumSolver;  // SIMPLE's u* update (core/gas/SimpleSettings.hpp)
 enum class DragLaw { MorsiAlexander, Off };
 enum class CollisionScheme { Nanbu, Ntc };
 enum class Integrator { Euler = 0, SemiImplicit = 1, Rk2 = 2, Exponential = 3, Cvode = 4 };
@@ -34,27 +36,22 @@ struct Geometry {
 
 struct GasParams {
   GasModel model = GasModel::Simple;
-  double superficial_velocity = 5.0;      // [m/s] U, eps u_z at the inlet
-  double density = 1.205;                 // [kg/m^3] rho_f
+  // The solver's parameters take their defaults from the solver's (one source; their reasons
+  // are written there, core/gas/SimpleSettings.hpp).
+  double superficial_velocity = gas::kSimpleDefaults.superficial_velocity;  // [m/s] U, eps u_z at the inlet
+  double density = gas::kSimpleDefaults.density;  // [kg/m^3] rho_f
   double kinematic_viscosity = 1.515e-5;  // [m^2/s] nu
   std::array<double, 2> uniform_velocity{0.0, 0.0};  // [m/s] (u_y, u_z) for model "uniform"
   Coupling coupling = Coupling::TwoWay;
   Weighting weighting = Weighting::Nearest;
   DragCoupling drag_coupling = DragCoupling::Implicit;
-  double eps_min = 0.4;            // [-] floor of the void fraction in the gas solve
-  double tolerance = 1e-6;         // [-] SIMPLE convergence: scaled mass residual
-  int max_iterations = 200;        // SIMPLE outer iterations per step
+  double eps_min = gas::kSimpleDefaults.eps_min;        // [-] floor of the void fraction in the gas solve
+  double tolerance = gas::kSimpleDefaults.tolerance;    // [-] SIMPLE convergence: scaled mass residual
+  int max_iterations = gas::kSimpleDefaults.max_iterations;  // SIMPLE outer iterations per step
   int max_unconverged_steps = 50;  // the run fails past this many non-converged steps
-  // 1 / 1 with one Jacobi momentum update per outer iteration by default: 5.8 SIMPLE iterations
-  // per step in the developed U = 5 riser, against 7.3 with 0.8 / 0.8 (Gauss-Seidel, the former
-  // default) and 26 with Patankar's 0.7 / 0.3; the 20 s U = 4 run
-  // (the densest case) completes with it, 0 non-converged steps (docs/PERFORMANCE.md,
-  // docs/ACCURACY.md §6). With the explicit drag reaction it diverged at U = 4 (0.8 / 0.8).
-  // The stress runs at 10x and 80x the paper's dt also complete with it; Patankar's pair remains
-  // the robust fallback if a scene at CFL >> 1 does not converge.
-  double relax_velocity = 1.0;     // [-] SIMPLE under-relaxation of velocity
-  double relax_pressure = 1.0;     // [-] SIMPLE under-relaxation of pressure
-  MomentumSolver momentum_solver = MomentumSolver::Jacobi;  // one Jacobi update per outer iteration
+  double relax_velocity = gas::kSimpleDefaults.relax_velocity;  // [-] SIMPLE under-relaxation of velocity
+  double relax_pressure = gas::kSimpleDefaults.relax_pressure;  // [-] SIMPLE under-relaxation of pressure
+  MomentumSolver momentum_solver = gas::kSimpleDefaults.momentum_solver;
   double mu() const { return density * kinematic_viscosity; }  // [Pa s]
 };
 

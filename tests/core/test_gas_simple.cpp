@@ -11,9 +11,22 @@
 #include <random>
 #include <vector>
 
+#include "core/gas/Coupling.hpp"
 #include "core/gas/Simple.hpp"
 
 using namespace riser::gas;
+using riser::Geometry;
+
+namespace {
+//! Patankar's steady-state relaxation pair (0.7 / 0.3): these verification cases were written
+//! for the solver's robust setting, not the riser's 1 / 1 default.
+SimpleSettings patankarSettings() {
+  SimpleSettings s;
+  s.relax_velocity = 0.7;
+  s.relax_pressure = 0.3;
+  return s;
+}
+}  // namespace
 
 namespace {
 
@@ -71,7 +84,7 @@ TEST(GasSimple, FrozenEpsZBernoulli) {
   std::vector<double> errors;
   for (int nz : {50, 100, 200, 400}) {
     GasGrid g{4, nz, W / 4, L / nz};
-    SimpleSettings set;
+    SimpleSettings set = patankarSettings();
     set.density = rho;
     set.superficial_velocity = U;
     set.tolerance = 1e-13;  // drive to round-off for the eps uz = U check
@@ -119,8 +132,8 @@ TEST(GasSimple, FrozenEpsZBernoulli) {
 // particles at rest on average); gas feels no gravity and particles no pressure gradient, so
 // -eps dp/dz = (1 - eps) rho_p g. Riser grid and dt, from the solver's initial state.
 TEST(GasSimple, UniformSupportedSuspension) {
-  const GasGrid g;  // 20 x 100, 4 mm x 20 mm
-  SimpleSettings set;
+  const GasGrid g = gridOf(Geometry{});  // 20 x 100, 4 mm x 20 mm
+  SimpleSettings set = patankarSettings();
   SimpleSolver solver(g, set);
   GasState s;
   solver.initialise(s);
@@ -198,7 +211,7 @@ struct MmsErrors {
 MmsErrors solveManufactured(int n, double T, double dtOverH) {
   const Manufactured ms;
   GasGrid g{n, n, 1.0 / n, 1.0 / n};
-  SimpleSettings set;
+  SimpleSettings set = patankarSettings();
   set.density = ms.rho;
   set.superficial_velocity = 1.0;  // residual scale only (closed box)
   set.boundaries = SimpleSettings::Boundaries::ClosedBox;
@@ -356,7 +369,7 @@ namespace {
 //! for a solid fraction above about 0.4, so the dense floored cells are where explicit two-way
 //! coupling at dt = 5e-4 can go unstable.)
 struct RiserLoad {
-  GasGrid g;
+  GasGrid g = gridOf(Geometry{});
   std::vector<double> eps, fy, fz, noise;
   std::mt19937_64 rng{12345};
   std::normal_distribution<double> normal{0.0, 1.0};
@@ -403,8 +416,8 @@ void warmUp(SimpleSolver& solver, GasState& s, RiserLoad& load, CellFields& gas,
 // residual is recomputed here from the returned state (faceFluxes) and the two eps, independently
 // of the solver's own report, and must agree with it.
 TEST(GasSimple, TransientContinuityResidualPerStep) {
-  const GasGrid g;
-  SimpleSettings set;
+  const GasGrid g = gridOf(Geometry{});
+  SimpleSettings set = patankarSettings();
   SimpleSolver solver(g, set);
   GasState s;
   solver.initialise(s);
@@ -450,8 +463,8 @@ TEST(GasSimple, TransientContinuityResidualPerStep) {
 // with alpha_u = alpha_p = 0.8, which suits the riser's CFL of about 0.1 (see the report).
 TEST(GasSimple, RiserStepTiming) {
   for (const double relax : {-1.0, 0.8}) {
-    const GasGrid g;
-    SimpleSettings set;
+    const GasGrid g = gridOf(Geometry{});
+    SimpleSettings set = patankarSettings();
     if (relax > 0) set.relax_velocity = set.relax_pressure = relax;
     SimpleSolver solver(g, set);
     GasState s;
@@ -493,8 +506,8 @@ TEST(GasSimple, RiserStepTiming) {
 // velocity change of tol U that the momentum equations still ask for), so they may differ by a
 // small multiple of tol U; 10 tol U is asserted.
 TEST(GasSimple, JacobiAndGaussSeidelGiveTheSameStep) {
-  const GasGrid g;
-  SimpleSettings warmSet;
+  const GasGrid g = gridOf(Geometry{});
+  SimpleSettings warmSet = patankarSettings();
   SimpleSolver warm(g, warmSet);
   GasState s0;
   RiserLoad load(g);
@@ -504,11 +517,11 @@ TEST(GasSimple, JacobiAndGaussSeidelGiveTheSameStep) {
   if (HasFatalFailure()) return;
   warm.cellFields(s0, gas);
   load.at(101 * dt, true, gas);
-  using MS = SimpleSettings::MomentumSolver;
+  using MS = MomentumSolver;
   std::vector<GasState> out;
   for (const double relax : {1.0, 0.7})
     for (const MS ms : {MS::Jacobi, MS::GaussSeidel}) {
-      SimpleSettings set;
+      SimpleSettings set = patankarSettings();
       set.relax_velocity = relax;
       set.relax_pressure = relax == 1.0 ? 1.0 : 0.3;
       set.momentum_solver = ms;
@@ -535,8 +548,8 @@ TEST(GasSimple, JacobiAndGaussSeidelGiveTheSameStep) {
 // silently. A dense blob appears at once in a plug flow (hard: the gas must be pushed out of it
 // within one step) and the iteration limit is 2.
 TEST(GasSimple, IterationLimitIsReportedNotConverged) {
-  const GasGrid g;
-  SimpleSettings set;
+  const GasGrid g = gridOf(Geometry{});
+  SimpleSettings set = patankarSettings();
   set.max_iterations = 2;
   SimpleSolver solver(g, set);
   GasState s;
@@ -563,7 +576,7 @@ TEST(GasSimple, IterationLimitIsReportedNotConverged) {
   EXPECT_LE(std::abs(r.failing_cell % g.ny - jc), 4);
   EXPECT_LE(std::abs(r.failing_cell / g.ny - kc), 4);
   // and with the default limit the same step converges
-  SimpleSettings relaxed;
+  SimpleSettings relaxed = patankarSettings();
   SimpleSolver solver2(g, relaxed);
   GasState s2;
   solver2.initialise(s2);
@@ -576,7 +589,7 @@ TEST(GasSimple, IterationLimitIsReportedNotConverged) {
 // (free-slip) ghosts at the walls, odd ghost for uy at the inlet. Hand-set linear fields.
 TEST(GasSimple, CellFieldsGradientsAndCurl) {
   const GasGrid g{6, 8, 0.01, 0.02};
-  SimpleSolver solver(g, SimpleSettings{});
+  SimpleSolver solver(g, patankarSettings());
   GasState s;
   solver.initialise(s);
   const double a = 30.0, b = -7.0;  // uz = 5 + a y, uy = b z (uy at the walls left at b z too)
