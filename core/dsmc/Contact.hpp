@@ -10,7 +10,7 @@ namespace riser {
 
 // Unit vector n from i toward the contact point for a hard-sphere collision with relative
 // velocity g = v_i - v_k: impact point uniform over the cross-section disc (sin theta = sqrt(R1),
-// azimuth 2 pi R2) about the direction of g (PHYSICS.md §5 Decision).
+// azimuth 2 pi R2) about the direction of g (docs/MODEL.md §5 Decision).
 inline Vec3 contactNormal(Vec3 g, double gmag, double r1, double r2) {
   Vec3 e = (1.0 / gmag) * g;
   // Any unit vector orthogonal to e: cross with the axis least aligned with e.

@@ -17,7 +17,7 @@ namespace riser {
 using physics::ImpactParams;
 
 namespace {
-// Modified Nanbu's test for every particle i of a cell (PHYSICS.md §5): candidate
+// Modified Nanbu's test for every particle i of a cell (docs/MODEL.md §5): candidate
 // k = min(floor(R N), N - 1) from the first two words of i's block; collision if k != i and
 // R > (k+1)/N - P_ik, P_ik = baseSub |v_i - v_k|. Writes k and the decision per particle and
 // returns the number of P_ik > 1/N. No branch and no dependence between particles: the compiler
@@ -64,7 +64,7 @@ RISER_AVX2_CLONES double Simulation::relativeSpeedBound(int o, int N) const {
 }
 
 void Simulation::collideNanbu() {
-  // Modified Nanbu (Illner-Neunzert), PHYSICS.md §5: each particle i draws R, candidate
+  // Modified Nanbu (Illner-Neunzert), docs/MODEL.md §5: each particle i draws R, candidate
   // k = floor(R N); collides if k != i and R > (k+1)/N - P_ik, and only i is updated. Partners are
   // read from the velocities before this (sub-)step, so the result does not depend on the order
   // in which particles are visited.

@@ -30,7 +30,7 @@
 //!   Both residuals are evaluated on the state that step() returns, with the exact equations.
 //!   A step is converged when r_c <= tolerance and r_m <= momentum_tolerance.
 //!
-//! Boundary conditions (PHYSICS.md §6):
+//! Boundary conditions (docs/MODEL.md §6):
 //! - inlet z = 0: uz = U / eps(cell) on the inlet face (eps uz = U), uy = 0 on the boundary
 //!   (Dirichlet value half a cell below the first uy row: upwind difference over dz/2);
 //! - outlet z = L: p = 0 on the boundary face; the outlet uz is an unknown whose momentum

@@ -1,5 +1,5 @@
 #pragma once
-//! The gas phase of PHYSICS.md §7: inviscid local-mean equations (Eq. 18-19) on a staggered grid,
+//! The gas phase of docs/MODEL.md §7: inviscid local-mean equations (Eq. 18-19) on a staggered grid,
 //! advanced one implicit step by SIMPLE (Patankar) with upwind convection. The pressure
 //! correction is symmetric positive definite, factored with Eigen's SimplicialLLT in natural
 //! order (the factor stays in the band of half-width ny, copied to a dense band for the solves):

@@ -48,8 +48,8 @@ struct SimpleSettings {
   //! than this fraction since the factor was computed (0: refactor every outer iteration, i.e.
   //! textbook SIMPLE). A stale factor is also refreshed when an iteration stalls.
   double refactor_tolerance = 0.25;  // [-]
-  //! Boundary conditions. InletOutlet is the riser (PHYSICS.md §6). ClosedBox, for verification
-  //! only (the manufactured solution of VERIFICATION.md has zero normal flux on all four sides):
+  //! Boundary conditions. InletOutlet is the riser (docs/MODEL.md §6). ClosedBox, for verification
+  //! only (the manufactured solution of docs/VERIFICATION.md has zero normal flux on all four sides):
   //! z = 0 and z = L are impermeable free-slip walls like y = 0, W, and the pressure level is
   //! pinned by p' = 0 in cell 0 (p is defined up to a constant).
   enum class Boundaries { InletOutlet, ClosedBox };

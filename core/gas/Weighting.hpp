@@ -1,5 +1,5 @@
 #pragma once
-//! Particle-to-grid weighting for Eq. 20-21 (PHYSICS.md §7): the paper's nearest cell, or
+//! Particle-to-grid weighting for Eq. 20-21 (docs/MODEL.md §7): the paper's nearest cell, or
 //! cloud-in-cell (bilinear about the cell centres, Birdsall & Langdon, "Plasma Physics via
 //! Computer Simulation", §8.8; Hockney & Eastwood §5.2). The same stencil interpolates the gas
 //! field to the particle and deposits the particle's force back, so the exchange of momentum

@@ -1,6 +1,6 @@
 #pragma once
 //! Structure-of-arrays particle state: one contiguous array per field. Position (y, z) only
-//! (the flow is 2-D in the mean), velocity and spin 3-D (PHYSICS.md §1). Per-species constants
+//! (the flow is 2-D in the mean), velocity and spin 3-D (docs/MODEL.md §1). Per-species constants
 //! live in the scene, not here.
 #include <algorithm>
 #include <cstddef>

@@ -1,6 +1,6 @@
 #pragma once
 //! Impulsive collision of a rough inelastic sphere with a partner (another particle or a wall),
-//! Eq. 11-15 of Tanaka et al. 1996 with the sign conventions of PHYSICS.md §4:
+//! Eq. 11-15 of Tanaka et al. 1996 with the sign conventions of docs/MODEL.md §4:
 //!   n: unit vector from the centre of i toward the contact point;
 //!   G = v_j - v_i; G_c = G - (d/2)(w_i + w_j) x n; g_F = G_c - (G_c.n) n; t = g_F/|g_F|;
 //!   J_n = (1 + e) M (n.G) (< 0 when approaching), J_t = min(-mu J_n, 2/7 M |g_F|);

@@ -1,5 +1,5 @@
 #pragma once
-//! Morsi & Alexander (1972) standard drag curve, C_D = a1 + a2/Re + a3/Re^2 (PHYSICS.md §3,
+//! Morsi & Alexander (1972) standard drag curve, C_D = a1 + a2/Re + a3/Re^2 (docs/MODEL.md §3,
 //! Eq. 6 of Tanaka et al. 1996). Bracket convention: each range includes its lower bound,
 //! [lo, hi); so at Re = 1e4 the 1e4..5e4 coefficients apply (0.40702, not 0.41673).
 #include <array>

@@ -1,5 +1,5 @@
 #pragma once
-//! Particle integrators over one step of dt (PHYSICS.md §3 "Time integration"), for the
+//! Particle integrators over one step of dt (docs/MODEL.md §3 "Time integration"), for the
 //! velocity and spin of one particle with its local gas state frozen over the step. `Forces`
 //! evaluates Eq. 5-10: eval(v, w) -> {a (total acceleration with gravity), aw (spin acceleration),
 //! F (fluid force), kd (drag factor: F_drag = kd u_R), kt (torque factor: torque = -kt w_R)},

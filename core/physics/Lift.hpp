@@ -1,5 +1,5 @@
 #pragma once
-//! Lift forces of Eq. 6, 8, 9 (Tanaka et al. 1996), PHYSICS.md §3.
+//! Lift forces of Eq. 6, 8, 9 (Tanaka et al. 1996), docs/MODEL.md §3.
 #include <algorithm>
 #include <cmath>
 

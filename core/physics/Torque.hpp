@@ -1,5 +1,5 @@
 #pragma once
-//! Viscous torque on a rotating sphere (Eq. 10, Tanaka et al. 1996), PHYSICS.md §3:
+//! Viscous torque on a rotating sphere (Eq. 10, Tanaka et al. 1996), docs/MODEL.md §3:
 //! I dw/dt = -C_T (rho_f/2) (d/2)^5 |w_R| w_R, Re_R = |w_R| d^2 / (4 nu).
 //! C_T = 16 pi / Re_R (Stokes: torque = pi mu d^3 |w_R|) below the switch, Dennis et al. (1980)
 //! C_T = 6.45/sqrt(Re_R) + 32.1/Re_R above. Decision: the switch sits where the two branches are

@@ -14,7 +14,7 @@ namespace riser {
 // Diagnostics
 
 namespace {
-// <|a - <a>|^2> over the particles of a 3-vector field stored as three arrays (PHYSICS notation:
+// <|a - <a>|^2> over the particles of a 3-vector field stored as three arrays (docs/MODEL.md §5 notation:
 // temperatures are always peculiar).
 double peculiarMeanSquare(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z) {
   const std::size_t n = x.size();

@@ -130,7 +130,7 @@ void Simulation::step() {
 }
 
 void Simulation::inject() {
-  // PHYSICS.md §6: y uniform on [d/2, W - d/2], z uniform on [0, V_i dt], velocity (0, 0, V_i)
+  // docs/MODEL.md §6: y uniform on [d/2, W - d/2], z uniform on [0, V_i dt], velocity (0, 0, V_i)
   // plus v'_i in a uniformly random 3-D direction, no rotation.
   const auto& in = scene_.inlet;
   const double d = scene_.particles.diameter, W = scene_.geometry.width, dt = scene_.numerics.dt;

@@ -1,5 +1,5 @@
 #pragma once
-//! The step loop of PHYSICS.md §8: inject, free flight (fluid force, gravity, walls, outflow),
+//! The step loop of docs/MODEL.md §8: inject, free flight (fluid force, gravity, walls, outflow),
 //! sort into cells, DSMC collisions, eps and F_p on the fluid cells, gas step, diagnostics.
 //! A Simulation is a pure function of (scene, seed): no global state, counter-based RNG.
 #include <cstdint>

@@ -40,32 +40,6 @@ long long Scene::stepCount() const {
   return static_cast<long long>(std::llround(run.t_end / numerics.dt));
 }
 
-const json& defaultSceneJson() {
-  static const json d = json::parse(R"({
-    "kind": "riser",
-    "geometry": {"width": 0.080, "height": 2.0, "cells": [20, 100]},
-    "gas": {"model": "simple", "superficial_velocity": 5.0, "density": 1.205,
-            "kinematic_viscosity": 1.515e-5, "uniform_velocity": [0.0, 0.0],
-            "coupling": "two_way", "weighting": "nearest", "drag_coupling": "implicit", "eps_min": 0.4,
-            "tolerance": 1e-6, "max_iterations": 200, "max_unconverged_steps": 50,
-            "relax_velocity": 1.0, "relax_pressure": 1.0, "momentum_solver": "jacobi"},
-    "particles": {"diameter": 0.0005, "density": 2620.0, "restitution": 0.94, "friction": 0.28},
-    "walls": {"restitution": 0.94, "friction": 0.28},
-    "inlet": {"solids_mass_flux": 25.0, "particles_per_step": 25, "mean_velocity": 0.4,
-              "fluctuation": 0.2},
-    "physics": {"gravity": [0.0, -9.81], "drag": "morsi_alexander", "magnus": true,
-                "saffman": true, "torque": true, "collisions": true},
-    "numerics": {"dt": 0.0005, "collision_scheme": "nanbu", "subcycling": true,
-                 "max_subcycles": 1024, "integrator": "euler", "rtol": 1e-8},
-    "run": {"t_end": 10.0},
-    "output": {"series_interval": 0.01, "field_interval": 0.05, "checkpoint_interval": 0.0,
-               "final_particles": true},
-    "box": {"particles": 10000, "solid_fraction": 0.01, "temperature": 1e-9},
-    "particle": {"position": [0.04, 1.0], "velocity": [0.0, 0.0, 0.0], "spin": [0.0, 0.0, 0.0]}
-  })");
-  return d;
-}
-
 std::vector<std::string> builtinSceneNames() { return {"paper", "box", "particle"}; }
 
 json builtinScene(const std::string& name) {
@@ -246,42 +220,150 @@ void addNames(std::map<std::string, std::vector<std::string>>& m, const EnumKey<
   for (const auto& [name, e] : k.names) m[k.pointer].push_back(name);
 }
 
-// Typed, range-checked reads of a resolved document; messages name the JSON pointer.
+//! An allowed range of a number, and how an error message says it.
+struct Range {
+  double lo, hi;
+  bool loOpen, hiOpen;
+  const char* desc;
+};
+constexpr Range kPositive{0.0, HUGE_VAL, true, true, "a positive number"};
+constexpr Range kNonNegative{0.0, HUGE_VAL, false, true, "a number >= 0"};
+constexpr Range kUnit{0.0, 1.0, false, false, "a number in [0, 1]"};
+constexpr Range kAnyNumber{-HUGE_VAL, HUGE_VAL, false, false, "a finite number"};
+
+//! Every key of a scene document, once: its JSON pointer, the Scene member it sets, its range or
+//! choices. The reader (parseScene) and the writer (sceneJson, hence the default document, the
+//! schema and `riser scene paper`) both walk this list, so a key, its default (the member's
+//! initialiser in Scene.hpp) and its validation are each written in one place. S is Scene or
+//! const Scene.
+template <class S, class V>
+void visitSceneFields(S& s, V& v) {
+  v.choice(kKindKey, s.kind);
+
+  v.number("/geometry/width", s.geometry.width, kPositive);
+  v.number("/geometry/height", s.geometry.height, kPositive);
+  v.integer("/geometry/cells/0", s.geometry.ny, 1, 4096);
+  v.integer("/geometry/cells/1", s.geometry.nz, 1, 65536);
+
+  auto& g = s.gas;
+  v.choice(kGasModelKey, g.model);
+  v.number("/gas/superficial_velocity", g.superficial_velocity, {0.0, 1000.0, false, false, "a number in [0, 1000] m/s"});
+  v.number("/gas/density", g.density, kPositive);
+  v.number("/gas/kinematic_viscosity", g.kinematic_viscosity, kPositive);
+  for (int i = 0; i < 2; ++i)
+    v.number("/gas/uniform_velocity/" + std::to_string(i), g.uniform_velocity[i],
+             {-1000, 1000, false, false, "a number in [-1000, 1000] m/s"});
+  v.choice(kCouplingKey, g.coupling);
+  v.choice(kWeightingKey, g.weighting);
+  v.choice(kDragCouplingKey, g.drag_coupling);
+  v.number("/gas/eps_min", g.eps_min, {0.0, 1.0, true, true, "a number in (0, 1)"});
+  v.number("/gas/tolerance", g.tolerance, {0.0, 1.0, true, true, "a number in (0, 1)"});
+  v.integer("/gas/max_iterations", g.max_iterations, 1, 100000);
+  v.integer("/gas/max_unconverged_steps", g.max_unconverged_steps, 0, 1LL << 40);
+  v.number("/gas/relax_velocity", g.relax_velocity, {0.0, 1.0, true, false, "a number in (0, 1]"});
+  v.number("/gas/relax_pressure", g.relax_pressure, {0.0, 1.0, true, false, "a number in (0, 1]"});
+  v.choice(kMomentumSolverKey, g.momentum_solver);
+
+  auto& p = s.particles;
+  v.number("/particles/diameter", p.diameter, kPositive);
+  v.number("/particles/density", p.density, kPositive);
+  v.number("/particles/restitution", p.restitution, kUnit);
+  v.number("/particles/friction", p.friction, kNonNegative);
+
+  v.number("/walls/restitution", s.walls.restitution, kUnit);
+  v.number("/walls/friction", s.walls.friction, kNonNegative);
+
+  auto& in = s.inlet;
+  v.number("/inlet/solids_mass_flux", in.solids_mass_flux, kPositive);
+  v.integer("/inlet/particles_per_step", in.particles_per_step, 1, 10000000);
+  v.number("/inlet/mean_velocity", in.mean_velocity, {0.0, 1000.0, true, false, "a positive number (upward) in m/s"});
+  v.number("/inlet/fluctuation", in.fluctuation, kNonNegative);
+
+  auto& ph = s.physics;
+  for (int i = 0; i < 2; ++i)
+    v.number("/physics/gravity/" + std::to_string(i), ph.gravity[i], {-1000, 1000, false, false, "a number in [-1000, 1000]"});
+  v.choice(kDragKey, ph.drag);
+  v.boolean("/physics/magnus", ph.magnus);
+  v.boolean("/physics/saffman", ph.saffman);
+  v.boolean("/physics/torque", ph.torque);
+  v.boolean("/physics/collisions", ph.collisions);
+
+  auto& nu = s.numerics;
+  v.number("/numerics/dt", nu.dt, kPositive);
+  v.choice(kCollisionSchemeKey, nu.collision_scheme);
+  v.boolean("/numerics/subcycling", nu.subcycling);
+  v.integer("/numerics/max_subcycles", nu.max_subcycles, 1, 1 << 20);
+  v.choice(kIntegratorKey, nu.integrator);
+  v.number("/numerics/rtol", nu.rtol, {0.0, 1e-2, true, false, "a number in (0, 1e-2]"});
+
+  v.number("/run/t_end", s.run.t_end, kPositive);
+  auto& o = s.output;
+  v.number("/output/series_interval", o.series_interval, kNonNegative);
+  v.number("/output/field_interval", o.field_interval, kNonNegative);
+  v.number("/output/checkpoint_interval", o.checkpoint_interval, kNonNegative);
+  v.boolean("/output/final_particles", o.final_particles);
+
+  v.integer("/box/particles", s.box.particles, 1, 100000000);
+  v.number("/box/solid_fraction", s.box.solid_fraction, {0.0, 0.5, true, false, "a number in (0, 0.5]"});
+  v.number("/box/temperature", s.box.temperature, kPositive);
+  for (int i = 0; i < 2; ++i) v.number("/particle/position/" + std::to_string(i), s.particle.position[i], kAnyNumber);
+  for (int i = 0; i < 3; ++i) {
+    v.number("/particle/velocity/" + std::to_string(i), s.particle.velocity[i],
+             {-1e4, 1e4, false, false, "a number in [-1e4, 1e4] m/s"});
+    v.number("/particle/spin/" + std::to_string(i), s.particle.spin[i],
+             {-1e7, 1e7, false, false, "a number in [-1e7, 1e7] rad/s"});
+  }
+}
+
+// Typed, range-checked reads of a resolved document into a Scene; messages name the JSON pointer.
 struct Reader {
   const json& doc;
   const json& at(const std::string& ptr) const { return doc.at(json::json_pointer(ptr)); }
   [[noreturn]] void bad(const std::string& ptr, const std::string& expected, const json& got) const {
     throw SceneError("scene: " + ptr + ": expected " + expected + ", got " + shortDump(got));
   }
-  double number(const std::string& ptr, double lo, double hi, bool loOpen, bool hiOpen, const std::string& desc) const {
+  void number(const std::string& ptr, double& out, const Range& r) const {
     const json& v = at(ptr);
-    double x = v.get<double>();
-    bool ok = std::isfinite(x) && (loOpen ? x > lo : x >= lo) && (hiOpen ? x < hi : x <= hi);
-    if (!ok) bad(ptr, desc, v);
-    return x;
+    const double x = v.get<double>();
+    const bool ok = std::isfinite(x) && (r.loOpen ? x > r.lo : x >= r.lo) && (r.hiOpen ? x < r.hi : x <= r.hi);
+    if (!ok) bad(ptr, r.desc, v);
+    out = x;
   }
-  double positive(const std::string& ptr) const { return number(ptr, 0.0, HUGE_VAL, true, true, "a positive number"); }
-  double nonNegative(const std::string& ptr) const {
-    return number(ptr, 0.0, HUGE_VAL, false, true, "a number >= 0");
-  }
-  double unit(const std::string& ptr) const { return number(ptr, 0.0, 1.0, false, false, "a number in [0, 1]"); }
-  long long integer(const std::string& ptr, long long lo, long long hi) const {
+  template <class I>
+  void integer(const std::string& ptr, I& out, long long lo, long long hi) const {
     const json& v = at(ptr);
-    long long x = v.get<long long>();
+    const long long x = v.get<long long>();
     if (x < lo || x > hi) bad(ptr, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", v);
-    return x;
+    out = static_cast<I>(x);
   }
-  bool boolean(const std::string& ptr) const { return at(ptr).get<bool>(); }
+  void boolean(const std::string& ptr, bool& out) const { out = at(ptr).get<bool>(); }
   template <typename E, std::size_t N>
-  E choice(const EnumKey<E, N>& key) const {
+  void choice(const EnumKey<E, N>& key, E& out) const {
     const json& v = at(key.pointer);
     std::string s = v.get<std::string>();
     std::string list;
     for (auto& [name, e] : key.names) {
-      if (s == name) return e;
+      if (s == name) return void(out = e);
       list += std::string(list.empty() ? "" : " | ") + "\"" + name + "\"";
     }
     bad(key.pointer, "one of " + list, v);
+  }
+};
+
+// The document of a Scene's values: every key of visitSceneFields, integers as JSON integers.
+struct Writer {
+  json doc = json::object();
+  void number(const std::string& ptr, double x, const Range&) { doc[json::json_pointer(ptr)] = x; }
+  template <class I>
+  void integer(const std::string& ptr, I x, long long, long long) {
+    doc[json::json_pointer(ptr)] = static_cast<long long>(x);
+  }
+  void boolean(const std::string& ptr, bool x) { doc[json::json_pointer(ptr)] = x; }
+  template <typename E, std::size_t N>
+  void choice(const EnumKey<E, N>& key, E x) {
+    for (auto& [name, e] : key.names)
+      if (e == x) return void(doc[json::json_pointer(key.pointer)] = name);
+    throw Error(std::string("scene: ") + key.pointer + ": a value without a name (internal)");
   }
 };
 }  // namespace
@@ -304,84 +386,27 @@ std::vector<std::string> sceneChoices(const std::string& pointer) {
   return it == all.end() ? std::vector<std::string>{} : it->second;
 }
 
+json sceneJson(const Scene& s) {
+  Writer w;
+  visitSceneFields(s, w);
+  return std::move(w.doc);
+}
+
+const json& defaultSceneJson() {
+  static const json d = sceneJson(Scene{});
+  return d;
+}
+
 Scene parseScene(const json& doc) {
   Reader r{doc};
   Scene s;
   s.resolved = doc;
-  s.kind = r.choice(kKindKey);
-
-  s.geometry.width = r.positive("/geometry/width");
-  s.geometry.height = r.positive("/geometry/height");
-  s.geometry.ny = static_cast<int>(r.integer("/geometry/cells/0", 1, 4096));
-  s.geometry.nz = static_cast<int>(r.integer("/geometry/cells/1", 1, 65536));
-
+  visitSceneFields(s, r);
   auto& g = s.gas;
-  g.model = r.choice(kGasModelKey);
-  g.superficial_velocity = r.number("/gas/superficial_velocity", 0.0, 1000.0, false, false, "a number in [0, 1000] m/s");
-  g.density = r.positive("/gas/density");
-  g.kinematic_viscosity = r.positive("/gas/kinematic_viscosity");
-  for (int i = 0; i < 2; ++i)
-    g.uniform_velocity[i] = r.number("/gas/uniform_velocity/" + std::to_string(i), -1000, 1000, false, false,
-                                     "a number in [-1000, 1000] m/s");
-  g.coupling = r.choice(kCouplingKey);
-  g.weighting = r.choice(kWeightingKey);
-  g.drag_coupling = r.choice(kDragCouplingKey);
-  g.eps_min = r.number("/gas/eps_min", 0.0, 1.0, true, true, "a number in (0, 1)");
-  g.tolerance = r.number("/gas/tolerance", 0.0, 1.0, true, true, "a number in (0, 1)");
-  g.max_iterations = static_cast<int>(r.integer("/gas/max_iterations", 1, 100000));
-  g.max_unconverged_steps = static_cast<int>(r.integer("/gas/max_unconverged_steps", 0, 1LL << 40));
-  g.relax_velocity = r.number("/gas/relax_velocity", 0.0, 1.0, true, false, "a number in (0, 1]");
-  g.relax_pressure = r.number("/gas/relax_pressure", 0.0, 1.0, true, false, "a number in (0, 1]");
-  g.momentum_solver = r.choice(kMomentumSolverKey);
-
   auto& p = s.particles;
-  p.diameter = r.positive("/particles/diameter");
-  p.density = r.positive("/particles/density");
-  p.restitution = r.unit("/particles/restitution");
-  p.friction = r.nonNegative("/particles/friction");
-
-  s.walls.restitution = r.unit("/walls/restitution");
-  s.walls.friction = r.nonNegative("/walls/friction");
-
   auto& in = s.inlet;
-  in.solids_mass_flux = r.positive("/inlet/solids_mass_flux");
-  in.particles_per_step = static_cast<int>(r.integer("/inlet/particles_per_step", 1, 10000000));
-  in.mean_velocity = r.number("/inlet/mean_velocity", 0.0, 1000.0, true, false, "a positive number (upward) in m/s");
-  in.fluctuation = r.nonNegative("/inlet/fluctuation");
-
   auto& ph = s.physics;
-  for (int i = 0; i < 2; ++i)
-    ph.gravity[i] = r.number("/physics/gravity/" + std::to_string(i), -1000, 1000, false, false, "a number in [-1000, 1000]");
-  ph.drag = r.choice(kDragKey);
-  ph.magnus = r.boolean("/physics/magnus");
-  ph.saffman = r.boolean("/physics/saffman");
-  ph.torque = r.boolean("/physics/torque");
-  ph.collisions = r.boolean("/physics/collisions");
-
   auto& nu = s.numerics;
-  nu.dt = r.positive("/numerics/dt");
-  nu.collision_scheme =
-      r.choice(kCollisionSchemeKey);
-  nu.subcycling = r.boolean("/numerics/subcycling");
-  nu.max_subcycles = static_cast<int>(r.integer("/numerics/max_subcycles", 1, 1 << 20));
-  nu.integrator = r.choice(kIntegratorKey);
-  nu.rtol = r.number("/numerics/rtol", 0.0, 1e-2, true, false, "a number in (0, 1e-2]");
-
-  s.run.t_end = r.positive("/run/t_end");
-  auto& o = s.output;
-  o.series_interval = r.nonNegative("/output/series_interval");
-  o.field_interval = r.nonNegative("/output/field_interval");
-  o.checkpoint_interval = r.nonNegative("/output/checkpoint_interval");
-  o.final_particles = r.boolean("/output/final_particles");
-
-  s.box.particles = static_cast<int>(r.integer("/box/particles", 1, 100000000));
-  s.box.solid_fraction = r.number("/box/solid_fraction", 0.0, 0.5, true, false, "a number in (0, 0.5]");
-  s.box.temperature = r.positive("/box/temperature");
-  for (int i = 0; i < 2; ++i) s.particle.position[i] = r.at("/particle/position/" + std::to_string(i)).get<double>();
-  for (int i = 0; i < 3; ++i) {
-    s.particle.velocity[i] = r.number("/particle/velocity/" + std::to_string(i), -1e4, 1e4, false, false, "a number in [-1e4, 1e4] m/s");
-    s.particle.spin[i] = r.number("/particle/spin/" + std::to_string(i), -1e7, 1e7, false, false, "a number in [-1e7, 1e7] rad/s");
-  }
 
   // Checks across fields, before anything runs.
   const auto& geo = s.geometry;

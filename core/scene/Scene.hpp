@@ -142,8 +142,12 @@ struct Scene {
   long long stepCount() const;  //!< steps to reach run.t_end
 };
 
-//! The default document: the paper's riser (Table 1, W = 80 mm, U = 5, Q_p = 25).
+//! The default document: the paper's riser (Table 1, W = 80 mm, U = 5, Q_p = 25), i.e. the
+//! member initialisers above written out by sceneJson (the one definition of every default).
 const nlohmann::json& defaultSceneJson();
+//! The document of a scene's typed values (every key, whatever `resolved` holds); the parser's
+//! inverse: sceneJson(parseScene(doc)) == doc for a resolved document.
+nlohmann::json sceneJson(const Scene& s);
 //! Names of the built-in scenes, and their documents (overlays merged onto the defaults).
 std::vector<std::string> builtinSceneNames();
 nlohmann::json builtinScene(const std::string& name);  // throws SceneError with the list

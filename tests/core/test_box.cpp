@@ -1,5 +1,5 @@
 // Granular gas in the periodic box (no gas phase, no gravity, no walls), through the run driver:
-// VERIFICATION.md "Granular gas in a periodic box". Kinetic theory references:
+// docs/VERIFICATION.md "Granular gas in a periodic box". Kinetic theory references:
 //   omega_c = 4 n d^2 sqrt(pi T / m) (dilute, chi = 1), events per particle = omega_c (N-1)/N;
 //   Haff: T(t) = T0 / (1 + t/t0)^2, t0 = 6 / ((1 - e^2) omega_c0).
 #include <gtest/gtest.h>
@@ -130,7 +130,7 @@ double haffRatio(double e, double t, double w0) {
 TEST(BoxEquilibrium, NanbuCollisionRateAndMaxwellian) { checkEquilibrium("nanbu", 100000, 8, false); }
 TEST(BoxEquilibrium, NtcCollisionRateAndMaxwellian) { checkEquilibrium("ntc", 20000, 1, true); }
 
-// The dt bound (PHYSICS.md §5 Decision): at a dt where N P_ij exceeds 1 the cell is sub-cycled
+// The dt bound (docs/MODEL.md §5 Decision): at a dt where N P_ij exceeds 1 the cell is sub-cycled
 // and the collision rate stays correct; with sub-cycling off the violations are counted.
 TEST(BoxEquilibrium, SubcyclingRestoresTheBound) {
   const int N = 20000;

@@ -1,5 +1,5 @@
 // Checkpoint and resume: run to T, checkpoint, resume to 2T equals an uninterrupted 2T
-// run bitwise, for every dataset (VERIFICATION.md "Whole riser: Resume").
+// run bitwise, for every dataset (docs/VERIFICATION.md "Whole riser: Resume").
 #include <gtest/gtest.h>
 
 #include <hdf5.h>

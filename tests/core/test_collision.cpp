@@ -1,5 +1,5 @@
-// The impulse model, Eq. 11-15 with PHYSICS.md §4 conventions, over many random pairs and
-// geometries (VERIFICATION.md "Impacts").
+// The impulse model, Eq. 11-15 with docs/MODEL.md §4 conventions, over many random pairs and
+// geometries (docs/VERIFICATION.md "Impacts").
 #include <gtest/gtest.h>
 
 #include <random>

@@ -1,4 +1,4 @@
-// Unit tests of the fluid-force models (PHYSICS.md §3; VERIFICATION.md "Particle forces").
+// Unit tests of the fluid-force models (docs/MODEL.md §3; docs/VERIFICATION.md "Particle forces").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,7 +12,7 @@
 using namespace riser;
 using namespace riser::physics;
 
-// Reference: VERIFICATION.md spot values of Morsi & Alexander (1972), 1e-5 relative.
+// Reference: docs/VERIFICATION.md spot values of Morsi & Alexander (1972), 1e-5 relative.
 TEST(MorsiAlexander, SpotValues) {
   const std::pair<double, double> spots[] = {{0.5, 49.5112}, {5, 6.89978},     {50, 1.50003},    {500, 0.549948},
                                              {2000, 0.419435}, {7000, 0.401732}, {20000, 0.449517}};
@@ -35,7 +35,7 @@ TEST(MorsiAlexander, StokesLimitIsFinite) {
   EXPECT_NEAR(dragFactor(p, 1e-6), 3 * std::numbers::pi * mu * 5e-4, 1e-12 * 3 * std::numbers::pi * mu * 5e-4);
 }
 
-// Reference: Stokes' torque pi mu d^3 |w_R| as Re_R -> 0 (1e-12 relative), PHYSICS.md §3 Decision.
+// Reference: Stokes' torque pi mu d^3 |w_R| as Re_R -> 0 (1e-12 relative), docs/MODEL.md §3 Decision.
 TEST(Torque, StokesLimit) {
   TorqueParams p{1.205, 1.515e-5, 5e-4};
   double mu = p.rho_f * p.nu;
@@ -60,7 +60,7 @@ TEST(Torque, ContinuousAtSwitch) {
   EXPECT_NEAR(torqueFactor(p, w), expect, 1e-12 * expect);
 }
 
-// PHYSICS.md §3 sign check: a particle lagging the gas (u_Rz > 0) in a shear du_z/dy > 0 is
+// docs/MODEL.md §3 sign check: a particle lagging the gas (u_Rz > 0) in a shear du_z/dy > 0 is
 // pushed toward +y, toward faster gas; magnitude against the hand value of Eq. 9.
 TEST(Saffman, DirectionAndMagnitude) {
   LiftParams p{1.205, 1.205 * 1.515e-5, 5e-4, std::numbers::pi * 25e-8 / 4};
@@ -92,7 +92,7 @@ TEST(Magnus, DirectionAndMagnitude) {
   EXPECT_EQ(F0.y, 0.0);
 }
 
-// Table 1 derived values (PHYSICS.md §2): m = 1.7148e-7 kg, alpha = 233.3.
+// Table 1 derived values (docs/MODEL.md §2): m = 1.7148e-7 kg, alpha = 233.3.
 TEST(SceneDerived, PaperMassAndAlpha) {
   Scene s = parseScene(resolveScene(nlohmann::json::object()));
   EXPECT_NEAR(s.particles.mass(), 1.7148e-7, 1e-10);

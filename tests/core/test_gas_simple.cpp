@@ -1,4 +1,4 @@
-//! The gas phase (PHYSICS.md §7) against the "Gas phase" cases of VERIFICATION.md.
+//! The gas phase (docs/MODEL.md §7) against the "Gas phase" cases of docs/VERIFICATION.md.
 //! Unit tests of riser::gas::SimpleSolver; the step loop's own use of it is tested elsewhere.
 #include <gtest/gtest.h>
 
@@ -72,7 +72,7 @@ int marchToSteady(SimpleSolver& solver, GasState& s, const std::vector<double>& 
 
 }  // namespace
 
-// Reference: VERIFICATION.md "Gas phase", frozen eps(z) steady flow. With eps(z) only and no
+// Reference: docs/VERIFICATION.md "Gas phase", frozen eps(z) steady flow. With eps(z) only and no
 // force, continuity gives eps uz = U exactly and the -eps grad p form integrates to Bernoulli,
 // p = p0 + (rho U^2 / 2)(1/eps0^2 - 1/eps^2), here with p0 = 0 at the outlet z = L.
 // The scheme is first order (upwind convection; the outlet face takes the last cell's eps), so
@@ -127,7 +127,7 @@ TEST(GasSimple, FrozenEpsZBernoulli) {
   EXPECT_LT(errors.back(), 0.01);  // 1st order: below 1 % of the pressure drop at nz = 400
 }
 
-// Reference: VERIFICATION.md "Gas phase", uniform supported suspension. The gas carries the
+// Reference: docs/VERIFICATION.md "Gas phase", uniform supported suspension. The gas carries the
 // weight of the particles through the drag reaction F_p,z = -(1 - eps) rho_p g (Eq. 21 with the
 // particles at rest on average); gas feels no gravity and particles no pressure gradient, so
 // -eps dp/dz = (1 - eps) rho_p g. Riser grid and dt, from the solver's initial state.
@@ -165,7 +165,7 @@ TEST(GasSimple, UniformSupportedSuspension) {
 
 namespace {
 
-//! The manufactured solution of VERIFICATION.md on the unit square (a = 2 pi):
+//! The manufactured solution of docs/VERIFICATION.md on the unit square (a = 2 pi):
 //!   eps = 0.8 + 0.1 sin(a y) cos(a z),   eps u = (sin(a y) cos(a z), -cos(a y) sin(a z)),
 //!   p = cos(a y) cos(a z) / 2,
 //! steady, so the source is F_p = rho eps (u . grad) u + eps grad p (Eq. 19 rearranged).
@@ -308,7 +308,7 @@ TEST(GasSimple, ManufacturedSourceMatchesFiniteDifferences) {
     }
 }
 
-// Reference: VERIFICATION.md "Gas phase", manufactured solution on the unit square, as the
+// Reference: docs/VERIFICATION.md "Gas phase", manufactured solution on the unit square, as the
 // initial-value problem explained at solveManufactured. The closed-box variant of the boundary
 // conditions (all four sides impermeable, free slip) matches the solution's zero normal flux on
 // every side. Observed order over 3 refinements, >= 0.9 (upwind), for uy, uz and p.
@@ -337,7 +337,7 @@ TEST(GasSimple, ManufacturedSolutionOrder) {
   }
 }
 
-// Reference: VERIFICATION.md "Gas phase", manufactured solution: the spatial discretisation of
+// Reference: docs/VERIFICATION.md "Gas phase", manufactured solution: the spatial discretisation of
 // the momentum-pressure coupling alone. One short step (dt = 1e-3) from the exact, discretely
 // divergence-free fields: the pressure is then the discrete pressure of the exact flow, and its
 // error is the pressure part of the truncation error, first order for upwind convection.
@@ -411,7 +411,7 @@ void warmUp(SimpleSolver& solver, GasState& s, RiserLoad& load, CellFields& gas,
 }
 }  // namespace
 
-// Reference: VERIFICATION.md "Gas phase", mass: the discrete continuity residual after each
+// Reference: docs/VERIFICATION.md "Gas phase", mass: the discrete continuity residual after each
 // converged SIMPLE step is below the stated tolerance. eps changes in time (storage term), the
 // residual is recomputed here from the returned state (faceFluxes) and the two eps, independently
 // of the solver's own report, and must agree with it.
@@ -544,7 +544,7 @@ TEST(GasSimple, JacobiAndGaussSeidelGiveTheSameStep) {
   }
 }
 
-// Reference: VERIFICATION.md "Gas phase": a non-converged step is reported, never passed
+// Reference: docs/VERIFICATION.md "Gas phase": a non-converged step is reported, never passed
 // silently. A dense blob appears at once in a plug flow (hard: the gas must be pushed out of it
 // within one step) and the iteration limit is 2.
 TEST(GasSimple, IterationLimitIsReportedNotConverged) {

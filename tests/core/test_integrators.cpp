@@ -1,4 +1,4 @@
-// The particle integrators through the real step loop (VERIFICATION.md "Particle
+// The particle integrators through the real step loop (docs/VERIFICATION.md "Particle
 // forces": approach to terminal velocity against CVODE at rtol 1e-10; error vs step size).
 #include <gtest/gtest.h>
 

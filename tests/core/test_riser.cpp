@@ -1,5 +1,5 @@
 // The riser through the real run driver: exact mass balance at every step, determinism
-// (VERIFICATION.md "Whole riser").
+// (docs/VERIFICATION.md "Whole riser").
 #include <gtest/gtest.h>
 
 #include "support_run.hpp"
@@ -7,7 +7,7 @@
 using namespace riser;
 using namespace riser::test;
 
-// Reference: PHYSICS.md §6, injected = in domain + out top + out bottom, exactly, every step,
+// Reference: docs/MODEL.md §6, injected = in domain + out top + out bottom, exactly, every step,
 // over 1 s of the paper's riser (two-way coupled SIMPLE gas).
 TEST(Riser, MassBalanceExactEveryStep) {
   TempDir dir;

@@ -1,4 +1,4 @@
-// Rough spheres with Coulomb friction in the periodic box (VERIFICATION.md, "Granular gas in a
+// Rough spheres with Coulomb friction in the periodic box (docs/VERIFICATION.md, "Granular gas in a
 // periodic box": e = 0.9, mu = 0.28): the translational temperature follows the Maxwellian-closure
 // rate equations within 3 %, and the rotational temperature rises from zero toward a steady ratio
 // T_rot / T_tr, reported against the closure.

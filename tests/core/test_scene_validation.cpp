@@ -1,5 +1,5 @@
 // Bad scenes through the CLI: exit status 2, a message naming the JSON path (or the file), and
-// nothing written (STYLE.md "Config validated once").
+// nothing written (a scene is validated once, before anything runs).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -122,4 +122,25 @@ TEST(SceneValidation, EveryEnumeratedKeyHasItsNamesInTheOneTable) {
     for (const auto& name : names) list += (list.empty() ? "" : " | ") + ("\"" + name + "\"");
     EXPECT_NE(msg.find(ptr + ": expected one of " + list), std::string::npos) << msg;
   }
+}
+
+// The default document is the Scene's member initialisers written out (one definition of every
+// default), and writing a parsed document gives it back key for key: a key read by the parser
+// but not written (or written under another pointer or type) fails here, for every built-in scene
+// and for a document with every number moved off its default.
+TEST(SceneValidation, ParserAndWriterWalkTheSameKeys) {
+  EXPECT_EQ(riser::sceneJson(riser::Scene{}).dump(), riser::defaultSceneJson().dump());
+  for (const auto& name : riser::builtinSceneNames()) {
+    SCOPED_TRACE(name);
+    const nlohmann::json resolved = riser::resolveScene(riser::builtinScene(name), name);
+    EXPECT_EQ(riser::sceneJson(riser::parseScene(resolved)).dump(), resolved.dump());
+  }
+  nlohmann::json moved = riser::defaultSceneJson();
+  moved["gas"]["relax_velocity"] = 0.7;
+  moved["inlet"]["particles_per_step"] = 50;
+  moved["numerics"]["integrator"] = "rk2";
+  moved["physics"]["magnus"] = false;
+  moved["geometry"]["cells"] = {10, 50};
+  moved["particle"]["spin"][2] = 3.5;
+  EXPECT_EQ(riser::sceneJson(riser::parseScene(moved)).dump(), moved.dump());
 }

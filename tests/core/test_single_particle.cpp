@@ -1,4 +1,4 @@
-// Single-particle scenes through the real run driver (VERIFICATION.md "Particle forces" and
+// Single-particle scenes through the real run driver (docs/VERIFICATION.md "Particle forces" and
 // "Impacts"): terminal velocity, spin decay (Stokes and Dennis branches), bounce heights, slip.
 #include <gtest/gtest.h>
 
@@ -19,7 +19,7 @@ Scene stillAir(std::vector<std::string> sets) {
 }
 }  // namespace
 
-// Reference: PHYSICS.md §2, terminal velocity 3.832 m/s (+-0.2 %) from the Morsi-Alexander curve;
+// Reference: docs/MODEL.md §2, terminal velocity 3.832 m/s (+-0.2 %) from the Morsi-Alexander curve;
 // the paper's 3.7 m/s is not the reference.
 TEST(SingleParticle, TerminalVelocityInStillAir) {
   TempDir dir;
@@ -31,7 +31,7 @@ TEST(SingleParticle, TerminalVelocityInStillAir) {
   EXPECT_NEAR(-vz, 3.832, 0.002 * 3.832);
 }
 
-// Reference: VERIFICATION.md, terminal slip in an upward stream (uniform gas, one-way): slip = v_t.
+// Reference: docs/VERIFICATION.md, terminal slip in an upward stream (uniform gas, one-way): slip = v_t.
 TEST(SingleParticle, TerminalSlipInUpwardStream) {
   TempDir dir;
   Scene s = stillAir({"gas.uniform_velocity=[0,10]", "particle.position=[0.04,1]", "run.t_end=5"});
@@ -55,7 +55,7 @@ TEST(SingleParticle, SpinDecayStokes) {
   EXPECT_NEAR(w, exact, 2e-4 * exact);  // explicit Euler at dt = 1e-4: error ~ t dt / (2 tau^2) = 1.4e-4
 }
 
-// Reference: VERIFICATION.md upper branch, dw/dt = -k1 w^1.5 - k2 w with the exact solution
+// Reference: docs/VERIFICATION.md upper branch, dw/dt = -k1 w^1.5 - k2 w with the exact solution
 // 1/sqrt(w(t)) = (1/sqrt(w0) + k1/k2) exp(k2 t/2) - k1/k2; within 0.5 %.
 TEST(SingleParticle, SpinDecayDennisBranch) {
   TempDir dir;
@@ -74,7 +74,7 @@ TEST(SingleParticle, SpinDecayDennisBranch) {
   EXPECT_NEAR(w, exact, 0.005 * exact);
 }
 
-// Reference: VERIFICATION.md bouncing sequence h_k = h_0 e^(2k) (free flight with gravity toward
+// Reference: docs/VERIFICATION.md bouncing sequence h_k = h_0 e^(2k) (free flight with gravity toward
 // the wall y = 0, no gas), 1e-9 relative per bounce. Apex heights from the state after each
 // rebound: h = (y - d/2) + v_y^2 / (2 g), exact under constant gravity.
 TEST(SingleParticle, BounceHeights) {

@@ -58,7 +58,7 @@ bool contains(const std::string& s, const std::string& part) { return s.find(par
 // The dense cell: solid fraction 0.3, granular temperature T/m = 0.06 m^2/s^2 (rms velocity
 // 0.245 m/s per component), 1000 simulated particles in one collision cell. At the paper's dt,
 // omega_c dt = 1.0 and the per-cell bound N P_ij = n pi d^2 g_max dt is about 4: the situation
-// PHYSICS.md §5 describes for a dense cluster. One cell, so that the temperature the series
+// docs/MODEL.md §5 describes for a dense cluster. One cell, so that the temperature the series
 // reports (about the box mean) is the cell's own: with several cells, Nanbu's one-sided updates
 // random-walk each cell's mean velocity, and the global T overstates the cells' peculiar T.
 // Elastic, frictionless: the event count has an exact kinetic-theory reference, per step

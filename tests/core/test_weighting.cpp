@@ -1,4 +1,4 @@
-// Cloud-in-cell weighting (gas.weighting = "cic", PHYSICS.md §7 "bilinear (cloud-in-cell)
+// Cloud-in-cell weighting (gas.weighting = "cic", docs/MODEL.md §7 "bilinear (cloud-in-cell)
 // weighting is a selectable alternative"). References: Birdsall & Langdon §8.8 and Hockney &
 // Eastwood §5.2: the weights are in [0, 1] and sum to 1 (charge, here solid volume, conserved),
 // bilinear interpolation reproduces linear fields exactly, deposit is the transpose of
