@@ -1,4 +1,5 @@
-// Google Benchmark micro-benchmarks of the per-particle kernels and of one SIMPLE step (docs/PERFORMANCE.md). Not in
+// Google Benchmark micro-benchmarks of the per-particle kernels, of the move kernel and the Nanbu step on a riser
+// state, and of one SIMPLE step (docs/PERFORMANCE.md). Not in
 // the default suite: build/bin/riser_micro_bench.
 #include <benchmark/benchmark.h>
 
@@ -15,6 +16,8 @@
 #include "core/physics/Drag.hpp"
 #include "core/physics/Lift.hpp"
 #include "core/physics/Torque.hpp"
+#include "core/run/Simulation.hpp"
+#include "core/scene/Scene.hpp"
 
 using namespace riser;
 using namespace riser::physics;
@@ -150,5 +153,57 @@ static void BM_SimpleStep(benchmark::State& st) {
   st.counters["SIMPLE_it"] = benchmark::Counter(double(iterations) / double(st.iterations()));
 }
 BENCHMARK(BM_SimpleStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The step's own kernels on a riser state: the paper's scene (U = 5, W = 80 mm, Q_p = 25) run for
+// 1 s (2000 steps, about 45,000 simulated particles on their way up), built once. Each iteration
+// runs one phase through Simulation::runPhase on the current state, so these time exactly the
+// code of step(): the fused move kernel (free flight with every fluid force, walls, the sort's
+// classification) with the counting sort after it, and one modified-Nanbu collision pass over
+// all cells (sub-cycling included). Items are particle-updates: ns per particle per phase.
+namespace {
+Simulation& riserState() {
+  static Simulation* sim = [] {
+    Scene sc = loadScene("paper", {"run.t_end=1.0"});
+    auto* s = new Simulation(sc, 20261215);
+    for (long k = 0; k < sc.stepCount(); ++k) s->step();
+    return s;
+  }();
+  return *sim;
+}
+}  // namespace
+
+static void BM_MoveAndSort(benchmark::State& st) {
+  Simulation& sim = riserState();
+  const Simulation::State start = sim.saveState();
+  std::size_t items = 0;
+  for (auto _ : st) {
+    items += sim.particles().size();
+    sim.runPhase(Simulation::Phase::Move);
+    sim.runPhase(Simulation::Phase::Sort);
+    if (sim.particles().size() + 500 < start.particles.size()) {  // keep the load of the 1 s state
+      st.PauseTiming();
+      sim.restoreState(start);
+      st.ResumeTiming();
+    }
+  }
+  sim.restoreState(start);
+  st.SetItemsProcessed(static_cast<std::int64_t>(items));
+  st.counters["particles"] = double(sim.particles().size());
+}
+BENCHMARK(BM_MoveAndSort)->Unit(benchmark::kMicrosecond);
+
+static void BM_NanbuCollisions(benchmark::State& st) {
+  Simulation& sim = riserState();
+  const Simulation::State start = sim.saveState();
+  std::size_t items = 0;
+  for (auto _ : st) {
+    items += sim.particles().size();
+    sim.runPhase(Simulation::Phase::Collide);  // the same step's draws on ever-changing velocities
+  }
+  sim.restoreState(start);
+  st.SetItemsProcessed(static_cast<std::int64_t>(items));
+  st.counters["particles"] = double(sim.particles().size());
+}
+BENCHMARK(BM_NanbuCollisions)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

@@ -1,4 +1,4 @@
-// DSMC work-precision (VERIFICATION.md "Work-precision"): for Nanbu and NTC, the error of
+// DSMC work-precision (docs/VERIFICATION.md "Work-precision"): for Nanbu and NTC, the error of
 //   (1) the Haff cooling (e = 0.9): T(5 t0) / T0 against Haff's 1 / (1 + t/t0)^2, and the
 //       time-step-free form T = T0 exp(-(1 - e^2) tau / 3) at the collisions per particle tau reached;
 //   (2) the elastic equilibrium collision rate against omega_c (N - 1) / N,

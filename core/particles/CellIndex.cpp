@@ -20,7 +20,8 @@ void Simulation::classifyForSort() {
   const double invDy = 1.0 / grid_.dy, invDz = 1.0 / grid_.dz;
   reserveGrowth(cell_, n);
   cell_.resize(n);
-  newCount_.assign(grid_.cells() + 1, 0);
+  const int cells = grid_.cells();
+  newCount_.assign(cells + 1, 0);
   std::int64_t top = 0, bottom = 0;
   for (std::size_t i = 0; i < n; ++i) {
     double z = p_.z[i];
@@ -31,15 +32,9 @@ void Simulation::classifyForSort() {
          << (std::isfinite(z) ? "y = " : "z = ") << (std::isfinite(z) ? p_.y[i] : z);
       throw SolverError(os.str());
     }
-    if (z > L) {
-      cell_[i] = -1, ++top;
-    } else if (z < 0.0) {
-      cell_[i] = -1, ++bottom;
-    } else {
-      int c = cellOf(p_.y[i], z, invDy, invDz, grid_.ny, grid_.nz);
-      cell_[i] = c;
-      ++newCount_[c];
-    }
+    const int c = classifyPosition(p_.y[i], z, L, invDy, invDz, grid_.ny, grid_.nz, cells, top, bottom);
+    cell_[i] = c == cells ? -1 : c;
+    ++newCount_[c];  // slot `cells` collects the departed, as in the move
   }
   classified_ = {true, top, bottom};
 }

@@ -1,6 +1,8 @@
 #pragma once
-//! The collision cell of a position: the one function the move kernel (fused into its pass) and
-//! the sort (Simulation::classifyForSort) both use, so the two cannot diverge.
+//! The collision cell of a position, and the sort's classification of a new position: the one
+//! pair of functions the move kernel (fused into its pass) and the sort's own pass
+//! (Simulation::classifyForSort) both use, so the two cannot diverge.
+#include <cstdint>
 
 namespace riser {
 
@@ -15,6 +17,17 @@ inline int cellOf(double y, double z, double invDy, double invDz, int ny, int nz
   fj = fj <= ny - 1 ? fj : ny - 1;
   fk = fk <= nz - 1 ? fk : nz - 1;
   return static_cast<int>(fk) * ny + static_cast<int>(fj);
+}
+
+//! The sort's classification of a position: `departed` (the slot after the last cell) for a
+//! particle out through the top (z > L) or the bottom (z < 0), counted in top / bottom; else its
+//! collision cell. No branch: departures are a few per step.
+[[gnu::always_inline]] inline int classifyPosition(double y, double z, double L, double invDy, double invDz, int ny,
+                                                   int nz, int departed, std::int64_t& top, std::int64_t& bottom) {
+  const bool above = z > L, below = z < 0.0;
+  top += above;
+  bottom += below;
+  return (above || below) ? departed : cellOf(y, z, invDy, invDz, ny, nz);
 }
 
 }  // namespace riser

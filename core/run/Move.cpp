@@ -256,10 +256,7 @@ RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
     // The sort's classification (Simulation::sortIntoCells): out through the top or the bottom,
     // else the collision cell; no branch (departures are a few per step).
     finiteAcc += y1 * 0.0 + z1 * 0.0;
-    const bool above = z1 > L, below = z1 < 0.0;
-    top += above;
-    bottom += below;
-    const int c = (above || below) ? k.cells : cellOf(y1, z1, invDy, invDz, ny, nz);
+    const int c = classifyPosition(y1, z1, L, invDy, invDz, ny, nz, k.cells, top, bottom);
     newCell[i] = c == k.cells ? -1 : c;
     ++newCount[c];
   };

@@ -113,12 +113,7 @@ void Simulation::step() {
   lap(times_.move);
   sortIntoCells(true);
   lap(times_.sort);
-  if (active_.collisions) {
-    if (scene_.numerics.collision_scheme == CollisionScheme::Nanbu)
-      collideNanbu();
-    else
-      collideNtc();
-  }
+  if (active_.collisions) collide();
   lap(times_.collide);
   ++step_;
   if (solver_) {
@@ -126,6 +121,24 @@ void Simulation::step() {
     lap(times_.deposit);
     solveGas();
     lap(times_.gas);
+  }
+}
+
+void Simulation::collide() {
+  if (scene_.numerics.collision_scheme == CollisionScheme::Nanbu)
+    collideNanbu();
+  else
+    collideNtc();
+}
+
+void Simulation::runPhase(Phase ph) {
+  switch (ph) {
+    case Phase::Inject: return inject();
+    case Phase::Move: return move();
+    case Phase::Sort: return sortIntoCells(true);
+    case Phase::Collide: return collide();
+    case Phase::Deposit: return deposit();
+    case Phase::Gas: return solveGas();
   }
 }
 

@@ -64,6 +64,12 @@ class Simulation {
   const ActiveTerms& activeTerms() const { return active_; }
 
   void step();  //!< one full time step
+
+  //! The phases of step(), in its order. runPhase runs one of them on the current state, for the
+  //! micro-benchmarks of the kernels (bench/micro_kernels.cpp): a caller that does not run them
+  //! in step()'s order, with step() advancing the step index, gets a state no run would reach.
+  enum class Phase { Inject, Move, Sort, Collide, Deposit, Gas };
+  void runPhase(Phase ph);
   std::int64_t stepIndex() const { return step_; }
   double time() const { return static_cast<double>(step_) * scene_.numerics.dt; }
   const Scene& scene() const { return scene_; }
@@ -113,6 +119,7 @@ class Simulation {
   void sortIntoCells(bool classified = false);
   //! Upper bound of the relative speed of any pair among the N particles from index o.
   double relativeSpeedBound(int o, int N) const;
+  void collide();  //!< the scene's collision scheme
   void collideNanbu();
   void collideNtc();
   void deposit();
