@@ -1,7 +1,5 @@
 #include "analysis/Analyze.hpp"
 
-#include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -72,19 +70,7 @@ AnalysisSettings studySettings(const json& index, const std::string& index_origi
   return a;
 }
 
-int analyzeMain(int argc, char** argv) {
-  CLI::App app{"Analyse a study's realizations and write its report", "riser analyze"};
-  std::string specPath, resultsDir = "results";
-  bool quiet = false;
-  app.add_option("spec", specPath, "study spec (JSON); only its name (and analysis/developed) are read")->required();
-  app.add_option("--results", resultsDir, "results root directory (default: results)");
-  app.add_flag("--quiet", quiet, "no progress output");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+int analyzeCommand(const std::string& specPath, const std::string& resultsDir, bool quiet) {
   std::ostream nullStream(nullptr);
   std::ostream& log = quiet ? nullStream : std::cerr;
   try {

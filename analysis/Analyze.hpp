@@ -18,7 +18,8 @@ namespace riser::analysis {
 AnalysisSettings studySettings(const nlohmann::json& index, const std::string& index_origin,
                                const nlohmann::json& spec, const std::string& spec_origin);
 
-//! argv[0] is "analyze". Messages go to stderr, progress to stderr, the report path to stdout.
-int analyzeMain(int argc, char** argv);
+//! `riser analyze` (its command line: app/analyze.cpp). Messages and progress go to stderr (no
+//! progress when quiet), the headline and the report path to stdout.
+int analyzeCommand(const std::string& specPath, const std::string& resultsDir, bool quiet);
 
 }  // namespace riser::analysis

@@ -5,6 +5,7 @@
 //! per particle-step, a breakdown by phase, peak resident memory per particle, and the speed-up of
 //! each pruned variant measured in the same run. Last line: `particle-steps/s: <number>`.
 #include "app/bench.hpp"
+#include "app/cli.hpp"
 
 #include <CLI/CLI.hpp>
 #include <sys/resource.h>
@@ -77,8 +78,7 @@ int benchMain(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    return cliExit(app, e);
   }
   if (which != "reference") throw SceneError("riser bench: unknown benchmark '" + which + "'; valid: reference");
   // The developing run's scene; its hash names the default checkpoint, so a changed default (or

@@ -2,9 +2,6 @@
 #include <string>
 
 namespace riser::app {
-//! `riser bench ...`; argv[0] is "bench".
-int benchMain(int argc, char** argv);
-
 //! File name of the default developed-flow checkpoint in the per-user cache (userCacheDir):
 //! keyed by the program version, the checkpoint format (kCheckpointFormat: a cached checkpoint of
 //! an older format is never offered to a riser that refuses it) and the hash of the developing

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "analysis/Analyze.hpp"
 #include "adaptive/Driver.hpp"
 #include "app/bench.hpp"
+#include "app/cli.hpp"
 #include "core/run/Runner.hpp"
 #include "core/scene/Scene.hpp"
 #include "core/util/Errors.hpp"
@@ -36,11 +36,7 @@ int usage() {
   return 0;
 }
 
-// CLI11 parse failures are bad input: exit 2 (help and version requests exit 0).
-int cliExit(CLI::App& app, const CLI::ParseError& e) {
-  int code = app.exit(e);
-  return code == 0 ? 0 : 2;
-}
+using riser::app::cliExit;
 
 int cmdRun(int argc, char** argv) {
   CLI::App app{"Run one realization of a scene and write its HDF5 output", "riser run"};
@@ -146,9 +142,9 @@ int main(int argc, char** argv) {
       // Adaptive specs are driven by the design layer, which sits above ensemble and analysis.
       riser::ensemble::AdaptiveCommands adaptive{riser::adaptive::runDesign, riser::adaptive::designStatus,
                                                  riser::adaptive::designPlan};
-      return riser::ensemble::studyMain(argc - 1, argv + 1, adaptive);
+      return riser::app::studyMain(argc - 1, argv + 1, adaptive);
     }
-    if (cmd == "analyze") return riser::analysis::analyzeMain(argc - 1, argv + 1);
+    if (cmd == "analyze") return riser::app::analyzeMain(argc - 1, argv + 1);
     if (cmd == "bench") return riser::app::benchMain(argc - 1, argv + 1);
     if (cmd == "version" || cmd == "--version") return std::puts(riser::programVersion()), 0;
     if (cmd == "help" || cmd == "--help" || cmd == "-h") return usage();

@@ -63,12 +63,11 @@ std::string expectedOf(const json& leaf, bool plural) {
                 : "an array of " + std::to_string(leaf.size()) + " " + elem;
 }
 
-// Within long long's range too, so canonical() can convert it (1e300 or 2^64 - 1 made that cast
-// undefined; fuzz finding).
+// An integral number within long long's range (jsonInteger, the scene parser's own test), so
+// canonical() can convert it.
 bool integral(const json& v) {
-  if (v.is_number_unsigned()) return v.get<std::uint64_t>() <= 0x7fffffffffffffffULL;
-  return v.is_number_integer() || (v.is_number_float() && std::isfinite(v.get<double>()) &&
-                                   std::floor(v.get<double>()) == v.get<double>() && std::fabs(v.get<double>()) < 9.2e18);
+  long long n = 0;
+  return jsonInteger(v, n);
 }
 
 bool matchesLeaf(const json& leaf, const json& v) {
@@ -142,8 +141,11 @@ void checkKeys(const Ctx& c, const std::string& path, const ordered_json& obj, c
 // Canonical form of a value for a leaf: what resolveScene would store (integers as integers,
 // other numbers as doubles), so that 5 and 5.0 are one grid point.
 json canonical(const json& leaf, const json& v) {
-  if (leaf.is_number_integer())
-    return json(v.is_number_float() ? static_cast<long long>(v.get<double>()) : v.get<long long>());
+  if (leaf.is_number_integer()) {
+    long long n = 0;
+    jsonInteger(v, n);  // matchesLeaf has accepted v
+    return json(n);
+  }
   if (leaf.is_number_float()) return json(v.get<double>());
   if (leaf.is_array()) {
     json out = json::array();

@@ -1,7 +1,5 @@
 #include "ensemble/Study.hpp"
 
-#include <CLI/CLI.hpp>
-
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -24,18 +22,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Options {
-  std::string spec;
-  std::string results = "results";
-  std::string id;
-  std::string what;
-  int jobs = 1;
-  int max_parallel = 0;
-  bool mpi = false;
-  bool retry_failed = false;
-  bool quiet = false;
-  bool as_json = false;
-};
+using Options = StudyOptions;
 
 std::string absolute(const std::string& p) { return fs::absolute(p).lexically_normal().string(); }
 
@@ -292,59 +279,18 @@ int adaptiveCommand(const StudySpec& spec, const Options& o, const AdaptiveComma
 
 }  // namespace
 
-int studyMain(int argc, char** argv, const AdaptiveCommands& adaptive) {
-  CLI::App app{"Study specs -> realizations -> execution (local pool, make, MPI). See docs/ENSEMBLE.md.", "riser study"};
-  app.require_subcommand(1);
-  Options o;
-  auto addSpec = [&](CLI::App* c) {
-    c->add_option("spec", o.spec, "study spec (JSON)")->required();
-    c->add_option("--results", o.results, "results root; the study lives in RESULTS/<name>/")->capture_default_str();
-  };
-  auto* plan = app.add_subcommand("plan", "list the realizations: ids, seeds, paths (runs nothing)");
-  addSpec(plan);
-  plan->add_flag("--json", o.as_json, "print the plan as JSON");
-  auto* run = app.add_subcommand("run", "run every missing realization (local pool, or MPI with --mpi)");
-  addSpec(run);
-  run->add_option("--jobs,-j", o.jobs, "parallel realizations (local pool)")->check(CLI::PositiveNumber);
-  run->add_flag("--mpi", o.mpi, "use MPI: rank 0 hands out realizations to the other ranks");
-  run->add_flag("--retry-failed", o.retry_failed, "also rerun realizations that failed before");
-  run->add_flag("--quiet,-q", o.quiet, "no progress line");
-  auto* status = app.add_subcommand("status", "done / running / failed / missing and the time left");
-  addSpec(status);
-  status->add_flag("--json", o.as_json, "print the index as JSON");
-  status->add_option("--jobs,-j", o.jobs, "jobs assumed for the time estimate")->check(CLI::PositiveNumber);
-  auto* makefile = app.add_subcommand("makefile", "write RESULTS/<name>/Makefile.generated and print its path");
-  addSpec(makefile);
-  auto* exec = app.add_subcommand("exec", "run one realization (what make targets and Slurm tasks call)");
-  addSpec(exec);
-  exec->add_option("--id", o.id, "realization id (from `plan`)")->required();
-  exec->add_flag("--retry-failed", o.retry_failed, "run it even if it failed before");
-  exec->add_flag("--quiet,-q", o.quiet, "say nothing when it is already done");
-  auto* slurm = app.add_subcommand("slurm", "write RESULTS/<name>/slurm.sh, a job array over what is not done");
-  addSpec(slurm);
-  slurm->add_option("--max-parallel", o.max_parallel, "array throttle (%N); 0 = none");
-  auto* schema = app.add_subcommand("schema", "print a JSON Schema ('scene')");
-  schema->add_option("what", o.what, "scene")->required();
-
+int studyCommand(const std::string& cmd, const StudyOptions& o, const AdaptiveCommands& adaptive) {
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
-  try {
-    for (auto* c : {plan, run, status, makefile, exec, slurm})
-      if (*c) {
-        StudySpec spec = loadSpec(o.spec);
-        if (spec.design.enabled) return adaptiveCommand(spec, o, adaptive, c->get_name());
-      }
-    if (*plan) return cmdPlan(o);
-    if (*run) return cmdRun(o);
-    if (*status) return cmdStatus(o);
-    if (*makefile) return cmdMakefile(o);
-    if (*exec) return cmdExec(o);
-    if (*slurm) return cmdSlurm(o);
-    if (*schema) return cmdSchema(o);
+    if (cmd == "schema") return cmdSchema(o);
+    StudySpec spec = loadSpec(o.spec);
+    if (spec.design.enabled) return adaptiveCommand(spec, o, adaptive, cmd);
+    if (cmd == "plan") return cmdPlan(o);
+    if (cmd == "run") return cmdRun(o);
+    if (cmd == "status") return cmdStatus(o);
+    if (cmd == "makefile") return cmdMakefile(o);
+    if (cmd == "exec") return cmdExec(o);
+    if (cmd == "slurm") return cmdSlurm(o);
+    throw SceneError("study: unknown command '" + cmd + "'");
   } catch (const SceneError& e) {
     std::fprintf(stderr, "riser study: %s\n", e.what());
     return 2;
@@ -352,7 +298,6 @@ int studyMain(int argc, char** argv, const AdaptiveCommands& adaptive) {
     std::fprintf(stderr, "riser study: %s\n", e.what());
     return 1;
   }
-  return 2;
 }
 
 }  // namespace riser::ensemble

@@ -1,5 +1,6 @@
 #pragma once
-//! `riser study ...`: the command-line entry of the ensemble layer (docs/ENSEMBLE.md).
+//! `riser study ...`: the commands of the ensemble layer (docs/ENSEMBLE.md); app/study.cpp parses
+//! their command line.
 #include <functional>
 #include <string>
 
@@ -16,17 +17,24 @@ struct AdaptiveCommands {
   std::function<int(const StudySpec&, const std::string& results, bool as_json)> plan;
 };
 
-//! argv[0] is "study"; the rest is a sub-command and its options:
-//!   plan SPEC [--results DIR] [--json]
-//!   run SPEC [--jobs N] [--mpi] [--retry-failed] [--results DIR] [--quiet]
-//!   status SPEC [--results DIR] [--json] [--jobs N]
-//!   makefile SPEC [--results DIR]            (writes DIR/<name>/Makefile.generated, prints its path)
-//!   exec SPEC --id ID [--retry-failed] [--results DIR]   (one realization; make and Slurm call this)
-//!   slurm SPEC [--results DIR] [--max-parallel N]        (writes DIR/<name>/slurm.sh, prints its path)
-//!   schema scene                             (prints the JSON Schema of scenes)
+//! The options of `riser study <command>` (the command line itself is app/study.cpp).
+struct StudyOptions {
+  std::string spec;
+  std::string results = "results";
+  std::string id;    // exec
+  std::string what;  // schema
+  int jobs = 1;
+  int max_parallel = 0;
+  bool mpi = false;
+  bool retry_failed = false;
+  bool quiet = false;
+  bool as_json = false;
+};
+
+//! One study command: plan, run, status, makefile, exec, slurm or schema.
 //! Exit status: 0 ok (for run/exec: every realization asked for is done), 1 some realization
 //! failed or a runtime fault, 2 bad input (spec, scene, command line); bad input runs nothing.
 //! Adaptive specs: plan, run and status go to `adaptive`; makefile and slurm write a driver job.
-int studyMain(int argc, char** argv, const AdaptiveCommands& adaptive = {});
+int studyCommand(const std::string& cmd, const StudyOptions& o, const AdaptiveCommands& adaptive = {});
 
 }  // namespace riser::ensemble

@@ -92,7 +92,7 @@ bool Simulation::allFinite() const {
 }
 
 void Simulation::checkFinite() const {
-  static const char* names[8] = {"y", "z", "vx", "vy", "vz", "wx", "wy", "wz"};
+  const auto& names = ParticleStore::names;
   auto arrs = p_.arrays();
   for (std::size_t a = 0; a < arrs.size(); ++a)
     for (std::size_t i = 0; i < arrs[a]->size(); ++i)

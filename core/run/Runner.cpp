@@ -43,44 +43,55 @@ struct SignalGuard {
   }
 };
 
+//! The time series, each under its name in /series/NAME (docs/OUTPUT.md): one line per series
+//! here, read from the simulation at each sample; adding a series is one edit.
+template <class T>
+struct SeriesColumn {
+  const char* name;
+  T (*get)(const Simulation&);
+};
+const SeriesColumn<double> kRealSeries[] = {
+    {"time", [](const Simulation& s) { return s.time(); }},
+    {"temperature_translational", [](const Simulation& s) { return s.temperatureTranslational(); }},
+    {"temperature_rotational", [](const Simulation& s) { return s.temperatureRotational(); }},
+    {"kinetic_energy", [](const Simulation& s) { return s.kineticEnergy(); }},
+    {"simple_residual", [](const Simulation& s) { return s.counters().last_simple_residual; }},
+};
+const SeriesColumn<std::int64_t> kIntSeries[] = {
+    {"step", [](const Simulation& s) { return s.stepIndex(); }},
+    {"particles_in_domain", [](const Simulation& s) { return static_cast<std::int64_t>(s.particles().size()); }},
+    {"injected", [](const Simulation& s) { return s.counters().injected; }},
+    {"left_top", [](const Simulation& s) { return s.counters().left_top; }},
+    {"left_bottom", [](const Simulation& s) { return s.counters().left_bottom; }},
+    {"collisions", [](const Simulation& s) { return s.counters().collisions; }},
+    {"wall_collisions", [](const Simulation& s) { return s.counters().wall_collisions; }},
+    {"subcycled_cells", [](const Simulation& s) { return s.counters().subcycled_cells; }},
+    {"nanbu_violations", [](const Simulation& s) { return s.counters().nanbu_violations; }},
+    {"floored_cells", [](const Simulation& s) { return s.counters().floored_cells; }},
+    {"simple_iterations", [](const Simulation& s) { return s.counters().last_simple_iterations; }},
+    {"unconverged_steps", [](const Simulation& s) { return s.counters().unconverged_steps; }},
+};
+
 //! Time series buffered in memory (small) and written whole; part of a checkpoint.
 struct Series {
-  std::vector<double> time, ttr, trot, ke, residual;
-  std::map<std::string, std::vector<std::int64_t>> ints;
-  static constexpr const char* intNames[] = {"step", "particles_in_domain", "injected", "left_top", "left_bottom",
-                                             "collisions", "wall_collisions", "subcycled_cells", "nanbu_violations",
-                                             "floored_cells", "simple_iterations", "unconverged_steps"};
+  std::vector<std::vector<double>> reals = std::vector<std::vector<double>>(std::size(kRealSeries));
+  std::vector<std::vector<std::int64_t>> ints = std::vector<std::vector<std::int64_t>>(std::size(kIntSeries));
   void sample(const Simulation& s) {
-    const Counters& c = s.counters();
-    time.push_back(s.time());
-    ttr.push_back(s.temperatureTranslational());
-    trot.push_back(s.temperatureRotational());
-    ke.push_back(s.kineticEnergy());
-    residual.push_back(c.last_simple_residual);
-    std::int64_t vals[] = {s.stepIndex(), static_cast<std::int64_t>(s.particles().size()), c.injected, c.left_top,
-                           c.left_bottom, c.collisions, c.wall_collisions, c.subcycled_cells, c.nanbu_violations,
-                           c.floored_cells, c.last_simple_iterations, c.unconverged_steps};
-    for (std::size_t i = 0; i < std::size(intNames); ++i) ints[intNames[i]].push_back(vals[i]);
+    for (std::size_t i = 0; i < std::size(kRealSeries); ++i) reals[i].push_back(kRealSeries[i].get(s));
+    for (std::size_t i = 0; i < std::size(kIntSeries); ++i) ints[i].push_back(kIntSeries[i].get(s));
     // Mass balance is exact at every sample: injected = in domain + left top + left bottom.
+    const Counters& c = s.counters();
     if (c.injected != static_cast<std::int64_t>(s.particles().size()) + c.left_top + c.left_bottom)
       throw SolverError("step " + std::to_string(s.stepIndex()) + ": mass balance broken (injected " +
                         std::to_string(c.injected) + " != in domain + left)");
   }
   void write(h5::File& f) const {
-    f.write("/series/time", time);
-    f.write("/series/temperature_translational", ttr);
-    f.write("/series/temperature_rotational", trot);
-    f.write("/series/kinetic_energy", ke);
-    f.write("/series/simple_residual", residual);
-    for (auto& [k, v] : ints) f.write("/series/" + k, v);
+    for (std::size_t i = 0; i < std::size(kRealSeries); ++i) f.write(std::string("/series/") + kRealSeries[i].name, reals[i]);
+    for (std::size_t i = 0; i < std::size(kIntSeries); ++i) f.write(std::string("/series/") + kIntSeries[i].name, ints[i]);
   }
   void read(const h5::File& f) {
-    time = f.readDoubles("/series/time");
-    ttr = f.readDoubles("/series/temperature_translational");
-    trot = f.readDoubles("/series/temperature_rotational");
-    ke = f.readDoubles("/series/kinetic_energy");
-    residual = f.readDoubles("/series/simple_residual");
-    for (auto* k : intNames) ints[k] = f.readInts(std::string("/series/") + k);
+    for (std::size_t i = 0; i < std::size(kRealSeries); ++i) reals[i] = f.readDoubles(std::string("/series/") + kRealSeries[i].name);
+    for (std::size_t i = 0; i < std::size(kIntSeries); ++i) ints[i] = f.readInts(std::string("/series/") + kIntSeries[i].name);
   }
 };
 

@@ -81,22 +81,6 @@ std::string closestKey(const std::string& key, const std::vector<std::string>& c
 }
 
 
-// An integer value as long long, or false when it is not an integer or beyond long long's range
-// (a float such as 1e300 or an unsigned above 2^63 - 1 would make the cast undefined; fuzz finding).
-static bool asInteger(const json& v, long long& out) {
-  if (v.is_number_unsigned()) {
-    if (v.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<long long>::max())) return false;
-    out = static_cast<long long>(v.get<std::uint64_t>());
-    return true;
-  }
-  if (v.is_number_integer()) return out = v.get<long long>(), true;
-  if (!v.is_number_float()) return false;
-  double x = v.get<double>();
-  if (!std::isfinite(x) || std::floor(x) != x || std::fabs(x) >= 9.2e18) return false;
-  out = static_cast<long long>(x);
-  return true;
-}
-
 // Merge `user` onto `base` (a copy of the defaults), where the defaults define allowed keys.
 static void mergeChecked(json& base, const json& user, const std::string& pointer, const std::string& origin) {
   if (!user.is_object())
@@ -124,7 +108,7 @@ static void mergeChecked(json& base, const json& user, const std::string& pointe
       for (size_t i = 0; i < val.size(); ++i) {
         bool wantInt = slot[i].is_number_integer();
         long long n = 0;
-        bool ok = wantInt ? asInteger(val[i], n) : val[i].is_number();
+        bool ok = wantInt ? jsonInteger(val[i], n) : val[i].is_number();
         if (!ok)
           throw SceneError(origin + ": " + path + "/" + std::to_string(i) + ": expected " +
                            (wantInt ? "an integer" : "a number") + ", got " + shortDump(val[i]));
@@ -135,7 +119,7 @@ static void mergeChecked(json& base, const json& user, const std::string& pointe
       slot = val;
     } else if (slot.is_number_integer()) {
       long long n = 0;
-      if (!asInteger(val, n)) throw SceneError(origin + ": " + path + ": expected an integer, got " + shortDump(val));
+      if (!jsonInteger(val, n)) throw SceneError(origin + ": " + path + ": expected an integer, got " + shortDump(val));
       slot = n;
     } else if (slot.is_number()) {
       if (!val.is_number()) throw SceneError(origin + ": " + path + ": expected a number, got " + shortDump(val));

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -32,12 +34,20 @@ struct Study {
   std::set<std::string> corrupt;  // ids that must be excluded
 };
 
-int runAnalyze(const std::vector<std::string>& args) {
-  std::vector<std::string> a = {"analyze"};
-  a.insert(a.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& s : a) argv.push_back(s.data());
-  return riser::analysis::analyzeMain(static_cast<int>(argv.size()), argv.data());
+// `riser analyze ARGS` through the program (the command line is app/analyze.cpp): its exit
+// status, and what it wrote to stderr in *err.
+int runAnalyze(const std::vector<std::string>& args, std::string* err = nullptr) {
+  const fs::path errFile = fs::temp_directory_path() / ("riser_report_stderr_" + std::to_string(::getpid()));
+  std::string cmd = std::string(RISER_BIN) + " analyze";
+  for (const auto& a : args) cmd += " '" + a + "'";
+  cmd += " >/dev/null 2>'" + errFile.string() + "'";
+  const int rc = std::system(cmd.c_str());
+  if (err) {
+    std::ifstream in(errFile);
+    *err = std::string(std::istreambuf_iterator<char>(in), {});
+  }
+  fs::remove(errFile);
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
 Study makeStudy(const fs::path& root) {
@@ -296,17 +306,14 @@ TEST(Report, BadInputExitsTwo) {
   json idx = readJson(s.dir / "index.json");
   idx["analysis"]["cluster"]["conectivity"] = 4;
   std::ofstream(s.dir / "index.json") << idx.dump();
-  testing::internal::CaptureStderr();
-  EXPECT_EQ(runAnalyze({s.spec.string(), "--results", s.root.string()}), 2);
-  std::string err = testing::internal::GetCapturedStderr();
+  std::string err;
+  EXPECT_EQ(runAnalyze({s.spec.string(), "--results", s.root.string()}, &err), 2);
   EXPECT_NE(err.find("/analysis/cluster/conectivity"), std::string::npos) << err;
   EXPECT_NE(err.find("index.json"), std::string::npos) << err;
   idx["analysis"]["cluster"].erase("conectivity");
   idx["realizations"][0].erase("path");
   std::ofstream(s.dir / "index.json") << idx.dump();
-  testing::internal::CaptureStderr();
-  EXPECT_EQ(runAnalyze({s.spec.string(), "--results", s.root.string()}), 2);
-  err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(runAnalyze({s.spec.string(), "--results", s.root.string()}, &err), 2);
   EXPECT_NE(err.find("/realizations/0/path"), std::string::npos) << err;
   EXPECT_EQ(runAnalyze({"--bogus"}), 2);
 }

@@ -1,11 +1,14 @@
-// Golden fingerprints: short runs of the paper's riser (Nanbu and NTC, CIC weighting, the CVODE
-// integrator, one-way coupling), the box and the single particle through `riser run`, every HDF5
+// Golden fingerprints: short runs of the paper's riser (Nanbu and NTC, CIC weighting, each of the
+// five integrators, one-way coupling), the box and the single particle through `riser run`, every HDF5
 // dataset hashed (FNV-1a over its stored bytes) and compared with tests/core/golden/fingerprints.json.
 // A change that alters any result bit shows up here by dataset name: a refactoring (docs/ARCHITECTURE.md,
 // "one paper step per file") must leave them all unchanged; a change meant to alter results updates
 // the file (RISER_GOLDEN_WRITE=1 ./riser_test_core_test_golden) and says why in its commit.
 // The fingerprints are per platform (compiler, C library, CPU architecture, AVX2 or not): libm and
 // the compiler may round differently elsewhere, where the test skips and prints what to record.
+// A second test resumes the paper case from a checkpoint written half-way and expects the same
+// fingerprints as the uninterrupted run. Without the AVX2 clones (-DRISER_NO_CLONES, the
+// `noclones` preset) the same platform key must give the same fingerprints (docs/DETERMINISM.md).
 #include <gtest/gtest.h>
 
 #include <gnu/libc-version.h>
@@ -37,6 +40,11 @@ const Case kCases[] = {
     {"paper_cvode_one_way", "paper",
      "--set run.t_end=0.05 --set output.field_interval=0.025 --set numerics.integrator=\"cvode\" "
      "--set gas.coupling=\"one_way\""},
+    {"paper_semi_implicit", "paper",
+     "--set run.t_end=0.05 --set output.field_interval=0.025 --set numerics.integrator=\"semi_implicit\""},
+    {"paper_rk2", "paper", "--set run.t_end=0.05 --set output.field_interval=0.025 --set numerics.integrator=\"rk2\""},
+    {"paper_exponential", "paper",
+     "--set run.t_end=0.05 --set output.field_interval=0.025 --set numerics.integrator=\"exponential\""},
     {"box", "box", "--set run.t_end=0.05"},
     {"particle", "particle", ""},
 };
@@ -94,4 +102,28 @@ TEST(Golden, EveryDatasetOfTheReferenceRunsIsUnchanged) {
     for (auto it = now[c.name].begin(); it != now[c.name].end(); ++it)
       EXPECT_TRUE(want[c.name].contains(it.key())) << c.name << ": new dataset " << it.key() << " (not recorded)";
   }
+}
+
+// The paper case stopped half-way with a checkpoint, then resumed through `riser run --resume`:
+// every dataset as in the uninterrupted run's recorded fingerprints.
+TEST(Golden, ResumedFromACheckpointGivesTheUninterruptedFingerprints) {
+  const json store = ens_test::readJson(kStore);
+  const std::string key = platform();
+  if (std::getenv("RISER_GOLDEN_WRITE") || !store.is_object() || !store.contains(key))
+    GTEST_SKIP() << "no fingerprints recorded for platform " << key;
+  riser::test::TempDir dir;
+  const std::string half = dir.file("half.h5"), ckpt = dir.file("half.ckpt"), out = dir.file("resumed.h5");
+  std::string err;
+  ASSERT_EQ(riser::test::runCli("run paper --set run.t_end=0.05 --set output.field_interval=0.02 --seed 20261215 "
+                                "--quiet --out " + half + " --checkpoint " + ckpt, &err),
+            0)
+      << err;
+  ASSERT_EQ(riser::test::runCli("run --resume " + ckpt + " --set run.t_end=0.1 --quiet --out " + out, &err), 0) << err;
+  const json now = fingerprint(out);
+  const json& want = store[key]["paper"];
+  for (auto it = want.begin(); it != want.end(); ++it) {
+    ASSERT_TRUE(now.contains(it.key())) << "dataset " << it.key() << " is missing after the resume";
+    EXPECT_EQ(now[it.key()], it.value()) << "dataset " << it.key() << " differs after the resume";
+  }
+  EXPECT_EQ(now.size(), want.size());
 }

@@ -1,0 +1,52 @@
+//! The command line of `riser study` (docs/ENSEMBLE.md): options parsed here, the commands in
+//! ensemble/Study.cpp.
+#include "app/cli.hpp"
+
+#include <CLI/CLI.hpp>
+
+namespace riser::app {
+
+int studyMain(int argc, char** argv, const ensemble::AdaptiveCommands& adaptive) {
+  CLI::App app{"Study specs -> realizations -> execution (local pool, make, MPI). See docs/ENSEMBLE.md.", "riser study"};
+  app.require_subcommand(1);
+  ensemble::StudyOptions o;
+  auto addSpec = [&](CLI::App* c) {
+    c->add_option("spec", o.spec, "study spec (JSON)")->required();
+    c->add_option("--results", o.results, "results root; the study lives in RESULTS/<name>/")->capture_default_str();
+  };
+  auto* plan = app.add_subcommand("plan", "list the realizations: ids, seeds, paths (runs nothing)");
+  addSpec(plan);
+  plan->add_flag("--json", o.as_json, "print the plan as JSON");
+  auto* run = app.add_subcommand("run", "run every missing realization (local pool, or MPI with --mpi)");
+  addSpec(run);
+  run->add_option("--jobs,-j", o.jobs, "parallel realizations (local pool)")->check(CLI::PositiveNumber);
+  run->add_flag("--mpi", o.mpi, "use MPI: rank 0 hands out realizations to the other ranks");
+  run->add_flag("--retry-failed", o.retry_failed, "also rerun realizations that failed before");
+  run->add_flag("--quiet,-q", o.quiet, "no progress line");
+  auto* status = app.add_subcommand("status", "done / running / failed / missing and the time left");
+  addSpec(status);
+  status->add_flag("--json", o.as_json, "print the index as JSON");
+  status->add_option("--jobs,-j", o.jobs, "jobs assumed for the time estimate")->check(CLI::PositiveNumber);
+  auto* makefile = app.add_subcommand("makefile", "write RESULTS/<name>/Makefile.generated and print its path");
+  addSpec(makefile);
+  auto* exec = app.add_subcommand("exec", "run one realization (what make targets and Slurm tasks call)");
+  addSpec(exec);
+  exec->add_option("--id", o.id, "realization id (from `plan`)")->required();
+  exec->add_flag("--retry-failed", o.retry_failed, "run it even if it failed before");
+  exec->add_flag("--quiet,-q", o.quiet, "say nothing when it is already done");
+  auto* slurm = app.add_subcommand("slurm", "write RESULTS/<name>/slurm.sh, a job array over what is not done");
+  addSpec(slurm);
+  slurm->add_option("--max-parallel", o.max_parallel, "array throttle (%N); 0 = none");
+  auto* schema = app.add_subcommand("schema", "print a JSON Schema ('scene')");
+  schema->add_option("what", o.what, "scene")->required();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cliExit(app, e);
+  }
+  for (auto* c : {plan, run, status, makefile, exec, slurm, schema})
+    if (*c) return ensemble::studyCommand(c->get_name(), o, adaptive);
+  return 2;
+}
+
+}  // namespace riser::app
