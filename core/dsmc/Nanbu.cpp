@@ -69,17 +69,17 @@ void Simulation::collideNanbu() {
   // read from the velocities before this (sub-)step, so the result does not depend on the order
   // in which particles are visited.
   const auto& s = scene_;
-  const int cells = grid_.cells();
+  const int cells = coupling_.grid.cells();
   const double d = s.particles.diameter, m = s.particles.mass(), I = s.particles.inertia();
   const double nOverN = s.numberDensityPerSimulated();  // Eq. 17
   const double base = nOverN * std::numbers::pi * d * d * s.numerics.dt;  // Eq. 2 without |g|
   const ImpactParams pair{s.particles.restitution, s.particles.friction, 0.5 * m, m, I, d};
   const bool spin = active_.spin;
   for (int c = 0; c < cells; ++c) {
-    const int N = cellCount_[c];
+    const int N = cells_.count[c];
     if (N < 2) continue;
     if (N >= (1 << 20)) throw SolverError("step " + std::to_string(step_) + ": cell " + std::to_string(c) + " holds " + std::to_string(N) + " particles (limit 2^20)");
-    const int o = cellStart_[c];
+    const int o = cells_.start[c];
     const double gBound = relativeSpeedBound(o, N);
     int sub = 1;
     if (s.numerics.subcycling) {
@@ -103,11 +103,11 @@ void Simulation::collideNanbu() {
     // Padded to whole vector groups (the batch's remainder is done one at a time); the extra
     // blocks belong to counters no particle uses.
     const std::size_t nPad = (static_cast<std::size_t>(N) + 15) & ~std::size_t{15};
-    drawWords_.resize(4 * nPad);
-    std::uint32_t* const words[4] = {drawWords_.data(), drawWords_.data() + nPad, drawWords_.data() + 2 * nPad,
-                                     drawWords_.data() + 3 * nPad};
-    partner_.resize(N);
-    hit_.resize(N);
+    dsmc_.drawWords.resize(4 * nPad);
+    std::uint32_t* const words[4] = {dsmc_.drawWords.data(), dsmc_.drawWords.data() + nPad, dsmc_.drawWords.data() + 2 * nPad,
+                                     dsmc_.drawWords.data() + 3 * nPad};
+    dsmc_.partner.resize(N);
+    dsmc_.hit.resize(N);
     const double* vx = p_.vx.data() + o;
     const double* vy = p_.vy.data() + o;
     const double* vz = p_.vz.data() + o;
@@ -118,13 +118,13 @@ void Simulation::collideNanbu() {
       // One block per particle, counter b = (k << 20) | i, all of the cell's at once.
       rng_.blocks(Stream::Candidate, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c),
                   static_cast<std::uint32_t>(k) << 20, nPad, words);
-      c_.nanbu_violations += nanbuScreen(N, invN, baseSub, words[0], words[1], vx, vy, vz, partner_.data(), hit_.data());
+      c_.nanbu_violations += nanbuScreen(N, invN, baseSub, words[0], words[1], vx, vy, vz, dsmc_.partner.data(), dsmc_.hit.data());
       // The collisions, in the order of i. Partners are read from the velocities before this
-      // (sub-)step: the new velocities wait in pending_ until the sub-step is done.
-      pending_.clear();
+      // (sub-)step: the new velocities wait in dsmc_.pending until the sub-step is done.
+      dsmc_.pending.clear();
       for (int i = 0; i < N; ++i) {
-        if (!hit_[i]) continue;
-        const int kk = partner_[i];
+        if (!dsmc_.hit[i]) continue;
+        const int kk = dsmc_.partner[i];
         Vec3 vi{vx[i], vy[i], vz[i]}, vk{vx[kk], vy[kk], vz[kk]};
         Vec3 g = vi - vk;
         double gmag = norm(g);
@@ -135,10 +135,10 @@ void Simulation::collideNanbu() {
         physics::Impulse J = physics::impulse(pair, n, vk - vi, spin ? wi + wk : Vec3{});
         Vec3 vnew = vi + (1.0 / m) * J.total();
         Vec3 wnew = spin ? wi + physics::spinChange(pair, n, J) : wi;
-        pending_.push_back({o + i, vnew, wnew});
+        dsmc_.pending.push_back({o + i, vnew, wnew});
         ++c_.collisions;
       }
-      for (const PendingVelocity& u : pending_) {
+      for (const dsmc::PendingVelocity& u : dsmc_.pending) {
         p_.vx[u.index] = u.v.x, p_.vy[u.index] = u.v.y, p_.vz[u.index] = u.v.z;
         if (spin) p_.wx[u.index] = u.w.x, p_.wy[u.index] = u.w.y, p_.wz[u.index] = u.w.z;
       }

@@ -18,15 +18,15 @@ void Simulation::collideNtc() {
   // pairs per cell (stochastically rounded), each accepted with probability |g|/g_max. g_max is
   // an upper bound (twice the largest speed about the cell mean), so the rejection is exact.
   const auto& s = scene_;
-  const int cells = grid_.cells();
+  const int cells = coupling_.grid.cells();
   const double d = s.particles.diameter, m = s.particles.mass(), I = s.particles.inertia();
   const double base = s.numberDensityPerSimulated() * std::numbers::pi * d * d * s.numerics.dt;
   const ImpactParams pair{s.particles.restitution, s.particles.friction, 0.5 * m, m, I, d};
   const bool spin = active_.spin;
   for (int c = 0; c < cells; ++c) {
-    const int N = cellCount_[c];
+    const int N = cells_.count[c];
     if (N < 2) continue;
-    const int o = cellStart_[c];
+    const int o = cells_.start[c];
     const double gmax = relativeSpeedBound(o, N);
     if (gmax == 0.0) continue;
     const double expected = 0.5 * N * (N - 1.0) * base * gmax;

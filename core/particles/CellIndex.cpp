@@ -17,11 +17,11 @@ void Simulation::classifyForSort() {
   // a restored checkpoint, and the error message for a non-finite position).
   const std::size_t n = p_.size();
   const double L = scene_.geometry.height;
-  const double invDy = 1.0 / grid_.dy, invDz = 1.0 / grid_.dz;
-  reserveGrowth(cell_, n);
-  cell_.resize(n);
-  const int cells = grid_.cells();
-  newCount_.assign(cells + 1, 0);
+  const double invDy = 1.0 / coupling_.grid.dy, invDz = 1.0 / coupling_.grid.dz;
+  reserveGrowth(cells_.cell, n);
+  cells_.cell.resize(n);
+  const int cells = coupling_.grid.cells();
+  cells_.newCount.assign(cells + 1, 0);
   std::int64_t top = 0, bottom = 0;
   for (std::size_t i = 0; i < n; ++i) {
     double z = p_.z[i];
@@ -32,33 +32,33 @@ void Simulation::classifyForSort() {
          << (std::isfinite(z) ? "y = " : "z = ") << (std::isfinite(z) ? p_.y[i] : z);
       throw SolverError(os.str());
     }
-    const int c = classifyPosition(p_.y[i], z, L, invDy, invDz, grid_.ny, grid_.nz, cells, top, bottom);
-    cell_[i] = c == cells ? -1 : c;
-    ++newCount_[c];  // slot `cells` collects the departed, as in the move
+    const int c = classifyPosition(p_.y[i], z, L, invDy, invDz, coupling_.grid.ny, coupling_.grid.nz, cells, top, bottom);
+    cells_.cell[i] = c == cells ? -1 : c;
+    ++cells_.newCount[c];  // slot `cells` collects the departed, as in the move
   }
-  classified_ = {true, top, bottom};
+  cells_.classified = {true, top, bottom};
 }
 
 void Simulation::sortIntoCells(bool classified) {
   // Counting sort by collision cell that also drops particles that left through the top or the
   // bottom (counted exactly). Stable, so the order is a function of the previous order only.
   // The cell of each particle and the counts come from the move (classified) or classifyForSort.
-  if (!classified || !classified_.finite) classifyForSort();  // throws naming a non-finite position
+  if (!classified || !cells_.classified.finite) classifyForSort();  // throws naming a non-finite position
   const std::size_t n = p_.size();
-  const int cells = grid_.cells();
-  const std::int64_t top = classified_.top, bottom = classified_.bottom;
-  std::copy(newCount_.begin(), newCount_.begin() + cells, cellCount_.begin());
+  const int cells = coupling_.grid.cells();
+  const std::int64_t top = cells_.classified.top, bottom = cells_.classified.bottom;
+  std::copy(cells_.newCount.begin(), cells_.newCount.begin() + cells, cells_.count.begin());
   c_.left_top += top;
   c_.left_bottom += bottom;
-  cellStart_[0] = 0;
-  for (int c = 0; c < cells; ++c) cellStart_[c + 1] = cellStart_[c] + cellCount_[c];
-  const std::size_t kept = static_cast<std::size_t>(cellStart_[cells]);
+  cells_.start[0] = 0;
+  for (int c = 0; c < cells; ++c) cells_.start[c + 1] = cells_.start[c] + cells_.count[c];
+  const std::size_t kept = static_cast<std::size_t>(cells_.start[cells]);
   scratch_.grow(kept);
   scratch_.resize(kept);
-  sortNext_.assign(cellStart_.begin(), cellStart_.end() - 1);
+  cells_.next.assign(cells_.start.begin(), cells_.start.end() - 1);
   // The destination of each particle replaces its cell index in place (one int array, not two).
-  std::int32_t* next = sortNext_.data();
-  std::int32_t* dest = cell_.data();
+  std::int32_t* next = cells_.next.data();
+  std::int32_t* dest = cells_.cell.data();
   for (std::size_t i = 0; i < n; ++i) dest[i] = dest[i] < 0 ? -1 : next[dest[i]]++;
   auto src = p_.arrays();
   auto dst = scratch_.arrays();

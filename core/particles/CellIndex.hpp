@@ -3,6 +3,7 @@
 //! pair of functions the move kernel (fused into its pass) and the sort's own pass
 //! (Simulation::classifyForSort) both use, so the two cannot diverge.
 #include <cstdint>
+#include <vector>
 
 namespace riser {
 
@@ -18,6 +19,22 @@ inline int cellOf(double y, double z, double invDy, double invDz, int ny, int nz
   fk = fk <= nz - 1 ? fk : nz - 1;
   return static_cast<int>(fk) * ny + static_cast<int>(fj);
 }
+
+//! The collision-cell index of the particle store, the sort's state (Simulation::sortIntoCells,
+//! CellIndex.cpp): after a sort, particles [start[c], start[c+1]) are in cell c. Kept across steps
+//! (the scratch is reused, and the move reads `start` for each particle's force cell).
+struct CellIndex {
+  std::vector<std::int32_t> cell;      // per particle: collision cell after the move, -1 if gone,
+                                       // then (in the sort) its destination index
+  std::vector<std::int32_t> start;     // cells + 1 offsets
+  std::vector<std::int32_t> count;     // per cell
+  std::vector<std::int32_t> next;      // counting-sort scratch
+  std::vector<std::int32_t> newCount;  // per cell (+1: the departed), filled by the move or classifyForSort
+  struct Classified {
+    bool finite = true;  // every position finite (else the sort's own pass names the particle)
+    std::int64_t top = 0, bottom = 0;
+  } classified;
+};
 
 //! The sort's classification of a position: `departed` (the slot after the last cell) for a
 //! particle out through the top (z > L) or the bottom (z < 0), counted in top / bottom; else its

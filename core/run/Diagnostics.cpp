@@ -50,15 +50,15 @@ std::size_t Simulation::particleMemoryBytes() const {
   std::size_t b = 0;
   for (auto* a : p_.arrays()) b += a->capacity() * sizeof(double);
   for (auto* a : scratch_.arrays()) b += a->capacity() * sizeof(double);
-  b += cell_.capacity() * sizeof(std::int32_t);
-  b += pending_.capacity() * sizeof(PendingVelocity) + partner_.capacity() * sizeof(std::int32_t) + hit_.capacity();
-  b += drawWords_.capacity() * sizeof(std::uint32_t);
+  b += cells_.cell.capacity() * sizeof(std::int32_t);
+  b += dsmc_.pending.capacity() * sizeof(dsmc::PendingVelocity) + dsmc_.partner.capacity() * sizeof(std::int32_t) + dsmc_.hit.capacity();
+  b += dsmc_.drawWords.capacity() * sizeof(std::uint32_t);
   return b;
 }
 
 void Simulation::fieldFrame(FieldFrame& f) const {
-  const int cells = grid_.cells();
-  const double cellVol = grid_.dy * grid_.dz, alpha = scene_.alpha(), vp = scene_.particles.volume();
+  const int cells = coupling_.grid.cells();
+  const double cellVol = coupling_.grid.dy * coupling_.grid.dz, alpha = scene_.alpha(), vp = scene_.particles.volume();
   f.solid_fraction.assign(cells, 0.0);
   f.particle_count.assign(cells, 0.0);
   f.particle_velocity_z.assign(cells, 0.0);
@@ -67,16 +67,16 @@ void Simulation::fieldFrame(FieldFrame& f) const {
   if (active_.cic) cicCounts(weighted);
   for (int c = 0; c < cells; ++c) {
     // 1 - eps of Eq. 20, unfloored, with the scene's weighting
-    f.solid_fraction[c] = alpha * (active_.cic ? weighted[c] : static_cast<double>(cellCount_[c])) * vp / cellVol;
-    f.particle_count[c] = cellCount_[c];
+    f.solid_fraction[c] = alpha * (active_.cic ? weighted[c] : static_cast<double>(cells_.count[c])) * vp / cellVol;
+    f.particle_count[c] = cells_.count[c];
     double s = 0, sy = 0;
-    for (int q = cellStart_[c]; q < cellStart_[c] + cellCount_[c]; ++q) s += p_.vz[q], sy += p_.vy[q];
-    f.particle_velocity_z[c] = cellCount_[c] > 0 ? s / cellCount_[c] : 0.0;
-    f.particle_velocity_y[c] = cellCount_[c] > 0 ? sy / cellCount_[c] : 0.0;
+    for (int q = cells_.start[c]; q < cells_.start[c] + cells_.count[c]; ++q) s += p_.vz[q], sy += p_.vy[q];
+    f.particle_velocity_z[c] = cells_.count[c] > 0 ? s / cells_.count[c] : 0.0;
+    f.particle_velocity_y[c] = cells_.count[c] > 0 ? sy / cells_.count[c] : 0.0;
   }
-  f.gas_velocity_y = fields_.uy;
-  f.gas_velocity_z = fields_.uz;
-  f.pressure = solver_ ? gas_.p : std::vector<double>(cells, 0.0);
+  f.gas_velocity_y = coupling_.fields.uy;
+  f.gas_velocity_z = coupling_.fields.uz;
+  f.pressure = coupling_.solver ? coupling_.state.p : std::vector<double>(cells, 0.0);
   if (f.pressure.size() != static_cast<std::size_t>(cells)) f.pressure.assign(cells, 0.0);
 }
 
@@ -85,8 +85,8 @@ bool Simulation::allFinite() const {
   double acc = 0.0;
   for (const auto* a : p_.arrays())
     for (double x : *a) acc += x * 0.0;
-  if (solver_)
-    for (const auto* a : {&gas_.uy, &gas_.uz, &gas_.p})
+  if (coupling_.solver)
+    for (const auto* a : {&coupling_.state.uy, &coupling_.state.uz, &coupling_.state.p})
       for (double x : *a) acc += x * 0.0;
   return acc == 0.0;
 }
@@ -102,7 +102,7 @@ void Simulation::checkFinite() const {
            << (*arrs[a])[i];
         throw SolverError(os.str());
       }
-  if (!solver_) return;
+  if (!coupling_.solver) return;
   auto checkGas = [&](const std::vector<double>& v, const char* what, int stride) {
     for (std::size_t i = 0; i < v.size(); ++i)
       if (!std::isfinite(v[i])) {
@@ -112,9 +112,9 @@ void Simulation::checkFinite() const {
         throw SolverError(os.str());
       }
   };
-  checkGas(gas_.uy, "velocity u_y", grid_.ny + 1);
-  checkGas(gas_.uz, "velocity u_z", grid_.ny);
-  checkGas(gas_.p, "pressure", grid_.ny);
+  checkGas(coupling_.state.uy, "velocity u_y", coupling_.grid.ny + 1);
+  checkGas(coupling_.state.uz, "velocity u_z", coupling_.grid.ny);
+  checkGas(coupling_.state.p, "pressure", coupling_.grid.ny);
 }
 
 }  // namespace riser

@@ -396,19 +396,19 @@ void Simulation::move() {
   const double d = s.particles.diameter;
   MoveContext cx;
   cx.p = &p_;
-  std::fill(forceY_.begin(), forceY_.end(), 0.0);
-  std::fill(forceZ_.begin(), forceZ_.end(), 0.0);
-  std::fill(forceK_.begin(), forceK_.end(), 0.0);
-  cx.forceY = forceY_.data();
-  cx.forceZ = forceZ_.data();
-  cx.forceK = forceK_.data();
-  cx.uy = fields_.uy.data();
-  cx.uz = fields_.uz.data();
-  cx.duzdy = fields_.duzdy.data();
-  cx.curl = fields_.curl.data();
+  std::fill(coupling_.forceY.begin(), coupling_.forceY.end(), 0.0);
+  std::fill(coupling_.forceZ.begin(), coupling_.forceZ.end(), 0.0);
+  std::fill(coupling_.forceK.begin(), coupling_.forceK.end(), 0.0);
+  cx.forceY = coupling_.forceY.data();
+  cx.forceZ = coupling_.forceZ.data();
+  cx.forceK = coupling_.forceK.data();
+  cx.uy = coupling_.fields.uy.data();
+  cx.uz = coupling_.fields.uz.data();
+  cx.duzdy = coupling_.fields.duzdy.data();
+  cx.curl = coupling_.fields.curl.data();
   cx.uniformUy = s.gas.uniform_velocity[0];
   cx.uniformUz = s.gas.uniform_velocity[1];
-  cx.ny = grid_.ny, cx.nz = grid_.nz, cx.dy = grid_.dy, cx.dz = grid_.dz;
+  cx.ny = coupling_.grid.ny, cx.nz = coupling_.grid.nz, cx.dy = coupling_.grid.dy, cx.dz = coupling_.grid.dz;
   cx.W = s.geometry.width, cx.L = s.geometry.height, cx.d = d;
   cx.m = s.particles.mass(), cx.I = s.particles.inertia(), cx.dt = s.numerics.dt;
   cx.gy = s.physics.gravity[0], cx.gz = s.physics.gravity[1];
@@ -425,22 +425,22 @@ void Simulation::move() {
   cx.cvode = cvode_.get();
   cx.invM = 1.0 / cx.m;
   cx.invI = 1.0 / cx.I;
-  cx.rootShear = rootShear_.data();
-  cx.cellStart = cellStart_.data();
-  cx.cells = grid_.cells();
-  cx.sorted = static_cast<std::size_t>(cellStart_[grid_.cells()]);
+  cx.rootShear = coupling_.rootShear.data();
+  cx.cellStart = cells_.start.data();
+  cx.cells = coupling_.grid.cells();
+  cx.sorted = static_cast<std::size_t>(cells_.start[coupling_.grid.cells()]);
   if (cx.sorted > p_.size())
     throw Error("step " + std::to_string(step_) + ": " + std::to_string(p_.size()) + " particles but " +
                 std::to_string(cx.sorted) + " sorted into cells: particles were removed outside the step loop");
   const std::size_t n = p_.size();
-  reserveGrowth(cell_, n);
-  cell_.resize(n);
-  newCount_.assign(grid_.cells() + 1, 0);
-  cx.newCell = cell_.data();
-  cx.newCount = newCount_.data();
+  reserveGrowth(cells_.cell, n);
+  cells_.cell.resize(n);
+  cells_.newCount.assign(coupling_.grid.cells() + 1, 0);
+  cx.newCell = cells_.cell.data();
+  cx.newCount = cells_.newCount.data();
   moveTables[static_cast<int>(s.numerics.integrator)][mask](cx);
   c_.wall_collisions += cx.wallHits;
-  classified_ = {cx.finite, cx.leftTop, cx.leftBottom};
+  cells_.classified = {cx.finite, cx.leftTop, cx.leftBottom};
 }
 
 

@@ -34,30 +34,30 @@ Simulation::Simulation(const Scene& scene, std::uint64_t seed)
     : scene_(scene), seed_(seed), rng_(seed), active_(decideActiveTerms(scene)) {
   if (scene_.stepCount() >= (1LL << 40)) throw SceneError("scene: /run/t_end: too many steps (>= 2^40)");
   const auto& g = scene_.geometry;
-  grid_ = gas::gridOf(g);
-  const int cells = grid_.cells();
-  cellStart_.assign(cells + 1, 0);
-  cellCount_.assign(cells, 0);
-  forceY_.assign(cells, 0.0);
-  forceZ_.assign(cells, 0.0);
-  forceK_.assign(cells, 0.0);
-  fpK_.assign(cells, 0.0);
-  epsRaw_.assign(cells, 1.0);
-  epsFloored_.assign(cells, 1.0);
-  fpY_.assign(cells, 0.0);
-  fpZ_.assign(cells, 0.0);
-  fields_.uy.assign(cells, 0.0);
-  fields_.uz.assign(cells, 0.0);
-  fields_.duzdy.assign(cells, 0.0);
-  fields_.curl.assign(cells, 0.0);
-  rootShear_.assign(cells, 0.0);
+  coupling_.grid = gas::gridOf(g);
+  const int cells = coupling_.grid.cells();
+  cells_.start.assign(cells + 1, 0);
+  cells_.count.assign(cells, 0);
+  coupling_.forceY.assign(cells, 0.0);
+  coupling_.forceZ.assign(cells, 0.0);
+  coupling_.forceK.assign(cells, 0.0);
+  coupling_.fpK.assign(cells, 0.0);
+  coupling_.epsRaw.assign(cells, 1.0);
+  coupling_.epsFloored.assign(cells, 1.0);
+  coupling_.fpY.assign(cells, 0.0);
+  coupling_.fpZ.assign(cells, 0.0);
+  coupling_.fields.uy.assign(cells, 0.0);
+  coupling_.fields.uz.assign(cells, 0.0);
+  coupling_.fields.duzdy.assign(cells, 0.0);
+  coupling_.fields.curl.assign(cells, 0.0);
+  coupling_.rootShear.assign(cells, 0.0);
   if (scene_.gas.model == GasModel::Uniform) {
-    std::fill(fields_.uy.begin(), fields_.uy.end(), scene_.gas.uniform_velocity[0]);
-    std::fill(fields_.uz.begin(), fields_.uz.end(), scene_.gas.uniform_velocity[1]);
+    std::fill(coupling_.fields.uy.begin(), coupling_.fields.uy.end(), scene_.gas.uniform_velocity[0]);
+    std::fill(coupling_.fields.uz.begin(), coupling_.fields.uz.end(), scene_.gas.uniform_velocity[1]);
   }
   if (scene_.gas.model == GasModel::Simple) {
-    solver_ = std::make_unique<gas::SimpleSolver>(grid_, gas::settingsOf(scene_.gas));
-    solver_->initialise(gas_);
+    coupling_.solver = std::make_unique<gas::SimpleSolver>(coupling_.grid, gas::settingsOf(scene_.gas));
+    coupling_.solver->initialise(coupling_.state);
     refreshCellFields();
   }
   initialiseParticles();
@@ -116,7 +116,7 @@ void Simulation::step() {
   if (active_.collisions) collide();
   lap(times_.collide);
   ++step_;
-  if (solver_) {
+  if (coupling_.solver) {
     if (active_.gasSolve) deposit();  // one-way coupling: the gas never sees the particles
     lap(times_.deposit);
     solveGas();
@@ -165,10 +165,10 @@ void Simulation::restoreState(const State& s) {
   step_ = s.step;
   c_ = s.counters;
   p_ = s.particles;
-  if (solver_) {
-    gas_ = s.gas;
-    solver_->restoreFactorState(s.gasFactor);
-    gasSolvedOnce_ = step_ > 0;
+  if (coupling_.solver) {
+    coupling_.state = s.gas;
+    coupling_.solver->restoreFactorState(s.gasFactor);
+    coupling_.solvedOnce = step_ > 0;
     refreshCellFields();
   }
   sortIntoCells();  // particles are stored sorted; this rebuilds the cell index without reordering

@@ -7,7 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "core/dsmc/Scratch.hpp"
+#include "core/gas/Coupling.hpp"
 #include "core/gas/Simple.hpp"
+#include "core/particles/CellIndex.hpp"
 #include "core/physics/Vec3.hpp"
 #include "core/physics/CvodeIntegrator.hpp"
 #include "core/particles/ParticleStore.hpp"
@@ -83,8 +86,8 @@ class Simulation {
   const Counters& counters() const { return c_; }
   const PhaseTimes& phaseTimes() const { return times_; }
   void resetPhaseTimes() { times_ = {}; }
-  const gas::GasState& gasState() const { return gas_; }
-  gas::GasState& mutableGasState() { return gas_; }
+  const gas::GasState& gasState() const { return coupling_.state; }
+  gas::GasState& mutableGasState() { return coupling_.state; }
 
   double temperatureTranslational() const;  //!< [J] (m/3) <|v - <v>|^2>
   double temperatureRotational() const;     //!< [J] (I/3) <|w - <w>|^2>
@@ -106,8 +109,8 @@ class Simulation {
     gas::GasState gas;
     std::vector<double> gasFactor;  //!< SimpleSolver::factorState()
   };
-  std::vector<double> gasFactorState() const { return solver_ ? solver_->factorState() : std::vector<double>{}; }
-  State saveState() const { return {step_, c_, p_, gas_, gasFactorState()}; }
+  std::vector<double> gasFactorState() const { return coupling_.solver ? coupling_.solver->factorState() : std::vector<double>{}; }
+  State saveState() const { return {step_, c_, p_, coupling_.state, gasFactorState()}; }
   void restoreState(const State& s);
 
  private:
@@ -136,36 +139,10 @@ class Simulation {
   Counters c_;
   PhaseTimes times_;
   ParticleStore p_, scratch_;
-  std::vector<std::int32_t> cell_;        // per particle: collision cell after the move, -1 if gone,
-                                          // then (in the sort) its destination index
-  std::vector<std::int32_t> cellStart_, cellCount_;
-  std::vector<std::int32_t> sortNext_;  // counting-sort scratch, kept across steps
-  std::vector<std::int32_t> newCount_;  // per cell (+1: the departed), filled by the move or classifyForSort
-  struct Classified {
-    bool finite = true;
-    std::int64_t top = 0, bottom = 0;
-  } classified_;
-  std::vector<double> rootShear_;  // per cell: signedRootShear(du_z/dy), for Saffman
-  std::vector<double> forceY_, forceZ_, forceK_;   // per cell: sum of fluid forces on its particles [N]
-  // gas
-  gas::GasGrid grid_;
-  std::unique_ptr<gas::SimpleSolver> solver_;
-  gas::GasState gas_;
-  gas::CellFields fields_;
-  std::vector<double> epsRaw_, epsFloored_, fpY_, fpZ_, fpK_;
-  std::vector<double> cicCount_;  // cloud-in-cell weighted counts (gas.weighting = "cic")
-  bool gasSolvedOnce_ = false;
-  std::int64_t flooredThisStep_ = 0;
-  std::unique_ptr<physics::CvodeIntegrator> cvode_;
-  // DSMC scratch (one cell at a time)
-  struct PendingVelocity {
-    int index;
-    Vec3 v, w;
-  };
-  std::vector<PendingVelocity> pending_;  // a (sub-)step's post-collision velocities, applied after it
-  std::vector<std::int32_t> partner_;     // each particle's candidate partner
-  std::vector<std::uint8_t> hit_;         // whether it collides with it
-  std::vector<std::uint32_t> drawWords_;  // a cell's Philox blocks, word-major (CounterRng::blocks)
+  CellIndex cells_;              // the sort (core/particles/CellIndex.hpp)
+  gas::CouplingState coupling_;  // the gas and the exchange with it (core/gas/Coupling.hpp)
+  dsmc::Scratch dsmc_;           // the collision passes' scratch (core/dsmc/Scratch.hpp)
+  std::unique_ptr<physics::CvodeIntegrator> cvode_;  // the cvode integrator's state (Move.cpp)
 };
 
 }  // namespace riser
