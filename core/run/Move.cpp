@@ -19,6 +19,7 @@
 #include "core/physics/Integrators.hpp"
 #include "core/physics/Lift.hpp"
 #include "core/physics/Torque.hpp"
+#include "core/physics/WallContact.hpp"
 #include "core/util/Errors.hpp"
 #include "core/particles/CellIndex.hpp"
 
@@ -70,30 +71,6 @@ struct MoveContext {
   std::int64_t leftTop = 0, leftBottom = 0, wallHits = 0;
   bool finite = true;  // every new position finite (else the sort's own pass names the particle)
 };
-
-inline double crossingTime(double y0, double v, double a, double yb, double tmax) {
-  double c = y0 - yb;
-  double best = -1.0;
-  auto consider = [&](double t) {
-    if (t > 0.0 && t <= tmax && (best < 0.0 || t < best)) best = t;
-  };
-  if (a == 0.0) {
-    if (v != 0.0) consider(-c / v);
-    return best;
-  }
-  double disc = v * v - 2.0 * a * c;
-  if (disc < 0.0) return -1.0;
-  double sq = std::sqrt(disc);
-  // Numerically stable roots of (a/2) t^2 + v t + c = 0.
-  double q = -0.5 * (v + std::copysign(sq, v));
-  if (q != 0.0) {
-    consider(q / (0.5 * a));
-    consider(c / q);
-  } else {
-    consider(std::sqrt(-2.0 * c / a));
-  }
-  return best;
-}
 
 // The fluid force and torque on one particle (Eq. 5-10), with the gas state of its cell frozen.
 template <unsigned M>

@@ -1,0 +1,240 @@
+//! What a run writes (docs/OUTPUT.md): the time series, the field frames and their XDMF index,
+//! the particles, the root attributes, and the checkpoint (the whole state, by name, with a format
+//! version). Each series, field and checkpoint counter is one line of a table here.
+#include "core/io/Output.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/run/Runner.hpp"
+#include "core/util/Errors.hpp"
+#include "core/util/JsonText.hpp"
+
+namespace riser {
+
+namespace {
+
+//! The time series, each under its name in /series/NAME (docs/OUTPUT.md): one line per series
+//! here, read from the simulation at each sample; adding a series is one edit.
+template <class T>
+struct SeriesColumn {
+  const char* name;
+  T (*get)(const Simulation&);
+};
+const SeriesColumn<double> kRealSeries[] = {
+    {"time", [](const Simulation& s) { return s.time(); }},
+    {"temperature_translational", [](const Simulation& s) { return s.temperatureTranslational(); }},
+    {"temperature_rotational", [](const Simulation& s) { return s.temperatureRotational(); }},
+    {"kinetic_energy", [](const Simulation& s) { return s.kineticEnergy(); }},
+    {"simple_residual", [](const Simulation& s) { return s.counters().last_simple_residual; }},
+};
+const SeriesColumn<std::int64_t> kIntSeries[] = {
+    {"step", [](const Simulation& s) { return s.stepIndex(); }},
+    {"particles_in_domain", [](const Simulation& s) { return static_cast<std::int64_t>(s.particles().size()); }},
+    {"injected", [](const Simulation& s) { return s.counters().injected; }},
+    {"left_top", [](const Simulation& s) { return s.counters().left_top; }},
+    {"left_bottom", [](const Simulation& s) { return s.counters().left_bottom; }},
+    {"collisions", [](const Simulation& s) { return s.counters().collisions; }},
+    {"wall_collisions", [](const Simulation& s) { return s.counters().wall_collisions; }},
+    {"subcycled_cells", [](const Simulation& s) { return s.counters().subcycled_cells; }},
+    {"nanbu_violations", [](const Simulation& s) { return s.counters().nanbu_violations; }},
+    {"floored_cells", [](const Simulation& s) { return s.counters().floored_cells; }},
+    {"simple_iterations", [](const Simulation& s) { return s.counters().last_simple_iterations; }},
+    {"unconverged_steps", [](const Simulation& s) { return s.counters().unconverged_steps; }},
+};
+
+// The checkpoint's counters, each under its own name in /state/counters/NAME: adding a counter to
+// Counters is one line here, and a checkpoint that lacks one is refused naming it.
+struct CounterField {
+  const char* name;
+  std::int64_t Counters::*i = nullptr;
+  double Counters::*d = nullptr;
+};
+const CounterField kCounterFields[] = {
+    {"injected", &Counters::injected},
+    {"left_top", &Counters::left_top},
+    {"left_bottom", &Counters::left_bottom},
+    {"collisions", &Counters::collisions},
+    {"wall_collisions", &Counters::wall_collisions},
+    {"subcycled_cells", &Counters::subcycled_cells},
+    {"nanbu_violations", &Counters::nanbu_violations},
+    {"floored_cells", &Counters::floored_cells},
+    {"unconverged_steps", &Counters::unconverged_steps},
+    {"last_simple_iterations", &Counters::last_simple_iterations},
+    {"last_simple_residual", nullptr, &Counters::last_simple_residual},
+    {"worst_simple_residual", nullptr, &Counters::worst_simple_residual},
+};
+
+std::string jsonArray(const std::vector<std::string>& v) {
+  nlohmann::json j = v;
+  return j.dump();
+}
+
+//! The field frames, each under its name in /fields/NAME ([frame][z][y]), one line per field.
+struct FieldColumn {
+  const char* name;
+  std::vector<double> FieldFrame::*data;
+};
+const FieldColumn kFields[] = {
+    {"solid_fraction", &FieldFrame::solid_fraction},
+    {"gas_velocity_y", &FieldFrame::gas_velocity_y},
+    {"gas_velocity_z", &FieldFrame::gas_velocity_z},
+    {"pressure", &FieldFrame::pressure},
+    {"particle_velocity_z", &FieldFrame::particle_velocity_z},
+    {"particle_count", &FieldFrame::particle_count},
+    {"particle_velocity_y", &FieldFrame::particle_velocity_y},
+};
+
+}  // namespace
+
+void FieldWriter::create(h5::File& f, const Scene& s) {
+  const auto& g = s.geometry;
+  for (const auto& k : kFields) f.createFrames(std::string("/fields/") + k.name, g.nz, g.ny);
+  f.writeAttribute("/fields", "width", g.width);
+  f.writeAttribute("/fields", "height", g.height);
+  f.writeAttribute("/fields", "ny", static_cast<std::int64_t>(g.ny));
+  f.writeAttribute("/fields", "nz", static_cast<std::int64_t>(g.nz));
+}
+
+void FieldWriter::append(h5::File& f, const Simulation& sim) {
+  FieldFrame fr;
+  sim.fieldFrame(fr);
+  for (const auto& k : kFields) f.appendFrame(std::string("/fields/") + k.name, fr.*k.data);
+  times.push_back(sim.time());
+}
+
+Series::Series()
+    : reals(std::size(kRealSeries)), ints(std::size(kIntSeries)) {}
+
+void Series::sample(const Simulation& s) {
+  for (std::size_t i = 0; i < std::size(kRealSeries); ++i) reals[i].push_back(kRealSeries[i].get(s));
+  for (std::size_t i = 0; i < std::size(kIntSeries); ++i) ints[i].push_back(kIntSeries[i].get(s));
+  // Mass balance is exact at every sample: injected = in domain + left top + left bottom.
+  const Counters& c = s.counters();
+  if (c.injected != static_cast<std::int64_t>(s.particles().size()) + c.left_top + c.left_bottom)
+    throw SolverError("step " + std::to_string(s.stepIndex()) + ": mass balance broken (injected " +
+                      std::to_string(c.injected) + " != in domain + left)");
+}
+
+void Series::write(h5::File& f) const {
+  for (std::size_t i = 0; i < std::size(kRealSeries); ++i) f.write(std::string("/series/") + kRealSeries[i].name, reals[i]);
+  for (std::size_t i = 0; i < std::size(kIntSeries); ++i) f.write(std::string("/series/") + kIntSeries[i].name, ints[i]);
+}
+
+void Series::read(const h5::File& f) {
+  for (std::size_t i = 0; i < std::size(kRealSeries); ++i) reals[i] = f.readDoubles(std::string("/series/") + kRealSeries[i].name);
+  for (std::size_t i = 0; i < std::size(kIntSeries); ++i) ints[i] = f.readInts(std::string("/series/") + kIntSeries[i].name);
+}
+
+void writeXdmf(const std::string& h5path, const Scene& s, const std::vector<double>& times) {
+  const auto& g = s.geometry;
+  std::string file = std::filesystem::path(h5path).filename().string();
+  std::ofstream x(h5path.substr(0, h5path.size() - 3) + ".xmf");
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
+    << "<Grid Name=\"riser\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t t = 0; t < times.size(); ++t) {
+    x << "<Grid Name=\"t" << t << "\" GridType=\"Uniform\">\n<Time Value=\"" << times[t] << "\"/>\n"
+      << "<Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"" << g.nz + 1 << " " << g.ny + 1 << "\"/>\n"
+      << "<Geometry GeometryType=\"ORIGIN_DXDY\">\n<DataItem Dimensions=\"2\" Format=\"XML\">0 0</DataItem>\n"
+      << "<DataItem Dimensions=\"2\" Format=\"XML\">" << g.dz() << " " << g.dy() << "</DataItem>\n</Geometry>\n";
+    for (const auto& k : kFields) {
+      const char* n = k.name;
+      x << "<Attribute Name=\"" << n << "\" Center=\"Cell\">\n"
+        << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" << g.nz << " " << g.ny << "\">\n"
+        << "<DataItem Dimensions=\"3 3\" Format=\"XML\">" << t << " 0 0 1 1 1 1 " << g.nz << " " << g.ny << "</DataItem>\n"
+        << "<DataItem Dimensions=\"" << times.size() << " " << g.nz << " " << g.ny << "\" Format=\"HDF\">" << file
+        << ":/fields/" << n << "</DataItem>\n</DataItem>\n</Attribute>\n";
+    }
+    x << "</Grid>\n";
+  }
+  x << "</Grid>\n</Domain>\n</Xdmf>\n";
+}
+
+void writeParticles(h5::File& f, const std::string& group, const ParticleStore& p) {
+  auto arrs = p.arrays();
+  for (std::size_t a = 0; a < arrs.size(); ++a) f.write(group + "/" + ParticleStore::names[a], *arrs[a]);
+}
+void readParticles(const h5::File& f, const std::string& group, ParticleStore& p) {
+  auto arrs = p.arrays();
+  for (std::size_t a = 0; a < arrs.size(); ++a) *arrs[a] = f.readDoubles(group + "/" + ParticleStore::names[a]);
+}
+
+void writeRootAttributes(h5::File& f, const Scene& s, std::uint64_t seed, const ActiveTerms& active) {
+  f.writeAttribute("/", "scene", s.resolved.dump());
+  f.writeAttribute("/", "scene_hash", sceneHash(s.resolved));
+  f.writeAttribute("/", "seed", static_cast<std::int64_t>(seed));
+  f.writeAttribute("/", "version", std::string(programVersion()));
+  f.writeAttribute("/", "skipped", jsonArray(active.skipped()));
+  f.writeAttribute("/", "status", std::string("running"));
+}
+
+// Checkpoint: the whole state (step index is the RNG state: all draws are counter-based),
+// series so far and field frames so far.
+void writeCheckpoint(const std::string& path, const Simulation& sim, const Series& series, h5::File* part,
+                     const FieldWriter& fields) {
+  std::string tmp = path + ".tmp";
+  {
+    h5::File f = h5::File::create(tmp);
+    writeRootAttributes(f, sim.scene(), sim.seed(), sim.activeTerms());
+    f.writeAttribute("/", "kind", std::string("riser-checkpoint"));
+    f.writeAttribute("/", "step", static_cast<std::int64_t>(sim.stepIndex()));
+    f.writeAttribute("/", "checkpoint_format", static_cast<std::int64_t>(kCheckpointFormat));
+    const Counters& c = sim.counters();
+    for (const auto& k : kCounterFields) {
+      const std::string name = std::string("/state/counters/") + k.name;
+      if (k.i) f.write(name, std::vector<std::int64_t>{c.*k.i});
+      else f.write(name, std::vector<double>{c.*k.d});
+    }
+    writeParticles(f, "/state/particles", sim.particles());
+    const auto& g = sim.gasState();
+    f.write("/state/gas/uy", g.uy);
+    f.write("/state/gas/uz", g.uz);
+    f.write("/state/gas/p", g.p);
+    f.write("/state/gas/eps", g.eps);
+    f.write("/state/gas/factor", sim.gasFactorState());
+    series.write(f);
+    if (part && part->exists("/fields")) {
+      part->flush();
+      f.copyFrom(*part, "/fields");
+      f.write("/state/field_times", fields.times);
+    }
+    f.flush();  // throws IoError (e.g. disk full) before a truncated checkpoint could be renamed
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+
+Simulation::State readCheckpointState(const h5::File& ck, const std::string& checkpoint) {
+  Simulation::State st;
+  st.step = ck.readIntAttribute("/", "step");
+  const std::int64_t format = ck.hasAttribute("/", "checkpoint_format") ? ck.readIntAttribute("/", "checkpoint_format") : 1;
+  if (format != kCheckpointFormat)
+    throw SceneError(checkpoint + ": checkpoint format " + std::to_string(format) +
+                     (format == 1 ? " (positional counters, written by an earlier riser)" : "") + "; this riser (" +
+                     programVersion() + ") reads format " + std::to_string(kCheckpointFormat) +
+                     ": rerun from the scene, or resume with the riser that wrote it");
+  Counters& c = st.counters;
+  for (const auto& k : kCounterFields) {
+    const std::string name = std::string("/state/counters/") + k.name;
+    if (!ck.exists(name)) throw SceneError(checkpoint + ": no counter '" + k.name + "' (" + name + ")");
+    if (k.i) {
+      auto v = ck.readInts(name);
+      if (v.size() != 1) throw SceneError(checkpoint + ": " + name + ": expected one value, got " + std::to_string(v.size()));
+      c.*k.i = v[0];
+    } else {
+      auto v = ck.readDoubles(name);
+      if (v.size() != 1) throw SceneError(checkpoint + ": " + name + ": expected one value, got " + std::to_string(v.size()));
+      c.*k.d = v[0];
+    }
+  }
+  readParticles(ck, "/state/particles", st.particles);
+  st.gas.uy = ck.readDoubles("/state/gas/uy");
+  st.gas.uz = ck.readDoubles("/state/gas/uz");
+  st.gas.p = ck.readDoubles("/state/gas/p");
+  st.gas.eps = ck.readDoubles("/state/gas/eps");
+  st.gasFactor = ck.readDoubles("/state/gas/factor");
+  return st;
+}
+
+}  // namespace riser
