@@ -190,7 +190,6 @@ std::string designHash(const StudySpec& spec) {
   raw.erase("$schema");
   if (raw.contains("design") && raw["design"].contains("adaptive"))
     for (const char* k : {"interval_width", "budget_core_hours", "max_batches"}) raw["design"]["adaptive"].erase(k);
-  json scene = raw.value("scene", json(nullptr));
   raw["scene"] = spec.scene_user;  // a scene file's content, not its name
   return hex16(fnv1a64("riser.design:" + raw.dump()));
 }

@@ -26,6 +26,18 @@ using Options = StudyOptions;
 
 std::string absolute(const std::string& p) { return fs::absolute(p).lexically_normal().string(); }
 
+// Written to PATH.tmp and renamed: a generated Makefile or job script is whole or absent.
+void writeTextAtomic(const std::string& path, const std::string& text) {
+  std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << text;
+    if (!out) throw IoError(tmp + ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+
 
 int cmdPlan(const Options& o) {
   Plan plan = loadPlan(o.spec);
@@ -147,14 +159,7 @@ int cmdMakefile(const Options& o) {
   prepareDir(plan, dir);
   auto states = scanAll(plan, dir);
   std::string path = dir.root + "/Makefile.generated";
-  std::string text = makefileText(plan, dir, ctx, states);
-  std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    if (!out) throw IoError(tmp + ": cannot write");
-  }
-  fs::rename(tmp, path);
+  writeTextAtomic(path, makefileText(plan, dir, ctx, states));
   writeIndex(plan, dir, states);
   std::printf("%s\n", path.c_str());
   return 0;
@@ -167,11 +172,7 @@ int cmdSlurm(const Options& o) {
   prepareDir(plan, dir);
   auto states = scanAll(plan, dir);
   std::string path = dir.root + "/slurm.sh";
-  {
-    std::ofstream out(path, std::ios::trunc);
-    out << slurmText(plan, dir, ctx, states, o.max_parallel);
-    if (!out) throw IoError(path + ": cannot write");
-  }
+  writeTextAtomic(path, slurmText(plan, dir, ctx, states, o.max_parallel));
   fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
   std::printf("%s\n", path.c_str());
   return 0;
@@ -235,16 +236,6 @@ std::string adaptiveSlurm(const StudySpec& spec, const GenerateContext& ctx) {
          "resubmit to continue after a time limit.\n#SBATCH --job-name=riser-" + spec.name +
          "\n#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=4\nexec " + shellWord(ctx.exe) + " study run " +
          shellWord(ctx.spec_path) + " --results " + shellWord(ctx.results) + " --jobs \"${SLURM_CPUS_PER_TASK:-1}\"\n";
-}
-
-void writeTextAtomic(const std::string& path, const std::string& text) {
-  std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    if (!out) throw IoError(tmp + ": cannot write");
-  }
-  fs::rename(tmp, path);
 }
 
 int adaptiveCommand(const StudySpec& spec, const Options& o, const AdaptiveCommands& a, const std::string& cmd) {
