@@ -51,8 +51,9 @@ double vIndex(const std::vector<double>& y, const std::vector<double>& z, const 
 }
 
 std::vector<Cluster> findClusters(const std::vector<double>& frame, const FieldGrid& g, int row_begin, int row_end,
-                                  double threshold, const ClusterSettings& s) {
+                                  double threshold, const ClusterSettings& s, std::vector<int>* labels) {
   const int ny = g.ny;
+  if (labels) labels->assign(frame.size(), -1);
   row_begin = std::max(0, row_begin);
   row_end = std::min(g.nz, row_end);
   std::vector<int> label(frame.size(), -1);
@@ -86,6 +87,8 @@ std::vector<Cluster> findClusters(const std::vector<double>& frame, const FieldG
         }
       }
       if (static_cast<int>(members.size()) < s.min_cells) continue;
+      if (labels)
+        for (int cell : members) (*labels)[cell] = static_cast<int>(out.size());
       Cluster c;
       c.cells = static_cast<int>(members.size());
       c.area = c.cells * cellArea;

@@ -40,8 +40,10 @@ struct Cluster {
 
 //! Labels clusters in rows [row_begin, row_end) of one frame. Cells with c > threshold belong to a
 //! cluster; neighbours are the 4 edge neighbours, plus the 4 corner neighbours for connectivity 8.
+//! labels (optional): per cell of the frame, the index of its cluster in the result, else -1.
 std::vector<Cluster> findClusters(const std::vector<double>& frame, const FieldGrid& grid, int row_begin,
-                                  int row_end, double threshold, const ClusterSettings& settings);
+                                  int row_end, double threshold, const ClusterSettings& settings,
+                                  std::vector<int>* labels = nullptr);
 
 //! The V-index alone, from cell lists (used by findClusters; exposed for tests).
 double vIndex(const std::vector<double>& y, const std::vector<double>& z, const std::vector<double>& w,

@@ -120,7 +120,8 @@ json RealizationMetrics::toJson() const {
             {"v_shaped", c.v_shaped},
             {"other", c.other},
             {"size_hist", c.size_hist},
-            {"position_hist", c.position_hist}}}};
+            {"position_hist", c.position_hist}}},
+          {"dynamics", analysis::toJson(dynamics)}};
 }
 
 RealizationMetrics RealizationMetrics::fromJson(const json& j) {
@@ -200,6 +201,7 @@ RealizationMetrics RealizationMetrics::fromJson(const json& j) {
   s.position_hist = c.at("position_hist").get<std::vector<long long>>();
   if (s.size_hist.size() != kSizeBins || s.position_hist.size() != kPositionBins)
     throw std::runtime_error("histogram size mismatch");
+  m.dynamics = dynamicsFromJson(j.at("dynamics"));
   return m;
 }
 
@@ -292,11 +294,13 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
                               "the sampling floor of the order parameter)");
   std::vector<std::vector<double>> frames, counts;
   std::vector<double> frameTimes;
+  std::vector<std::size_t> frameIndex;  // of each developed snapshot in the file
   for (std::size_t t = 0; t < times.size(); ++t) {
     if (times[t] + 1e-12 < settings.developed.t_discard) continue;
     frames.push_back(f.readFrame("/fields/solid_fraction", t));
     counts.push_back(f.readFrame("/fields/particle_count", t));
     frameTimes.push_back(times[t]);
+    frameIndex.push_back(t);
   }
   if (frames.empty())
     throw RealizationRejected(path + ": no snapshot with t >= t_discard = " +
@@ -409,8 +413,16 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
   long long nV = 0;
   double solidsTotal = 0, solidsInClusters = 0;
   const double cellArea = g.dy() * g.dz();
-  for (const auto& fr : frames) {
-    auto cl = findClusters(fr, g, rb, re, cs.threshold, settings.cluster);
+  // The velocity frames, where the file has them, for the velocities in and behind clusters.
+  auto hasField = [&](const char* name) { return f.exists(name) && f.shape(name) == dims; };
+  const bool gasField = hasField("/fields/gas_velocity_z"), partField = hasField("/fields/particle_velocity_z");
+  ClusterDynamicsBuilder dyn(g, rb, re);
+  std::vector<int> labels;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const auto& fr = frames[t];
+    auto cl = findClusters(fr, g, rb, re, cs.threshold, settings.cluster, &labels);
+    dyn.add(frameTimes[t], cl, labels, gasField ? f.readFrame("/fields/gas_velocity_z", frameIndex[t]) : std::vector<double>{},
+            partField ? f.readFrame("/fields/particle_velocity_z", frameIndex[t]) : std::vector<double>{}, counts[t]);
     for (int iz = rb; iz < re; ++iz)
       for (int iy = 0; iy < ny; ++iy) solidsTotal += fr[iz * ny + iy] * cellArea;
     for (const auto& c : cl) {
@@ -448,6 +460,7 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
   }
   cs.mean_v_index = nV > 0 ? sumV / nV : 0.0;
   cs.solids_in_clusters = solidsTotal > 0 ? solidsInClusters / solidsTotal : 0.0;
+  m.dynamics = dyn.finish();
   return m;
 }
 

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/Clusters.hpp"
+#include "analysis/ClusterDynamics.hpp"
 #include "analysis/Settings.hpp"
 #include "analysis/Stats.hpp"
 #include "core/util/Errors.hpp"
@@ -97,6 +98,7 @@ struct RealizationMetrics {
   DevelopedNumbers developed;
   MassBalance mass;
   ClusterSummary clusters;
+  ClusterDynamics dynamics;  // tracking between snapshots, velocities in and behind clusters
 
   nlohmann::json toJson() const;
   static RealizationMetrics fromJson(const nlohmann::json& j);

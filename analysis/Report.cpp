@@ -953,6 +953,33 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
        "All other per-point metrics (absolute RMS, cluster areas, solids in clusters, wall strands, V-index, bootstrap "
        "intervals) are in report.json.");
 
+  // Cluster dynamics and the velocities in and behind clusters (ClusterDynamics.hpp).
+  heading("Cluster dynamics and velocities (developed realizations, mean over seeds)");
+  {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& p : r.points) {
+      if (p.members.empty()) continue;
+      auto m = [&](const char* n) { return num(find(p, n).mean); };
+      auto mc = [&](const char* n) { return num(find(p, n).mean) + " " + ci(find(p, n).t_ci); };
+      rows.push_back({valuesLabel(p.values), m("cluster_births_per_pair"), m("cluster_vanishings_per_pair"),
+                      m("cluster_mergers_per_pair"), m("cluster_splits_per_pair"), m("cluster_continuations_per_pair"),
+                      m("cluster_growth_per_frame"), mc("wall_cluster_vz"), m("wall_cluster_descending_share"),
+                      m("gas_uz_cluster") + " / " + m("gas_uz_wake") + " / " + m("gas_uz_dilute"),
+                      m("particle_vz_cluster") + " / " + m("particle_vz_wake") + " / " + m("particle_vz_dilute")});
+    }
+    table({"point", "births / pair", "vanishings / pair", "mergers / pair", "splits / pair", "continued / pair",
+           "area ratio / frame", "wall-cluster v_z [m/s] (t-CI)", "share descending",
+           "gas u_z: cluster / wake / dilute [m/s]", "particle v_z: cluster / wake / dilute [m/s]"},
+          rows);
+  }
+  para("Clusters of consecutive snapshots are linked when they share a cell: no predecessor is a birth, two or more a "
+       "merger; no successor a vanishing, two or more a split. A one-to-one link is a continuation; the wall-cluster "
+       "velocity is the solids-weighted centroid velocity of continuing clusters that touch a wall (negative: sliding "
+       "down). Wake: cells within two rows above a cluster cell of the same column that are not in a cluster. Gas u_z "
+       "is a cell mean, particle v_z weighted by the simulated particles per cell. Per pair counts depend on the "
+       "snapshot interval (output.field_interval): a cluster that moves more than its length between snapshots "
+       "counts as a vanishing and a birth.");
+
   if (!design.is_null()) {
     md << "## Adaptive design\n\n";
     html << "<h2>Adaptive design</h2>\n";

@@ -12,7 +12,7 @@
 namespace riser::analysis {
 
 //! Bumped whenever a per-realization metric changes meaning, so stale caches are recomputed.
-inline constexpr int kMetricsVersion = 4;
+inline constexpr int kMetricsVersion = 5;  // 5: cluster dynamics and velocities
 
 struct DevelopedRegion {
   double t_discard = 0.0;                                  // [s] snapshots with t >= t_discard

@@ -25,7 +25,11 @@ const std::vector<std::string>& pointMetricNames() {
       "rms_excess_relative", "dispersion_index", "rms_excess", "rms_abs", "rms_rel", "rms_profile_relative",
       "rms_fluctuation_excess_relative", "particles_per_cell", "particles_in_domain", "mean_c", "holdup_channel", "clusters_per_snapshot",
       "cluster_mean_area", "solids_in_clusters", "cluster_wall_share", "cluster_central_share",
-      "wall_strands_per_snapshot", "v_shaped_per_snapshot", "cluster_mean_v_index"};
+      "wall_strands_per_snapshot", "v_shaped_per_snapshot", "cluster_mean_v_index",
+      // cluster dynamics (per pair of consecutive snapshots) and velocities (ClusterDynamics.hpp)
+      "cluster_births_per_pair", "cluster_vanishings_per_pair", "cluster_mergers_per_pair", "cluster_splits_per_pair",
+      "cluster_continuations_per_pair", "cluster_growth_per_frame", "wall_cluster_vz", "wall_cluster_descending_share",
+      "gas_uz_cluster", "gas_uz_wake", "gas_uz_dilute", "particle_vz_cluster", "particle_vz_wake", "particle_vz_dilute"};
   return names;
 }
 
@@ -51,6 +55,22 @@ double metricValue(const RealizationMetrics& m, const std::string& n) {
   if (n == "wall_strands_per_snapshot") return c.wall_strands / snaps;
   if (n == "v_shaped_per_snapshot") return c.v_shaped / snaps;
   if (n == "cluster_mean_v_index") return c.mean_v_index;
+  const auto& d = m.dynamics;
+  const double pairs = d.pairs > 0 ? static_cast<double>(d.pairs) : 1.0;
+  if (n == "cluster_births_per_pair") return d.born / pairs;
+  if (n == "cluster_vanishings_per_pair") return d.vanished / pairs;
+  if (n == "cluster_mergers_per_pair") return d.merged / pairs;
+  if (n == "cluster_splits_per_pair") return d.split / pairs;
+  if (n == "cluster_continuations_per_pair") return d.continued / pairs;
+  if (n == "cluster_growth_per_frame") return std::exp(d.growth_log_mean);
+  if (n == "wall_cluster_vz") return d.wall_vz;
+  if (n == "wall_cluster_descending_share") return d.wall_descending_share;
+  if (n == "gas_uz_cluster") return d.gas_uz_cluster;
+  if (n == "gas_uz_wake") return d.gas_uz_wake;
+  if (n == "gas_uz_dilute") return d.gas_uz_dilute;
+  if (n == "particle_vz_cluster") return d.part_vz_cluster;
+  if (n == "particle_vz_wake") return d.part_vz_wake;
+  if (n == "particle_vz_dilute") return d.part_vz_dilute;
   throw std::invalid_argument("unknown metric " + n);
 }
 
@@ -384,9 +404,10 @@ StudyResult analyzeStudy(const std::string& studyDir, const json& index, const A
       std::vector<double> x;
       for (std::size_t i : p.members) x.push_back(metricValue(r.included[i].metrics, name));
       Summary sm = summarize(x, settings.confidence, settings.bootstrap_resamples, rng);
-      // Every per-point metric is non-negative: an interval never reaches below 0.
-      if (sm.t_ci) sm.t_ci->lo = std::max(sm.t_ci->lo, 0.0);
-      if (sm.boot_ci) sm.boot_ci->lo = std::max(sm.boot_ci->lo, 0.0);
+      // Every per-point metric but the velocities is non-negative: its interval never reaches below 0.
+      const bool velocity = name.find("_uz_") != std::string::npos || name.find("_vz") != std::string::npos;
+      if (sm.t_ci && !velocity) sm.t_ci->lo = std::max(sm.t_ci->lo, 0.0);
+      if (sm.boot_ci && !velocity) sm.boot_ci->lo = std::max(sm.boot_ci->lo, 0.0);
       p.metrics.push_back({name, sm});
     }
     std::size_t nu = 0;
