@@ -34,16 +34,19 @@ struct Timing {
   double meanParticles = 0;
 };
 
+// The figure's clock is the stepping thread's CPU time with one thread (robust on a loaded
+// machine), wall time with several (the workers' time is not the caller's).
 Timing timeSteps(Simulation& sim, int steps) {
   sim.resetPhaseTimes();
   Timing t;
   auto t0 = std::chrono::steady_clock::now();
-  double c0 = threadCpuSeconds();
+  double (*const clock)() = sim.threads() > 1 ? &wallSeconds : &threadCpuSeconds;
+  double c0 = clock();
   for (int k = 0; k < steps; ++k) {
     t.particleSteps += static_cast<double>(sim.particles().size());
     sim.step();
   }
-  t.seconds = threadCpuSeconds() - c0;
+  t.seconds = clock() - c0;
   t.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   t.phases = sim.phaseTimes();
   t.meanParticles = t.particleSteps / steps;
@@ -61,6 +64,7 @@ int benchMain(int argc, char** argv) {
   CLI::App app{"Reference throughput benchmark; see docs/PERFORMANCE.md", "riser bench"};
   std::string which = "reference", checkpoint;
   int steps = 1000;
+  int threads = 1;
   double develop = 6.0;
   bool variants = true;
   double baseline = 0;
@@ -75,6 +79,7 @@ int benchMain(int argc, char** argv) {
   app.add_option("--baseline", baseline, "particle-steps/s of the baseline build, for the ratio");
   std::vector<std::string> sets;
   app.add_option("--set", sets, "override a key of the checkpoint's scene for the timed run (repeatable)");
+  app.add_option("--threads", threads, "threads of the step (figures then in wall time)")->check(CLI::Range(1, 1024));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -125,15 +130,20 @@ int benchMain(int argc, char** argv) {
   std::vector<std::string> refSets = {"run.t_end=1000", "output.field_interval=0"};
   refSets.insert(refSets.end(), sets.begin(), sets.end());
   auto sim = simulationFromCheckpoint(checkpoint, refSets);
-  std::printf("reference: paper riser U = 5 m/s, W = 80 mm, t = %.3f s, %zu particles, %d steps, one core\n",
-              sim->time(), sim->particles().size(), steps);
+  sim->setThreads(threads);
+  std::printf("reference: paper riser U = 5 m/s, W = 80 mm, t = %.3f s, %zu particles, %d steps, %d thread%s\n",
+              sim->time(), sim->particles().size(), steps, threads, threads == 1 ? " (one core)" : "s");
   Timing t = timeSteps(*sim, steps);
   const double ps = t.particleSteps / t.seconds;
   const double ns = 1e9 * t.seconds / t.particleSteps;
   auto share = [&](double x) { return 100.0 * x / t.seconds; };
   const PhaseTimes& p = t.phases;
-  std::printf("particles (mean): %.0f; CPU %.2f s, wall %.2f s (load: the wall figure includes other processes)\n",
-              t.meanParticles, t.seconds, t.wall);
+  if (threads == 1)
+    std::printf("particles (mean): %.0f; CPU %.2f s, wall %.2f s (load: the wall figure includes other processes)\n",
+                t.meanParticles, t.seconds, t.wall);
+  else
+    std::printf("particles (mean): %.0f; wall %.2f s on %d threads (every figure below in wall time: an idle machine "
+                "is needed)\n", t.meanParticles, t.seconds, threads);
   std::printf("ns per particle-step: %.2f\n", ns);
   std::printf("breakdown [ns/particle-step, %% of step]: inject %.2f (%.1f %%), move %.2f (%.1f %%), sort %.2f (%.1f %%), "
               "collide %.2f (%.1f %%), deposit %.2f (%.1f %%), gas solve %.2f (%.1f %%), output 0 (0 %%: none requested)\n",
@@ -162,6 +172,7 @@ int benchMain(int argc, char** argv) {
       sets.push_back("run.t_end=1000");
       sets.push_back("output.field_interval=0");
       auto vsim = simulationFromCheckpoint(checkpoint, sets);
+      vsim->setThreads(threads);
       Timing vt = timeSteps(*vsim, std::max(100, steps / 4));
       double vps = vt.particleSteps / vt.seconds;
       std::printf("variant %-52s %.3g particle-steps/s, speed-up %.2fx, gas %.2f ms/step, %lld SIMPLE iterations (skips: ",

@@ -23,7 +23,7 @@ int usage() {
       "riser: DSMC gas-solid riser simulator and study framework\n\n"
       "usage: riser <command> [options]   (riser <command> --help for details)\n\n"
       "commands:\n"
-      "  run SCENE --seed N --out FILE.h5 [--set key.path=value]...   run one realization\n"
+      "  run SCENE --seed N --out FILE.h5 [--set key.path=value]... [--threads T]   run one realization\n"
       "  run --resume CKPT --out FILE.h5 [--set run.t_end=...]          continue from a checkpoint\n"
       "  validate SCENE [--set ...]     check a scene and print it resolved\n"
       "  scene [NAME]                   list the built-in scenes, or print one\n"
@@ -44,6 +44,7 @@ int cmdRun(int argc, char** argv) {
   std::uint64_t seed = 1;
   std::vector<std::string> sets;
   bool quiet = false;
+  int threads = 1;
   app.add_option("scene", scene, "scene JSON file or built-in name (paper, box, particle)");
   app.add_option("--seed", seed, "random seed (a realization is a pure function of scene and seed)");
   app.add_option("--out", out, "output file, must end in .h5 (written as .part, renamed when complete)")->required();
@@ -51,12 +52,15 @@ int cmdRun(int argc, char** argv) {
   app.add_option("--checkpoint", checkpoint, "checkpoint file (default OUT.h5.ckpt); given: also written at the end");
   app.add_option("--resume", resume, "continue from this checkpoint instead of starting from SCENE");
   app.add_flag("--quiet", quiet, "no progress line, no summary");
+  app.add_option("--threads", threads, "threads of the step (default 1); results are bitwise the same for any count")
+      ->check(CLI::Range(1, 1024));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return cliExit(app, e);
   }
   riser::RunOptions opt;
+  opt.threads = threads;
   opt.out = out;
   opt.checkpoint = checkpoint;
   opt.checkpointAtEnd = !checkpoint.empty();

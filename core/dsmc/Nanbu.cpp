@@ -75,74 +75,94 @@ void Simulation::collideNanbu() {
   const double base = nOverN * std::numbers::pi * d * d * s.numerics.dt;  // Eq. 2 without |g|
   const ImpactParams pair{s.particles.restitution, s.particles.friction, 0.5 * m, m, I, d};
   const bool spin = active_.spin;
-  for (int c = 0; c < cells; ++c) {
-    const int N = cells_.count[c];
-    if (N < 2) continue;
-    if (N >= (1 << 20)) throw SolverError("step " + std::to_string(step_) + ": cell " + std::to_string(c) + " holds " + std::to_string(N) + " particles (limit 2^20)");
-    const int o = cells_.start[c];
-    const double gBound = relativeSpeedBound(o, N);
-    int sub = 1;
-    if (s.numerics.subcycling) {
-      double worst = N * base * gBound;  // N P_ij bound; must be <= 1
-      if (worst > 1.0) {
-        // Compared in double before the conversion: a huge bound must fail, not overflow an int.
-        const double need = std::ceil(worst);
-        if (!(need <= s.numerics.max_subcycles)) {
-          std::ostringstream os;
-          os << "step " << step_ << ": collision cell " << c << " needs " << need
-             << " sub-cycles to keep P_ij <= 1/N (numerics.max_subcycles = " << s.numerics.max_subcycles
-             << "); reduce numerics.dt";
-          throw SolverError(os.str());
+  // Cells are independent (draws keyed by step and cell, partners within the cell), so ranges of
+  // cells run as tasks, each with its thread's scratch and its own exact counts, summed after.
+  struct Tally {
+    std::int64_t collisions = 0, violations = 0, subcycled = 0;
+  };
+  auto collideCells = [&](int cBegin, int cEnd, dsmc::Scratch& scratch, Tally& tally) {
+    for (int c = cBegin; c < cEnd; ++c) {
+      const int N = cells_.count[c];
+      if (N < 2) continue;
+      if (N >= (1 << 20)) throw SolverError("step " + std::to_string(step_) + ": cell " + std::to_string(c) + " holds " + std::to_string(N) + " particles (limit 2^20)");
+      const int o = cells_.start[c];
+      const double gBound = relativeSpeedBound(o, N);
+      int sub = 1;
+      if (s.numerics.subcycling) {
+        double worst = N * base * gBound;  // N P_ij bound; must be <= 1
+        if (worst > 1.0) {
+          // Compared in double before the conversion: a huge bound must fail, not overflow an int.
+          const double need = std::ceil(worst);
+          if (!(need <= s.numerics.max_subcycles)) {
+            std::ostringstream os;
+            os << "step " << step_ << ": collision cell " << c << " needs " << need
+               << " sub-cycles to keep P_ij <= 1/N (numerics.max_subcycles = " << s.numerics.max_subcycles
+               << "); reduce numerics.dt";
+            throw SolverError(os.str());
+          }
+          sub = static_cast<int>(need);
+          ++tally.subcycled;
         }
-        sub = static_cast<int>(need);
-        ++c_.subcycled_cells;
+      }
+      const double baseSub = base / sub;
+      const double invN = 1.0 / N;
+      // Padded to whole vector groups (the batch's remainder is done one at a time); the extra
+      // blocks belong to counters no particle uses.
+      const std::size_t nPad = (static_cast<std::size_t>(N) + 15) & ~std::size_t{15};
+      scratch.drawWords.resize(4 * nPad);
+      std::uint32_t* const words[4] = {scratch.drawWords.data(), scratch.drawWords.data() + nPad, scratch.drawWords.data() + 2 * nPad,
+                                       scratch.drawWords.data() + 3 * nPad};
+      scratch.partner.resize(N);
+      scratch.hit.resize(N);
+      const double* vx = p_.vx.data() + o;
+      const double* vy = p_.vy.data() + o;
+      const double* vz = p_.vz.data() + o;
+      const double* wx = p_.wx.data() + o;
+      const double* wy = p_.wy.data() + o;
+      const double* wz = p_.wz.data() + o;
+      for (int k = 0; k < sub; ++k) {
+        // One block per particle, counter b = (k << 20) | i, all of the cell's at once.
+        rng_.blocks(Stream::Candidate, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c),
+                    static_cast<std::uint32_t>(k) << 20, nPad, words);
+        tally.violations += nanbuScreen(N, invN, baseSub, words[0], words[1], vx, vy, vz, scratch.partner.data(), scratch.hit.data());
+        // The collisions, in the order of i. Partners are read from the velocities before this
+        // (sub-)step: the new velocities wait in scratch.pending until the sub-step is done.
+        scratch.pending.clear();
+        for (int i = 0; i < N; ++i) {
+          if (!scratch.hit[i]) continue;
+          const int kk = scratch.partner[i];
+          Vec3 vi{vx[i], vy[i], vz[i]}, vk{vx[kk], vy[kk], vz[kk]};
+          Vec3 g = vi - vk;
+          double gmag = norm(g);
+          // Geometry from the other two words of the same block (32-bit resolution is ample for
+          // the impact point; one Philox evaluation per particle per step).
+          Vec3 n = contactNormal(g, gmag, words[2][i] * 0x1.0p-32, words[3][i] * 0x1.0p-32);
+          Vec3 wi{wx[i], wy[i], wz[i]}, wk{wx[kk], wy[kk], wz[kk]};
+          physics::Impulse J = physics::impulse(pair, n, vk - vi, spin ? wi + wk : Vec3{});
+          Vec3 vnew = vi + (1.0 / m) * J.total();
+          Vec3 wnew = spin ? wi + physics::spinChange(pair, n, J) : wi;
+          scratch.pending.push_back({o + i, vnew, wnew});
+          ++tally.collisions;
+        }
+        for (const dsmc::PendingVelocity& u : scratch.pending) {
+          p_.vx[u.index] = u.v.x, p_.vy[u.index] = u.v.y, p_.vz[u.index] = u.v.z;
+          if (spin) p_.wx[u.index] = u.w.x, p_.wy[u.index] = u.w.y, p_.wz[u.index] = u.w.z;
+        }
       }
     }
-    const double baseSub = base / sub;
-    const double invN = 1.0 / N;
-    // Padded to whole vector groups (the batch's remainder is done one at a time); the extra
-    // blocks belong to counters no particle uses.
-    const std::size_t nPad = (static_cast<std::size_t>(N) + 15) & ~std::size_t{15};
-    dsmc_.drawWords.resize(4 * nPad);
-    std::uint32_t* const words[4] = {dsmc_.drawWords.data(), dsmc_.drawWords.data() + nPad, dsmc_.drawWords.data() + 2 * nPad,
-                                     dsmc_.drawWords.data() + 3 * nPad};
-    dsmc_.partner.resize(N);
-    dsmc_.hit.resize(N);
-    const double* vx = p_.vx.data() + o;
-    const double* vy = p_.vy.data() + o;
-    const double* vz = p_.vz.data() + o;
-    const double* wx = p_.wx.data() + o;
-    const double* wy = p_.wy.data() + o;
-    const double* wz = p_.wz.data() + o;
-    for (int k = 0; k < sub; ++k) {
-      // One block per particle, counter b = (k << 20) | i, all of the cell's at once.
-      rng_.blocks(Stream::Candidate, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c),
-                  static_cast<std::uint32_t>(k) << 20, nPad, words);
-      c_.nanbu_violations += nanbuScreen(N, invN, baseSub, words[0], words[1], vx, vy, vz, dsmc_.partner.data(), dsmc_.hit.data());
-      // The collisions, in the order of i. Partners are read from the velocities before this
-      // (sub-)step: the new velocities wait in dsmc_.pending until the sub-step is done.
-      dsmc_.pending.clear();
-      for (int i = 0; i < N; ++i) {
-        if (!dsmc_.hit[i]) continue;
-        const int kk = dsmc_.partner[i];
-        Vec3 vi{vx[i], vy[i], vz[i]}, vk{vx[kk], vy[kk], vz[kk]};
-        Vec3 g = vi - vk;
-        double gmag = norm(g);
-        // Geometry from the other two words of the same block (32-bit resolution is ample for
-        // the impact point; one Philox evaluation per particle per step).
-        Vec3 n = contactNormal(g, gmag, words[2][i] * 0x1.0p-32, words[3][i] * 0x1.0p-32);
-        Vec3 wi{wx[i], wy[i], wz[i]}, wk{wx[kk], wy[kk], wz[kk]};
-        physics::Impulse J = physics::impulse(pair, n, vk - vi, spin ? wi + wk : Vec3{});
-        Vec3 vnew = vi + (1.0 / m) * J.total();
-        Vec3 wnew = spin ? wi + physics::spinChange(pair, n, J) : wi;
-        dsmc_.pending.push_back({o + i, vnew, wnew});
-        ++c_.collisions;
-      }
-      for (const dsmc::PendingVelocity& u : dsmc_.pending) {
-        p_.vx[u.index] = u.v.x, p_.vy[u.index] = u.v.y, p_.vz[u.index] = u.v.z;
-        if (spin) p_.wx[u.index] = u.w.x, p_.wy[u.index] = u.w.y, p_.wz[u.index] = u.w.z;
-      }
-    }
+  };
+  const int tasks = pool_ ? pool_->size() : 1;
+  std::vector<Tally> tally(tasks);
+  if (tasks == 1) {
+    collideCells(0, cells, dsmc_, tally[0]);
+  } else {
+    const std::vector<int> range = balancedCellRanges(cells_.start, cells, tasks);
+    pool_->run(tasks, [&](int t, int thread) { collideCells(range[t], range[t + 1], taskScratch_[thread], tally[t]); });
+  }
+  for (const Tally& t : tally) {
+    c_.collisions += t.collisions;
+    c_.nanbu_violations += t.violations;
+    c_.subcycled_cells += t.subcycled;
   }
 }
 

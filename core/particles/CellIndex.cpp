@@ -11,6 +11,17 @@
 
 namespace riser {
 
+std::vector<int> balancedCellRanges(const std::vector<std::int32_t>& start, int cells, int tasks) {
+  std::vector<int> b(tasks + 1, cells);
+  b[0] = 0;
+  const auto total = static_cast<long long>(start[cells]);
+  for (int t = 1; t < tasks; ++t) {
+    const auto share = static_cast<std::int32_t>(total * t / tasks);
+    b[t] = static_cast<int>(std::lower_bound(start.begin() + b[t - 1], start.begin() + cells, share) - start.begin());
+  }
+  return b;
+}
+
 void Simulation::classifyForSort() {
   // The collision cell of each particle, -1 for those that left through the top or the bottom
   // (the move does the same for the new positions, fused; this pass serves the initial state,
@@ -57,16 +68,47 @@ void Simulation::sortIntoCells(bool classified) {
   scratch_.resize(kept);
   cells_.next.assign(cells_.start.begin(), cells_.start.end() - 1);
   // The destination of each particle replaces its cell index in place (one int array, not two).
-  std::int32_t* next = cells_.next.data();
   std::int32_t* dest = cells_.cell.data();
-  for (std::size_t i = 0; i < n; ++i) dest[i] = dest[i] < 0 ? -1 : next[dest[i]]++;
   auto src = p_.arrays();
   auto dst = scratch_.arrays();
-  for (std::size_t a = 0; a < src.size(); ++a) {
-    const double* s = src[a]->data();
-    double* d = dst[a]->data();
-    for (std::size_t i = 0; i < n; ++i)
-      if (dest[i] >= 0) d[dest[i]] = s[i];
+  auto scatter = [&](std::size_t i0, std::size_t i1) {
+    for (std::size_t a = 0; a < src.size(); ++a) {
+      const double* s = src[a]->data();
+      double* d = dst[a]->data();
+      for (std::size_t i = i0; i < i1; ++i)
+        if (dest[i] >= 0) d[dest[i]] = s[i];
+    }
+  };
+  const int tasks = pool_ && n >= 4096 ? pool_->size() : 1;
+  if (tasks == 1) {
+    std::int32_t* next = cells_.next.data();
+    for (std::size_t i = 0; i < n; ++i) dest[i] = dest[i] < 0 ? -1 : next[dest[i]]++;
+    scatter(0, n);
+  } else {
+    // Threaded, the same stable order: particle ranges count their cells; a range's first slot in
+    // cell c is the cell's start plus the counts of the ranges before it in c; then each range
+    // hands out its slots in its own order, and moves its particles.
+    auto bound = [&](int t) { return n * static_cast<std::size_t>(t) / static_cast<std::size_t>(tasks); };
+    taskCounts_.resize(tasks);
+    pool_->run(tasks, [&](int t, int) {
+      auto& count = taskCounts_[t];
+      count.assign(cells, 0);
+      for (std::size_t i = bound(t); i < bound(t + 1); ++i)
+        if (dest[i] >= 0) ++count[dest[i]];
+    });
+    for (int c = 0; c < cells; ++c) {
+      std::int32_t slot = cells_.start[c];
+      for (int t = 0; t < tasks; ++t) {
+        const std::int32_t k = taskCounts_[t][c];
+        taskCounts_[t][c] = slot;
+        slot += k;
+      }
+    }
+    pool_->run(tasks, [&](int t, int) {
+      std::int32_t* next = taskCounts_[t].data();
+      for (std::size_t i = bound(t); i < bound(t + 1); ++i) dest[i] = dest[i] < 0 ? -1 : next[dest[i]]++;
+      scatter(bound(t), bound(t + 1));
+    });
   }
   std::swap(p_, scratch_);
 }

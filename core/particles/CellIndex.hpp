@@ -36,6 +36,11 @@ struct CellIndex {
   } classified;
 };
 
+//! Boundaries b[0] = 0 <= b[1] <= ... <= b[tasks] = cells of `tasks` contiguous cell ranges with
+//! about equal numbers of sorted particles (start: the CellIndex offsets), for the threaded
+//! phases: which task does a cell never changes a result, only the load balance.
+std::vector<int> balancedCellRanges(const std::vector<std::int32_t>& start, int cells, int tasks);
+
 //! The sort's classification of a position: `departed` (the slot after the last cell) for a
 //! particle out through the top (z > L) or the bottom (z < 0), counted in top / bottom; else its
 //! collision cell. No branch: departures are a few per step.

@@ -21,6 +21,7 @@
 #include "core/physics/Torque.hpp"
 #include "core/physics/WallContact.hpp"
 #include "core/util/Errors.hpp"
+#include "core/util/ThreadPool.hpp"
 #include "core/particles/CellIndex.hpp"
 
 namespace riser {
@@ -70,6 +71,10 @@ struct MoveContext {
   std::int32_t* newCount;
   std::int64_t leftTop = 0, leftBottom = 0, wallHits = 0;
   bool finite = true;  // every new position finite (else the sort's own pass names the particle)
+  // The part of the work of this call (the threaded step runs the cells in ranges, one range per
+  // task, then the injected tail alone): sorted cells [cellBegin, cellEnd), and the tail or not.
+  int cellBegin = 0, cellEnd = 0;
+  bool tail = true;
 };
 
 // The fluid force and torque on one particle (Eq. 5-10), with the gas state of its cell frozen.
@@ -160,7 +165,7 @@ RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
   const std::size_t n = p.size();
   const double dt = k.dt, m = k.m, ylo = 0.5 * k.d, yhi = k.W - 0.5 * k.d, L = k.L;
   const double invDy = 1.0 / k.dy, invDz = 1.0 / k.dz;
-  const int ny = k.ny, nz = k.nz, cells = k.cells;
+  const int ny = k.ny, nz = k.nz;
   double* __restrict py = p.y.data();
   double* __restrict pz = p.z.data();
   double* __restrict pvx = p.vx.data();
@@ -292,7 +297,7 @@ RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
     double fy[B], fz[B], fk[B];
   };
   Block blk;
-  for (int c = 0; c < cells; ++c) {
+  for (int c = k.cellBegin; c < k.cellEnd; ++c) {
     double fy = 0.0, fz = 0.0, fk = 0.0;
     const auto e = static_cast<std::size_t>(k.cellStart[c + 1]);
     if constexpr (kBlocked) {
@@ -339,7 +344,7 @@ RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
   }
   // Injected this step: after the sorted ones, as before.
   double unused[3];
-  for (std::size_t i = k.sorted; i < n; ++i) {
+  for (std::size_t i = k.tail ? k.sorted : n; i < n; ++i) {
     if constexpr ((M & kFluid) && !(M & kCic)) {
       const int c = cellOf(py[i], pz[i], invDy, invDz, ny, nz);
       one(i, c, forceY[c], forceZ[c], forceK[c]);
@@ -415,7 +420,39 @@ void Simulation::move() {
   cells_.newCount.assign(coupling_.grid.cells() + 1, 0);
   cx.newCell = cells_.cell.data();
   cx.newCount = cells_.newCount.data();
-  moveTables[static_cast<int>(s.numerics.integrator)][mask](cx);
+  cx.cellBegin = 0;
+  cx.cellEnd = coupling_.grid.cells();
+  const MoveFn kernel = moveTables[static_cast<int>(s.numerics.integrator)][mask];
+  // Threaded: the sorted cells in ranges of about equal particle counts, one per task, each cell's
+  // force sums by one task in the serial order; the per-cell counts of the new positions per task
+  // (exact integers, summed after); then the injected tail alone, as in the serial order. Cloud-in-
+  // cell deposits reach neighbour cells and CVODE keeps one integrator's state: those run serially.
+  const int tasks = pool_ && !active_.cic && s.numerics.integrator != Integrator::Cvode ? pool_->size() : 1;
+  if (tasks == 1) {
+    kernel(cx);
+  } else {
+    const int cells = coupling_.grid.cells();
+    std::vector<MoveContext> part(tasks, cx);
+    taskCounts_.resize(tasks);
+    const std::vector<int> range = balancedCellRanges(cells_.start, cells, tasks);
+    for (int t = 0; t < tasks; ++t) {
+      part[t].cellBegin = range[t];
+      part[t].cellEnd = range[t + 1];
+      part[t].tail = false;
+      taskCounts_[t].assign(cells + 1, 0);
+      part[t].newCount = taskCounts_[t].data();
+    }
+    pool_->run(tasks, [&](int t, int) { kernel(part[t]); });
+    cx.cellBegin = cx.cellEnd = cells;  // the tail, on the step's own counts
+    kernel(cx);
+    for (int t = 0; t < tasks; ++t) {
+      for (int c = 0; c <= cells; ++c) cells_.newCount[c] += taskCounts_[t][c];
+      cx.leftTop += part[t].leftTop;
+      cx.leftBottom += part[t].leftBottom;
+      cx.wallHits += part[t].wallHits;
+      cx.finite = cx.finite && part[t].finite;
+    }
+  }
   c_.wall_collisions += cx.wallHits;
   cells_.classified = {cx.finite, cx.leftTop, cx.leftBottom};
 }

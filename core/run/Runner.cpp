@@ -52,6 +52,7 @@ std::int64_t everySteps(double interval, double dt) {
 std::string checkpointPath(const RunOptions& opt) { return opt.checkpoint.empty() ? opt.out + ".ckpt" : opt.checkpoint; }
 
 RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWriter fields, const h5::File* resumeFrom) {
+  sim.setThreads(opt.threads);
   using clock = std::chrono::steady_clock;
   const Scene& sc = sim.scene();
   if (opt.out.size() < 4 || opt.out.substr(opt.out.size() - 3) != ".h5")

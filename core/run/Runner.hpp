@@ -21,6 +21,7 @@ struct RunOptions {
   bool checkpointAtEnd = false;       //!< also write a checkpoint when the run completes
   bool progress = true;               //!< progress line on a terminal
   bool handleSignals = true;          //!< SIGINT/SIGTERM -> checkpoint and stop
+  int threads = 1;                    //!< threads of the step (results do not depend on it)
   std::function<void(Simulation&)> afterStep;    //!< test hook (fault injection), called after each step
   std::function<void(Simulation&)> beforeStart;  //!< test hook, called once before step 0 (or the resumed step)
 };

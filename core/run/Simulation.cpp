@@ -68,9 +68,11 @@ Simulation::Simulation(const Scene& scene, std::uint64_t seed)
 // One step
 
 void Simulation::step() {
-  double t0 = threadCpuSeconds();
+  // The phases' clock: the stepping thread's CPU time, or wall time when threads share the work.
+  double (*const clock)() = pool_ ? &wallSeconds : &threadCpuSeconds;
+  double t0 = clock();
   auto lap = [&](double& acc) {
-    double t = threadCpuSeconds();
+    double t = clock();
     acc += t - t0;
     t0 = t;
   };
@@ -90,6 +92,15 @@ void Simulation::step() {
     lap(times_.gas);
   }
 }
+
+void Simulation::setThreads(int threads) {
+  if (threads < 1 || threads > 1024) throw SceneError("--threads: expected 1 to 1024, got " + std::to_string(threads));
+  if (threads == this->threads()) return;
+  pool_ = threads > 1 ? std::make_unique<ThreadPool>(threads) : nullptr;
+  taskScratch_.assign(threads, dsmc::Scratch{});
+}
+
+int Simulation::threads() const { return pool_ ? pool_->size() : 1; }
 
 void Simulation::collide() {
   if (scene_.numerics.collision_scheme == CollisionScheme::Nanbu)

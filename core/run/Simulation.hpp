@@ -16,6 +16,7 @@
 #include "core/particles/ParticleStore.hpp"
 #include "core/particles/Rng.hpp"
 #include "core/scene/Scene.hpp"
+#include "core/util/ThreadPool.hpp"
 
 namespace riser {
 
@@ -53,8 +54,8 @@ struct FieldFrame {
       particle_velocity_y;
 };
 
-//! CPU time of the stepping thread spent per phase of the step [s], accumulated (for the
-//! benchmark breakdown).
+//! Time spent per phase of the step [s], accumulated (for the benchmark breakdown): CPU time of
+//! the stepping thread, or wall time when the step runs on several threads.
 struct PhaseTimes {
   double inject = 0, move = 0, sort = 0, collide = 0, deposit = 0, gas = 0;
 };
@@ -62,6 +63,10 @@ struct PhaseTimes {
 class Simulation {
  public:
   Simulation(const Scene& scene, std::uint64_t seed);
+  //! Threads for the step's phases (1: serial). Not a scene key: every result is bitwise the same
+  //! for any count (docs/DETERMINISM.md); may change between steps, e.g. after a restore.
+  void setThreads(int threads);
+  int threads() const;
   //! Override the active-term decision (tests compare pruned and full paths bitwise).
   void setActiveTerms(const ActiveTerms& t) { active_ = t; }
   const ActiveTerms& activeTerms() const { return active_; }
@@ -143,6 +148,10 @@ class Simulation {
   gas::CouplingState coupling_;  // the gas and the exchange with it (core/gas/Coupling.hpp)
   dsmc::Scratch dsmc_;           // the collision passes' scratch (core/dsmc/Scratch.hpp)
   std::unique_ptr<physics::CvodeIntegrator> cvode_;  // the cvode integrator's state (Move.cpp)
+  // Threads (setThreads): the pool, and per-task scratch of the threaded phases.
+  std::unique_ptr<ThreadPool> pool_;
+  std::vector<std::vector<std::int32_t>> taskCounts_;  // per task: counts per cell (move, sort)
+  std::vector<dsmc::Scratch> taskScratch_;             // per thread: the collision scratch
 };
 
 }  // namespace riser

@@ -11,4 +11,12 @@ inline double threadCpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+//! Monotonic wall time [s]: the clock of a threaded step, whose work is spread over threads the
+//! calling thread's CPU time does not see.
+inline double wallSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 }  // namespace riser

@@ -127,3 +127,35 @@ TEST(Golden, ResumedFromACheckpointGivesTheUninterruptedFingerprints) {
   }
   EXPECT_EQ(now.size(), want.size());
 }
+
+// Threads inside one realization change no bit: every reference case at 2, 3 and 4 threads has
+// the fingerprints recorded for the serial run (docs/DETERMINISM.md), and a run checkpointed with
+// 3 threads and resumed with 2 has the uninterrupted serial run's.
+TEST(Golden, EveryThreadCountGivesTheSerialFingerprints) {
+  const json store = ens_test::readJson(kStore);
+  const std::string key = platform();
+  if (std::getenv("RISER_GOLDEN_WRITE") || !store.is_object() || !store.contains(key))
+    GTEST_SKIP() << "no fingerprints recorded for platform " << key;
+  const json& want = store[key];
+  riser::test::TempDir dir;
+  for (int threads : {2, 3, 4})
+    for (const Case& c : kCases) {
+      SCOPED_TRACE(std::string(c.name) + " with " + std::to_string(threads) + " threads");
+      std::string out = dir.file(std::string(c.name) + "_t" + std::to_string(threads) + ".h5"), err;
+      ASSERT_EQ(riser::test::runCli(std::string("run ") + c.scene + " " + c.sets + " --seed 20261215 --quiet --threads " +
+                                        std::to_string(threads) + " --out " + out,
+                                    &err),
+                0)
+          << err;
+      EXPECT_EQ(fingerprint(out), want[c.name]);
+    }
+  const std::string half = dir.file("half.h5"), ckpt = dir.file("half.ckpt"), out = dir.file("resumed.h5");
+  std::string err;
+  ASSERT_EQ(riser::test::runCli("run paper --set run.t_end=0.05 --set output.field_interval=0.02 --seed 20261215 "
+                                "--quiet --threads 3 --out " + half + " --checkpoint " + ckpt, &err),
+            0)
+      << err;
+  ASSERT_EQ(riser::test::runCli("run --resume " + ckpt + " --set run.t_end=0.1 --quiet --threads 2 --out " + out, &err), 0)
+      << err;
+  EXPECT_EQ(fingerprint(out), want["paper"]);
+}
