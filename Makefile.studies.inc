@@ -8,7 +8,9 @@
 #   make -f Makefile.studies study-slurm STUDY=...            write a Slurm job-array script
 #
 # Variables: STUDY (spec), RESULTS (results root, default results), RETRY=1 (also rerun failed
-# realizations), RISER (the riser executable, default $(BUILD_DIR)/bin/riser).
+# realizations), RISER (the riser executable, default $(BUILD_DIR)/bin/riser), THREADS (threads
+# inside each realization, default 1; results do not depend on it: -jJ THREADS=T uses J x T cores,
+# for a study with fewer realizations than cores).
 # A failed realization makes `study` exit non-zero after the others ran (-k); it is recorded in
 # RESULTS/<name>/runs/<id>.json and retried only with RETRY=1.
 
@@ -18,6 +20,7 @@ STUDY ?= studies/demo.json
 RESULTS ?= results
 JOBS ?= 2
 NP ?= 3
+THREADS ?= 1
 RETRY ?=
 MPIRUN ?= mpirun
 MPIRUN_FLAGS ?= --oversubscribe $(if $(filter 0,$(shell id -u 2>/dev/null)),--allow-run-as-root)
@@ -33,7 +36,7 @@ _study_check = @test -x $(_study_riser) || { echo "$(RISER) is not built (cmake 
 study:
 	$(_study_check)
 	@mf=$$($(_study_riser) study makefile $(STUDY) --results $(RESULTS)) || exit $$?; \
-	  $(MAKE) --no-print-directory -k -f "$$mf" RISER=$(_study_riser) JOBS=$(JOBS) STUDY_FLAGS="$(_study_retry)" all; rc=$$?; \
+	  $(MAKE) --no-print-directory -k -f "$$mf" RISER=$(_study_riser) JOBS=$(JOBS) THREADS=$(THREADS) STUDY_FLAGS="$(_study_retry)" all; rc=$$?; \
 	  $(_study_riser) study status $(STUDY) --results $(RESULTS) | head -n 2; exit $$rc
 
 study-status:
@@ -46,7 +49,7 @@ study-plan:
 
 study-run:
 	$(_study_check)
-	$(_study_riser) study run $(STUDY) --results $(RESULTS) --jobs $(JOBS) $(_study_retry)
+	$(_study_riser) study run $(STUDY) --results $(RESULTS) --jobs $(JOBS) --threads $(THREADS) $(_study_retry)
 
 study-mpi:
 	$(_study_check)
@@ -54,4 +57,4 @@ study-mpi:
 
 study-slurm:
 	$(_study_check)
-	@$(_study_riser) study slurm $(STUDY) --results $(RESULTS)
+	@$(_study_riser) study slurm $(STUDY) --results $(RESULTS) --threads $(THREADS)

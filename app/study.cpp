@@ -23,6 +23,8 @@ int studyMain(int argc, char** argv, const ensemble::AdaptiveCommands& adaptive)
   run->add_flag("--mpi", o.mpi, "use MPI: rank 0 hands out realizations to the other ranks");
   run->add_flag("--retry-failed", o.retry_failed, "also rerun realizations that failed before");
   run->add_flag("--quiet,-q", o.quiet, "no progress line");
+  run->add_option("--threads", o.threads, "threads inside each realization (results do not depend on it)")
+      ->check(CLI::Range(1, 1024));
   auto* status = app.add_subcommand("status", "done / running / failed / missing and the time left");
   addSpec(status);
   status->add_flag("--json", o.as_json, "print the index as JSON");
@@ -34,9 +36,12 @@ int studyMain(int argc, char** argv, const ensemble::AdaptiveCommands& adaptive)
   exec->add_option("--id", o.id, "realization id (from `plan`)")->required();
   exec->add_flag("--retry-failed", o.retry_failed, "run it even if it failed before");
   exec->add_flag("--quiet,-q", o.quiet, "say nothing when it is already done");
+  exec->add_option("--threads", o.threads, "threads inside the realization")->check(CLI::Range(1, 1024));
   auto* slurm = app.add_subcommand("slurm", "write RESULTS/<name>/slurm.sh, a job array over what is not done");
   addSpec(slurm);
   slurm->add_option("--max-parallel", o.max_parallel, "array throttle (%N); 0 = none");
+  slurm->add_option("--threads", o.threads, "CPUs per array task, threads inside each realization")
+      ->check(CLI::Range(1, 1024));
   auto* schema = app.add_subcommand("schema", "print a JSON Schema ('scene')");
   schema->add_option("what", o.what, "scene")->required();
   try {

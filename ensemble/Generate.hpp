@@ -21,8 +21,9 @@ struct GenerateContext {
 std::string makefileText(const Plan& plan, const StudyDir& dir, const GenerateContext& ctx,
                          const std::vector<RealizationState>& states);
 //! A Slurm job array over the realizations that are not done; each task execs one.
+//! threads: CPUs per array task, passed to each realization as --threads.
 std::string slurmText(const Plan& plan, const StudyDir& dir, const GenerateContext& ctx,
-                      const std::vector<RealizationState>& states, int max_parallel);
+                      const std::vector<RealizationState>& states, int max_parallel, int threads = 1);
 //! JSON Schema (draft 2020-12) of a scene document.
 nlohmann::json sceneSchema();
 

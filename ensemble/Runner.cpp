@@ -68,7 +68,8 @@ std::string verifyResult(const std::string& path, const std::string& scene_hash,
 
 }  // namespace
 
-Launch launch(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe, const json& extra) {
+Launch launch(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe, const json& extra,
+              int threads) {
   const Realization& r = plan.realizations[index];
   const Point& p = plan.points[r.point];
   Launch l;
@@ -95,6 +96,7 @@ Launch launch(const Plan& plan, std::size_t index, const StudyDir& dir, const st
   int attempt = (old.is_object() ? old.value("attempt", 0) : 0) + 1;
   std::string seed = std::to_string(r.seed);
   std::vector<std::string> args = {exe, "run", dir.sceneFile(r.id), "--seed", seed, "--out", dir.h5(r.id), "--quiet"};
+  if (threads > 1) args.insert(args.end(), {"--threads", std::to_string(threads)});
 
   l.record = {{"id", r.id},
               {"study", plan.spec.name},
@@ -196,8 +198,8 @@ RealizationState finish(const Plan& plan, Launch& l, int ws, const StudyDir& dir
 }
 
 RealizationState runBlocking(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe,
-                             const json& extra) {
-  Launch l = launch(plan, index, dir, exe, extra);
+                             const json& extra, int threads) {
+  Launch l = launch(plan, index, dir, exe, extra, threads);
   int ws = 0;
   for (;;) {
     pid_t w = waitpid(l.pid, &ws, WNOHANG);
@@ -345,7 +347,7 @@ int runLocal(const Plan& plan, const StudyDir& dir, const PoolOptions& opt, cons
   while (next < todo.size() || !active.empty()) {
     while (next < todo.size() && static_cast<int>(active.size()) < jobs) {
       std::size_t i = todo[next++];
-      active.push_back(launch(plan, i, dir, exe));
+      active.push_back(launch(plan, i, dir, exe, json::object(), opt.threads));
       states[i].status = Status::Running;
       writeIndex(plan, dir, states);
       progress.started(plan.realizations[i].id, active.size());

@@ -28,7 +28,7 @@ struct Launch {
 //! The child gets SIGKILL if this process dies (PR_SET_PDEATHSIG), so a killed runner leaves no
 //! orphan that would later finish a file nobody records.
 Launch launch(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe,
-              const nlohmann::json& extra = nlohmann::json::object());
+              const nlohmann::json& extra = nlohmann::json::object(), int threads = 1);
 //! Verifies the result after the child exited (wait status from waitpid) and writes the final
 //! record: done only when exit 0, runs/<id>.h5 exists with status "complete" and the expected
 //! scene_hash and seed; otherwise failed with the error (from the log or the check).
@@ -37,8 +37,9 @@ RealizationState finish(const Plan& plan, Launch& l, int wait_status, const Stud
 void heartbeat(const StudyDir& dir, Launch& l);
 //! launch + wait (with heartbeats) + finish.
 //! `extra` is merged into the record (the MPI worker adds its rank).
+//! `threads`: passed to the realization as `riser run --threads` (not part of its id or scene).
 RealizationState runBlocking(const Plan& plan, std::size_t index, const StudyDir& dir, const std::string& exe,
-                             const nlohmann::json& extra = nlohmann::json::object());
+                             const nlohmann::json& extra = nlohmann::json::object(), int threads = 1);
 
 //! Progress of a run on stderr (docs/ENSEMBLE.md, "Commands"). On a terminal: one line refreshed in
 //! place (at most twice a second) with done / failed / running / elapsed / time left; a failure is
@@ -75,6 +76,7 @@ struct PoolOptions {
   bool retry_failed = false;
   bool quiet = false;
   std::string next;  //!< what to run next (the analysis), printed after the summary unless quiet
+  int threads = 1;   //!< threads inside each realization (`riser run --threads`); results do not depend on it
 };
 //! Runs every missing (and, with retry_failed, failed) realization with up to `jobs` children.
 //! Returns 0 when every realization of the study is done, 1 otherwise.

@@ -24,6 +24,7 @@ struct StudyOptions {
   std::string id;    // exec
   std::string what;  // schema
   int jobs = 1;
+  int threads = 1;  // inside each realization (run, exec, slurm)
   int max_parallel = 0;
   bool mpi = false;
   bool retry_failed = false;
