@@ -427,6 +427,8 @@ void Simulation::move() {
   // force sums by one task in the serial order; the per-cell counts of the new positions per task
   // (exact integers, summed after); then the injected tail alone, as in the serial order. Cloud-in-
   // cell deposits reach neighbour cells and CVODE keeps one integrator's state: those run serially.
+  // One task per thread: ranges of equal particle counts balance the move (measured: 1.6x on two
+  // threads; four tasks per thread was slower, 1.1x).
   const int tasks = pool_ && !active_.cic && s.numerics.integrator != Integrator::Cvode ? pool_->size() : 1;
   if (tasks == 1) {
     kernel(cx);
