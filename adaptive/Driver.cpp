@@ -279,7 +279,7 @@ int runDesign(const StudySpec& spec, const std::string& results, const ensemble:
                                                  const std::vector<DesignPoint>& points) {
         runner.run(plan, dir, p, points);
       });
-    });
+    }, pool.threads);
   const std::string exe = ensemble::riserExecutable();
   return designLoop(spec, results, pool, [&](const Plan& plan, const StudyDir& dir, const ensemble::PoolOptions& p,
                                             const std::vector<DesignPoint>&) { ensemble::runLocal(plan, dir, p, exe); });

@@ -21,7 +21,7 @@ int runMpi(const std::string&, const std::string&, const PoolOptions&) {
   throw SceneError("--mpi: this riser was built without MPI (install libopenmpi-dev and rebuild)");
 }
 
-int runMpiSession(const StudySpec&, const std::string&, const std::function<int(BatchRunner&)>&) {
+int runMpiSession(const StudySpec&, const std::string&, const std::function<int(BatchRunner&)>&, int) {
   throw SceneError("--mpi: this riser was built without MPI (install libopenmpi-dev and rebuild)");
 }
 
@@ -154,7 +154,7 @@ class LocalRunner final : public BatchRunner {
 
 // Any other rank: asks for work, runs it as a child process, asks again. A grid study's plan is
 // the spec's; an adaptive batch's plan is rebuilt from the points that come with its first task.
-int worker(const StudySpec& spec, const StudyDir& dir, const std::string& exe, int rank) {
+int worker(const StudySpec& spec, const StudyDir& dir, const std::string& exe, int rank, int threads) {
   int msg[2] = {-1, 0};
   Plan plan;
   int generation = -1;
@@ -183,7 +183,7 @@ int worker(const StudySpec& spec, const StudyDir& dir, const std::string& exe, i
     }
     RealizationState rs;
     try {
-      rs = runBlocking(plan, static_cast<std::size_t>(task[0]), dir, exe, nlohmann::json{{"mpi_rank", rank}});
+      rs = runBlocking(plan, static_cast<std::size_t>(task[0]), dir, exe, nlohmann::json{{"mpi_rank", rank}}, threads);
     } catch (const std::exception& e) {
       // Could not even start (fork, disk): the manager records it as failed from the message.
       std::fprintf(stderr, "riser study (MPI worker): %s\n", e.what());
@@ -196,7 +196,8 @@ int worker(const StudySpec& spec, const StudyDir& dir, const std::string& exe, i
 
 }  // namespace
 
-int runMpiSession(const StudySpec& spec, const std::string& results, const std::function<int(BatchRunner&)>& manager) {
+int runMpiSession(const StudySpec& spec, const std::string& results, const std::function<int(BatchRunner&)>& manager,
+                  int threads) {
   int provided = 0;
   MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SINGLE, &provided);
   int rank = 0, size = 1;
@@ -219,7 +220,7 @@ int runMpiSession(const StudySpec& spec, const std::string& results, const std::
       }
       m.stop();
     } else {
-      code = worker(spec, dir, riserExecutable(), rank);
+      code = worker(spec, dir, riserExecutable(), rank, threads);
     }
   } catch (const SceneError& e) {
     if (rank == 0) std::fprintf(stderr, "riser study: %s\n", e.what());
@@ -257,7 +258,7 @@ int runMpi(const std::string& spec_path, const std::string& results, const PoolO
     auto states = scanAll(plan, dir);
     writeIndex(plan, dir, states);
     return summarize(plan, dir, states, opt.quiet, opt.next);
-  });
+  }, opt.threads);
 }
 
 #endif

@@ -30,7 +30,8 @@ class BatchRunner {
 };
 //! Every rank calls it; initialises and finalises MPI. Rank 0 calls `manager` and returns its code;
 //! the other ranks run realizations until the manager is done (and return 0). SceneError: 2 on
-//! every rank, printed by rank 0 only.
-int runMpiSession(const StudySpec& spec, const std::string& results, const std::function<int(BatchRunner&)>& manager);
+//! every rank, printed by rank 0 only. `threads`: each worker's realizations run with --threads.
+int runMpiSession(const StudySpec& spec, const std::string& results, const std::function<int(BatchRunner&)>& manager,
+                  int threads = 1);
 
 }  // namespace riser::ensemble

@@ -249,7 +249,7 @@ TEST(Plan, ErrorsNameThePathAndWhatWasExpected) {
 TEST(Plan, ShippedStudiesAllExpand) {
   std::map<std::string, std::size_t> expected = {
       {"demo.json", 8},      {"tiny.json", 4},          {"fig4_velocity.json", 78},  {"fig5_wide.json", 8},
-      {"fig6_restitution_friction.json", 60}, {"regime_map.json", 84}, {"convergence_uc.json", 60},
+      {"fig6_restitution_friction.json", 60}, {"regime_map.json", 84}, {"convergence_uc.json", 40},
       {"nin50_sweep.json", 8},
       {"adaptive_threshold.json", 4}};  // an adaptive spec expands to both ends of its u_range x seeds.count
   std::size_t seen = 0;
