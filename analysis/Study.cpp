@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <set>
 #include <cstdio>
 #include <iostream>
 #include <filesystem>
@@ -31,6 +32,13 @@ const std::vector<std::string>& pointMetricNames() {
       "cluster_continuations_per_pair", "cluster_growth_per_frame", "wall_cluster_vz", "wall_cluster_descending_share",
       "gas_uz_cluster", "gas_uz_wake", "gas_uz_dilute", "particle_vz_cluster", "particle_vz_wake", "particle_vz_dilute"};
   return names;
+}
+
+// The per-point metrics that can be negative: the velocities (downward < 0).
+static bool signedMetric(const std::string& n) {
+  static const std::set<std::string> names = {"wall_cluster_vz", "gas_uz_cluster", "gas_uz_wake", "gas_uz_dilute",
+                                              "particle_vz_cluster", "particle_vz_wake", "particle_vz_dilute"};
+  return names.count(n) > 0;
 }
 
 double metricValue(const RealizationMetrics& m, const std::string& n) {
@@ -405,9 +413,10 @@ StudyResult analyzeStudy(const std::string& studyDir, const json& index, const A
       for (std::size_t i : p.members) x.push_back(metricValue(r.included[i].metrics, name));
       Summary sm = summarize(x, settings.confidence, settings.bootstrap_resamples, rng);
       // Every per-point metric but the velocities is non-negative: its interval never reaches below 0.
-      const bool velocity = name.find("_uz_") != std::string::npos || name.find("_vz") != std::string::npos;
-      if (sm.t_ci && !velocity) sm.t_ci->lo = std::max(sm.t_ci->lo, 0.0);
-      if (sm.boot_ci && !velocity) sm.boot_ci->lo = std::max(sm.boot_ci->lo, 0.0);
+      if (!signedMetric(name)) {
+        if (sm.t_ci) sm.t_ci->lo = std::max(sm.t_ci->lo, 0.0);
+        if (sm.boot_ci) sm.boot_ci->lo = std::max(sm.boot_ci->lo, 0.0);
+      }
       p.metrics.push_back({name, sm});
     }
     std::size_t nu = 0;

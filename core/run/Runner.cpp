@@ -8,9 +8,6 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <map>
-#include <sstream>
 
 #include "core/io/H5.hpp"
 #include "core/io/Output.hpp"
