@@ -54,6 +54,9 @@ void Simulation::sortIntoCells(bool classified) {
   // Counting sort by collision cell that also drops particles that left through the top or the
   // bottom (counted exactly). Stable, so the order is a function of the previous order only.
   // The cell of each particle and the counts come from the move (classified) or classifyForSort.
+  // The sort makes the source index of every sorted slot, then gathers the particle arrays slot
+  // by slot: sequential writes and nearly sequential reads (most particles keep their cell), a
+  // little faster than scattering them (measured: 5.8 against 7.2 ns per particle-step).
   if (!classified || !cells_.classified.finite) classifyForSort();  // throws naming a non-finite position
   const std::size_t n = p_.size();
   const int cells = coupling_.grid.cells();
@@ -64,37 +67,27 @@ void Simulation::sortIntoCells(bool classified) {
   cells_.start[0] = 0;
   for (int c = 0; c < cells; ++c) cells_.start[c + 1] = cells_.start[c] + cells_.count[c];
   const std::size_t kept = static_cast<std::size_t>(cells_.start[cells]);
-  scratch_.grow(kept);
-  scratch_.resize(kept);
-  cells_.next.assign(cells_.start.begin(), cells_.start.end() - 1);
-  // The destination of each particle replaces its cell index in place (one int array, not two).
-  std::int32_t* dest = cells_.cell.data();
-  auto src = p_.arrays();
-  auto dst = scratch_.arrays();
-  auto scatter = [&](std::size_t i0, std::size_t i1) {
-    for (std::size_t a = 0; a < src.size(); ++a) {
-      const double* s = src[a]->data();
-      double* d = dst[a]->data();
-      for (std::size_t i = i0; i < i1; ++i)
-        if (dest[i] >= 0) d[dest[i]] = s[i];
-    }
-  };
+  reserveGrowth(cells_.source, kept);
+  cells_.source.resize(kept);
+  const std::int32_t* cell = cells_.cell.data();
+  std::int32_t* source = cells_.source.data();
   const int tasks = pool_ && n >= 4096 ? pool_->size() : 1;
   if (tasks == 1) {
+    cells_.next.assign(cells_.start.begin(), cells_.start.end() - 1);
     std::int32_t* next = cells_.next.data();
-    for (std::size_t i = 0; i < n; ++i) dest[i] = dest[i] < 0 ? -1 : next[dest[i]]++;
-    scatter(0, n);
+    for (std::size_t i = 0; i < n; ++i)
+      if (cell[i] >= 0) source[next[cell[i]]++] = static_cast<std::int32_t>(i);
   } else {
     // Threaded, the same stable order: particle ranges count their cells; a range's first slot in
     // cell c is the cell's start plus the counts of the ranges before it in c; then each range
-    // hands out its slots in its own order, and moves its particles.
+    // hands out its slots in its own order.
     auto bound = [&](int t) { return n * static_cast<std::size_t>(t) / static_cast<std::size_t>(tasks); };
     taskCounts_.resize(tasks);
     pool_->run(tasks, [&](int t, int) {
       auto& count = taskCounts_[t];
       count.assign(cells, 0);
       for (std::size_t i = bound(t); i < bound(t + 1); ++i)
-        if (dest[i] >= 0) ++count[dest[i]];
+        if (cell[i] >= 0) ++count[cell[i]];
     });
     for (int c = 0; c < cells; ++c) {
       std::int32_t slot = cells_.start[c];
@@ -106,11 +99,32 @@ void Simulation::sortIntoCells(bool classified) {
     }
     pool_->run(tasks, [&](int t, int) {
       std::int32_t* next = taskCounts_[t].data();
-      for (std::size_t i = bound(t); i < bound(t + 1); ++i) dest[i] = dest[i] < 0 ? -1 : next[dest[i]]++;
-      scatter(bound(t), bound(t + 1));
+      for (std::size_t i = bound(t); i < bound(t + 1); ++i)
+        if (cell[i] >= 0) source[next[cell[i]]++] = static_cast<std::int32_t>(i);
     });
   }
+  // p_ becomes the sorted store (kept particles, filled by the gather), scratch_ the order before.
+  scratch_.grow(kept);
+  scratch_.resize(kept);
   std::swap(p_, scratch_);
+  if (tasks == 1) {
+    gatherSlots(0, kept);
+  } else {
+    pool_->run(tasks, [&](int t, int) {
+      gatherSlots(kept * static_cast<std::size_t>(t) / tasks, kept * static_cast<std::size_t>(t + 1) / tasks);
+    });
+  }
+}
+
+void Simulation::gatherSlots(std::size_t q0, std::size_t q1) {
+  const std::int32_t* source = cells_.source.data();
+  const auto src = scratch_.data();
+  const auto dst = p_.data();
+  for (std::size_t a = 0; a < src.size(); ++a) {
+    const double* __restrict s = src[a];
+    double* __restrict d = dst[a];
+    for (std::size_t q = q0; q < q1; ++q) d[q] = s[source[q]];
+  }
 }
 
 }  // namespace riser

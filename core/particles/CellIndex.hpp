@@ -24,8 +24,8 @@ inline int cellOf(double y, double z, double invDy, double invDz, int ny, int nz
 //! CellIndex.cpp): after a sort, particles [start[c], start[c+1]) are in cell c. Kept across steps
 //! (the scratch is reused, and the move reads `start` for each particle's force cell).
 struct CellIndex {
-  std::vector<std::int32_t> cell;      // per particle: collision cell after the move, -1 if gone,
-                                       // then (in the sort) its destination index
+  std::vector<std::int32_t> cell;      // per particle: collision cell after the move, -1 if gone
+  std::vector<std::int32_t> source;    // per sorted slot: the particle's index before the sort
   std::vector<std::int32_t> start;     // cells + 1 offsets
   std::vector<std::int32_t> count;     // per cell
   std::vector<std::int32_t> next;      // counting-sort scratch

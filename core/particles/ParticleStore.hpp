@@ -3,6 +3,7 @@
 //! (the flow is 2-D in the mean), velocity and spin 3-D (docs/MODEL.md §1). Per-species constants
 //! live in the scene, not here.
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -38,6 +39,8 @@ struct ParticleStore {
     wx.push_back(pwx), wy.push_back(pwy), wz.push_back(pwz);
   }
   std::vector<std::vector<double>*> arrays() { return {&y, &z, &vx, &vy, &vz, &wx, &wy, &wz}; }
+  //! The eight arrays' data, in the order of arrays() (no allocation: for per-cell loops).
+  std::array<double*, 8> data() { return {y.data(), z.data(), vx.data(), vy.data(), vz.data(), wx.data(), wy.data(), wz.data()}; }
   std::vector<const std::vector<double>*> arrays() const { return {&y, &z, &vx, &vy, &vz, &wx, &wy, &wz}; }
   static constexpr const char* names[8] = {"y", "z", "vx", "vy", "vz", "wx", "wy", "wz"};
 };

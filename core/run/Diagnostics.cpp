@@ -50,7 +50,7 @@ std::size_t Simulation::particleMemoryBytes() const {
   std::size_t b = 0;
   for (auto* a : p_.arrays()) b += a->capacity() * sizeof(double);
   for (auto* a : scratch_.arrays()) b += a->capacity() * sizeof(double);
-  b += cells_.cell.capacity() * sizeof(std::int32_t);
+  b += (cells_.cell.capacity() + cells_.source.capacity()) * sizeof(std::int32_t);
   b += dsmc_.pending.capacity() * sizeof(dsmc::PendingVelocity) + dsmc_.partner.capacity() * sizeof(std::int32_t) + dsmc_.hit.capacity();
   b += dsmc_.drawWords.capacity() * sizeof(std::uint32_t);
   return b;

@@ -76,6 +76,7 @@ void Simulation::step() {
     acc += t - t0;
     t0 = t;
   };
+  if (pool_) pool_->wake();  // the workers slept through the gas solve: wake them during the injection
   if (active_.inlet) inject();
   lap(times_.inject);
   move();

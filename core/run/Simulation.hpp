@@ -125,6 +125,8 @@ class Simulation {
   void classifyForSort();
   //! classified: the move has already given each particle its cell (the fused path of step()).
   void sortIntoCells(bool classified = false);
+  //! The sort's copy of sorted slots [q0, q1) from scratch_ (the order before) into p_.
+  void gatherSlots(std::size_t q0, std::size_t q1);
   //! Upper bound of the relative speed of any pair among the N particles from index o.
   double relativeSpeedBound(int o, int N) const;
   void collide();  //!< the scene's collision scheme

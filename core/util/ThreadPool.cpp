@@ -1,6 +1,17 @@
 #include "core/util/ThreadPool.hpp"
 
+#include <chrono>
+
+
 namespace riser {
+
+namespace {
+
+// A plain reload, without PAUSE: under KVM a loop of PAUSEs triggers pause-loop exits, which
+// deschedule the spinning vCPU just when the call arrives.
+inline void relax() { std::atomic_signal_fence(std::memory_order_seq_cst); }
+
+}  // namespace
 
 ThreadPool::ThreadPool(int threads) {
   for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { work(t); });
@@ -9,7 +20,7 @@ ThreadPool::ThreadPool(int threads) {
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    stop_ = true;
+    stop_.store(true);
   }
   wake_.notify_all();
   for (auto& w : workers_) w.join();
@@ -17,33 +28,55 @@ ThreadPool::~ThreadPool() {
 
 void ThreadPool::drain(int thread) {
   // Take tasks until none is left; record the exception of the lowest failing task.
-  std::unique_lock<std::mutex> lock(mutex_);
-  while (next_ < tasks_) {
-    const int task = next_++;
-    const auto* fn = fn_;
-    lock.unlock();
-    std::exception_ptr e;
+  const auto& fn = *fn_;
+  const int tasks = tasks_;
+  for (int task; (task = next_.fetch_add(1, std::memory_order_relaxed)) < tasks;) {
     try {
-      (*fn)(task, thread);
+      fn(task, thread);
     } catch (...) {
-      e = std::current_exception();
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (errorTask_ < 0 || task < errorTask_) errorTask_ = task, error_ = std::current_exception();
     }
-    lock.lock();
-    if (e && (errorTask_ < 0 || task < errorTask_)) errorTask_ = task, error_ = e;
-    if (++finished_ == tasks_) done_.notify_all();
   }
 }
 
 void ThreadPool::work(int thread) {
-  std::uint64_t seen = 0;
+  using Clock = std::chrono::steady_clock;
+  const auto spin = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kSpinSeconds));
+  std::uint64_t seen = 0, alerted = 0;
   for (;;) {
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
-      if (stop_) return;
-      seen = generation_;
+    // Spin for the next call (checking the clock every 256 rounds), then sleep.
+    const auto until = Clock::now() + spin;
+    bool called = false;
+    for (unsigned round = 1;; ++round) {
+      if (stop_.load(std::memory_order_acquire)) return;
+      if (generation_.load(std::memory_order_acquire) != seen) {
+        called = true;
+        break;
+      }
+      relax();
+      if (round % 256 == 0 && Clock::now() > until) break;
     }
+    if (!called) {
+      std::unique_lock<std::mutex> lock(mutex_);
+      alerted = alert_.load();
+      sleepers_.fetch_add(1);  // seq_cst, paired with run(): either run sees a sleeper, or we see its generation
+      wake_.wait(lock, [&] { return stop_.load() || generation_.load() != seen || alert_.load() != alerted; });
+      sleepers_.fetch_sub(1);
+      if (stop_.load()) return;
+      if (generation_.load() == seen) continue;  // woken by wake(): spin for the call
+    }
+    seen = generation_.load(std::memory_order_acquire);
     drain(thread);
+    checkedOut_.fetch_add(1, std::memory_order_release);  // releases the tasks' writes to the caller
+  }
+}
+
+void ThreadPool::wake() {
+  alert_.fetch_add(1);  // seq_cst, as the generation in run()
+  if (sleepers_.load() > 0) {
+    { std::lock_guard<std::mutex> lock(mutex_); }
+    wake_.notify_all();
   }
 }
 
@@ -53,25 +86,27 @@ void ThreadPool::run(int tasks, const std::function<void(int, int)>& fn) {
     for (int t = 0; t < tasks; ++t) fn(t, 0);
     return;
   }
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    fn_ = &fn;
-    tasks_ = tasks;
-    next_ = 0;
-    finished_ = 0;
-    errorTask_ = -1;
-    error_ = nullptr;
-    ++generation_;
+  // Every worker takes part in every call and checks out when it finds no task left; the call
+  // returns only after all have, so no worker still reads this call's state when the next one
+  // writes it.
+  fn_ = &fn;
+  tasks_ = tasks;
+  errorTask_ = -1;
+  error_ = nullptr;
+  checkedOut_.store(0, std::memory_order_relaxed);
+  next_.store(0, std::memory_order_relaxed);
+  generation_.fetch_add(1);  // seq_cst: publishes the call
+  if (sleepers_.load() > 0) {
+    { std::lock_guard<std::mutex> lock(mutex_); }  // a worker between its check and its wait holds it
+    wake_.notify_all();
   }
-  wake_.notify_all();
   drain(0);
+  const int workers = static_cast<int>(workers_.size());
+  while (checkedOut_.load(std::memory_order_acquire) < workers) relax();
   std::exception_ptr e;
   {
-    std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [&] { return finished_ == tasks_; });
+    std::lock_guard<std::mutex> lock(mutex_);
     e = error_;
-    fn_ = nullptr;
-    tasks_ = 0;
   }
   if (e) std::rethrow_exception(e);
 }
