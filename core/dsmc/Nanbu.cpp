@@ -151,8 +151,9 @@ void Simulation::collideNanbu() {
       }
     }
   };
-  // Eight tasks per thread, handed out as threads come free: a dense cell's cost grows with its
-  // sub-cycles (N x sub), which the particle counts of the ranges do not see.
+  // Eight tasks per thread (each thread its block of eight, then what is left of the others'): a
+  // dense cell's cost grows with its sub-cycles (N x sub), which the particle counts of the
+  // ranges do not see.
   const int tasks = pool_ ? 8 * pool_->size() : 1;
   std::vector<Tally> tally(tasks);
   if (tasks == 1) {

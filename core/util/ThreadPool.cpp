@@ -2,18 +2,17 @@
 
 #include <chrono>
 
-
 namespace riser {
 
 namespace {
 
-// A plain reload, without PAUSE: under KVM a loop of PAUSEs triggers pause-loop exits, which
-// deschedule the spinning vCPU just when the call arrives.
+// A plain reload, without PAUSE: under KVM, loops of PAUSE can trigger pause-loop exits that
+// deschedule the spinning vCPU (the spin is short, so the power PAUSE would save is small).
 inline void relax() { std::atomic_signal_fence(std::memory_order_seq_cst); }
 
 }  // namespace
 
-ThreadPool::ThreadPool(int threads) {
+ThreadPool::ThreadPool(int threads) : blocks_(threads) {
   for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { work(t); });
 }
 
@@ -28,14 +27,18 @@ ThreadPool::~ThreadPool() {
 
 void ThreadPool::drain(int thread) {
   // Take tasks until none is left; record the exception of the lowest failing task.
+  // Own block first, then the others' in turn.
   const auto& fn = *fn_;
-  const int tasks = tasks_;
-  for (int task; (task = next_.fetch_add(1, std::memory_order_relaxed)) < tasks;) {
-    try {
-      fn(task, thread);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (errorTask_ < 0 || task < errorTask_) errorTask_ = task, error_ = std::current_exception();
+  const int n = static_cast<int>(blocks_.size());
+  for (int k = 0; k < n; ++k) {
+    Block& b = blocks_[(thread + k) % n];
+    for (int task; (task = b.next.fetch_add(1, std::memory_order_relaxed)) < b.end;) {
+      try {
+        fn(task, thread);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (errorTask_ < 0 || task < errorTask_) errorTask_ = task, error_ = std::current_exception();
+      }
     }
   }
 }
@@ -90,11 +93,14 @@ void ThreadPool::run(int tasks, const std::function<void(int, int)>& fn) {
   // returns only after all have, so no worker still reads this call's state when the next one
   // writes it.
   fn_ = &fn;
-  tasks_ = tasks;
+  const int n = static_cast<int>(blocks_.size());
+  for (int t = 0; t < n; ++t) {
+    blocks_[t].next.store(static_cast<int>(static_cast<long long>(tasks) * t / n), std::memory_order_relaxed);
+    blocks_[t].end = static_cast<int>(static_cast<long long>(tasks) * (t + 1) / n);
+  }
   errorTask_ = -1;
   error_ = nullptr;
   checkedOut_.store(0, std::memory_order_relaxed);
-  next_.store(0, std::memory_order_relaxed);
   generation_.fetch_add(1);  // seq_cst: publishes the call
   if (sleepers_.load() > 0) {
     { std::lock_guard<std::mutex> lock(mutex_); }  // a worker between its check and its wait holds it

@@ -5,8 +5,9 @@
 //! sleeps on a condition variable, so an idle pool does not busy-wait. Waking a sleeping worker
 //! took 30-50 us per call on the 2-core machine (one call in four phases: 5 % of a threaded
 //! step); wake() starts that early, at the top of a step, so that it overlaps the serial
-//! injection. Spinning through the serial gas solve instead (2 ms) was slower: a vCPU that never
-//! halts is scheduled worse by the host. Results never depend on the thread
+//! injection. Tasks go to threads in fixed blocks (run()): with tasks handed out first come,
+//! first served, the threads swapped halves of the particles from phase to phase, and the
+//! threaded move ran at 1.2x instead of 1.8x. Results never depend on the thread
 //! count: the callers partition work so that every floating-point sum keeps the serial order
 //! (each cell's sums by one task) and only exact integer counts are combined across tasks.
 #include <atomic>
@@ -24,7 +25,7 @@ class ThreadPool {
  public:
   //! How long a worker spins for the next call before it sleeps: longer than the serial parts
   //! between two threaded phases of one step's particle work, shorter than the gas solve.
-  static constexpr double kSpinSeconds = 0;
+  static constexpr double kSpinSeconds = 100e-6;
   //! threads >= 1: threads - 1 workers beside the calling thread.
   explicit ThreadPool(int threads);
   ~ThreadPool();
@@ -32,8 +33,11 @@ class ThreadPool {
   ThreadPool& operator=(const ThreadPool&) = delete;
   int size() const { return static_cast<int>(workers_.size()) + 1; }
   //! Runs fn(task, thread) for every task in [0, tasks) and returns when all are done; `thread`
-  //! in [0, size()) identifies the executing thread (for per-thread scratch). Tasks go to
-  //! threads in any order. If tasks throw, the exception of the lowest task index is rethrown
+  //! in [0, size()) identifies the executing thread (for per-thread scratch). Thread t owns the
+  //! t-th contiguous block of tasks and runs it first, in order, then takes what is left of the
+  //! others' blocks: with the same blocks from phase to phase a thread mostly touches the
+  //! particles it touched last (they are in its own cache), while a late or slow thread is still
+  //! covered. Which thread runs a task never changes a result. If tasks throw, the exception of the lowest task index is rethrown
   //! after every task has finished (so the error a run reports is the serial one's). Not
   //! reentrant: one caller at a time, and fn must not call run.
   void run(int tasks, const std::function<void(int task, int thread)>& fn);
@@ -46,8 +50,12 @@ class ThreadPool {
   std::vector<std::thread> workers_;
   // The call: published by the release store of generation_, read after its acquire load.
   const std::function<void(int, int)>* fn_ = nullptr;
-  int tasks_ = 0;
-  std::atomic<int> next_{0};
+  // Per thread: the next unclaimed task of its block (one cache line each: no false sharing).
+  struct alignas(64) Block {
+    std::atomic<int> next{0};
+    int end = 0;
+  };
+  std::vector<Block> blocks_;
   std::atomic<int> checkedOut_{0};  // workers done with the current call (each takes part in every call)
   std::atomic<std::uint64_t> generation_{0};
   std::atomic<bool> stop_{false};
