@@ -48,6 +48,7 @@ void Simulation::classifyForSort() {
     ++cells_.newCount[c];  // slot `cells` collects the departed, as in the move
   }
   cells_.classified = {true, top, bottom};
+  cells_.rangesFromMove = false;
 }
 
 void Simulation::sortIntoCells(bool classified) {
@@ -71,7 +72,11 @@ void Simulation::sortIntoCells(bool classified) {
   cells_.source.resize(kept);
   const std::int32_t* cell = cells_.cell.data();
   std::int32_t* source = cells_.source.data();
-  const int tasks = pool_ && n >= 4096 ? pool_->size() : 1;
+  // The ranges and counts of the threaded move when it left them (the same counts the threaded
+  // branch below would make), else equal ranges counted there.
+  const bool fromMove = classified && pool_ && cells_.rangesFromMove && cells_.rangeBounds.size() >= 2 &&
+                        cells_.rangeBounds.back() == n && taskCounts_.size() + 1 == cells_.rangeBounds.size();
+  const int tasks = fromMove ? static_cast<int>(taskCounts_.size()) : pool_ && n >= 4096 ? pool_->size() : 1;
   if (tasks == 1) {
     cells_.next.assign(cells_.start.begin(), cells_.start.end() - 1);
     std::int32_t* next = cells_.next.data();
@@ -81,14 +86,18 @@ void Simulation::sortIntoCells(bool classified) {
     // Threaded, the same stable order: particle ranges count their cells; a range's first slot in
     // cell c is the cell's start plus the counts of the ranges before it in c; then each range
     // hands out its slots in its own order.
-    auto bound = [&](int t) { return n * static_cast<std::size_t>(t) / static_cast<std::size_t>(tasks); };
-    taskCounts_.resize(tasks);
-    pool_->run(tasks, [&](int t, int) {
-      auto& count = taskCounts_[t];
-      count.assign(cells, 0);
-      for (std::size_t i = bound(t); i < bound(t + 1); ++i)
-        if (cell[i] >= 0) ++count[cell[i]];
-    });
+    auto bound = [&](int t) {
+      return fromMove ? cells_.rangeBounds[t] : n * static_cast<std::size_t>(t) / static_cast<std::size_t>(tasks);
+    };
+    if (!fromMove) {
+      taskCounts_.resize(tasks);
+      pool_->run(tasks, [&](int t, int) {
+        auto& count = taskCounts_[t];
+        count.assign(cells, 0);
+        for (std::size_t i = bound(t); i < bound(t + 1); ++i)
+          if (cell[i] >= 0) ++count[cell[i]];
+      });
+    }
     for (int c = 0; c < cells; ++c) {
       std::int32_t slot = cells_.start[c];
       for (int t = 0; t < tasks; ++t) {
@@ -103,6 +112,7 @@ void Simulation::sortIntoCells(bool classified) {
         if (cell[i] >= 0) source[next[cell[i]]++] = static_cast<std::int32_t>(i);
     });
   }
+  cells_.rangesFromMove = false;  // used once: the counts become slots above
   // p_ becomes the sorted store (kept particles, filled by the gather), scratch_ the order before.
   scratch_.grow(kept);
   scratch_.resize(kept);

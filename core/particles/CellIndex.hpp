@@ -30,6 +30,10 @@ struct CellIndex {
   std::vector<std::int32_t> count;     // per cell
   std::vector<std::int32_t> next;      // counting-sort scratch
   std::vector<std::int32_t> newCount;  // per cell (+1: the departed), filled by the move or classifyForSort
+  // The threaded move's particle ranges (rangeBounds, tasks + 1) whose per-cell counts it left
+  // in Simulation::taskCounts_: the sort uses them instead of counting again.
+  std::vector<std::size_t> rangeBounds;
+  bool rangesFromMove = false;
   struct Classified {
     bool finite = true;  // every position finite (else the sort's own pass names the particle)
     std::int64_t top = 0, bottom = 0;

@@ -427,9 +427,11 @@ void Simulation::move() {
   // force sums by one task in the serial order; the per-cell counts of the new positions per task
   // (exact integers, summed after); then the injected tail alone, as in the serial order. Cloud-in-
   // cell deposits reach neighbour cells and CVODE keeps one integrator's state: those run serially.
-  // One task per thread: ranges of equal particle counts balance the move (measured: 1.6x on two
-  // threads; four tasks per thread was slower, 1.1x).
+  // One task per thread: ranges of equal particle counts balance the move (measured with the
+  // pool's fixed blocks: four or eight tasks per thread gained nothing). The ranges and their
+  // counts are left for the sort (CellIndex::rangeBounds).
   const int tasks = pool_ && !active_.cic && s.numerics.integrator != Integrator::Cvode ? pool_->size() : 1;
+  cells_.rangesFromMove = false;
   if (tasks == 1) {
     kernel(cx);
   } else {
@@ -447,8 +449,20 @@ void Simulation::move() {
     pool_->run(tasks, [&](int t, int) { kernel(part[t]); });
     cx.cellBegin = cx.cellEnd = cells;  // the tail, on the step's own counts
     kernel(cx);
+    // The sort takes these particle ranges and their counts for its own (no counting pass of its
+    // own): the injected tail joins the last range.
+    cells_.rangeBounds.resize(tasks + 1);
+    for (int t = 0; t < tasks; ++t) cells_.rangeBounds[t] = static_cast<std::size_t>(cells_.start[range[t]]);
+    cells_.rangeBounds[tasks] = n;
+    for (int c = 0; c <= cells; ++c) {
+      const std::int32_t tail = cells_.newCount[c];
+      std::int32_t sum = tail;
+      for (int t = 0; t < tasks; ++t) sum += taskCounts_[t][c];
+      cells_.newCount[c] = sum;
+      taskCounts_[tasks - 1][c] += tail;
+    }
+    cells_.rangesFromMove = true;
     for (int t = 0; t < tasks; ++t) {
-      for (int c = 0; c <= cells; ++c) cells_.newCount[c] += taskCounts_[t][c];
       cx.leftTop += part[t].leftTop;
       cx.leftBottom += part[t].leftBottom;
       cx.wallHits += part[t].wallHits;
