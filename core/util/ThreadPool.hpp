@@ -1,13 +1,14 @@
 #pragma once
 //! A small pool of std::threads for the phases of one step (docs/PERFORMANCE.md, "Threads"): the
-//! caller runs tasks too. Between calls a worker spins on an atomic for a short bounded time
-//! (kSpinSeconds: the threaded phases of a step follow each other within microseconds), then
-//! sleeps on a condition variable, so an idle pool does not busy-wait. Waking a sleeping worker
-//! took 30-50 us per call on the 2-core machine (one call in four phases: 5 % of a threaded
-//! step); wake() starts that early, at the top of a step, so that it overlaps the serial
-//! injection. Tasks go to threads in fixed blocks (run()): with tasks handed out first come,
-//! first served, the threads swapped halves of the particles from phase to phase, and the
-//! threaded move ran at 1.2x instead of 1.8x. Results never depend on the thread
+//! caller runs tasks too. Between calls a worker spins on an atomic for a bounded time
+//! (kSpinSeconds), then sleeps on a condition variable, so an idle pool does not busy-wait.
+//! Measured on the 2-core machine (paper riser, 2 threads): a sleeping worker took 30-70 us to
+//! wake for a call; with a 100 us spin it slept through the gas solve every step, started the
+//! move 63 us late and ran its half slower; with 1 ms (longer than the paper grid's gas solve,
+//! 0.4 ms) it starts within 2 us. wake() starts the wake-up at the top of a step for grids
+//! whose gas solve is longer. Tasks go to threads in fixed blocks (run()): with tasks handed
+//! out first come, first served, the threads swapped halves of the particles from phase to
+//! phase, and the threaded move ran at 1.2x instead of 1.8x. Results never depend on the thread
 //! count: the callers partition work so that every floating-point sum keeps the serial order
 //! (each cell's sums by one task) and only exact integer counts are combined across tasks.
 #include <atomic>
@@ -24,8 +25,8 @@ namespace riser {
 class ThreadPool {
  public:
   //! How long a worker spins for the next call before it sleeps: longer than the serial parts
-  //! between two threaded phases of one step's particle work, shorter than the gas solve.
-  static constexpr double kSpinSeconds = 100e-6;
+  //! between two threaded phases, the gas solve of the paper grid included.
+  static constexpr double kSpinSeconds = 1e-3;
   //! threads >= 1: threads - 1 workers beside the calling thread.
   explicit ThreadPool(int threads);
   ~ThreadPool();
