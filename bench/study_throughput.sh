@@ -7,11 +7,8 @@ set -euo pipefail
 RISER=${1:-${RISER:-build/bin/riser}}
 N=${2:-4}
 T_END=${3:-0.4}
-[ -x "$RISER" ] || { echo "riser executable not found: $RISER (build first)" >&2; exit 2; }
-load=$(cut -d' ' -f1 /proc/loadavg)
-if awk "BEGIN{exit !($load >= 1.0)}"; then
-  echo "warning: load average $load >= 1: the figure will be pessimistic" >&2
-fi
+. "$(dirname "$0")/common.sh"
+bench_preamble "$RISER"
 work=$(mktemp -d /tmp/riser-throughput.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 seeds=$N

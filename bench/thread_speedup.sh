@@ -14,11 +14,8 @@ RISER=${1:-${RISER:-build/bin/riser}}
 PAIRS=${2:-6}
 THREADS=${3:-2}
 STEPS=${4:-1000}
-[ -x "$RISER" ] || { echo "riser executable not found: $RISER (build first)" >&2; exit 2; }
-load=$(cut -d' ' -f1 /proc/loadavg)
-if awk "BEGIN{exit !($load >= 1.0)}"; then
-  echo "warning: load average $load >= 1: the figures will be pessimistic" >&2
-fi
+. "$(dirname "$0")/common.sh"
+bench_preamble "$RISER"
 work=$(mktemp -d /tmp/riser-threads.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 run() {  # $1 = threads; prints ns per particle-step, then the breakdown
