@@ -72,10 +72,10 @@ void Simulation::sortIntoCells(bool classified) {
   cells_.source.resize(kept);
   const std::int32_t* cell = cells_.cell.data();
   std::int32_t* source = cells_.source.data();
-  // The ranges and counts of the threaded move when it left them (the same counts the threaded
-  // branch below would make), else equal ranges counted there.
-  const bool fromMove = classified && pool_ && cells_.rangesFromMove && cells_.rangeBounds.size() >= 2 &&
-                        cells_.rangeBounds.back() == n && taskCounts_.size() + 1 == cells_.rangeBounds.size();
+  // The threaded move's particle ranges and their per-cell counts when it left them (only the
+  // threaded move sets the flag; classifyForSort clears it), else equal ranges counted below.
+  const bool fromMove = cells_.rangesFromMove && !cells_.rangeBounds.empty() && cells_.rangeBounds.back() == n &&
+                        taskCounts_.size() + 1 == cells_.rangeBounds.size();
   const int tasks = fromMove ? static_cast<int>(taskCounts_.size()) : pool_ && n >= 4096 ? pool_->size() : 1;
   if (tasks == 1) {
     cells_.next.assign(cells_.start.begin(), cells_.start.end() - 1);
@@ -83,9 +83,9 @@ void Simulation::sortIntoCells(bool classified) {
     for (std::size_t i = 0; i < n; ++i)
       if (cell[i] >= 0) source[next[cell[i]]++] = static_cast<std::int32_t>(i);
   } else {
-    // Threaded, the same stable order: particle ranges count their cells; a range's first slot in
-    // cell c is the cell's start plus the counts of the ranges before it in c; then each range
-    // hands out its slots in its own order.
+    // Threaded, the same stable order: each particle range has its per-cell counts (the move's, or
+    // counted here); a range's first slot in cell c is the cell's start plus the counts of the
+    // ranges before it in c; then each range hands out its slots in its own order.
     auto bound = [&](int t) {
       return fromMove ? cells_.rangeBounds[t] : n * static_cast<std::size_t>(t) / static_cast<std::size_t>(tasks);
     };

@@ -76,7 +76,9 @@ void Simulation::step() {
     acc += t - t0;
     t0 = t;
   };
-  if (pool_) pool_->wake();  // the workers slept through the gas solve: wake them during the injection
+  // Where the gas solve outlasts the pool's spin the workers sleep through it: start waking them
+  // now, so that the wake-up overlaps the injection (a hint; nothing waits for it).
+  if (pool_) pool_->wake();
   if (active_.inlet) inject();
   lap(times_.inject);
   move();
