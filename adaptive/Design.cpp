@@ -163,13 +163,47 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
       if (u > maxDeveloped && u < d.u_hi && usable(u)) chosen.push_back(u), outward += "; open above, so " + num(u);
     }
     const int rest = parts - static_cast<int>(chosen.size());
-    for (int k = 1; k <= rest; ++k) {
-      double u = snap(d, lo + k * (hi - lo) / (rest + 1));
-      if (usable(u)) chosen.push_back(u);
-    }
     out.phase = "refine";
-    out.why = "split the " + est->method + " range [" + num(lo) + ", " + num(hi) + "] m/s into " +
-              std::to_string(rest + 1) + " parts" + outward;
+    if (est->crossing) {
+      // The U_L set is a union of grid gaps: only velocities sampled inside it narrow it. Every
+      // velocity strictly inside is ambiguous (its median within its bound of L). Bisect the set's
+      // gaps between them, widest first; slots left over give more seeds to the ambiguous
+      // velocities, fewest seeds first (a velocity whose median sits on L stays ambiguous however
+      // many seeds it gets, so new velocities come first).
+      std::vector<double> edges = {lo};
+      std::vector<std::pair<std::size_t, double>> ambiguous;
+      for (const auto& p : est->crossing->points)
+        if (p.u > lo && p.u < hi) edges.push_back(p.u), ambiguous.emplace_back(p.n, p.u);
+      edges.push_back(hi);
+      std::vector<std::pair<double, double>> gaps;
+      for (std::size_t i = 0; i + 1 < edges.size(); ++i) gaps.emplace_back(edges[i], edges[i + 1]);
+      std::stable_sort(gaps.begin(), gaps.end(),
+                       [](const auto& a, const auto& b) { return a.second - a.first > b.second - b.first; });
+      std::string mids;
+      for (const auto& [a, b] : gaps) {
+        if (static_cast<int>(chosen.size()) >= parts) break;
+        double u = snap(d, 0.5 * (a + b));
+        if (u > a && u < b && usable(u) && std::find(chosen.begin(), chosen.end(), u) == chosen.end())
+          chosen.push_back(u), mids += (mids.empty() ? "" : ", ") + num(u);
+      }
+      std::stable_sort(ambiguous.begin(), ambiguous.end());
+      std::string more;
+      for (const auto& [n, u] : ambiguous) {
+        if (static_cast<int>(chosen.size()) >= parts) break;
+        if (usable(u) && std::find(chosen.begin(), chosen.end(), u) == chosen.end())
+          chosen.push_back(u), more += (more.empty() ? "" : ", ") + num(u);
+      }
+      out.why = "the U_L set [" + num(lo) + ", " + num(hi) + "] m/s" +
+                (mids.empty() ? std::string() : ": new velocities inside its gaps (" + mids + ")") +
+                (more.empty() ? std::string() : "; more seeds where the class is ambiguous (" + more + ")") + outward;
+    } else {
+      for (int k = 1; k <= rest; ++k) {
+        double u = snap(d, lo + k * (hi - lo) / (rest + 1));
+        if (usable(u)) chosen.push_back(u);
+      }
+      out.why = "split the " + est->method + " range [" + num(lo) + ", " + num(hi) + "] m/s into " +
+                std::to_string(rest + 1) + " parts" + outward;
+    }
   }
   if (chosen.empty() && !range) {
     // No transition supported, but the developed realizations already change class: the evidence
@@ -289,7 +323,7 @@ CriticalVelocity estimate(const std::vector<Outcome>& so_far, const std::string&
     stratum.push_back(static_cast<int>(std::lower_bound(distinct.begin(), distinct.end(), o.u) - distinct.begin()));
   }
   return estimator == "logistic" ? analysis::logisticCriticalVelocity(u, unstable, stratum, opt)
-                                 : analysis::onsetCriticalVelocity(u, y, stratum, opt);
+                                 : analysis::levelCriticalVelocity(u, y, stratum, opt);
 }
 
 }  // namespace riser::adaptive

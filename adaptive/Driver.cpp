@@ -135,7 +135,8 @@ Analysed analyse(const StudySpec& spec, const Plan& plan, const StudyDir& dir,
     a.core_hours += o.core_seconds / 3600.0;
     a.outcomes.push_back(o);
   }
-  if (!r.groups.empty() && r.groups[0].uc.size() == 2) a.est = r.groups[0].uc[spec.design.estimator == "logistic" ? 1 : 0];
+  if (!r.groups.empty() && r.groups[0].uc.size() > analysis::kUcLogistic)
+    a.est = r.groups[0].uc[spec.design.estimator == "logistic" ? analysis::kUcLogistic : analysis::kUcLevel];
   return a;
 }
 

@@ -134,12 +134,11 @@ Comparison compare(const ensemble::AdaptiveDesign& design, int seeds, int grid_v
   std::vector<double> gridU;
   for (int k = 0; k < grid_velocities; ++k)
     gridU.push_back(design.u_lo + k * (design.u_hi - design.u_lo) / (grid_velocities - 1));
-  // Replicate r's truth, and the value each method's range should hold: the onset U_c, or where
-  // P(unstable) = 1/2 (the median of y is mu there, the floor noise aside).
+  // Replicate r's truth, and the value both estimands share: where the median of y (mu, the floor
+  // noise aside) crosses the threshold, which is U_L and also where P(unstable) = 1/2.
   auto truthOf = [&](int r) {
     double f = 0.5 + 0.6180339887498949 * r;
     truth.uc = uc_lo + (uc_hi - uc_lo) * (f - std::floor(f));
-    if (design.estimator != "logistic") return truth.uc;
     double lo = design.u_lo - 5, hi = design.u_hi + 5;
     for (int it = 0; it < 200; ++it) {
       double mid = 0.5 * (lo + hi);

@@ -1,5 +1,7 @@
 #include "analysis/Analyze.hpp"
 
+#include "analysis/ThresholdTable.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -33,20 +35,27 @@ std::string fmtU(double v) {
   return b;
 }
 
-//! "U_c (all points), onset: 5.6 m/s, 95 % interval [5.4, 5.8]" or why there is none.
+//! One headline line per method: "U_L (all points): between 5 and 5.5 m/s (5.26 interpolated)",
+//! "U_50 (all points): 5.3 m/s, interval [5.1, 5.5]", "onset (all points): breakpoint ... (descriptive)".
 std::string ucLine(const GroupResult& g, const CriticalVelocity& c) {
-  std::string who = "U_c (";
-  if (g.fixed.empty()) who += "all points";
+  std::string where = " (";
+  if (g.fixed.empty()) where += "all points";
   for (auto it = g.fixed.begin(); it != g.fixed.end(); ++it)
-    who += (it == g.fixed.begin() ? "" : ", ") + it.key() + "=" + it->dump();
-  who += "), " + c.method + ": ";
+    where += (it == g.fixed.begin() ? "" : ", ") + it.key() + "=" + it->dump();
+  where += "): ";
+  const std::string who = (c.method == "level" ? "U_L" : c.method == "logistic" ? "U_50" : "onset") + where;
+  if (c.method == "onset")
+    return who + (c.breakpoint ? "breakpoint " + fmtU(*c.breakpoint) + " m/s on this design (descriptive, no interval)"
+                               : "no fit (" + c.decision + ")");
   if (!c.supported) return who + "none (" + c.decision + ")";
   if (c.bracket_lo && c.bracket_hi)
     return who + "between " + fmtU(*c.bracket_lo) + " and " + fmtU(*c.bracket_hi) + " m/s (bracket of the grid)";
-  std::string s = who + (c.estimate ? fmtU(*c.estimate) + " m/s" : std::string("-")) + ", interval [" +
-                  (c.ci_lo ? fmtU(*c.ci_lo) : std::string("below range")) + ", " +
-                  (c.ci_hi ? fmtU(*c.ci_hi) : std::string("above range")) + "]";
-  return s;
+  const std::string lo = c.ci_lo ? fmtU(*c.ci_lo) : std::string("below range"),
+                    hi = c.ci_hi ? fmtU(*c.ci_hi) : std::string("above range");
+  if (c.method == "level")
+    return who + (c.ci_lo && c.ci_hi ? "between " + lo + " and " + hi + " m/s" : "set [" + lo + ", " + hi + "] m/s") +
+           (c.estimate ? " (" + fmtU(*c.estimate) + " interpolated)" : std::string());
+  return who + (c.estimate ? fmtU(*c.estimate) + " m/s" : std::string("-")) + ", interval [" + lo + ", " + hi + "]";
 }
 
 }  // namespace
@@ -100,6 +109,31 @@ int analyzeCommand(const std::string& specPath, const std::string& resultsDir, b
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "riser analyze: error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int thresholdCommand(const std::string& specPath, const std::string& tablePath, const std::string& outDir) {
+  try {
+    json spec = readJson(specPath, "study spec");
+    if (!spec.is_object()) throw SceneError(specPath + ": expected a JSON object");
+    AnalysisSettings a = studySettings(json::object(), specPath, spec, specPath);
+    auto rows = readRealizationsTable(tablePath, a.velocity_key);
+    auto groups = thresholdsFromTable(rows, a);
+    fs::path dir = outDir.empty() ? fs::path(tablePath).parent_path() : fs::path(outDir);
+    if (dir.empty()) dir = ".";
+    writeThresholdReport(groups, a, fs::path(tablePath).filename().string() + " (" + specPath + ")", dir);
+    for (const auto& g : groups) {
+      GroupResult gr{g.fixed, {}, g.uc, {}};
+      for (const auto& c : g.uc) std::cout << ucLine(gr, c) << "\n";
+    }
+    std::cout << (dir / "threshold.md").string() << "\n";
+    return 0;
+  } catch (const SceneError& e) {
+    std::cerr << "riser threshold: bad input: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "riser threshold: error: " << e.what() << "\n";
     return 1;
   }
 }

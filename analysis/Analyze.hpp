@@ -22,4 +22,9 @@ AnalysisSettings studySettings(const nlohmann::json& index, const std::string& i
 //! progress when quiet), the headline and the report path to stdout.
 int analyzeCommand(const std::string& specPath, const std::string& resultsDir, bool quiet);
 
+//! `riser threshold SPEC.json TABLE.csv [--out DIR]`: the critical-velocity estimands recomputed
+//! from a realizations.csv under the spec's analysis settings (ThresholdTable.hpp); writes
+//! DIR/threshold.{md,json} (DIR: the table's folder) and prints the headline lines.
+int thresholdCommand(const std::string& specPath, const std::string& tablePath, const std::string& outDir);
+
 }  // namespace riser::analysis

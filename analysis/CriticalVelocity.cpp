@@ -1,5 +1,7 @@
 #include "analysis/CriticalVelocity.hpp"
 
+#include "analysis/LevelCrossing.hpp"
+
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_fit.h>
 #include <gsl/gsl_multifit.h>
@@ -307,7 +309,6 @@ OnsetFit fitOnsetWith(const PointMeans& p, std::size_t n) {
     f.b = c1;
     f.d = 0;
   }
-  f.dispersion = k > 4 ? std::max(1.0, f.sse / (static_cast<double>(k) - 4.0)) : 1.0;
   f.ok = true;
   return f;
 }
@@ -531,19 +532,17 @@ json CriticalVelocity::toJson() const {
                                                                 : json(nullptr)},
             {"ci_method", ci_method},
             {"bracket", bracket_lo ? json::array({optNum(bracket_lo), optNum(bracket_hi)}) : json(nullptr)},
-            {"bootstrap_ci", boot_lo || boot_hi ? json::array({optNum(boot_lo), optNum(boot_hi)}) : json(nullptr)},
+            {"breakpoint", optNum(breakpoint)},
             {"validity", validity},
-            {"resamples", resamples},
-            {"failed_resamples", failed_resamples},
             {"fit", fit}};
   return j;
 }
 
 json CriticalVelocity::brief() const {
-  json j = {{"method", method}, {"supported", supported}, {"estimate", optNum(estimate)}};
+  json j = {{"method", method}, {"supported", supported}, {"estimate", optNum(estimate)}, {"breakpoint", optNum(breakpoint)}};
   auto rg = range();
   j["range"] = rg ? json::array({finiteOrNull(rg->lo), finiteOrNull(rg->hi)}) : json(nullptr);
-  j["range_kind"] = bracket_lo ? "bracket" : (supported ? "ci" : "none");
+  j["range_kind"] = method == "level" && supported ? "set" : bracket_lo ? "bracket" : (supported ? "ci" : "none");
   return j;
 }
 
@@ -555,7 +554,9 @@ std::optional<Interval> CriticalVelocity::range() const {
 
 namespace {
 
-std::string designNote(const std::vector<int>& stratum, const char* method) {
+//! What the coverage of a method's range rests on, for this design's seeds per velocity;
+//! `validated` the fewest seeds per velocity of the calibrated designs.
+std::string designNote(const std::vector<int>& stratum, const char* method, double validated) {
   auto strata = strataMembers(stratum);
   std::vector<double> sizes;
   for (const auto& s : strata) sizes.push_back(static_cast<double>(s.size()));
@@ -564,9 +565,9 @@ std::string designNote(const std::vector<int>& stratum, const char* method) {
   const double median = gsl_stats_median_from_sorted_data(sizes.data(), 1, sizes.size());
   const std::string counts = "a median of " + fmt("%g", median) + " seeds per velocity (fewest " + fmt("%g", sizes.front()) +
                              ")";
-  if (median < 4)
+  if (median < validated)
     return std::string(method) + ": " + counts +
-           "; the interval's coverage was validated from 4 seeds per velocity up (docs/results/calibration.md): read "
+           "; the range's coverage was validated from " + fmt("%g", validated) + " seeds per velocity up (docs/results/calibration.md): read "
            "it as indicative";
   return std::string(method) + ": " + counts + "; coverage measured for such designs in docs/results/calibration.md";
 }
@@ -574,10 +575,14 @@ std::string designNote(const std::vector<int>& stratum, const char* method) {
 }  // namespace
 
 CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::vector<double>& y,
-                                       const std::vector<int>& stratum, const UcOptions& opt) {
+                                       const std::vector<int>& /*stratum*/, const UcOptions& opt) {
+  // Descriptive only: the breakpoint of a broken-stick fit on this design. Its noise-free limit is
+  // where secants of the sampled means meet, which moves with the sampled velocities (on 4
+  // velocities the 4-parameter model passes through the means), and its curvature test rejects on
+  // smooth convex truths without a kink (docs/results/calibration.md). It claims nothing.
   CriticalVelocity r;
   r.method = "onset";
-  r.ci_method = "profile + parametric bootstrap";
+  r.ci_method = "none (descriptive)";
   std::vector<double> z(y.size());
   std::size_t clamped = 0;
   for (std::size_t i = 0; i < y.size(); ++i) {
@@ -585,10 +590,12 @@ CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::
     z[i] = std::log(std::max(y[i], opt.floor));
   }
   OnsetFit f = fitOnset(u, z, opt.prior_df);
+  const long residualDf = static_cast<long>(f.distinct) - 4;
   r.fit = {{"ok", f.ok},
            {"model", "log y = a + b (U - u_mean) + d (U_c - U)_+, d >= 0"},
            {"n", f.n},
            {"distinct_u", f.distinct},
+           {"residual_df", residualDf},
            {"u_mean", f.u_mean},
            {"a", f.a},
            {"b", f.b},
@@ -598,144 +605,67 @@ CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::
            {"null_a", f.null_a},
            {"null_b", f.null_b},
            {"sse_null", f.sse_null},
-           {"dispersion", f.dispersion},
            {"tau2", f.tau2},
            {"floor", opt.floor},
            {"clamped_at_floor", clamped}};
   if (!f.ok) {
-    r.decision = "no transition can be assessed: " + f.why;
+    r.decision = "no broken-stick fit: " + f.why;
     return r;
   }
-  const double stat = f.sse_null - f.sse;
-  // Parametric bootstrap under no transition (Davies 1987: U_c is not identified under the null, so
-  // the statistic has no chi^2 law): realizations drawn from the fitted line with each velocity's
-  // moderated spread, the whole fit repeated.
-  PointMeans pm = pointMeans(u, z, opt.prior_df);
-  std::map<double, std::size_t> at;
-  for (std::size_t j = 0; j < pm.u.size(); ++j) at[pm.u[j]] = j;
-  Rng rng(opt.seed);
-  int exceed = 0, valid = 0;
-  std::vector<double> zb(z.size());
-  // Each set: every realization's own spread, and one discrepancy per velocity (tau^2, estimated
-  // under the onset model, which holds the line: consistent under both).
-  std::vector<double> delta(pm.u.size());
-  const double tau = std::sqrt(f.tau2);
-  auto draw = [&](const Rng& g, bool onset) {
-    for (auto& dj : delta) dj = tau > 0 ? g.gaussian(tau) : 0.0;
-    for (std::size_t i = 0; i < u.size(); ++i) {
-      std::size_t j = at[u[i]];
-      double m = onset ? f.a + f.b * (u[i] - f.u_mean) + f.d * std::max(f.uc - u[i], 0.0)
-                       : f.null_a + f.null_b * (u[i] - f.u_mean);
-      zb[i] = m + delta[j] + g.gaussian(std::sqrt(pm.var[j]));
-    }
-  };
-  for (int b = 0; b < opt.null_resamples; ++b) {
-    draw(rng, false);
-    OnsetFit fb = fitOnset(u, zb, opt.prior_df);
-    if (!fb.ok) continue;
-    ++valid;
-    if (fb.sse_null - fb.sse >= stat) ++exceed;
+  r.breakpoint = f.uc;
+  r.decision = "descriptive: the breakpoint of a broken-stick fit on this design is U = " + fmt("%.4g", f.uc) + " m/s (" +
+               std::to_string(f.distinct) + " velocities, residual df " + std::to_string(residualDf) + ", tau^2 " +
+               fmt("%.3g", f.tau2) + ")" +
+               (residualDf < 2 ? "; with fewer than 2 residual df the fit interpolates the means"
+                               : "; it moves with the sampled velocities and is not an estimate of a threshold");
+  r.validity = "no interval: the breakpoint's noise-free limit depends on the design (docs/ANALYSIS.md)";
+  return r;
+}
+
+CriticalVelocity levelCriticalVelocity(const std::vector<double>& u, const std::vector<double>& y,
+                                       const std::vector<int>& stratum, const UcOptions& opt) {
+  CriticalVelocity r;
+  r.method = "level";
+  r.ci_method = "test inversion (union of grid gaps)";
+  LevelCrossing c = levelCrossing(u, y, {opt.level, opt.confidence, opt.floor});
+  r.fit = toJson(c);
+  r.crossing = c;
+  const std::string lv = fmt("%g", opt.level);
+  const std::string each = "one-sided bounds at " + fmt("%.3g", c.alpha_each) + " each, Bonferroni over " +
+                           std::to_string(c.tested) + " velocities";
+  std::vector<std::string> ambiguous;
+  for (const auto& p : c.points)
+    if (p.tested && p.cls == LevelClass::Ambiguous) ambiguous.push_back(fmt("%g", p.u));
+  std::string amb;
+  if (!ambiguous.empty()) {
+    amb = "; class ambiguous at U = ";
+    for (std::size_t i = 0; i < ambiguous.size(); ++i) amb += (i ? ", " : "") + ambiguous[i];
+    amb += " m/s";
   }
-  const double p = (1.0 + exceed) / (1.0 + valid);
-  r.fit["statistic"] = stat;
-  r.fit["p_value"] = p;
-  r.fit["null_resamples"] = valid;
-  // Profile interval: U_c where the SSE is within a threshold of its minimum. The breakpoint is a
-  // non-regular parameter and the weights are estimated, so the chi^2_1 quantile undercovers
-  // (85 % at nominal 95 % on the dense designs of docs/results/calibration.md); the threshold is
-  // the conf-quantile of the same profile statistic at the fitted U_c over realizations drawn from
-  // the fitted onset model with the moderated spreads (a parametric bootstrap calibration),
-  // each scaled by its own lack of fit and the result by the data's.
-  double q = gsl_cdf_chisq_Pinv(opt.confidence, 1.0) * f.dispersion;
-  std::string qMethod = "chi2_1";
-  std::vector<double> ucStar;  // U_c refitted to each realization set drawn from the fitted model
-  if (p < opt.significance && f.d > 0) {
-    Rng rq(opt.seed + 29);
-    std::vector<double> lr;
-    for (int b = 0; b < opt.null_resamples; ++b) {
-      draw(rq, true);
-      OnsetFit fb = fitOnset(u, zb, opt.prior_df);
-      if (!fb.ok) continue;
-      ucStar.push_back(fb.uc);
-      double at0 = onsetSseAt(u, zb, opt.prior_df, f.uc, fb.tau2);
-      if (std::isfinite(at0)) lr.push_back(std::max(at0 - fb.sse, 0.0) / fb.dispersion);
-    }
-    if (lr.size() >= 19) {
-      q = quantile(lr, opt.confidence) * f.dispersion;
-      qMethod = "parametric bootstrap (" + std::to_string(lr.size()) + " resamples)";
-    }
-  }
-  r.fit["profile_threshold_method"] = qMethod;
-  double lo = kInf, hi = -kInf;
-  for (std::size_t i = 0; i < f.grid.size(); ++i)
-    if (f.profile[i] - f.sse <= q) {
-      lo = std::min(lo, f.grid[i]);
-      hi = std::max(hi, f.grid[i]);
-    }
-  lo = std::min(lo, f.uc);
-  hi = std::max(hi, f.uc);
-  // Union with the basic parametric-bootstrap interval [2 U_c - q_hi, 2 U_c - q_lo] of the refitted
-  // breakpoints: where U_c falls between design points the profile set alone undercovers.
-  if (ucStar.size() >= 19) {
-    double a = (1 - opt.confidence) / 2;
-    double qlo = quantile(ucStar, a), qhi = quantile(ucStar, 1 - a);
-    r.fit["parametric_bootstrap_uc"] = {qlo, qhi};
-    lo = std::min(lo, 2 * f.uc - qhi);
-    hi = std::max(hi, 2 * f.uc - qlo);
-  }
-  const double umin = f.grid.front(), umax = f.grid.back();
-  lo = std::max(lo, umin);
-  hi = std::min(hi, umax);
-  r.fit["profile_threshold"] = q;
-  r.fit["profile_grid"] = f.grid;
-  r.fit["profile_sse"] = f.profile;
-  if (!(p < opt.significance) || !(f.d > 0)) {
-    r.decision = "no transition supported: the order parameter is no steeper below a breakpoint than a log-linear "
-                 "trend explains (parametric bootstrap p = " + fmt("%.3g", p) + " >= " + fmt("%.3g", opt.significance) +
-                 ")";
+  if (c.tested == 0 || (!std::isfinite(c.lo) && !std::isfinite(c.hi))) {
+    r.decision = c.tested == 0 ? "no crossing located: no velocity has a variance estimate (every point has one seed)"
+                               : "no crossing located: no velocity's median order parameter is significantly above or "
+                                 "below the level " + lv + " (" + each + ")" + amb;
     return r;
   }
   r.supported = true;
-  r.estimate = f.uc;
-  const double h = (umax - umin) / kProfileGrid;
-  if (lo > umin + h / 2) r.ci_lo = lo;
-  if (hi < umax - h / 2) r.ci_hi = hi;
-  r.decision = "transition supported: the log order parameter rises faster below U_c than the trend above it (parametric "
-               "bootstrap p = " + fmt("%.2g", p) + " < " + fmt("%.3g", opt.significance) + ")";
-  if (!r.ci_lo) r.decision += "; the interval reaches the lowest sampled velocity: U_c may lie below the sampled range";
-  if (!r.ci_hi) r.decision += "; the interval reaches the highest sampled velocity: U_c may lie above the sampled range";
-  r.validity = designNote(stratum, "onset");
-  // Bootstrap over seeds, stratified by grid point: only with >= 10 seeds per velocity, where a
-  // percentile bootstrap of so few resampled spreads is not dominated by its own discreteness.
-  auto strata = strataMembers(stratum);
-  std::size_t minSeeds = strata.empty() ? 0 : strata.front().size();
-  for (const auto& s : strata) minSeeds = std::min(minSeeds, s.size());
-  if (minSeeds >= kMinBootstrapSample) {
-    Rng rb(opt.seed + 17);
-    std::vector<double> est, ub(u.size()), yb(u.size());
-    for (int b = 0; b < opt.resamples; ++b) {
-      std::size_t k = 0;
-      for (const auto& members : strata)
-        for (std::size_t t = 0; t < members.size(); ++t) {
-          std::size_t i = members[rb.uniformIndex(members.size())];
-          ub[k] = u[i];
-          yb[k] = z[i];
-          ++k;
-        }
-      OnsetFit fb = fitOnset(ub, yb, opt.prior_df);
-      if (fb.ok && fb.d > 0) est.push_back(fb.uc);
-      else ++r.failed_resamples;
-    }
-    r.resamples = opt.resamples;
-    if (!est.empty()) {
-      double a = (1 - opt.confidence) / 2;
-      r.boot_lo = quantile(est, a);
-      r.boot_hi = quantile(est, 1 - a);
-    }
+  if (std::isfinite(c.lo)) r.ci_lo = c.lo;
+  if (std::isfinite(c.hi)) r.ci_hi = c.hi;
+  if (c.closed()) {
+    r.estimate = c.interpolated;
+    r.decision = "U_L between " + fmt("%g", c.lo) + " and " + fmt("%g", c.hi) + " m/s (whole grid gaps; " +
+                 fmt("%.4g", *c.interpolated) + " m/s interpolated): the median order parameter is above " + lv +
+                 " at " + fmt("%g", c.lo) + " m/s and below it at " + fmt("%g", c.hi) + " m/s (" + each + ")" + amb;
+  } else if (std::isfinite(c.hi)) {
+    r.decision = "U_L at or below " + fmt("%g", c.hi) + " m/s, possibly below the sampled range: no velocity's median is "
+                 "significantly above " + lv + " (" + each + ")" + amb;
   } else {
-    r.fit["bootstrap_note"] = "no bootstrap over seeds: fewer than 10 seeds at some velocity (" +
-                              std::to_string(minSeeds) + "), too few for a percentile bootstrap of the spread";
+    r.decision = "U_L at or above " + fmt("%g", c.lo) + " m/s, possibly above the sampled range: no velocity above it is "
+                 "significantly below " + lv + " (" + each + ")" + amb;
   }
+  for (const auto& n : c.notes)
+    if (n.find("not monotone") != std::string::npos) r.decision += "; " + n;
+  r.validity = designNote(stratum, "level", 2);
   return r;
 }
 
@@ -838,7 +768,7 @@ CriticalVelocity logisticCriticalVelocity(const std::vector<double>& u, const st
                ", p = " + fmt("%.2g", l.p_value) + ") and crosses 1/2 inside the sampled range";
   if (r.ci_lo && *r.ci_lo < umin) r.decision += "; the interval extends below the sampled range";
   if (r.ci_hi && *r.ci_hi > umax) r.decision += "; the interval extends above the sampled range";
-  r.validity = designNote(stratum, "logistic");
+  r.validity = designNote(stratum, "logistic", 4);
   return r;
 }
 

@@ -1,17 +1,16 @@
 #pragma once
-//! The critical superficial velocity U_c from replicated realizations, by two stated methods, each
-//! with an explicit decision whether the data support a transition inside the sampled range
-//! (docs/ANALYSIS.md, "Critical velocity"):
-//!  (a) onset: the log order parameter is a straight line in U above U_c and rises faster below it,
-//!      log y = a + b (U - u_mean) + d (U_c - U)_+, d >= 0, fitted to the per-velocity means with
-//!      moderated per-velocity variances as weights; U_c by profile least squares over the whole
-//!      sampled range; the no-transition test (d = 0, U_c then undefined: Davies 1987) calibrated by a
-//!      parametric bootstrap; a profile interval, and a bootstrap over seeds from 10 seeds up;
-//!  (b) logistic: P(unstable | U) by Firth-penalised logistic regression (Firth 1993); the test of
-//!      slope 0 compares the full model's penalised likelihood with its maximum at slope 0 (Heinze
-//!      and Schemper 2002), so it does not depend on the units of U; a profile penalised-likelihood
-//!      interval for U_1/2; under complete or quasi-complete separation no point estimate, only the
-//!      bracket the grid gives.
+//! The critical superficial velocity from replicated realizations (docs/ANALYSIS.md, "Critical
+//! velocity"). Two estimands, each a property of the physics and the run protocol, the same on
+//! every design:
+//!  (a) level: U_L, where the median order parameter crosses the declared level L
+//!      (analysis/LevelCrossing.hpp): a confidence set that is a union of whole grid gaps, and an
+//!      interpolated point inside it; the headline;
+//!  (b) logistic: U_50, where P(order parameter > L | U) = 1/2, by Firth-penalised logistic regression
+//!      (Firth 1993); the test of slope 0 compares the full model's penalised likelihood with its
+//!      maximum at slope 0 (Heinze and Schemper 2002); a profile penalised-likelihood interval; under
+//!      complete or quasi-complete separation no point estimate, only the bracket the grid gives.
+//! And one description: (c) onset, the breakpoint of a broken-stick fit of log y on this design,
+//! with its residual df and tau^2; no interval and no claim (its limit moves with the design).
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -19,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/LevelCrossing.hpp"
 #include "analysis/Stats.hpp"
 
 namespace riser::analysis {
@@ -42,7 +42,6 @@ struct OnsetFit {
   double u_mean = 0;
   double sse = 0;                    //!< weighted residual sum of squares of the means at uc
   double null_a = 0, null_b = 0, sse_null = 0;  //!< log y = null_a + null_b (U - u_mean)
-  double dispersion = 1.0;           //!< max(1, sse / (k - 4)): lack of fit beyond the weights
   double tau2 = 0.0;                 //!< discrepancy variance (Paule-Mandel) the weights include
   std::size_t n = 0, distinct = 0;
   std::vector<double> grid, profile; //!< uc candidates and sse(uc)
@@ -82,11 +81,11 @@ struct CriticalVelocity {
   std::string decision;                //!< one sentence: why (not) supported
   std::optional<double> estimate;      //!< null when not supported or separated
   std::optional<double> ci_lo, ci_hi;  //!< nullopt side with `supported`: open (beyond the sampled range)
-  std::string ci_method;               //!< "profile", "bootstrap", ...
+  std::string ci_method;               //!< "test inversion ...", "profile penalised likelihood", ...
   std::optional<double> bracket_lo, bracket_hi;  //!< separated data: U_c lies in this grid gap
-  std::optional<double> boot_lo, boot_hi;        //!< bootstrap over seeds (onset, >= 10 seeds)
+  std::optional<double> breakpoint;              //!< onset: the descriptive breakpoint (never an estimate)
+  std::optional<LevelCrossing> crossing;         //!< level: the per-velocity classes the set is made of
   std::string validity;                //!< what the interval's coverage rests on (design caveats)
-  int resamples = 0, failed_resamples = 0;
   nlohmann::json fit;                  //!< every fitted number, for report.json
   nlohmann::json toJson() const;
   //! method, supported, estimate, range (interval or bracket, null sides open), range_kind.
@@ -98,14 +97,15 @@ struct CriticalVelocity {
 struct UcOptions {
   double confidence = 0.95;
   double significance = 0.05;
-  int resamples = 1000;          //!< bootstrap over seeds (onset, >= 10 seeds per velocity)
-  int null_resamples = 199;      //!< parametric bootstrap of the onset test
+  double level = 0.6;            //!< L: the level crossing's level and the logistic's unstable threshold
   double floor = 0.02;           //!< order parameters below it are clamped before the log
   double prior_df = 2.0;
   std::uint64_t seed = 1996;
 };
 
-//! `stratum[i]` groups realizations of one grid point; bootstraps resample within strata.
+//! `stratum[i]` groups realizations of one grid point.
+CriticalVelocity levelCriticalVelocity(const std::vector<double>& u, const std::vector<double>& y,
+                                       const std::vector<int>& stratum, const UcOptions& opt);
 CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::vector<double>& y,
                                        const std::vector<int>& stratum, const UcOptions& opt);
 CriticalVelocity logisticCriticalVelocity(const std::vector<double>& u, const std::vector<int>& unstable,

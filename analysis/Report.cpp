@@ -166,7 +166,9 @@ class Plotter {
       const auto& c = g.uc[m];
       if (!c.supported) continue;
       b << ", NaN with lines lc rgb '" << (m ? "#c0504d" : "#1f4e9e") << "' lw 2" << (m ? " dt 2" : "") << " title '"
-        << c.method << " U_c" << (c.bracket_lo ? " (band: bracket)" : " (band: " + conf + " " + c.ci_method + " interval)")
+        << (c.method == "level" ? "U_L" : "U_50") << (c.bracket_lo ? " (band: bracket)"
+                                                     : c.method == "level" ? " (band: " + conf + " set, line: interpolated)"
+                                                                           : " (band: " + conf + " " + c.ci_method + " interval)")
         << "'";
     }
     return b.str();
@@ -234,11 +236,11 @@ class Plotter {
     if (raw) {
       b << ", \\\n     '" << dev.string() << "' using 1:3 with points pt 1 ps 0.8 lc rgb '#2a9d8f' title 'floor 1/sqrt(N) per realization'";
     } else {
-      const auto& on = g.uc[0];
-      if (on.supported && on.fit.value("ok", false)) {
+      const auto& on = g.uc[kUcOnset];
+      if (on.fit.value("ok", false)) {
         double a = on.fit["a"], bb = on.fit["b"], d = on.fit["d"], uc = on.fit["uc"], um = on.fit["u_mean"];
         b << ", \\\n     exp(" << num(a, 10) << " + " << num(bb, 10) << "*(x-" << num(um, 10) << ") + " << num(d, 10)
-          << "*((" << num(uc, 10) << "-x)>0 ? (" << num(uc, 10) << "-x) : 0)) with lines lc rgb '#1f4e9e' lw 2 title 'onset fit'";
+          << "*((" << num(uc, 10) << "-x)>0 ? (" << num(uc, 10) << "-x) : 0)) with lines lc rgb '#8a8a8a' lw 1 dt 4 title 'broken-stick fit (descriptive)'";
       }
       if (metric == r_.settings.unstable.metric)
         b << ", \\\n     " << num(thr, 8) << " with lines dt 3 lc rgb '#c0504d' title 'unstable threshold " << num(thr, 3) << "'";
@@ -249,8 +251,9 @@ class Plotter {
                   "), with each realization's Poisson floor 1/sqrt(N) of its mean simulated particles per cell: where the "
                   "two meet, the RMS is sampling noise of the simulated particles."
             : metricLabel(metric) + " against U (" + groupLabel(g.fixed) + "): developed realizations (grey), not developed "
-                  "ones (open, not used), means with " + conf + " Student-t intervals, the onset fit where the data "
-                  "support a transition, and each supported method's U_c with its interval or bracket.",
+                  "ones (open, not used), means with " + conf + " Student-t intervals, the level L, U_L with its set (a "
+                  "union of grid gaps) and U_50 with its interval or bracket where located, and the broken-stick fit "
+                  "of this design (descriptive).",
         b.str());
   }
 
@@ -285,17 +288,18 @@ class Plotter {
     if (rows == 0) return;
     std::ostringstream b;
     const bool logx = xmin > 0 && xmax > 4 * xmin;  // fluxes over a decade: equal ratios, equal steps
-    b << "size 900,560\nset xlabel '" << key << "'\nset ylabel 'U_c [m/s]'\nset grid\n"
+    b << "size 900,560\nset xlabel '" << key << "'\nset ylabel 'critical velocity [m/s]'\nset grid\n"
       << (logx ? "set logscale x\nset xrange [" + num(xmin / 1.4, 4) + ":" + num(xmax * 1.4, 4) + "]\n"
                : std::string("set offsets graph 0.06, graph 0.06, 0, 0\n"))
       << "set key outside bottom center horizontal\nset offsets " << (logx ? "0, 0" : "graph 0.06, graph 0.06")
       << ", graph 0.06, graph 0.06\n"
          "set title 'critical velocity against " << key << " (unstable below the curve)'\n";
     b << "plot '" << pts.string() << "' using ($1==0?$2:1/0):3:4:5 with yerrorlines pt 7 lw 2 lc rgb '#1f4e9c' "
-         "title 'onset fit, " << num(100 * r_.settings.confidence, 3) << " % interval', '' using ($1==1?$2*1.04:1/0):3:4:5 "
+         "title 'U_L, " << num(100 * r_.settings.confidence, 3) << " % set (point interpolated)', '' using ($1==1?$2*1.04:1/0):3:4:5 "
          "with yerrorbars pt 6 lc rgb '#c0504d' title 'logistic (interval, or bracket of the grid)'";
-    run("uc_vs_group", "U_c of each group against " + key + ": the onset estimate with its interval (line) and the logistic "
-                       "range (open circles, offset right); unsupported methods are not drawn.",
+    run("uc_vs_group", "The critical velocity of each group against " + key + ": U_L with its set (line; the point "
+                       "interpolated, or the set's middle where it is open) and the U_50 range (open circles, offset "
+                       "right); methods that locate nothing are not drawn.",
         b.str());
   }
 
@@ -320,7 +324,7 @@ class Plotter {
     std::ostringstream b;
     b << "size 900,560\nset xlabel 'core-hours spent'\nset ylabel 'U_c range [m/s]'\nset grid\n"
          "set key outside bottom center horizontal\nset offsets graph 0.04, graph 0.04, graph 0.04, graph 0.04\n";
-    b << "set title 'adaptive design: the " << design["settings"].value("estimator", std::string("onset"))
+    b << "set title 'adaptive design: the " << design["settings"].value("estimator", std::string("level"))
       << " U_c range after each batch (open sides drawn at the edge of u_range)'\n";
     b << "plot '" << pts.string() << "' using 1:2:3:4 with yerrorbars pt 7 lc rgb '#1f4e9c' title 'U_c range after the batch', "
       << "'' using 1:2:(sprintf('%d', $5)) with labels offset 1.2,0.8 notitle";
@@ -698,22 +702,46 @@ std::string methodsText(const StudyResult& r) {
     << ".\n";
   m << "- Per grid point: mean, sample sd, Student-t " << num(100 * s.confidence) << " % interval (lower end held at 0) "
        "and percentile bootstrap interval (" << s.bootstrap_resamples << " resamples) over the developed seeds.\n";
-  m << "- U_c (a) onset: log y = a + b (U - mean U) + d (U_c - U)_+ with d >= 0, y = " << s.unstable.metric
-    << " clamped at " << num(s.onset.floor) << ", fitted to the per-velocity means weighted by moderated variances "
-       "(each velocity's spread shrunk toward the pooled one with " << num(s.onset.prior_df)
-    << " degrees of freedom); U_c by profile least squares anywhere in the sampled range; supported when the "
-       "no-transition test (log-linear trend, parametric bootstrap of " << s.onset.null_resamples
-    << " resamples) gives p < " << num(s.significance) << "; interval: profile (chi^2_1 quantile times the lack of "
-       "fit); a bootstrap over seeds from 10 seeds per velocity up. (b) logistic: unstable when " << s.unstable.metric
-    << " > " << num(s.unstable.threshold) << "; Firth-penalised logistic regression; the slope test compares the "
-       "full model's penalised likelihood with its maximum at slope 0; interval by profile penalised likelihood; "
-       "under complete or quasi-complete separation no point estimate but the grid's bracket.\n";
+  m << "- Critical velocity, (a) U_L, the headline: the velocity at which the median over seeds of y = "
+    << s.unstable.metric << " crosses the level L = " << num(s.unstable.threshold)
+    << ". Per velocity the mean of log y (clamped at " << num(s.onset.floor)
+    << ") with a moderated variance (its own sample variance combined with a log-variance model linear in U, "
+       "pooled across velocities, whose prior degrees of freedom are estimated and capped by those it rests on); "
+       "one-sided " << num(100 * s.confidence) << " % bounds with Bonferroni's correction over the tested velocities "
+       "class each velocity as above, below or ambiguous; the set runs from the highest velocity significantly "
+       "above L to the lowest one above it significantly below L, a union of whole grid gaps; the point inside it is "
+       "interpolated on the antitonic (pool-adjacent-violators) fit of the means. (b) U_50, where P(y > L) = 1/2: "
+       "Firth-penalised logistic regression; the slope test compares the full model's penalised likelihood with its "
+       "maximum at slope 0; interval by profile penalised likelihood; under complete or quasi-complete separation no "
+       "point estimate but the grid's bracket. (c) Onset, descriptive only: the breakpoint of the broken-stick fit "
+       "log y = a + b (U - mean U) + d (U_c - U)_+ (d >= 0) to the per-velocity means, weighted by moderated "
+       "variances (" << num(s.onset.prior_df)
+    << " prior degrees of freedom) with a between-velocity discrepancy tau^2, given with its residual degrees of "
+       "freedom; no interval and no claim: its noise-free limit moves with the sampled velocities.\n";
   m << "- Excluded realizations (unreadable, wrong scene_hash or seed, status not complete, missing datasets, mass "
        "balance violated) are listed below and never enter any statistic. Details: docs/ANALYSIS.md.\n";
   return m.str();
 }
 
 }  // namespace
+
+//! The points in table order: group by group (as the groups first appear), each by increasing U;
+//! the study's own order when the velocity is not a grid key.
+static std::vector<const PointResult*> pointsByU(const StudyResult& r) {
+  std::vector<const PointResult*> out;
+  if (!r.velocity_in_grid || r.groups.empty()) {
+    for (const auto& p : r.points) out.push_back(&p);
+    return out;
+  }
+  for (const auto& g : r.groups) {
+    std::vector<std::size_t> idx = g.points;
+    std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
+      return r.points[a].velocity < r.points[b].velocity;
+    });
+    for (std::size_t i : idx) out.push_back(&r.points[i]);
+  }
+  return out;
+}
 
 ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std::ostream& log) {
   fs::path dir = fs::path(studyDir) / "report";
@@ -849,15 +877,35 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
     std::vector<bool> bad;
     for (const auto& g : r.groups)
       for (const auto& u : g.uc) {
-        std::string est = u.supported && u.estimate ? num(*u.estimate) : (u.supported && u.bracket_lo ? "none (separated)" : "none");
-        std::string boot = u.boot_lo && u.boot_hi ? "[" + num(*u.boot_lo) + ", " + num(*u.boot_hi) + "]"
-                                                  : (u.method == "onset" && u.supported ? "not computed (< 10 seeds)" : "n/a");
-        rows.push_back({groupLabel(g.fixed), u.method, est, ciUc(u), boot, u.decision, u.validity});
-        bad.push_back(!u.supported);
+        const std::string name = u.method == "level" ? "U_L (level " + num(r.settings.unstable.threshold) + ")"
+                                 : u.method == "logistic" ? "U_50 (logistic)" : "onset breakpoint (descriptive)";
+        std::string est = u.method == "onset" ? (u.breakpoint ? num(*u.breakpoint) + " (this design)" : "none")
+                          : u.supported && u.estimate ? num(*u.estimate) + (u.method == "level" ? " (interpolated)" : "")
+                          : (u.supported && u.bracket_lo ? "none (separated)" : "none");
+        rows.push_back({groupLabel(g.fixed), name, est, u.method == "onset" ? "none" : ciUc(u), u.decision, u.validity});
+        bad.push_back(u.method != "onset" && !u.supported);
       }
-    table({"group", "method", "U_c [m/s]", confPct + " interval or bracket", "bootstrap over seeds", "decision",
-           "validity"},
-          rows, bad);
+    table({"group", "estimand", "estimate [m/s]", confPct + " set, interval or bracket", "decision", "validity"}, rows,
+          bad);
+    // Each velocity's class against the level: what the U_L set is made of.
+    for (const auto& g : r.groups) {
+      const json& f = g.uc[kUcLevel].fit;
+      if (!f.contains("points")) continue;
+      std::vector<std::vector<std::string>> cr;
+      for (const auto& p : f["points"]) {
+        auto bound = [&](const char* k) {
+          return p[k].is_number() ? num(std::exp(p[k].get<double>())) : std::string("open");
+        };
+        cr.push_back({num(p["u"].get<double>()), std::to_string(p["n"].get<int>()), num(p["median"].get<double>()),
+                      num(p["sd_log"].get<double>()), num(p["df"].get<double>()),
+                      "[" + bound("lower") + ", " + bound("upper") + "]", p["class"].get<std::string>()});
+      }
+      para("Classes against the level " + num(r.settings.unstable.threshold) + " (" + groupLabel(g.fixed) +
+           "): per velocity the median order parameter (exp of the mean log), the sd of log y, the moderated "
+           "variance's degrees of freedom and the one-sided bounds at " +
+           num(f["alpha_each"].get<double>(), 3) + " each.");
+      table({"U [m/s]", "n", "median", "sd log y", "df", "bounds", "class"}, cr);
+    }
     for (const auto& g : r.groups)
       for (const auto& n : g.notes) para("Note (" + groupLabel(g.fixed) + "): " + n, true);
     if (!r.differences.empty()) {
@@ -885,9 +933,13 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
                          (rg[1].is_number() ? num(rg[1].get<double>()) : std::string("above")) + "]";
         return e + " " + (m["range_kind"] == "bracket" ? "bracket " : "") + rs;
       };
+      auto briefOf = [&](const json& m) {
+        if (m.value("method", "") != "onset") return brief(m);
+        return m["breakpoint"].is_number() ? num(m["breakpoint"].get<double>()) + " (descriptive)" : std::string("none");
+      };
       for (std::size_t gi = 0; gi < r.groups.size(); ++gi) {
         std::vector<std::string> base = {groupLabel(r.groups[gi].fixed), "as reported"};
-        for (const auto& u : r.groups[gi].uc) base.push_back(brief(u.brief()));
+        for (const auto& u : r.groups[gi].uc) base.push_back(briefOf(u.brief()));
         sr.push_back(base);
         for (const auto& v : r.sensitivity) {
           if (v.contains("error")) {
@@ -897,11 +949,11 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
           if (gi >= v["groups"].size()) continue;
           const json& g = v["groups"][gi];
           std::vector<std::string> row = {groupLabel(r.groups[gi].fixed), v["description"].get<std::string>()};
-          for (const auto& m : g["critical_velocity"]) row.push_back(brief(m));
+          for (const auto& m : g["critical_velocity"]) row.push_back(briefOf(m));
           sr.push_back(row);
         }
       }
-      table({"group", "analysis", "onset U_c and range", "logistic U_c and range"}, sr);
+      table({"group", "analysis", "U_L and set", "U_50 and range", "onset breakpoint"}, sr);
     }
   }
 
@@ -929,7 +981,8 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
   };
   {
     std::vector<std::vector<std::string>> rows;
-    for (const auto& p : r.points) {
+    for (const PointResult* pp : pointsByU(r)) {
+      const PointResult& p = *pp;
       const auto &ex = find(p, "rms_excess_relative"), &di = find(p, "dispersion_index"), &rr = find(p, "rms_rel"),
                  &ppc = find(p, "particles_per_cell"), &h = find(p, "mean_c"), &cl = find(p, "clusters_per_snapshot"),
                  &ws = find(p, "cluster_wall_share"), &vs = find(p, "v_shaped_per_snapshot"),
@@ -957,7 +1010,8 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
   heading("Cluster dynamics and velocities (developed realizations, mean over seeds)");
   {
     std::vector<std::vector<std::string>> rows;
-    for (const auto& p : r.points) {
+    for (const PointResult* pp : pointsByU(r)) {
+      const PointResult& p = *pp;
       if (p.members.empty()) continue;
       auto m = [&](const char* n) { return num(find(p, n).mean); };
       auto mc = [&](const char* n) { return num(find(p, n).mean) + " " + ci(find(p, n).t_ci); };

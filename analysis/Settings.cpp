@@ -135,17 +135,15 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
   if (analysis.contains("onset")) {
     const json& o = analysis["onset"];
     const std::string p = a + "/onset";
-    checkKeys(o, {"floor", "null_resamples", "prior_df"}, origin, p);
+    checkKeys(o, {"floor", "prior_df"}, origin, p);
     s.onset.floor = getNumber(o, "floor", s.onset.floor, 1e-12, 1e9, origin, p);
-    s.onset.null_resamples = static_cast<int>(getInt(o, "null_resamples", s.onset.null_resamples, 19, 100000, origin, p));
     s.onset.prior_df = getNumber(o, "prior_df", s.onset.prior_df, 0.0, 1e6, origin, p);
   }
   if (analysis.contains("bootstrap")) {
     const json& b = analysis["bootstrap"];
     const std::string p = a + "/bootstrap";
-    checkKeys(b, {"resamples", "uc_resamples", "seed"}, origin, p);
+    checkKeys(b, {"resamples", "seed"}, origin, p);
     s.bootstrap_resamples = static_cast<int>(getInt(b, "resamples", s.bootstrap_resamples, 50, 1000000, origin, p));
-    s.uc_resamples = static_cast<int>(getInt(b, "uc_resamples", s.uc_resamples, 50, 1000000, origin, p));
     s.bootstrap_seed = static_cast<std::uint64_t>(
         getInt(b, "seed", static_cast<long long>(s.bootstrap_seed), 0, (1LL << 62), origin, p));
   }
@@ -172,11 +170,11 @@ nlohmann::json AnalysisSettings::toJson() const {
                           {"max_relative_drift", check.max_relative_drift},
                           {"max_accumulation", check.max_accumulation},
                           {"max_bottom_outflow", check.max_bottom_outflow}};
-  j["onset"] = {{"floor", onset.floor}, {"null_resamples", onset.null_resamples}, {"prior_df", onset.prior_df}};
+  j["onset"] = {{"floor", onset.floor}, {"prior_df", onset.prior_df}};
   j["velocity_key"] = velocity_key;
   j["confidence"] = confidence;
   j["significance"] = significance;
-  j["bootstrap"] = {{"resamples", bootstrap_resamples}, {"uc_resamples", uc_resamples}, {"seed", bootstrap_seed}};
+  j["bootstrap"] = {{"resamples", bootstrap_resamples}, {"seed", bootstrap_seed}};
   j["sequence_frames"] = sequence_frames;
   j["sequence_interval"] = sequence_interval;
   j["exclude_mass_imbalance"] = exclude_mass_imbalance;

@@ -50,11 +50,11 @@ struct DevelopedCheck {
   double max_bottom_outflow = 0.5;       // [-] share of the window's injected particles that fell out at the bottom
 };
 
-//! The onset fit of the order parameter (docs/ANALYSIS.md, "Onset fit").
+//! The log scale of the order parameter (the level crossing and the onset description) and the
+//! onset fit's weights (docs/ANALYSIS.md, "Critical velocity").
 struct OnsetSettings {
   double floor = 0.02;      // [-] order parameters below this are set to it before the log (censoring floor)
-  int null_resamples = 199; // parametric bootstrap of the no-transition test
-  double prior_df = 2.0;    // [-] degrees of freedom of the pooled variance in the moderated per-point variances
+  double prior_df = 2.0;    // [-] onset weights: prior degrees of freedom of the moderated per-point variances
 };
 
 struct AnalysisSettings {
@@ -67,7 +67,6 @@ struct AnalysisSettings {
   double confidence = 0.95;     // [-] level of every interval
   double significance = 0.05;   // [-] level of the transition tests
   int bootstrap_resamples = 2000;   // per-point bootstrap of means
-  int uc_resamples = 1000;          // bootstrap over seeds for U_c
   std::uint64_t bootstrap_seed = 1996;
   int sequence_frames = 8;      // frames in the Fig. 3 style time sequence
   double sequence_interval = 0.1;  // [s] at least this apart (0: consecutive snapshots)

@@ -238,32 +238,39 @@ std::vector<IndexEntry> parseIndexRealizations(const json& index, const std::str
   return out;
 }
 
+std::vector<CriticalVelocity> criticalVelocities(const std::vector<double>& u, const std::vector<double>& y,
+                                                 const std::vector<int>& stratum, const AnalysisSettings& settings,
+                                                 const UnstableRule& rule, std::size_t gi) {
+  std::vector<int> unstable;
+  for (double v : y) unstable.push_back(v > rule.threshold ? 1 : 0);
+  UcOptions opt;
+  opt.confidence = settings.confidence;
+  opt.significance = settings.significance;
+  opt.level = rule.threshold;
+  opt.floor = settings.onset.floor;
+  opt.prior_df = settings.onset.prior_df;
+  opt.seed = settings.bootstrap_seed + 7919 * (gi + 1);
+  // The headline first: U_L, then U_50, then the onset description (kUcLevel, kUcLogistic, kUcOnset).
+  return {levelCriticalVelocity(u, y, stratum, opt), logisticCriticalVelocity(u, unstable, stratum, opt),
+          onsetCriticalVelocity(u, y, stratum, opt)};
+}
+
 namespace {
 
 std::vector<CriticalVelocity> groupCriticalVelocity(const StudyResult& r, const GroupResult& g,
                                                     const AnalysisSettings& settings, const UnstableRule& rule,
                                                     std::size_t gi) {
   std::vector<double> u, y;
-  std::vector<int> unstable, stratum;
+  std::vector<int> stratum;
   for (std::size_t pi : g.points)
     for (std::size_t i : r.points[pi].members) {  // developed realizations only
       const auto& inc = r.included[i];
       if (!std::isfinite(inc.velocity)) continue;
       u.push_back(inc.velocity);
-      double op = orderParameter(inc.metrics, rule.metric);
-      y.push_back(op);
-      unstable.push_back(op > rule.threshold ? 1 : 0);
+      y.push_back(orderParameter(inc.metrics, rule.metric));
       stratum.push_back(static_cast<int>(pi));
     }
-  UcOptions opt;
-  opt.confidence = settings.confidence;
-  opt.significance = settings.significance;
-  opt.resamples = settings.uc_resamples;
-  opt.null_resamples = settings.onset.null_resamples;
-  opt.floor = settings.onset.floor;
-  opt.prior_df = settings.onset.prior_df;
-  opt.seed = settings.bootstrap_seed + 7919 * (gi + 1);
-  return {onsetCriticalVelocity(u, y, stratum, opt), logisticCriticalVelocity(u, unstable, stratum, opt)};
+  return criticalVelocities(u, y, stratum, settings, rule, gi);
 }
 
 std::string rangeText(const Interval& i) {
@@ -282,9 +289,8 @@ std::vector<std::string> disagreement(const std::vector<CriticalVelocity>& uc) {
       if (!ra || !rb) continue;
       if (ra->hi < rb->lo || rb->hi < ra->lo)
         notes.push_back("the " + uc[a].method + " range " + rangeText(*ra) + " and the " + uc[b].method + " range " +
-                        rangeText(*rb) + " do not overlap: the two methods answer different questions (where the "
-                        "order parameter's rise steepens, and where half the realizations exceed the threshold); "
-                        "read both");
+                        rangeText(*rb) + " do not overlap: the two answer different questions (where the median "
+                        "order parameter crosses the level, and where half the realizations exceed it); read both");
     }
   return notes;
 }
@@ -554,7 +560,7 @@ void groupDifferences(StudyResult& r) {
   if (r.groups.size() < 2) return;
   const auto& ref = r.groups.front();
   for (std::size_t gi = 1; gi < r.groups.size(); ++gi)
-    for (std::size_t m = 0; m < r.groups[gi].uc.size() && m < ref.uc.size(); ++m) {
+    for (std::size_t m = 0; m < r.groups[gi].uc.size() && m < ref.uc.size() && m < kUcOnset; ++m) {
       const auto &a = r.groups[gi].uc[m], &b = ref.uc[m];
       json d = {{"group", r.groups[gi].fixed}, {"reference", ref.fixed}, {"method", a.method}};
       auto ra = a.range(), rb = b.range();
@@ -562,6 +568,15 @@ void groupDifferences(StudyResult& r) {
         d["difference"] = nullptr;
         d["range"] = nullptr;
         d["note"] = "not both supported";
+      } else if (a.method == "level") {
+        // Sets of whole grid gaps: every difference the two sets allow, never finer than both
+        // designs resolve; it holds whenever both sets do (confidence >= 1 - 2 alpha).
+        double lo = ra->lo - rb->hi, hi = ra->hi - rb->lo;
+        d["difference"] = a.estimate && b.estimate ? json(*a.estimate - *b.estimate) : json(nullptr);
+        d["difference_kind"] = "interpolated";
+        d["range"] = json::array({std::isfinite(lo) ? json(lo) : json(nullptr), std::isfinite(hi) ? json(hi) : json(nullptr)});
+        d["note"] = "every difference the two sets allow (it holds when both sets do: confidence >= 1 - 2 alpha); the "
+                    "difference of the interpolated points beside it";
       } else if (a.estimate && b.estimate) {
         // Independent groups: the interval half-widths combined in quadrature (approximate).
         double est = *a.estimate - *b.estimate;

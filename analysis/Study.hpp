@@ -65,10 +65,13 @@ struct PointResult {
   std::optional<std::size_t> representative;  //!< lowest seed_index among members
 };
 
+//! Positions of the methods in GroupResult::uc.
+inline constexpr std::size_t kUcLevel = 0, kUcLogistic = 1, kUcOnset = 2;
+
 struct GroupResult {
   nlohmann::json fixed;               //!< values of the grid keys other than the velocity key
   std::vector<std::size_t> points;    //!< indices into StudyResult::points
-  std::vector<CriticalVelocity> uc;   //!< onset, logistic
+  std::vector<CriticalVelocity> uc;   //!< level (U_L), logistic (U_50), onset (descriptive): kUcLevel, kUcLogistic, kUcOnset
   std::vector<std::string> notes;     //!< e.g. where the methods' intervals disagree
 };
 
@@ -108,5 +111,12 @@ StudyResult analyzeStudy(const std::string& studyDir, const nlohmann::json& inde
 const std::vector<std::string>& pointMetricNames();
 //! The value of a named per-point metric for one realization.
 double metricValue(const RealizationMetrics& m, const std::string& name);
+
+//! The three critical-velocity results (kUcLevel, kUcLogistic, kUcOnset) of one group's developed
+//! realizations: velocities `u`, order parameters `y` under `rule`, `stratum` their grid point;
+//! `gi` the group's index (it seeds what is random).
+std::vector<CriticalVelocity> criticalVelocities(const std::vector<double>& u, const std::vector<double>& y,
+                                                 const std::vector<int>& stratum, const AnalysisSettings& settings,
+                                                 const UnstableRule& rule, std::size_t gi);
 
 }  // namespace riser::analysis

@@ -17,6 +17,7 @@ inline int cliExit(CLI::App& app, const CLI::ParseError& e) {
 int studyMain(int argc, char** argv, const ensemble::AdaptiveCommands& adaptive);
 //! `riser analyze ...` (app/analyze.cpp); argv[0] is "analyze".
 int analyzeMain(int argc, char** argv);
+int thresholdMain(int argc, char** argv);
 //! `riser bench ...` (app/bench.cpp); argv[0] is "bench".
 int benchMain(int argc, char** argv);
 

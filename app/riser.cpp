@@ -30,6 +30,7 @@ int usage() {
       "  study plan|run|status|makefile|exec|slurm SPEC.json ...   ensembles of realizations\n"
       "  study schema scene             print the scene JSON Schema\n"
       "  analyze SPEC.json [--results DIR]                   statistics and reports\n"
+      "  threshold SPEC.json TABLE.csv [--out DIR]           the critical velocity from a realizations.csv\n"
       "  bench reference [--steps N]    throughput benchmark (docs/PERFORMANCE.md)\n"
       "  version                        print the program version\n\n"
       "exit status: 0 ok, 1 run failed, 2 bad input");
@@ -149,6 +150,7 @@ int main(int argc, char** argv) {
       return riser::app::studyMain(argc - 1, argv + 1, adaptive);
     }
     if (cmd == "analyze") return riser::app::analyzeMain(argc - 1, argv + 1);
+    if (cmd == "threshold") return riser::app::thresholdMain(argc - 1, argv + 1);
     if (cmd == "bench") return riser::app::benchMain(argc - 1, argv + 1);
     if (cmd == "version" || cmd == "--version") return std::puts(riser::programVersion()), 0;
     if (cmd == "help" || cmd == "--help" || cmd == "-h") return usage();

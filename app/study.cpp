@@ -42,6 +42,9 @@ int studyMain(int argc, char** argv, const ensemble::AdaptiveCommands& adaptive)
   slurm->add_option("--max-parallel", o.max_parallel, "array throttle (%N); 0 = none");
   slurm->add_option("--threads", o.threads, "CPUs per array task, threads inside each realization")
       ->check(CLI::Range(1, 1024));
+  slurm->add_option("--jobs,-j", o.slurm_jobs,
+                    "adaptive designs: realizations the design's job runs at once (default: the design's batch)")
+      ->check(CLI::PositiveNumber);
   auto* schema = app.add_subcommand("schema", "print a JSON Schema ('scene')");
   schema->add_option("what", o.what, "scene")->required();
   try {

@@ -226,8 +226,11 @@ void parseDesign(const Ctx& c, const ordered_json& doc, StudySpec& s) {
   }
   if (a.contains("estimator")) {
     const auto& e = a["estimator"];
-    if (!e.is_string() || (e.get<std::string>() != "onset" && e.get<std::string>() != "logistic"))
-      c.fail(P + "/estimator", "expected \"onset\" or \"logistic\", got " + dumpForMessage(toJson(e)));
+    if (!e.is_string() || (e.get<std::string>() != "level" && e.get<std::string>() != "logistic"))
+      c.fail(P + "/estimator", std::string("expected \"level\" (U_L) or \"logistic\" (U_50), got ") +
+                                   dumpForMessage(toJson(e)) +
+                                   (e == "onset" ? " (the onset breakpoint is descriptive: it has no interval to stop on)"
+                                                 : ""));
     x.estimator = e.get<std::string>();
   }
   for (const char* k : {"u_range", "interval_width", "budget_core_hours"})

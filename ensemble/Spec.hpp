@@ -36,7 +36,7 @@ using Assignment = std::pair<std::string, nlohmann::json>;
 struct AdaptiveDesign {
   bool enabled = false;
   std::string target = "critical_velocity";
-  std::string estimator = "onset";  //!< the U_c method whose interval the stopping rule reads: onset | logistic
+  std::string estimator = "level";  //!< whose range the stopping rule reads: level (U_L) | logistic (U_50)
   std::string velocity_key = "gas.superficial_velocity";  //!< analysis.velocity_key
   double u_lo = 0, u_hi = 0;        //!< [m/s] the range the design may sample
   double interval_width = 0;        //!< [m/s] stop when the U_c interval is at most this wide

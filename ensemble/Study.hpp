@@ -26,6 +26,7 @@ struct StudyOptions {
   int jobs = 1;
   int threads = 1;  // inside each realization (run, exec, slurm)
   int max_parallel = 0;
+  int slurm_jobs = 0;  // slurm, adaptive designs: realizations at once in the one job (0: the batch)
   bool mpi = false;
   bool retry_failed = false;
   bool quiet = false;

@@ -1,0 +1,224 @@
+#include "analysis/ThresholdTable.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "analysis/Study.hpp"
+#include "core/util/Errors.hpp"
+#include "core/util/TextFile.hpp"
+
+namespace riser::analysis {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+//! RFC 4180 records: quoted fields may hold commas, doubled quotes and line breaks.
+std::vector<std::vector<std::string>> parseCsv(const std::string& text, const std::string& origin) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> row;
+  std::string field;
+  bool quoted = false, any = false;
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') field += '"', ++i;
+      else if (c == '"') quoted = false;
+      else {
+        if (c == '\n') ++line;
+        field += c;
+      }
+      continue;
+    }
+    if (c == '"') {
+      if (!field.empty()) throw SceneError(origin + ":" + std::to_string(line) + ": a quote inside an unquoted field");
+      quoted = any = true;
+    } else if (c == ',') {
+      row.push_back(field), field.clear(), any = true;
+    } else if (c == '\n' || c == '\r') {
+      if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+      if (any || !field.empty()) row.push_back(field), rows.push_back(row);
+      row.clear(), field.clear(), any = false;
+      ++line;
+    } else {
+      field += c, any = true;
+    }
+  }
+  if (quoted) throw SceneError(origin + ": a quoted field is not closed");
+  if (any || !field.empty()) row.push_back(field), rows.push_back(row);
+  return rows;
+}
+
+double number(const std::string& s, const std::string& where) {
+  char* end = nullptr;
+  double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v))
+    throw SceneError(where + ": expected a finite number, got '" + s + "'");
+  return v;
+}
+
+std::string num(double v, int sig = 4) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*g", sig, v);
+  return b;
+}
+
+std::string label(const json& fixed) {
+  if (fixed.empty()) return "all points";
+  std::string s;
+  for (auto it = fixed.begin(); it != fixed.end(); ++it) s += (s.empty() ? "" : ", ") + it.key() + " = " + it->dump();
+  return s;
+}
+
+std::string rangeText(const CriticalVelocity& c) {
+  if (c.method == "onset") return "none";
+  if (!c.supported) return "none";
+  if (c.bracket_lo && c.bracket_hi) return "bracket [" + num(*c.bracket_lo) + ", " + num(*c.bracket_hi) + "]";
+  return "[" + (c.ci_lo ? num(*c.ci_lo) : std::string("below range")) + ", " +
+         (c.ci_hi ? num(*c.ci_hi) : std::string("above range")) + "]";
+}
+
+void writeWhole(const fs::path& path, const std::string& text) {
+  fs::path tmp = path;
+  tmp += ".tmp";
+  {
+    std::ofstream o(tmp, std::ios::binary);
+    o << text;
+    if (!o) throw IoError(tmp.string() + ": cannot write");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw IoError(path.string() + ": cannot rename from .tmp");
+  }
+}
+
+}  // namespace
+
+std::vector<TableRealization> readRealizationsTable(const fs::path& csv, const std::string& velocity_key) {
+  const std::string origin = csv.string();
+  auto rows = parseCsv(readTextFile(origin, "realizations table"), origin);
+  if (rows.empty()) throw SceneError(origin + ": empty (expected a header line)");
+  const auto& h = rows.front();
+  auto col = [&](const std::string& name) -> std::size_t {
+    for (std::size_t i = 0; i < h.size(); ++i)
+      if (h[i] == name) return i;
+    throw SceneError(origin + ":1: no column '" + name + "' (expected the header of realizations.csv, docs/TABLES.md)");
+  };
+  const std::size_t cSeed = col("seed"), cU = col("velocity"), cY = col("order_parameter"), cDev = col("developed"),
+                    cPoint = col("point_id");
+  if (cU <= cSeed) throw SceneError(origin + ":1: 'velocity' must follow 'seed' (the grid values lie between them)");
+  std::vector<TableRealization> out;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const auto& row = rows[r];
+    const std::string where = origin + ":" + std::to_string(r + 1);
+    if (row.size() != h.size())
+      throw SceneError(where + ": " + std::to_string(row.size()) + " fields, the header has " + std::to_string(h.size()));
+    TableRealization t;
+    t.point_id = row[cPoint];
+    t.fixed = json::object();
+    for (std::size_t c = cSeed + 1; c < cU; ++c) {
+      if (h[c] == velocity_key) continue;
+      // A grid value is a number or a JSON text (an array, e.g. geometry.cells) or a plain string.
+      json v = json::parse(row[c], nullptr, false);
+      t.fixed[h[c]] = v.is_discarded() ? json(row[c]) : v;
+    }
+    t.developed = row[cDev] == "true";
+    if (row[cDev] != "true" && row[cDev] != "false")
+      throw SceneError(where + ": column 'developed': expected true or false, got '" + row[cDev] + "'");
+    if (row[cU].empty()) continue;  // the velocity is not a grid key of this study
+    t.u = number(row[cU], where + ": column 'velocity'");
+    if (t.developed) t.y = number(row[cY], where + ": column 'order_parameter'");
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+std::vector<TableGroup> thresholdsFromTable(const std::vector<TableRealization>& rows, const AnalysisSettings& s) {
+  std::vector<TableGroup> groups;
+  std::map<std::string, std::size_t> at;
+  struct Data {
+    std::vector<double> u, y;
+    std::vector<int> stratum;
+    std::map<std::string, int> points;
+  };
+  std::vector<Data> data;
+  for (const auto& r : rows) {
+    const std::string key = r.fixed.dump();
+    if (!at.count(key)) {
+      at[key] = groups.size();
+      groups.push_back({r.fixed, 0, 0, {}});
+      data.emplace_back();
+    }
+    auto gi = at[key];
+    if (!r.developed) {
+      ++groups[gi].undeveloped;
+      continue;
+    }
+    ++groups[gi].developed;
+    auto& d = data[gi];
+    auto [it, fresh] = d.points.emplace(r.point_id, static_cast<int>(d.points.size()));
+    d.u.push_back(r.u);
+    d.y.push_back(r.y);
+    d.stratum.push_back(it->second);
+  }
+  for (std::size_t gi = 0; gi < groups.size(); ++gi)
+    groups[gi].uc = criticalVelocities(data[gi].u, data[gi].y, data[gi].stratum, s, s.unstable, gi);
+  return groups;
+}
+
+void writeThresholdReport(const std::vector<TableGroup>& groups, const AnalysisSettings& s, const std::string& source,
+                          const fs::path& dir) {
+  json j = {{"source", source},
+            {"order_parameter", s.unstable.metric},
+            {"level", s.unstable.threshold},
+            {"confidence", s.confidence},
+            {"groups", json::array()}};
+  std::ostringstream m;
+  m << "# Critical velocity from " << source << "\n\n"
+    << "Recomputed from the table's developed realizations (`riser threshold`, docs/ANALYSIS.md). Order parameter "
+    << "`" << s.unstable.metric << "`, level L = " << num(s.unstable.threshold) << ", " << num(100 * s.confidence)
+    << " % sets and intervals.\n\n"
+    << "- **U_L**: where the median order parameter crosses L; the set is a union of whole grid gaps, the point "
+       "inside it interpolated.\n"
+    << "- **U_50**: where P(order parameter > L) = 1/2 (Firth logistic; a bracket of the grid under separation).\n"
+    << "- **onset**: the breakpoint of a broken-stick fit on this design: descriptive, no interval.\n\n"
+    << "| group | developed (not) | U_L set [m/s] | U_L interpolated | U_50 [m/s] | U_50 range | onset breakpoint "
+       "(residual df) |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& g : groups) {
+    json gj = {{"fixed", g.fixed}, {"developed", g.developed}, {"undeveloped", g.undeveloped}, {"critical_velocity", json::array()}};
+    for (const auto& c : g.uc) gj["critical_velocity"].push_back(c.toJson());
+    j["groups"].push_back(gj);
+    const auto &lv = g.uc[kUcLevel], &lg = g.uc[kUcLogistic], &on = g.uc[kUcOnset];
+    m << "| " << label(g.fixed) << " | " << g.developed << " (" << g.undeveloped << ") | " << rangeText(lv) << " | "
+      << (lv.estimate ? num(*lv.estimate) : "-") << " | " << (lg.supported && lg.estimate ? num(*lg.estimate) : "-")
+      << " | " << rangeText(lg) << " | "
+      << (on.breakpoint ? num(*on.breakpoint) + " (" + on.fit["residual_df"].dump() + ")" : "-") << " |\n";
+  }
+  m << "\n";
+  for (const auto& g : groups) {
+    m << "## " << label(g.fixed) << "\n\n";
+    for (const auto& c : g.uc) m << "- " << c.method << ": " << c.decision << "\n";
+    m << "\n| U [m/s] | n | median | sd log y | df | bounds | class |\n|---|---|---|---|---|---|---|\n";
+    for (const auto& p : g.uc[kUcLevel].fit["points"]) {
+      auto bound = [&](const char* k) { return p[k].is_number() ? num(std::exp(p[k].get<double>())) : std::string("open"); };
+      m << "| " << num(p["u"].get<double>()) << " | " << p["n"].get<int>() << " | " << num(p["median"].get<double>())
+        << " | " << num(p["sd_log"].get<double>(), 3) << " | " << num(p["df"].get<double>(), 3) << " | [" << bound("lower")
+        << ", " << bound("upper") << "] | " << p["class"].get<std::string>() << " |\n";
+    }
+    m << "\n";
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw IoError(dir.string() + ": cannot create: " + ec.message());
+  writeWhole(dir / "threshold.json", j.dump(2) + "\n");
+  writeWhole(dir / "threshold.md", m.str());
+}
+
+}  // namespace riser::analysis
