@@ -1,5 +1,5 @@
-// Critical velocity methods on constructed data: the onset fit recovers a known breakpoint, finds
-// none in a log-linear trend, and reaches the edge of the range when U_c lies there; the Firth
+// Critical velocity methods on constructed data: the onset fit recovers a known breakpoint and is
+// descriptive only (on 4 velocities it is the secants' crossing); the Firth
 // logistic test does not depend on the units of U, and separated data give a bracket, not an
 // estimate. Coverage and false-positive rates over realistic designs: test_calibration.cpp.
 #include <gtest/gtest.h>
@@ -40,7 +40,6 @@ const std::vector<double> kDense = {4.5, 4.75, 5.0, 5.25, 5.5, 5.75, 6.0, 6.25, 
 
 UcOptions options(std::uint64_t seed) {
   UcOptions o;
-  o.null_resamples = 199;
   o.seed = seed;
   return o;
 }
@@ -61,49 +60,42 @@ TEST(Onset, RecoversBreakpointOfNoiselessShape) {
   EXPECT_NEAR(f.b, -0.1, 1e-3);
 }
 
-TEST(Onset, SupportedAndIntervalAcrossTheBreakpoint) {
+TEST(Onset, DescriptiveOnly) {
+  // The breakpoint is reported with its residual df and tau^2, never as a supported estimate with
+  // an interval: its noise-free limit moves with the design (docs/ANALYSIS.md).
   Rng rng(11);
   Design d = onsetData(rng, kDense, 6, 5.6, 0.15);
   CriticalVelocity r = onsetCriticalVelocity(d.u, d.y, d.stratum, options(3));
-  ASSERT_TRUE(r.supported) << r.decision;
-  ASSERT_TRUE(r.estimate && r.ci_lo && r.ci_hi);
-  EXPECT_LT(*r.ci_lo, 5.6);
-  EXPECT_GT(*r.ci_hi, 5.6);
-  EXPECT_LT(*r.ci_hi - *r.ci_lo, 1.0);
-  EXPECT_FALSE(r.boot_lo.has_value()) << "6 seeds: no bootstrap over seeds";
-}
-
-TEST(Onset, LogLinearTrendIsNoTransition) {
-  // Smooth exponential data without a kink: the test must not call it a transition.
-  Rng rng(5);
-  Design d;
-  for (std::size_t k = 0; k < kDense.size(); ++k)
-    for (int s = 0; s < 4; ++s) {
-      d.u.push_back(kDense[k]);
-      d.y.push_back(0.15 * std::exp(0.6 * (10 - kDense[k]) + rng.gaussian(0.1)));
-      d.stratum.push_back(static_cast<int>(k));
-    }
-  CriticalVelocity r = onsetCriticalVelocity(d.u, d.y, d.stratum, options(9));
   EXPECT_FALSE(r.supported) << r.decision;
-  EXPECT_FALSE(r.estimate.has_value());
+  EXPECT_FALSE(r.estimate || r.ci_lo || r.ci_hi);
+  ASSERT_TRUE(r.breakpoint.has_value()) << r.decision;
+  EXPECT_NEAR(*r.breakpoint, 5.6, 0.3);
+  EXPECT_EQ(r.fit["residual_df"].get<long>(), static_cast<long>(kDense.size()) - 4);
+  EXPECT_NE(r.decision.find("descriptive"), std::string::npos) << r.decision;
 }
 
-TEST(Onset, BreakpointNearTheLowerEdgeIsFound) {
-  // The hinge of old could not place U_c below the second velocity; the onset fit uses the whole range.
-  Rng rng(21);
-  std::vector<double> grid = {4, 5, 6, 7, 8, 10};
-  Design d = onsetData(rng, grid, 6, 4.6, 0.1);
-  CriticalVelocity r = onsetCriticalVelocity(d.u, d.y, d.stratum, options(4));
-  ASSERT_TRUE(r.supported) << r.decision;
-  EXPECT_LT(*r.estimate, 5.0);
-  EXPECT_TRUE(!r.ci_lo || *r.ci_lo <= 4.6);
-  EXPECT_TRUE(!r.ci_hi || *r.ci_hi >= 4.6);
+TEST(Onset, FourVelocitiesInterpolateTheMeans) {
+  // The issue this replaced: on 4 velocities the 4-parameter model passes through the means, and the
+  // breakpoint is where the secant through the first two meets the secant through the last two.
+  std::vector<double> grid = {5, 5.5, 6, 7}, m = {1.4, 0.46, 0.34, 0.25}, u, y;
+  for (std::size_t k = 0; k < grid.size(); ++k)
+    for (int s = 0; s < 2; ++s) u.push_back(grid[k]), y.push_back(m[k] * (s ? 1.01 : 0.99));
+  CriticalVelocity r = onsetCriticalVelocity(u, y, {0, 0, 1, 1, 2, 2, 3, 3}, {});
+  ASSERT_TRUE(r.breakpoint.has_value()) << r.decision;
+  EXPECT_LT(r.fit["sse"].get<double>(), 1e-9);
+  EXPECT_EQ(r.fit["residual_df"].get<long>(), 0);
+  const double s1 = (std::log(m[1]) - std::log(m[0])) / 0.5, s2 = (std::log(m[3]) - std::log(m[2])) / 1.0;
+  // z0 + s1 (U - 5) = z2 + s2 (U - 6)
+  const double secants = (std::log(m[2]) - std::log(m[0]) - 6.0 * s2 + 5.0 * s1) / (s1 - s2);
+  EXPECT_NEAR(*r.breakpoint, secants, 1e-3);
+  EXPECT_NE(r.decision.find("interpolates"), std::string::npos) << r.decision;
 }
 
 TEST(Onset, TooFewVelocities) {
   std::vector<double> u = {4, 4, 5, 5, 6, 6}, y = {1, 1.1, 0.5, 0.4, 0.1, 0.12};
   CriticalVelocity r = onsetCriticalVelocity(u, y, {0, 0, 1, 1, 2, 2}, {});
   EXPECT_FALSE(r.supported);
+  EXPECT_FALSE(r.breakpoint.has_value());
   EXPECT_NE(r.decision.find("fewer than 4 distinct"), std::string::npos) << r.decision;
 }
 
