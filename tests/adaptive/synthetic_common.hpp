@@ -1,7 +1,7 @@
 #pragma once
 // The adaptive-vs-grid benchmark case shared by test_synthetic.cpp (fast, default suite) and
 // test_synthetic_full.cpp (ctest label `slow`), docs/ADAPTIVE.md "Benchmark": the synthetic riser
-// (adaptive/Synthetic.hpp) with its true U_c spread over [5, 6.5] m/s, the onset estimator, two
+// (adaptive/Synthetic.hpp) with its true U_c spread over [5, 6.5] m/s, the U_L estimator, two
 // seeds per new velocity, batches of four; the grid is 8 velocities x 8 seeds over [4.5, 9] m/s,
 // and the adaptive design's target width is the grid's median width.
 #include "adaptive/Synthetic.hpp"
@@ -11,7 +11,7 @@ namespace syn {
 inline riser::adaptive::Comparison benchmarkCase(int replicates) {
   riser::ensemble::AdaptiveDesign d;
   d.enabled = true;
-  d.estimator = "onset";
+  d.estimator = "level";
   d.u_lo = 4.5;
   d.u_hi = 9.0;
   d.interval_width = 0.5;  // replaced by the grid's median width
@@ -21,7 +21,6 @@ inline riser::adaptive::Comparison benchmarkCase(int replicates) {
   d.initial_velocities = 4;
   riser::adaptive::SyntheticRiser truth;
   riser::analysis::UcOptions opt;
-  opt.null_resamples = 99;
   return riser::adaptive::compare(d, 2, 8, 8, truth, opt, replicates, 5.0, 6.5, true);
 }
 

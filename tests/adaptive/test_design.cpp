@@ -96,14 +96,14 @@ TEST(AdaptiveDecide, RefineSplitsTheBracketAndReplicatesOnceItIsAsNarrowAsTheLat
   Decision d = decide(design(), 1, o, &b, 1);
   EXPECT_EQ(d.phase, "refine");
   EXPECT_EQ(us(d), (std::vector<double>{5.35, 5.65}));  // thirds of [5, 6] on the 0.05 lattice
-  // An onset interval [5.33, 5.47] with 5.35, 5.4 and 5.45 sampled: quarters of it snap onto them,
+  // A logistic interval [5.33, 5.47] with 5.35, 5.4 and 5.45 sampled: quarters of it snap onto them,
   // two onto 5.4, so the batch adds seeds (how much) rather than velocities (where).
   AdaptiveDesign four = design();
-  four.estimator = "onset";
+  four.estimator = "logistic";
   four.interval_width = 0.1;
   four.batch = 4;
   CriticalVelocity ci;
-  ci.method = "onset";
+  ci.method = "logistic";
   ci.supported = true;
   ci.estimate = 5.4;
   ci.ci_lo = 5.33;
@@ -116,6 +116,37 @@ TEST(AdaptiveDecide, RefineSplitsTheBracketAndReplicatesOnceItIsAsNarrowAsTheLat
   EXPECT_EQ(d.add[1].u, 5.4);
   EXPECT_EQ(d.add[1].seeds, 2);
   EXPECT_EQ(d.add[2].u, 5.45);
+}
+
+TEST(AdaptiveDecide, TheLevelSetIsBisectedAroundItsAmbiguousVelocities) {
+  // U_L set [5, 5.5] with 5.25 ambiguous (its median on the level, as in fig4): the new velocities
+  // go into the set's gaps on either side of it, and a slot left over gives 5.25 more seeds.
+  std::vector<Outcome> o;
+  for (int k = 0; k < 3; ++k) {
+    o.push_back(developed(5.0, k, true));
+    o.back().y = 1.3 + 0.05 * k;
+    o.push_back(developed(5.25, k, k != 1));
+    o.back().y = 0.57 + 0.035 * k;
+    o.push_back(developed(5.5, k, false));
+    o.back().y = 0.45 + 0.01 * k;
+  }
+  riser::analysis::UcOptions opt;
+  CriticalVelocity est = riser::adaptive::estimate(o, "level", opt);
+  ASSERT_TRUE(est.supported && est.ci_lo && est.ci_hi) << est.decision;
+  ASSERT_EQ(*est.ci_lo, 5.0);
+  ASSERT_EQ(*est.ci_hi, 5.5);
+  AdaptiveDesign d = design();
+  d.estimator = "level";
+  d.interval_width = 0.25;
+  d.batch = 6;  // three slots of two seeds
+  Decision dec = decide(d, 2, o, &est, 2);
+  EXPECT_EQ(dec.phase, "refine");
+  const auto u = us(dec);
+  ASSERT_EQ(u.size(), 3u) << dec.why;
+  EXPECT_TRUE(u[0] > 5.0 && u[0] < 5.25) << dec.why;  // 5.125 on the 0.05 lattice
+  EXPECT_EQ(u[1], 5.25) << dec.why;                   // more seeds where the class is ambiguous
+  EXPECT_TRUE(u[2] > 5.25 && u[2] < 5.5) << dec.why;  // 5.375 on the 0.05 lattice
+  EXPECT_NE(dec.why.find("ambiguous"), std::string::npos) << dec.why;
 }
 
 TEST(AdaptiveDecide, StopsOnTheWidthTheBudgetAndTheCap) {
@@ -162,13 +193,12 @@ TEST(AdaptiveDecide, TwiceFailedVelocitiesGetNoMoreSeeds) {
 
 TEST(AdaptiveDecide, SyntheticDesignsAreBitwiseReproducible) {
   AdaptiveDesign d = design();
-  d.estimator = "onset";
+  d.estimator = "level";
   d.interval_width = 0.5;
   d.resolution = 0.0;
   d.batch = 4;
   riser::adaptive::SyntheticRiser truth;
   riser::analysis::UcOptions opt;
-  opt.null_resamples = 49;
   auto a = riser::adaptive::runAdaptive(d, 2, truth, opt, 17);
   auto b = riser::adaptive::runAdaptive(d, 2, truth, opt, 17);
   EXPECT_EQ(a.history.dump(), b.history.dump());
@@ -178,7 +208,7 @@ TEST(AdaptiveDecide, SyntheticDesignsAreBitwiseReproducible) {
 
 TEST(AdaptiveDecide, AnOpenSideIsSampledOutwardUntilNothingDevelopsThere) {
   AdaptiveDesign d = design();
-  d.estimator = "onset";
+  d.estimator = "logistic";
   d.interval_width = 0.5;
   d.batch = 2;  // one velocity per batch with two seeds
   Outcome choke;
@@ -188,7 +218,7 @@ TEST(AdaptiveDecide, AnOpenSideIsSampledOutwardUntilNothingDevelopsThere) {
   choke.core_seconds = 60;
   std::vector<Outcome> o = {choke, developed(5.25, 0, true), developed(6.0, 0, false), developed(7.5, 0, false)};
   CriticalVelocity ci;
-  ci.method = "onset";
+  ci.method = "logistic";
   ci.supported = true;
   ci.estimate = 5.6;
   ci.ci_hi = 6.2;  // open below

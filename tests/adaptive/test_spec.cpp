@@ -32,7 +32,7 @@ std::string errorOf(const ordered_json& doc) {
 TEST(AdaptiveSpec, DefaultsAndParsedValues) {
   StudySpec s = parseSpec(base(), "s.json", ".");
   ASSERT_TRUE(s.design.enabled);
-  EXPECT_EQ(s.design.estimator, "onset");
+  EXPECT_EQ(s.design.estimator, "level");
   EXPECT_EQ(s.design.batch, 4);
   EXPECT_EQ(s.design.initial_velocities, 4);
   EXPECT_DOUBLE_EQ(s.design.step(), 0.1);
@@ -56,7 +56,7 @@ TEST(AdaptiveSpec, EveryKeyIsCheckedWithItsPath) {
   EXPECT_NE(with("batch", 0).find("/design/adaptive/batch: expected an integer in [1, 10000]"), std::string::npos);
   EXPECT_NE(with("initial_velocities", 2).find("/design/adaptive/initial_velocities"), std::string::npos);
   EXPECT_NE(with("resolution", 0.15).find("/design/adaptive/resolution: expected at most half"), std::string::npos);
-  EXPECT_NE(with("estimator", "probit").find("/design/adaptive/estimator: expected \"onset\" or \"logistic\""),
+  EXPECT_NE(with("estimator", "probit").find("/design/adaptive/estimator: expected \"level\" (U_L) or \"logistic\" (U_50)"),
             std::string::npos);
   EXPECT_NE(with("target", "cluster_size").find("/design/adaptive/target: expected \"critical_velocity\""),
             std::string::npos);

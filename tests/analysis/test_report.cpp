@@ -64,7 +64,7 @@ Study makeStudy(const fs::path& root) {
                 {"analysis",
                  {{"unstable", {{"metric", "rms_relative"}, {"threshold", 0.5}}},
                   {"cluster", {{"threshold_factor", 1.3}}},
-                  {"bootstrap", {{"resamples", 400}, {"uc_resamples", 300}, {"seed", 5}}}}},
+                  {"bootstrap", {{"resamples", 400}, {"seed", 5}}}}},
                 {"grid_keys", {"gas.superficial_velocity"}},
                 {"points", json::array()},
                 {"realizations", json::array()}};
@@ -239,19 +239,27 @@ TEST(Report, SyntheticStudyEndToEnd) {
     for (const auto& id : p["realizations"]) unstable += byId[id]["unstable"].get<bool>() ? 1 : 0;
     EXPECT_NEAR(p["unstable_fraction"].get<double>(), unstable / 4.0, 1e-15);
   }
-  // The synthetic transition sits at U = 6 with rel. RMS ~ amplitude: the onset fit must find it.
+  // The synthetic transition sits at U = 6 with rel. RMS ~ amplitude, the threshold 0.5 crossed
+  // between 5 and 6: the U_L set (a union of whole grid gaps) holds it, the point is interpolated.
   ASSERT_EQ(j["groups"].size(), 1u);
-  const auto& onset = j["groups"][0]["critical_velocity"][0];
+  const auto& level = j["groups"][0]["critical_velocity"][0];
+  EXPECT_EQ(level["method"], "level");
+  EXPECT_TRUE(level["supported"].get<bool>()) << level["decision"];
+  ASSERT_TRUE(level["ci"][0].is_number() && level["ci"][1].is_number()) << level;
+  // The crossing lies in (5, 6); a velocity beside it may be ambiguous at 4 seeds, so the set may
+  // run one gap further, never past the sampled velocities.
+  EXPECT_LE(level["ci"][0].get<double>(), 5.0) << level["decision"];
+  EXPECT_GE(level["ci"][1].get<double>(), 6.0) << level["decision"];
+  EXPECT_GE(level["ci"][0].get<double>(), 4.0) << level["decision"];
+  EXPECT_LE(level["ci"][1].get<double>(), 7.0) << level["decision"];
+  ASSERT_TRUE(level["estimate"].is_number());
+  EXPECT_GE(level["estimate"].get<double>(), level["ci"][0].get<double>());
+  EXPECT_LE(level["estimate"].get<double>(), level["ci"][1].get<double>());
+  // The onset is descriptive: a breakpoint, no interval, no claim.
+  const auto& onset = j["groups"][0]["critical_velocity"][2];
   EXPECT_EQ(onset["method"], "onset");
-  EXPECT_TRUE(onset["supported"].get<bool>()) << onset["decision"];
-  // Its interval must hold the true breakpoint, bounded inside the sampled range. How narrow the
-  // onset interval is for a given design is the calibration tests' subject (test_calibration.cpp);
-  // here the synthetic floor scatters by 10 % per realization on a 1 m/s grid, so it is wide.
-  ASSERT_TRUE(onset["ci"][0].is_number() && onset["ci"][1].is_number()) << onset;
-  EXPECT_LE(onset["ci"][0].get<double>(), 6.0);
-  EXPECT_GE(onset["ci"][1].get<double>(), 6.0);
-  EXPECT_GT(onset["ci"][0].get<double>(), 4.0);
-  EXPECT_LT(onset["ci"][1].get<double>(), 9.0);
+  EXPECT_FALSE(onset["supported"].get<bool>());
+  EXPECT_TRUE(onset["ci"].is_null());
   // Complete separation between 5 and 6: the logistic gives the bracket, no number.
   const auto& logistic = j["groups"][0]["critical_velocity"][1];
   EXPECT_TRUE(logistic["estimate"].is_null());
