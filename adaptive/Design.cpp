@@ -206,7 +206,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
     }
   }
   if (chosen.empty() && !range) {
-    // No transition supported, but the developed realizations already change class: the evidence
+    // Nothing located, but the developed realizations already change class: the evidence
     // is thin (one unstable run), not absent. Sample between the highest unstable and the lowest
     // stable velocity (or across their overlap), so that the test gains power where it is decided.
     double minStable = kInf, maxUnstable = -kInf;
@@ -215,14 +215,25 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
       if (s.unstable > 0) maxUnstable = std::max(maxUnstable, u);
     }
     if (std::isfinite(minStable) && std::isfinite(maxUnstable)) {
-      const double lo = std::min(minStable, maxUnstable), hi = std::max(minStable, maxUnstable);
+      double lo = std::min(minStable, maxUnstable), hi = std::max(minStable, maxUnstable);
+      std::string where = "change class between " + num(lo) + " and " + num(hi) + " m/s";
+      if (lo == hi) {
+        // One velocity holds both classes: sample the gaps on either side of it, up to its sampled
+        // neighbours (or the usable edges).
+        where = "hold both classes at " + num(lo) + " m/s";
+        double below = floorU, above = d.u_hi;
+        for (const auto& [u, s] : m) {
+          if (u < lo && u > below && usable(u)) below = u;
+          if (u > hi && u < above) above = u;
+        }
+        lo = below, hi = above;
+      }
       for (int k = 1; k <= parts; ++k) {
         double u = snap(d, lo + k * (hi - lo) / (parts + 1));
-        if (usable(u)) chosen.push_back(u);
+        if (usable(u) && std::find(chosen.begin(), chosen.end(), u) == chosen.end()) chosen.push_back(u);
       }
       out.phase = "straddle";
-      out.why = "no transition supported yet, but the developed realizations change class between " + num(lo) +
-                " and " + num(hi) + " m/s: sample there";
+      out.why = "nothing located yet, but the developed realizations " + where + ": sample there";
     }
   }
   if (chosen.empty()) {
@@ -260,7 +271,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
     for (std::size_t i = 0; i < gaps.size() && static_cast<int>(i) < parts; ++i)
       chosen.push_back(snap(d, 0.5 * (gaps[i].lo + gaps[i].hi)));
     out.phase = "explore";
-    out.why = std::string(est && est->supported ? "the range gives no new velocity" : "no transition supported yet") +
+    out.why = std::string(est && est->supported ? "the range gives no new velocity" : "nothing located yet") +
               (allStable ? "; every developed realization is stable, so below them" : "") +
               (allUnstable ? "; every developed realization is unstable, so above them" : "") +
               ": bisect the widest gaps";

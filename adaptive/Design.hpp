@@ -5,19 +5,21 @@
 //! so a design resumed after a crash takes the decisions an uninterrupted one takes.
 //!
 //! The rule is the three-phase scheme of sequential sensitivity testing (Wu & Tian 2014; Neyer
-//! 1994), with the threshold issue's estimators in place of a parametric probit:
+//! 1994), with the estimands U_L (level crossing) or U_50 (logistic) in place of a parametric probit:
 //!  1. initial: `initial_velocities` evenly spaced over u_range, `seeds.count` seeds each;
-//!  2. explore, while the estimator supports no transition: bisect the widest gaps between the
+//!  2. explore, while the estimator locates nothing: bisect the widest gaps between the
 //!     velocities sampled so far (Robbins-Monro style bracketing; under one-sided data only the
 //!     side where the transition must lie);
 //!  2b. straddle, while it supports none but the developed realizations already change class (one
 //!     unstable run is thin evidence): sample between the highest unstable and the lowest stable
 //!     velocity, replicating their ends once the lattice between them is used up;
-//!  3. refine, once it does: split the current U_c range (interval or bracket) into equal parts and
-//!     sample its interior points, snapped to a lattice of step `resolution`; a lattice site that is
-//!     already sampled gets more seeds instead, which is how replicates pile up once the range is
-//!     as narrow as the lattice (probabilistic bisection with batched replicates, Waeber, Frazier
-//!     and Henderson 2013; Rodriguez and Ludkovski 2020).
+//!  3. refine, once it does. U_L: the set is a union of grid gaps whose interior velocities are all
+//!     ambiguous; bisect those gaps (widest first) and give leftover slots as more seeds to the
+//!     ambiguous velocities (a two-stage design for the inverse of a monotone regression: Tang,
+//!     Banerjee, Michailidis and Mankad). U_50: split the interval or bracket into equal parts. New
+//!     velocities are snapped to a lattice of step `resolution`; a lattice site already sampled
+//!     gets more seeds instead (probabilistic bisection with batched replicates, Waeber, Frazier and
+//!     Henderson 2013; Rodriguez and Ludkovski 2020).
 //! Failed or choking realizations are data: a velocity whose realizations mostly choke bounds the
 //! range from below, one with two numerical failures gets no more seeds.
 #include <optional>

@@ -153,11 +153,13 @@ json afterJson(const Analysed& a) {
 }
 
 std::string rangeText(const json& uc) {
-  if (uc.is_null() || !uc.value("supported", false) || uc["range"].is_null()) return "no transition supported";
+  if (uc.is_null() || !uc.value("supported", false) || uc["range"].is_null()) return "nothing located yet";
   auto side = [](const json& v, const char* open) { return v.is_null() ? std::string(open) : num(v.get<double>()); };
   std::string est = uc["estimate"].is_null() ? "" : num(uc["estimate"].get<double>()) + " ";
-  return uc.value("method", "") + " U_c " + est + "[" + side(uc["range"][0], "below") + ", " +
-         side(uc["range"][1], "above") + "] m/s" + (uc.value("range_kind", "") == "bracket" ? " (bracket)" : "");
+  const std::string kind = uc.value("range_kind", "");
+  return std::string(uc.value("method", "") == "level" ? "U_L " : "U_50 ") + est + (kind == "set" ? "set " : "") + "[" +
+         side(uc["range"][0], "below") + ", " + side(uc["range"][1], "above") + "] m/s" +
+         (kind == "bracket" ? " (bracket)" : "");
 }
 
 std::string addText(const json& add) {
