@@ -719,7 +719,7 @@ CriticalVelocity logisticCriticalVelocity(const std::vector<double>& u, const st
                  " separation (penalised LR = " + fmt("%.3g", l.lr_stat) + ", p = " + fmt("%.2g", l.p_value) +
                  "): every realization is unstable up to U = " + fmt("%g", sep.lo) +
                  " and stable from U = " + fmt("%g", sep.hi) +
-                 "; the grid brackets U_c there and gives no point estimate";
+                 "; the grid brackets U_50 there and gives no point estimate";
     r.validity = "a bracket is as wide as the grid gap; sample inside it to narrow it";
     return r;
   }

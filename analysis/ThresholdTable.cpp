@@ -79,8 +79,14 @@ std::string rangeText(const CriticalVelocity& c) {
   if (c.method == "onset") return "none";
   if (!c.supported) return "none";
   if (c.bracket_lo && c.bracket_hi) return "bracket [" + num(*c.bracket_lo) + ", " + num(*c.bracket_hi) + "]";
-  return "[" + (c.ci_lo ? num(*c.ci_lo) : std::string("below range")) + ", " +
-         (c.ci_hi ? num(*c.ci_hi) : std::string("above range")) + "]";
+  std::string lo = c.ci_lo ? num(*c.ci_lo) : std::string("below range");
+  std::string hi = c.ci_hi ? num(*c.ci_hi) : std::string("above range");
+  std::string out = "[";
+  out += lo;
+  out += ", ";
+  out += hi;
+  out += "]";
+  return out;
 }
 
 void writeWhole(const fs::path& path, const std::string& text) {
@@ -137,6 +143,9 @@ std::vector<TableRealization> readRealizationsTable(const fs::path& csv, const s
     if (t.developed) t.y = number(row[cY], where + ": column 'order_parameter'");
     out.push_back(std::move(t));
   }
+  if (out.empty())
+    throw SceneError(origin + ": no row has a velocity ('" + velocity_key + "' is not a grid key of this study): "
+                     "there is no critical velocity to recompute");
   return out;
 }
 
