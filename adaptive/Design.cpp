@@ -180,9 +180,16 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
       std::stable_sort(gaps.begin(), gaps.end(),
                        [](const auto& a, const auto& b) { return a.second - a.first > b.second - b.first; });
       std::string mids;
+      // A lattice site where two or more runs ended without developing (still filling in the run's
+      // time) gives no class however often it is repeated: the next site up the gap is taken.
+      auto fruitless = [&](double u) {
+        auto it = m.find(u);
+        return it != m.end() && it->second.barren() && it->second.runs - it->second.pending >= 2;
+      };
       for (const auto& [a, b] : gaps) {
         if (static_cast<int>(chosen.size()) >= parts) break;
         double u = snap(d, 0.5 * (a + b));
+        while (u > a && u < b && fruitless(u)) u = snap(d, u + d.step());
         if (u > a && u < b && usable(u) && std::find(chosen.begin(), chosen.end(), u) == chosen.end())
           chosen.push_back(u), mids += (mids.empty() ? "" : ", ") + num(u);
       }

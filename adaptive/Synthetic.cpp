@@ -13,9 +13,17 @@ using analysis::CriticalVelocity;
 using nlohmann::json;
 
 double SyntheticRiser::mu(double u) const {
-  return 0.15 * std::exp(0.1 * (7.0 - u)) * std::exp(jump * std::max(uc - u, 0.0));
+  const double base = 0.15 * std::exp(0.1 * (7.0 - u));
+  switch (shape) {
+    case Shape::Saturating: return base * std::exp(std::log(7.0) / (1.0 + std::exp(8.0 * (u - uc))));
+    case Shape::Smooth: return 0.15 + 0.45 * std::exp(-1.8 * (u - uc));
+    case Shape::Kinked: break;
+  }
+  return base * std::exp(jump * std::max(uc - u, 0.0));
 }
-double SyntheticRiser::sdLog(double u) const { return 0.05 + 0.25 / (1.0 + std::exp(2.0 * (u - uc))); }
+double SyntheticRiser::sdLog(double u) const {
+  return real_noise ? 0.01 + 0.06 / (1.0 + std::exp(4.0 * (u - uc))) : 0.05 + 0.25 / (1.0 + std::exp(2.0 * (u - uc)));
+}
 double SyntheticRiser::cost(double u) const {
   return cost_high + (cost_low - cost_high) / (1.0 + std::exp(4.0 * (u - 5.3)));
 }

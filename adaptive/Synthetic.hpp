@@ -1,10 +1,15 @@
 #pragma once
 //! A cheap synthetic riser with a known U_c, for benchmarking threshold designs (docs/ADAPTIVE.md):
 //! each realization's order parameter, cost, choking and failure drawn as the real riser's are
-//! distributed in the Fig. 4 study (docs/results/fig4_velocity). Model:
-//!   mu(U)      = 0.15 exp(0.1 (7 - U)) exp(jump (U_c - U)_+)              (kinked truth)
+//! distributed in the Fig. 4 study (docs/results/fig4_velocity). Model (the median curve in one of
+//! three shapes, so a design is benchmarked on truths its estimator was not built from):
+//!   mu(U)      kinked:     0.15 exp(0.1 (7 - U)) exp(jump (U_c - U)_+)
+//!              saturating: 0.15 exp(0.1 (7 - U)) exp(log 7 / (1 + exp(8 (U - U_c))))  (a plateau
+//!                          near 1.3 below U_c, as the real order parameter at 4.75-5 m/s)
+//!              smooth:     0.15 + 0.45 exp(-1.8 (U - U_c))   (convex, no kink, 0.6 at U_c)
 //!   y          = mu(U) exp(sd_log(U) eps) + floor_sd eps'                  (eps, eps' ~ N(0, 1))
-//!   sd_log(U)  = 0.05 + 0.25 / (1 + exp(2 (U - U_c)))   spread growing sixfold toward instability
+//!   sd_log(U)  heavy: 0.05 + 0.25 / (1 + exp(2 (U - U_c)))  spread growing sixfold toward instability
+//!              real:  0.01 + 0.06 / (1 + exp(4 (U - U_c)))  fig4's sizes: 0.01 far above, 0.07 below
 //!   floor_sd   the residual sampling noise of the simulated particles in the excess RMS
 //!   choking    below u_choke (the solids fall out of the bottom: not developed)
 //!   failure    a numerical failure with probability failure_rate, at any velocity
@@ -23,7 +28,10 @@
 namespace riser::adaptive {
 
 struct SyntheticRiser {
-  double uc = 5.5;            // [m/s] the true onset
+  enum class Shape { Kinked, Saturating, Smooth };
+  Shape shape = Shape::Kinked;
+  bool real_noise = false;    // sd_log at fig4's sizes instead of the heavier default
+  double uc = 5.5;            // [m/s] the shape's location (the onset of the kinked truth)
   double jump = 3.0;          // [1/(m/s)] log-slope of the rise below U_c
   double floor_sd = 0.01;     // [-] sampling-noise floor of the order parameter
   double u_choke = 4.6;       // [m/s] choking below this

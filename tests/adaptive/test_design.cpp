@@ -149,6 +149,36 @@ TEST(AdaptiveDecide, TheLevelSetIsBisectedAroundItsAmbiguousVelocities) {
   EXPECT_NE(dec.why.find("ambiguous"), std::string::npos) << dec.why;
 }
 
+TEST(AdaptiveDecide, AGapSiteThatNeverDevelopsIsSteppedOver) {
+  // The set [5, 5.5]; its midpoint 5.25 ran twice and was still filling at the end of both runs (not
+  // choking): repeating it gives no class, so the design takes the next lattice site up the gap.
+  std::vector<Outcome> o;
+  for (int k = 0; k < 3; ++k) {
+    o.push_back(developed(5.0, k, true));
+    o.back().y = 1.3 + 0.05 * k;
+    o.push_back(developed(5.5, k, false));
+    o.back().y = 0.45 + 0.01 * k;
+  }
+  for (int k = 0; k < 2; ++k) {
+    Outcome f;
+    f.u = 5.25;
+    f.seed_index = k;
+    f.kind = Outcome::Kind::Undeveloped;
+    f.cause = "accumulating";
+    f.core_seconds = 60;
+    o.push_back(f);
+  }
+  riser::analysis::UcOptions opt;
+  CriticalVelocity est = riser::adaptive::estimate(o, "level", opt);
+  ASSERT_TRUE(est.supported && est.ci_lo && est.ci_hi) << est.decision;
+  AdaptiveDesign d = design();
+  d.estimator = "level";
+  d.interval_width = 0.25;
+  d.batch = 2;
+  Decision dec = decide(d, 2, o, &est, 2);
+  EXPECT_EQ(us(dec), (std::vector<double>{5.3})) << dec.why;
+}
+
 TEST(AdaptiveDecide, StopsOnTheWidthTheBudgetAndTheCap) {
   std::vector<Outcome> o = {developed(5.4, 0, true), developed(5.6, 0, false)};
   CriticalVelocity b = bracket(5.4, 5.6);
