@@ -243,7 +243,7 @@ class Plotter {
           << "*((" << num(uc, 10) << "-x)>0 ? (" << num(uc, 10) << "-x) : 0)) with lines lc rgb '#8a8a8a' lw 1 dt 4 title 'broken-stick fit (descriptive)'";
       }
       if (metric == r_.settings.unstable.metric)
-        b << ", \\\n     " << num(thr, 8) << " with lines dt 3 lc rgb '#c0504d' title 'unstable threshold " << num(thr, 3) << "'";
+        b << ", \\\n     " << num(thr, 8) << " with lines dt 3 lc rgb '#c0504d' title 'level L = " << num(thr, 3) << " (unstable above)'";
       b << ucLegend(g);
     }
     run(tag,
