@@ -556,13 +556,16 @@ void sensitivity(StudyResult& r, const std::string& studyDir, const json& index,
   log << "analyze: " << vs.size() << " sensitivity variants done\n";
 }
 
-void groupDifferences(StudyResult& r) {
-  if (r.groups.size() < 2) return;
-  const auto& ref = r.groups.front();
-  for (std::size_t gi = 1; gi < r.groups.size(); ++gi)
-    for (std::size_t m = 0; m < r.groups[gi].uc.size() && m < ref.uc.size() && m < kUcOnset; ++m) {
-      const auto &a = r.groups[gi].uc[m], &b = ref.uc[m];
-      json d = {{"group", r.groups[gi].fixed}, {"reference", ref.fixed}, {"method", a.method}};
+void groupDifferences(StudyResult& r) { r.differences = ucDifferences(r.groups); }
+
+json ucDifferences(const std::vector<GroupResult>& groups) {
+  json out = json::array();
+  if (groups.size() < 2) return out;
+  const auto& ref = groups.front();
+  for (std::size_t gi = 1; gi < groups.size(); ++gi)
+    for (std::size_t m = 0; m < groups[gi].uc.size() && m < ref.uc.size() && m < kUcOnset; ++m) {
+      const auto &a = groups[gi].uc[m], &b = ref.uc[m];
+      json d = {{"group", groups[gi].fixed}, {"reference", ref.fixed}, {"method", a.method}};
       auto ra = a.range(), rb = b.range();
       if (!ra || !rb) {
         d["difference"] = nullptr;
@@ -592,8 +595,9 @@ void groupDifferences(StudyResult& r) {
         d["range"] = json::array({std::isfinite(lo) ? json(lo) : json(nullptr), std::isfinite(hi) ? json(hi) : json(nullptr)});
         d["note"] = "range of differences between the two ranges (brackets or intervals)";
       }
-      r.differences.push_back(d);
+      out.push_back(d);
     }
+  return out;
 }
 
 json StudyResult::toJson() const {

@@ -119,4 +119,8 @@ std::vector<CriticalVelocity> criticalVelocities(const std::vector<double>& u, c
                                                  const std::vector<int>& stratum, const AnalysisSettings& settings,
                                                  const UnstableRule& rule, std::size_t gi);
 
+//! Each group's U_L and U_50 minus the first group's (docs/ANALYSIS.md, "Sensitivity and group
+//! differences"): one entry per group and method with `difference`, `range` and `note`.
+nlohmann::json ucDifferences(const std::vector<GroupResult>& groups);
+
 }  // namespace riser::analysis

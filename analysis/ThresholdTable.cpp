@@ -211,6 +211,27 @@ void writeThresholdReport(const std::vector<TableGroup>& groups, const AnalysisS
       << (on.breakpoint ? num(*on.breakpoint) + " (" + on.fit["residual_df"].dump() + ")" : "-") << " |\n";
   }
   m << "\n";
+  std::vector<GroupResult> gr;
+  for (const auto& g : groups) gr.push_back({g.fixed, {}, g.uc, {}});
+  const json diffs = ucDifferences(gr);
+  j["differences"] = diffs;
+  if (!diffs.empty()) {
+    m << "## Differences from " << label(groups.front().fixed) << "\n\n| group | estimand | difference [m/s] | range "
+      << "[m/s] | how |\n|---|---|---|---|---|\n";
+    for (const auto& d : diffs) {
+      auto side = [](const json& v) { return v.is_number() ? num(v.get<double>(), 3) : std::string("open"); };
+      const json& rg = d["range"];
+      m << "| " << label(d["group"]) << " | " << (d["method"] == "level" ? "U_L" : "U_50") << " | "
+        << (d["difference"].is_number() ? num(d["difference"].get<double>(), 3) +
+                                              (d["method"] == "level" ? " (interpolated)" : "")
+                                        : std::string("-"))
+        << " | ";
+      if (rg.is_array()) m << "[" << side(rg[0]) << ", " << side(rg[1]) << "]";
+      else m << "-";
+      m << " | " << d["note"].get<std::string>() << " |\n";
+    }
+    m << "\n";
+  }
   for (const auto& g : groups) {
     m << "## " << label(g.fixed) << "\n\n";
     for (const auto& c : g.uc) m << "- " << c.method << ": " << c.decision << "\n";
