@@ -82,7 +82,7 @@ struct CriticalVelocity {
   std::optional<double> estimate;      //!< null when not supported or separated
   std::optional<double> ci_lo, ci_hi;  //!< nullopt side with `supported`: open (beyond the sampled range)
   std::string ci_method;               //!< "test inversion ...", "profile penalised likelihood", ...
-  std::optional<double> bracket_lo, bracket_hi;  //!< separated data: U_c lies in this grid gap
+  std::optional<double> bracket_lo, bracket_hi;  //!< separated data: U_50 lies in this grid gap
   std::optional<double> breakpoint;              //!< onset: the descriptive breakpoint (never an estimate)
   std::optional<LevelCrossing> crossing;         //!< level: the per-velocity classes the set is made of
   std::string validity;                //!< what the interval's coverage rests on (design caveats)
@@ -90,7 +90,8 @@ struct CriticalVelocity {
   nlohmann::json toJson() const;
   //! method, supported, estimate, range (interval or bracket, null sides open), range_kind.
   nlohmann::json brief() const;
-  //! The range [lo, hi] U_c is reported in (interval or bracket); open sides are +-inf.
+  //! The range [lo, hi] the estimand is reported in (U_L set, U_50 interval or bracket); open sides
+  //! are +-inf; none when nothing is located (and always for the onset description).
   std::optional<Interval> range() const;
 };
 

@@ -139,7 +139,7 @@ class Plotter {
     plots.push_back(p);
   }
 
-  //! U_c bands and lines of the supported methods, for a plot over U.
+  //! The U_L set and the U_50 range as bands, their points as lines, for a plot over U.
   std::string ucBands(const GroupResult& g) {
     std::ostringstream b;
     const char* fill[] = {"#cce0ff", "#ffe0cc"};
@@ -257,8 +257,8 @@ class Plotter {
         b.str());
   }
 
-  //! U_c of each group against the one numeric key that tells the groups apart (a flow-regime map,
-  //! e.g. U_c against inlet.solids_mass_flux), with the intervals or brackets; nothing otherwise.
+  //! U_L and U_50 of each group against the one numeric key that tells the groups apart (a flow-regime map,
+  //! e.g. against inlet.solids_mass_flux), with the intervals or brackets; nothing otherwise.
   void ucVsGroupKey() {
     if (r_.groups.size() < 2) return;
     std::string key;
@@ -303,7 +303,7 @@ class Plotter {
         b.str());
   }
 
-  //! An adaptive design's U_c range after each batch against the core-hours spent (design.json).
+  //! An adaptive design's range (U_L set or U_50 range) after each batch against the core-hours spent (design.json).
   void designHistory(const json& design) {
     if (!design.is_object() || !design.contains("batches")) return;
     const double lo0 = design["settings"].value("u_lo", 0.0), hi0 = design["settings"].value("u_hi", 0.0);
@@ -322,13 +322,13 @@ class Plotter {
     }
     if (rows == 0) return;
     std::ostringstream b;
-    b << "size 900,560\nset xlabel 'core-hours spent'\nset ylabel 'U_c range [m/s]'\nset grid\n"
+    b << "size 900,560\nset xlabel 'core-hours spent'\nset ylabel 'critical velocity range [m/s]'\nset grid\n"
          "set key outside bottom center horizontal\nset offsets graph 0.04, graph 0.04, graph 0.04, graph 0.04\n";
     b << "set title 'adaptive design: the " << design["settings"].value("estimator", std::string("level"))
-      << " U_c range after each batch (open sides drawn at the edge of u_range)'\n";
-    b << "plot '" << pts.string() << "' using 1:2:3:4 with yerrorbars pt 7 lc rgb '#1f4e9c' title 'U_c range after the batch', "
+      << " range after each batch (open sides drawn at the edge of u_range)'\n";
+    b << "plot '" << pts.string() << "' using 1:2:3:4 with yerrorbars pt 7 lc rgb '#1f4e9c' title 'range after the batch', "
       << "'' using 1:2:(sprintf('%d', $5)) with labels offset 1.2,0.8 notitle";
-    run("design_history", "The adaptive design's U_c range (interval or bracket) after each batch against the core-hours "
+    run("design_history", "The adaptive design's range (U_L set, or U_50 interval or bracket) after each batch against the core-hours "
                           "spent; labels are batch numbers.",
         b.str());
   }
@@ -909,7 +909,7 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
     for (const auto& g : r.groups)
       for (const auto& n : g.notes) para("Note (" + groupLabel(g.fixed) + "): " + n, true);
     if (!r.differences.empty()) {
-      heading("U_c differences between groups");
+      heading("Critical velocity: differences between groups");
       std::vector<std::vector<std::string>> dr;
       for (const auto& d : r.differences) {
         auto rng = d["range"];
@@ -923,7 +923,7 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
       table({"groups", "method", "difference [m/s]", "range", "how"}, dr);
     }
     if (!r.sensitivity.empty()) {
-      heading("Sensitivity of U_c to the analysis choices");
+      heading("Critical velocity: sensitivity to the analysis choices");
       std::vector<std::vector<std::string>> sr;
       auto brief = [&](const json& m) {
         if (!m.value("supported", false)) return std::string("not supported");
@@ -967,7 +967,7 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
                         "not developed: " + inc.developed_reason});
     if (rows.empty()) para("Every analysed realization passed the developed-state check.");
     else {
-      para(std::to_string(rows.size()) + " realization(s) are not developed and enter no mean and no U_c estimate:", true);
+      para(std::to_string(rows.size()) + " realization(s) are not developed and enter no mean and no critical velocity:", true);
       table({"id", "point", "seed index", "reason"}, rows);
     }
   }
@@ -1057,7 +1057,7 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
                       b["core_hours"].is_null() ? "-" : num(b["core_hours"].get<double>(), 3), range,
                       b.value("why", std::string())});
     }
-    table({"batch", "phase", "velocities x new seeds", "core-hours after", "U_c range after", "why"}, rows);
+    table({"batch", "phase", "velocities x new seeds", "core-hours after", "range after", "why"}, rows);
   }
 
   // Plots.

@@ -41,7 +41,7 @@ struct UnstableRule {
 };
 
 //! When a realization counts as developed (docs/ANALYSIS.md, "Developed-state check"). A realization
-//! that fails any test is reported as "not developed: REASON" and enters no U_c estimate.
+//! that fails any test is reported as "not developed: REASON" and enters no critical-velocity estimate.
 struct DevelopedCheck {
   double min_particles_per_cell = 10.0;  // [-] mean simulated particles per developed cell
   double stationarity_z = 3.0;           // [-] |z| of the two-halves test that flags a drift ...

@@ -41,7 +41,7 @@ std::optional<Interval> studentInterval(const std::vector<double>& x, double con
 std::optional<Interval> bootstrapMeanInterval(const std::vector<double>& x, double conf, int resamples,
                                               const Rng& rng);
 
-//! Smallest sample given a percentile bootstrap interval (per point and for U_c over seeds).
+//! Smallest sample given a percentile bootstrap interval (per point).
 inline constexpr std::size_t kMinBootstrapSample = 10;
 
 //! Mean, sd and both intervals of one sample (the bootstrap one from kMinBootstrapSample values).

@@ -92,9 +92,9 @@ struct StudyResult {
   std::vector<PointResult> points;
   std::vector<GroupResult> groups;
   std::vector<std::string> warnings;
-  //! U_c under alternative analysis choices (threshold, window, region, raw parameter).
+  //! The critical velocity under alternative analysis choices (threshold, window, region, raw parameter).
   nlohmann::json sensitivity = nlohmann::json::array();
-  //! U_c of each group minus that of the first group, per method, with an approximate interval.
+  //! U_L and U_50 of each group minus the first group's (ucDifferences).
   nlohmann::json differences = nlohmann::json::array();
   nlohmann::json toJson() const;
 };
