@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <fstream>
+#include <iterator>
 #include <thread>
 
 #include "tests/ensemble/Support.hpp"
@@ -155,4 +157,27 @@ TEST(AdaptiveDriver, MpiTakesTheSameDecisionsAsTheLocalPool) {
                   " --results " + q(s.path("mpi")) + " --mpi");
   EXPECT_EQ(again.rc, 0) << again.out;
   EXPECT_NE(again.out.find("nothing to run"), std::string::npos) << again.out;
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(AdaptiveDriver, SlurmJobAsksForTheCpusItUses) {
+  // One-node Slurm with 2 CPUs: a fixed --cpus-per-task=4 pended forever (PartitionConfig). The job
+  // asks for jobs x threads: the design's batch by default, or what --jobs and --threads say.
+  Scratch s("adaptive-slurm");
+  std::string spec = writeSpec(s, "a.json", adaptiveSpec("a", 0.05));
+  auto r = sh(riser() + " study slurm " + q(spec) + " --results " + q(s.path("r")));
+  ASSERT_EQ(r.rc, 0) << r.out;
+  std::string job = readText(s.path("r/a/slurm.sh"));
+  EXPECT_NE(job.find("#SBATCH --cpus-per-task=2\n"), std::string::npos) << job;  // batch 2 x 1 thread
+  EXPECT_NE(job.find("--jobs 2 --threads 1"), std::string::npos) << job;
+  r = sh(riser() + " study slurm " + q(spec) + " --results " + q(s.path("r")) + " --jobs 1 --threads 2");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  job = readText(s.path("r/a/slurm.sh"));
+  EXPECT_NE(job.find("#SBATCH --cpus-per-task=2\n"), std::string::npos) << job;
+  EXPECT_NE(job.find("--jobs 1 --threads 2"), std::string::npos) << job;
+  EXPECT_EQ(sh("bash -n " + q(s.path("r/a/slurm.sh"))).rc, 0);
 }
