@@ -116,7 +116,8 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
   const double width = rangeWidth(est);
   if (width <= d.interval_width) {
     out.stop = "interval_width";
-    out.why = "the " + est->method + " range is " + num(width) + " m/s wide, at most the target " +
+    out.why = std::string(est->method == "level" ? "the U_L set" : "the U_50 range") + " is " + num(width) +
+              " m/s wide, at most the target " +
               num(d.interval_width) + " m/s";
     return out;
   }
@@ -201,7 +202,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
           chosen.push_back(u), more += (more.empty() ? "" : ", ") + num(u);
       }
       out.why = "the U_L set [" + num(lo) + ", " + num(hi) + "] m/s" +
-                (mids.empty() ? std::string() : ": new velocities inside its gaps (" + mids + ")") +
+                (mids.empty() ? std::string() : ": bisect its gaps (" + mids + ")") +
                 (more.empty() ? std::string() : "; more seeds where the class is ambiguous (" + more + ")") + outward;
     } else {
       for (int k = 1; k <= rest; ++k) {
