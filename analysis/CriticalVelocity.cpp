@@ -663,8 +663,7 @@ CriticalVelocity levelCriticalVelocity(const std::vector<double>& u, const std::
     r.decision = "U_L at or above " + fmt("%g", c.lo) + " m/s, possibly above the sampled range: no velocity above it is "
                  "significantly below " + lv + " (" + each + ")" + amb;
   }
-  for (const auto& n : c.notes)
-    if (n.find("not monotone") != std::string::npos) r.decision += "; " + n;
+  for (const auto& n : c.violations) r.decision += "; " + n;
   r.validity = designNote(stratum, "level", 2);
   return r;
 }

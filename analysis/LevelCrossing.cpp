@@ -190,10 +190,12 @@ LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<doub
       break;
     }
   for (const auto& p : c.points) {
-    if (p.cls == LevelClass::Below && p.u < c.lo)
-      c.notes.push_back("U = " + num(p.u) + " m/s is significantly below the level although U = " + num(c.lo) +
-                        " m/s above it is significantly above: the median is not monotone in U there (a second "
-                        "crossing, or a level step); the set holds the highest crossing");
+    if (p.cls == LevelClass::Below && p.u < c.lo) {
+      c.violations.push_back("U = " + num(p.u) + " m/s is significantly below the level although U = " + num(c.lo) +
+                             " m/s above it is significantly above: the median is not monotone in U there (a second "
+                             "crossing, or a level step); the set holds the highest crossing");
+      c.notes.push_back(c.violations.back());
+    }
     if (p.tested && p.cls == LevelClass::Ambiguous)
       c.notes.push_back("U = " + num(p.u) + " m/s: class ambiguous (its " + std::to_string(p.n) +
                         " realization" + (p.n == 1 ? "" : "s") + " put the median within its bound of the level)");

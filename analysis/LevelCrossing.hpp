@@ -73,7 +73,8 @@ struct LevelCrossing {
   double lo = -std::numeric_limits<double>::infinity();  //!< the set [lo, hi]; +-inf: open
   double hi = std::numeric_limits<double>::infinity();
   std::optional<double> interpolated;  //!< the antitonic fit's crossing, when the set is closed
-  std::vector<std::string> notes;      //!< non-monotone classes, ambiguous points
+  std::vector<std::string> notes;      //!< non-monotone classes, ambiguous and unclassified points
+  std::vector<std::string> violations; //!< the non-monotone classes alone (also in notes)
   bool closed() const;                 //!< both sides bounded
 };
 

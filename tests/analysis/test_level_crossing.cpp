@@ -155,9 +155,8 @@ TEST(LevelCrossing, NonMonotoneClassesAreNamed) {
   LevelCrossing c = levelCrossing(d.u, d.y, at06());
   EXPECT_DOUBLE_EQ(c.lo, 5.5);
   EXPECT_DOUBLE_EQ(c.hi, 6.0);
-  bool named = false;
-  for (const auto& n : c.notes) named = named || n.find("not monotone") != std::string::npos;
-  EXPECT_TRUE(named);
+  ASSERT_EQ(c.violations.size(), 1u);
+  EXPECT_NE(c.violations[0].find("U = 5 m/s"), std::string::npos) << c.violations[0];
 }
 
 // ---------------------------------------------------------------------------------------------
