@@ -1,15 +1,19 @@
 #pragma once
-// Calibration of the two U_c estimators (analysis/CriticalVelocity.hpp) on synthetic designs like
-// the real ones: shared by test_calibration.cpp (fast, default suite) and test_calibration_full.cpp
-// (>= 400 replicates per cell, ctest label `slow`). Header only: tests/CMakeLists.txt builds every
-// tests/<layer>/*.cpp into its own executable, so shared code lives here.
+// Calibration of the level crossing U_L and the logistic U_50 (analysis/CriticalVelocity.hpp) on
+// the synthetic truths the onset fit was built from (history: the onset's interval they calibrated
+// no longer exists; the calibration against truths the methods were not built from is
+// level_calibration_common.hpp). Shared by test_calibration.cpp (fast, default suite) and
+// test_calibration_full.cpp (>= 400 replicates per cell, ctest label `slow`). Header only:
+// tests/CMakeLists.txt builds every tests/<layer>/*.cpp into its own executable.
 //
 // Model of one realization's order parameter (the relative excess RMS) at velocity U:
 //   mu(U)     = 0.15 exp(0.1 (7 - U)) exp(k (U_c - U)_+),  k = 3 per m/s     (kinked truths)
 //   mu(U)     = 0.15 exp(0.3 (7 - U))                                          (smooth truth)
 //   log y     = log mu(U) + sd_log(U) eps,  eps ~ N(0, 1)
 //   sd_log(U) = 0.05 + 0.25 / (1 + exp(2 (U - U_s)))   (U_s = U_c; 5.5 for the smooth truth)
-// so the spread grows sixfold toward instability (heteroscedastic) as in the real riser.
+// so the spread grows sixfold toward instability (heteroscedastic): the heavier of the two noise
+// sizes of level_calibration_common.hpp. The median of y is mu(U) and the noise log-symmetric, so
+// U_L (mu = 0.6) and U_50 (P(y > 0.6) = 1/2) are the same velocity, logisticTruth().
 #include <gsl/gsl_cdf.h>
 
 #include <cmath>
@@ -136,7 +140,7 @@ struct Cell {
 };
 
 struct CellPair {
-  Cell onset, logistic;
+  Cell level, logistic;
 };
 
 inline std::uint64_t cellSeed(std::size_t design, int seeds, std::size_t truth, int rep) {
@@ -145,19 +149,18 @@ inline std::uint64_t cellSeed(std::size_t design, int seeds, std::size_t truth, 
 }
 
 //! R replicates of one (design, seeds, truth): both methods on the same simulated data.
-inline CellPair runCell(std::size_t di, int seeds, std::size_t ti, int replicates, int nullResamples) {
+inline CellPair runCell(std::size_t di, int seeds, std::size_t ti, int replicates) {
   const Design& d = designs()[di];
   const Truth& t = truths()[ti];
   CellPair c;
-  c.onset = {"onset", d.name, t.name, seeds, t.kink ? std::optional<double>(t.uc) : std::nullopt, t.inRange, {}};
-  c.logistic = {"logistic", d.name, t.name, seeds, std::optional<double>(logisticTruth(t)), t.inRange, {}};
+  const double target = logisticTruth(t);
+  c.level = {"level", d.name, t.name, seeds, std::optional<double>(target), t.inRange, {}};
+  c.logistic = {"logistic", d.name, t.name, seeds, std::optional<double>(target), t.inRange, {}};
+  const UcOptions opt;
   for (int rep = 0; rep < replicates; ++rep) {
     Rng rng(cellSeed(di, seeds, ti, rep));
     Data x = simulate(d, seeds, t, rng);
-    UcOptions opt;
-    opt.null_resamples = nullResamples;
-    opt.seed = 1996 + 31ULL * static_cast<std::uint64_t>(rep);
-    c.onset.tally.add(riser::analysis::onsetCriticalVelocity(x.u, x.y, x.stratum, opt), c.onset.target);
+    c.level.tally.add(riser::analysis::levelCriticalVelocity(x.u, x.y, x.stratum, opt), c.level.target);
     c.logistic.tally.add(riser::analysis::logisticCriticalVelocity(x.u, x.unstable, x.stratum, opt),
                          c.logistic.target);
   }
@@ -225,15 +228,15 @@ inline std::string tableRow(const Cell& c) {
                     std::to_string(t.replicates), num(t.rate(t.supported)), num(t.rate(t.interval)),
                     c.method == "logistic" ? num(t.rate(t.bracket)) : "-", num(t.rate(t.open), "%.2f"), cov,
                     c.target ? num(t.rate(t.covered)) : "-", num(t.meanWidth()),
-                    c.transitionInRange ? "-" : num(t.rate(t.supported))});
+                    c.transitionInRange || c.method != "logistic" ? "-" : num(t.rate(t.supported))});
 }
 
 inline std::string tableLegend() {
-  return "R replicates; supported / interval / bracket / open: shares of R (open: an interval with an unbounded side); "
-         "coverage: share of the supported replicates whose interval or bracket holds the target, with its "
-         "binomial SE; cov(all): the same share of all R; width: mean width of the finite intervals [m/s]; FP: "
-         "\"supported\" rate where the truth has no transition inside the sampled range. Target: onset the true "
-         "U_c, logistic the U where P(y > 0.6) = 1/2.\n";
+  return "R replicates; supported / interval / bracket / open: shares of R (level: a set located, closed or with an "
+         "open side; open: a range with an unbounded side); coverage: share of the supported replicates whose set, "
+         "interval or bracket holds the target, with its binomial SE; cov(all): the same share of all R; width: mean "
+         "width of the finite ranges [m/s]; FP: the logistic's \"supported\" rate where the truth crosses below the "
+         "sampled range. Target: U_L = U_50, where the median of y is 0.6 (= where P(y > 0.6) = 1/2).\n";
 }
 
 }  // namespace cal

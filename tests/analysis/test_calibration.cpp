@@ -1,8 +1,10 @@
-// Calibration of the U_c estimators, fast version (default suite): every (method, design, seeds,
-// truth) cell of tests/analysis/calibration_common.hpp at a few replicates, more where it asserts;
-// the units invariance and the separation brackets of the logistic method; and the whole pipeline
-// (realization files -> analyzeStudy) on a small replicated synthetic study. The full version with
-// >= 400 replicates per cell is test_calibration_full.cpp (ctest label `slow`). All seeds fixed.
+// Calibration of the level crossing U_L and the logistic U_50 on the onset-shaped truths of
+// tests/analysis/calibration_common.hpp, fast version (default suite): every (method, design, seeds,
+// truth) cell at a few replicates, more where it asserts; the units invariance and the separation
+// brackets of the logistic method; and the whole pipeline (realization files -> analyzeStudy) on a
+// small replicated synthetic study. The full version with >= 400 replicates per cell is
+// test_calibration_full.cpp (ctest label `slow`); the calibration against truths the methods were
+// not built from is test_level_calibration*.cpp. All seeds fixed.
 #include <gtest/gtest.h>
 
 #include <gsl/gsl_randist.h>
@@ -33,7 +35,6 @@ namespace {
 
 constexpr int kFewReplicates = 40;   // cells that are only printed
 constexpr int kAssertReplicates = 200;  // cells that carry an assertion
-constexpr int kNullResamples = 99;
 
 double seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -54,27 +55,28 @@ TEST(Calibration, FastTableOfBothMethods) {
     for (int seeds : {2, 4, 8})
       for (std::size_t ti = 0; ti < cal::truths().size(); ++ti) {
         const auto& truth = cal::truths()[ti];
-        const bool dense = cal::designs()[di].name == "dense";
-        const bool assertFp = !truth.kink && seeds >= 4;
-        const bool assertCoverage = dense && truth.kink && truth.uc == 5.5 && seeds >= 4;
+        const bool assertFp = !truth.inRange && seeds >= 4;
+        const bool assertCoverage = truth.kink && truth.uc == 5.5 && seeds >= 4;
         const int R = (assertFp || assertCoverage) ? kAssertReplicates : kFewReplicates;
-        cal::CellPair c = cal::runCell(di, seeds, ti, R, kNullResamples);
-        table += cal::tableRow(c.onset);
+        cal::CellPair c = cal::runCell(di, seeds, ti, R);
+        table += cal::tableRow(c.level);
         table += cal::tableRow(c.logistic);
-        const std::string cell = c.onset.design + ", " + std::to_string(seeds) + " seeds, " + truth.name;
+        const std::string cell = c.level.design + ", " + std::to_string(seeds) + " seeds, " + truth.name;
         if (assertFp)
-          checks.push_back({"onset false-positive rate (" + cell + ")", c.onset.tally.rate(c.onset.tally.supported),
-                            cal::falsePositiveBound(R), false});
-        if (assertCoverage) {
-          // One-sided binomial test of coverage >= 0.92: the SE at the bound itself.
-          int n = c.onset.tally.supported;
-          double se = n ? std::sqrt(0.92 * 0.08 / n) : 0.0;
-          checks.push_back({"onset coverage (" + cell + ", " + std::to_string(n) + " supported; bound 0.92 - 2 SE at 0.92)",
-                            n ? c.onset.tally.coverage() : 0.0, 0.92 - 2 * se, true});
-        }
+          checks.push_back({"logistic false-positive rate (" + cell + ")",
+                            c.logistic.tally.rate(c.logistic.tally.supported), cal::falsePositiveBound(R), false});
+        if (assertCoverage)
+          for (const cal::Cell* m : {&c.level, &c.logistic}) {
+            // One-sided binomial test of coverage >= 0.95: the SE at the bound itself.
+            const int n = m->tally.supported;
+            const double se = n ? std::sqrt(0.95 * 0.05 / n) : 0.0;
+            checks.push_back({m->method + " coverage (" + cell + ", " + std::to_string(n) +
+                                  " supported; bound 0.95 - 2 SE at 0.95)",
+                              n ? m->tally.coverage() : 0.0, 0.95 - 2 * se, true});
+          }
       }
-  std::printf("\nCalibration (fast: %d replicates per cell, %d where asserted; null_resamples %d)\n\n%s\n%s\n",
-              kFewReplicates, kAssertReplicates, kNullResamples, table.c_str(), cal::tableLegend().c_str());
+  std::printf("\nCalibration on the onset-shaped truths (fast: %d replicates per cell, %d where asserted)\n\n%s\n%s\n",
+              kFewReplicates, kAssertReplicates, table.c_str(), cal::tableLegend().c_str());
   for (const auto& c : checks) {
     std::printf("check: %s = %.3f, %s %.3f\n", c.what.c_str(), c.value, c.lower ? "needs >=" : "needs <=", c.bound);
     if (c.lower) EXPECT_GE(c.value, c.bound) << c.what;
@@ -287,14 +289,13 @@ json writeStudy(const fs::path& dir, const cal::Truth& truth, int rep, std::map<
 
 TEST(Calibration, WholePipelineFromRealizationFiles) {
   auto t0 = std::chrono::steady_clock::now();
-  const cal::Truth& truth = cal::truths()[0];  // U_c = 5.5
-  json analysis = {{"onset", {{"null_resamples", kNullResamples}}},
-                   {"bootstrap", {{"resamples", 100}, {"uc_resamples", 100}, {"seed", 11}}}};
+  const cal::Truth& truth = cal::truths()[0];  // U_c = 5.5: U_L = U_50 = 5.10
+  json analysis = {{"bootstrap", {{"resamples", 100}, {"seed", 11}}}};
   json developed = {{"t_discard", 0.2}, {"z_min", 0.4}, {"z_max", 1.8}};
   AnalysisSettings settings = parseSettings(analysis, developed, "calibration");
   ASSERT_EQ(settings.unstable.metric, "rms_excess_relative");
-  cal::Tally onset, logistic;
-  const double logisticTarget = cal::logisticTruth(truth);
+  cal::Tally level, logistic;
+  const double target = cal::logisticTruth(truth);
   std::vector<double> logRatio;  // log(recovered / drawn y) per realization
   int undeveloped = 0, realizations = 0;
   std::vector<std::string> undevelopedWhy;
@@ -313,11 +314,11 @@ TEST(Calibration, WholePipelineFromRealizationFiles) {
         undevelopedWhy.push_back("U = " + num(inc.velocity, "%g") + ": " + inc.developed_reason);
     realizations += static_cast<int>(res.counts.included);
     const auto& uc = res.groups[0].uc;
-    ASSERT_EQ(uc.size(), 2u);
-    for (const auto& r : uc) {
-      if (r.method == "onset") onset.add(r, truth.uc);
-      else if (r.method == "logistic") logistic.add(r, logisticTarget);
-    }
+    ASSERT_EQ(uc.size(), 3u);
+    ASSERT_EQ(uc[kUcLevel].method, "level");
+    ASSERT_EQ(uc[kUcLogistic].method, "logistic");
+    level.add(uc[kUcLevel], target);
+    logistic.add(uc[kUcLogistic], target);
     // The order parameter the analysis recovers from the files against the y they were drawn with.
     for (const auto& inc : res.included) {
       EXPECT_NEAR(inc.metrics.kappa, kKappa, 1e-9 * kKappa);
@@ -328,21 +329,21 @@ TEST(Calibration, WholePipelineFromRealizationFiles) {
   std::printf("\nrecovered / drawn order parameter: median %.4f, 2.5 %% %.4f, 97.5 %% %.4f (%zu realizations)\n",
               std::exp(quantile(logRatio, 0.5)), std::exp(quantile(logRatio, 0.025)),
               std::exp(quantile(logRatio, 0.975)), logRatio.size());
-  cal::Cell co{"onset", "dense", truth.name, kPipelineSeeds, truth.uc, true, onset};
-  cal::Cell cl{"logistic", "dense", truth.name, kPipelineSeeds, logisticTarget, true, logistic};
+  cal::Cell co{"level", "dense", truth.name, kPipelineSeeds, target, true, level};
+  cal::Cell cl{"logistic", "dense", truth.name, kPipelineSeeds, target, true, logistic};
   std::printf("\nWhole pipeline (realization files -> analyzeStudy), %d replicates, %d of %d realizations not "
               "developed\n\n%s%s%s\n%s",
               kPipelineReplicates, undeveloped, realizations, cal::tableHeader().c_str(), cal::tableRow(co).c_str(),
               cal::tableRow(cl).c_str(), cal::tableLegend().c_str());
   for (const auto& why : undevelopedWhy) std::printf("not developed: %s\n", why.c_str());
-  // Fixed before the run: most replicates support a transition, and the supported intervals cover
-  // the true U_c at the validated rate (0.92) within two binomial SEs at that bound.
-  EXPECT_GT(onset.rate(onset.supported), 0.5);
-  if (onset.supported) {
-    double se = std::sqrt(0.92 * 0.08 / onset.supported);
-    std::printf("check: pipeline onset coverage = %.3f (%d supported), needs >= %.3f\n", onset.coverage(),
-                onset.supported, 0.92 - 2 * se);
-    EXPECT_GE(onset.coverage(), 0.92 - 2 * se);
+  // Fixed before the run: most replicates locate the crossing, and the level sets cover the true
+  // U_L at 0.95 within two binomial SEs at that bound.
+  EXPECT_GT(level.rate(level.supported), 0.5);
+  if (level.supported) {
+    double se = std::sqrt(0.95 * 0.05 / level.supported);
+    std::printf("check: pipeline level coverage = %.3f (%d supported), needs >= %.3f\n", level.coverage(),
+                level.supported, 0.95 - 2 * se);
+    EXPECT_GE(level.coverage(), 0.95 - 2 * se);
   }
   std::printf("runtime %.1f s\n", seconds(t0));
 }
