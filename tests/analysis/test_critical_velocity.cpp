@@ -75,7 +75,7 @@ TEST(Onset, DescriptiveOnly) {
 }
 
 TEST(Onset, FourVelocitiesInterpolateTheMeans) {
-  // The issue this replaced: on 4 velocities the 4-parameter model passes through the means, and the
+  // Why the onset is only a description: on 4 velocities the 4-parameter model passes through the means, and the
   // breakpoint is where the secant through the first two meets the secant through the last two.
   std::vector<double> grid = {5, 5.5, 6, 7}, m = {1.4, 0.46, 0.34, 0.25}, u, y;
   for (std::size_t k = 0; k < grid.size(); ++k)
