@@ -1,14 +1,13 @@
 #pragma once
 //! The gas solver seen from the scene: the one mapping of a scene's geometry and gas parameters
 //! onto the solver's grid and settings (the solver has no defaults of its own for them:
-//! SimpleSettings.hpp). The coupling itself (deposit of eps and F_p, the solve, the cell fields)
+//! core/params/SimpleSettings.hpp). The coupling itself (deposit of eps and F_p, the solve, the cell fields)
 //! is in Coupling.cpp.
 #include <cstdint>
 #include <memory>
 #include <vector>
 
 #include "core/gas/Simple.hpp"
-#include "core/gas/SimpleSettings.hpp"
 #include "core/scene/Scene.hpp"
 
 namespace riser::gas {

@@ -20,9 +20,17 @@
 #include <string>
 #include <vector>
 
-#include "core/gas/SimpleSettings.hpp"
+#include "core/params/SimpleSettings.hpp"
 
 namespace riser::gas {
+
+//! The solver's grid: ny x nz cells of dy x dz. It has no defaults of its own: the scene's
+//! Geometry is the one source (gas::gridOf in Coupling.hpp).
+struct GasGrid {
+  int ny = 0, nz = 0;
+  double dy = 0, dz = 0;  // [m]
+  int cells() const { return ny * nz; }
+};
 
 //! The gas state carried from step to step (part of a checkpoint).
 struct GasState {

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <string>
 
-#include "core/run/Runner.hpp"
 #include "core/util/Errors.hpp"
 #include "core/util/JsonText.hpp"
+#include "core/util/Version.hpp"
 
 namespace riser {
 

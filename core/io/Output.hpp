@@ -10,6 +10,10 @@
 
 namespace riser {
 
+//! The checkpoint file format (root attribute `checkpoint_format`): 2 = counters by name under
+//! /state/counters/. A checkpoint of another format is refused, naming both (docs/OUTPUT.md).
+inline constexpr int kCheckpointFormat = 2;
+
 //! Time series buffered in memory (small) and written whole; part of a checkpoint.
 struct Series {
   Series();

@@ -15,8 +15,6 @@
 
 namespace riser {
 
-const char* programVersion() { return RISER_VERSION; }
-
 namespace {
 
 std::atomic<int> gSignal{0};

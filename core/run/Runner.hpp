@@ -7,13 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "core/io/Output.hpp"
 #include "core/run/Simulation.hpp"
+#include "core/util/Version.hpp"
 
 namespace riser {
-
-//! The checkpoint file format (root attribute `checkpoint_format`): 2 = counters by name under
-//! /state/counters/. A checkpoint of another format is refused, naming both (docs/OUTPUT.md).
-inline constexpr int kCheckpointFormat = 2;
 
 struct RunOptions {
   std::string out;                    //!< FILE.h5 (written as FILE.h5.part, renamed when complete)
@@ -45,8 +43,5 @@ RunResult resumeRun(const std::string& checkpoint, const std::vector<std::string
 //! checkpoint's series, for callers that drive steps themselves (the benchmark).
 std::unique_ptr<Simulation> simulationFromCheckpoint(const std::string& checkpoint,
                                                      const std::vector<std::string>& overrides);
-
-//! Program version string.
-const char* programVersion();
 
 }  // namespace riser

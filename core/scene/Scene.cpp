@@ -168,9 +168,9 @@ void applyOverride(json& doc, const std::string& assignment) {
 
 namespace {
 
-// The string choices of every enumerated scene key, each with its JSON pointer: the parser reads
-// them (Reader::choice) and sceneChoices() hands the same names to the JSON Schema, so the schema's
-// enums cannot drift from the parser and nothing is recovered from error messages.
+// The string choices of every enumerated scene key, each with its JSON pointer. visitSceneFields
+// names each once: the parser reads them (Reader::choice), the writer writes them, and
+// sceneChoices() collects them from the same walk for the JSON Schema, so there is no second list.
 template <class E, std::size_t N>
 struct EnumKey {
   const char* pointer;
@@ -198,11 +198,6 @@ constexpr EnumKey<Integrator, 5> kIntegratorKey{"/numerics/integrator",
                                                   {"rk2", Integrator::Rk2},
                                                   {"exponential", Integrator::Exponential},
                                                   {"cvode", Integrator::Cvode}}}};
-
-template <class E, std::size_t N>
-void addNames(std::map<std::string, std::vector<std::string>>& m, const EnumKey<E, N>& k) {
-  for (const auto& [name, e] : k.names) m[k.pointer].push_back(name);
-}
 
 //! An allowed range of a number, and how an error message says it.
 struct Range {
@@ -350,21 +345,27 @@ struct Writer {
     throw Error(std::string("scene: ") + key.pointer + ": a value without a name (internal)");
   }
 };
+
+// The accepted names of every enumerated key, collected from the one walk of visitSceneFields.
+struct ChoiceCollector {
+  std::map<std::string, std::vector<std::string>> names;
+  void number(const std::string&, double, const Range&) {}
+  template <class I>
+  void integer(const std::string&, I, long long, long long) {}
+  void boolean(const std::string&, bool) {}
+  template <typename E, std::size_t N>
+  void choice(const EnumKey<E, N>& key, E) {
+    for (const auto& [name, e] : key.names) names[key.pointer].push_back(name);
+  }
+};
 }  // namespace
 
 std::vector<std::string> sceneChoices(const std::string& pointer) {
   static const std::map<std::string, std::vector<std::string>> all = [] {
-    std::map<std::string, std::vector<std::string>> m;
-    addNames(m, kKindKey);
-    addNames(m, kGasModelKey);
-    addNames(m, kCouplingKey);
-    addNames(m, kWeightingKey);
-    addNames(m, kDragCouplingKey);
-    addNames(m, kMomentumSolverKey);
-    addNames(m, kDragKey);
-    addNames(m, kCollisionSchemeKey);
-    addNames(m, kIntegratorKey);
-    return m;
+    ChoiceCollector c;
+    const Scene s{};
+    visitSceneFields(s, c);
+    return std::move(c.names);
   }();
   auto it = all.find(pointer);
   return it == all.end() ? std::vector<std::string>{} : it->second;

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/gas/SimpleSettings.hpp"
+#include "core/params/SimpleSettings.hpp"
 
 namespace riser {
 
@@ -21,7 +21,7 @@ enum class Weighting { Nearest, CloudInCell };
 //! source evaluated with the gas velocity the particles saw, or linearised in the new gas velocity
 //! (F_p - B (u - u_old), B = -dF_p/du from the particles' drag factors; Simple.cpp).
 enum class DragCoupling { Implicit, Explicit };
-using MomentumSolver = gas::MomentumSolver;  // SIMPLE's u* update (core/gas/SimpleSettings.hpp)
+using MomentumSolver = gas::MomentumSolver;  // SIMPLE's u* update (core/params/SimpleSettings.hpp)
 enum class DragLaw { MorsiAlexander, Off };
 enum class CollisionScheme { Nanbu, Ntc };
 enum class Integrator { Euler = 0, SemiImplicit = 1, Rk2 = 2, Exponential = 3, Cvode = 4 };
@@ -37,7 +37,7 @@ struct Geometry {
 struct GasParams {
   GasModel model = GasModel::Simple;
   // The solver's parameters take their defaults from the solver's (one source; their reasons
-  // are written there, core/gas/SimpleSettings.hpp).
+  // are in docs/PERFORMANCE.md, "The SIMPLE defaults"; core/params/SimpleSettings.hpp).
   double superficial_velocity = gas::kSimpleDefaults.superficial_velocity;  // [m/s] U, eps u_z at the inlet
   double density = gas::kSimpleDefaults.density;  // [kg/m^3] rho_f
   double kinematic_viscosity = 1.515e-5;  // [m^2/s] nu

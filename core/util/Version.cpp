@@ -1,0 +1,7 @@
+#include "core/util/Version.hpp"
+
+namespace riser {
+
+const char* programVersion() { return RISER_VERSION; }
+
+}  // namespace riser
