@@ -169,11 +169,13 @@ void writeRootAttributes(h5::File& f, const Scene& s, std::uint64_t seed, const 
   f.writeAttribute("/", "status", std::string("running"));
 }
 
+std::string checkpointTempPath(const std::string& path) { return path + ".tmp"; }
+
 // Checkpoint: the whole state (step index is the RNG state: all draws are counter-based),
 // series so far and field frames so far.
 void writeCheckpoint(const std::string& path, const Simulation& sim, const Series& series, h5::File* part,
                      const FieldWriter& fields) {
-  std::string tmp = path + ".tmp";
+  const std::string tmp = checkpointTempPath(path);
   {
     h5::File f = h5::File::create(tmp);
     writeRootAttributes(f, sim.scene(), sim.seed(), sim.activeTerms());

@@ -38,6 +38,10 @@ void writeParticles(h5::File& f, const std::string& group, const ParticleStore& 
 void readParticles(const h5::File& f, const std::string& group, ParticleStore& p);
 //! scene, scene_hash, seed, version, skipped, status = "running".
 void writeRootAttributes(h5::File& f, const Scene& s, std::uint64_t seed, const ActiveTerms& active);
+//! The temporary name a checkpoint is written under before it is renamed to `path`: left behind
+//! only by a process killed while writing it (SIGKILL), and removed by the run driver when the
+//! realization runs again or completes.
+std::string checkpointTempPath(const std::string& path);
 //! The whole state (the step index is the RNG state: all draws are counter-based), the series so
 //! far and the field frames so far (copied from `part`), written to path.tmp and renamed.
 void writeCheckpoint(const std::string& path, const Simulation& sim, const Series& series, h5::File* part,

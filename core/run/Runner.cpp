@@ -58,6 +58,10 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
   if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
     throw IoError(opt.out + ": output directory " + parent.string() + " does not exist");
   std::filesystem::remove(opt.out + ".failed", ec);
+  // A checkpoint half-written by a killed process (SIGKILL, e.g. scancel -s KILL): never read,
+  // and the next checkpoint would overwrite it, but a run that never writes one would leave it.
+  const std::string staleCheckpoint = checkpointTempPath(checkpointPath(opt));
+  std::filesystem::remove(staleCheckpoint, ec);
   h5::File f = h5::File::create(part);
   writeRootAttributes(f, sc, sim.seed(), sim.activeTerms());
   const std::int64_t steps = sc.stepCount();
@@ -159,6 +163,7 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
   f.close();
   if (fieldEvery > 0) writeXdmf(opt.out, sc, fields.times);
   std::filesystem::rename(part, opt.out);
+  std::filesystem::remove(staleCheckpoint, ec);  // the realization is complete: no temporary name stays
   return res;
 }
 
@@ -202,6 +207,10 @@ RunResult resumeRun(const std::string& checkpoint, const std::vector<std::string
   if (step0 >= scene.stepCount())
     throw SceneError(checkpoint + ": the checkpoint is at step " + std::to_string(step0) + " (t = " +
                      std::to_string(sim.time()) + " s), not before run.t_end; raise it with --set run.t_end=...");
+  // The realization runs again from this checkpoint: a successor half-written beside it by a
+  // killed process goes (drive() removes the one of the checkpoint it writes, if another).
+  std::error_code ec;
+  std::filesystem::remove(checkpointTempPath(checkpoint), ec);
   return drive(sim, opt, series, FieldWriter{}, &ck);
 }
 

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -110,4 +113,66 @@ TEST(Checkpoint, OtherFormatsAndMissingCountersAreRefusedByName) {
   }
   e = refusal(dir.file("e.ckpt"));
   EXPECT_NE(e.find("no counter 'wall_collisions'"), std::string::npos) << e;
+}
+
+// A realization killed (SIGKILL: nothing of the process runs after it) while writing its
+// checkpoint leaves the writer's temporary file, <out>.h5.ckpt.tmp, beside the last good
+// checkpoint. The next run of the realization removes it, whether it resumes from the checkpoint
+// or starts again from the scene; a complete run leaves neither name behind.
+TEST(Checkpoint, KilledWhileWritingTheCheckpointLeavesNoTemporaryFile) {
+  TempDir dir;
+  const Scene sc = scene("paper", {"geometry.cells=[10,50]", "run.t_end=0.02", "output.checkpoint_interval=0.005",
+                                   "output.field_interval=0.005"});
+  const std::string out = dir.file("r.h5"), ckpt = out + ".ckpt", tmp = checkpointTempPath(ckpt);
+  auto killedRun = [&] {
+    std::fflush(nullptr);
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      RunOptions opt;
+      opt.out = out;
+      opt.progress = false;
+      opt.handleSignals = false;
+      // After the checkpoints of steps 10 and 20, at step 25 (between them: nothing due), the
+      // process starts its next checkpoint file and is killed before it is complete.
+      opt.afterStep = [&](Simulation& s) {
+        if (s.stepIndex() != 25) return;
+        {
+          h5::File f = h5::File::create(tmp);
+          f.writeAttribute("/", "kind", std::string("riser-checkpoint"));
+          f.flush();
+        }
+        ::raise(SIGKILL);
+      };
+      runScene(sc, 5, opt);
+      _exit(0);  // not reached
+    }
+    int ws = 0;
+    ASSERT_EQ(waitpid(pid, &ws, 0), pid);
+    ASSERT_TRUE(WIFSIGNALED(ws) && WTERMSIG(ws) == SIGKILL) << "the child was not killed";
+    ASSERT_TRUE(std::filesystem::exists(tmp)) << "the kill left no temporary file: the test reproduces nothing";
+    ASSERT_TRUE(std::filesystem::exists(ckpt));
+  };
+  RunOptions opt;
+  opt.out = out;
+  opt.progress = false;
+  opt.handleSignals = false;
+
+  // Resumed from the last good checkpoint: complete, and the temporary file is gone.
+  killedRun();
+  if (HasFatalFailure()) return;
+  RunResult r = resumeRun(ckpt, {}, opt);
+  ASSERT_EQ(r.status, RunResult::Status::Complete) << r.message;
+  EXPECT_FALSE(std::filesystem::exists(tmp));
+  EXPECT_TRUE(std::filesystem::exists(out));
+
+  // Started again from the scene (what a study does with a realization it did not finish).
+  std::filesystem::remove(out);
+  killedRun();
+  if (HasFatalFailure()) return;
+  r = runScene(sc, 5, opt);
+  ASSERT_EQ(r.status, RunResult::Status::Complete) << r.message;
+  EXPECT_FALSE(std::filesystem::exists(tmp));
+  EXPECT_FALSE(std::filesystem::exists(out + ".part"));
+  EXPECT_TRUE(std::filesystem::exists(out));
 }
