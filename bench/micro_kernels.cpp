@@ -98,22 +98,21 @@ static void BM_PhiloxBatch(benchmark::State& st) {
 BENCHMARK(BM_PhiloxBatch);
 
 // One SIMPLE gas step on the riser grid (20 x 100, dt 5e-4, U = 5) with the scene's defaults
-// (relaxation 1 / 1, one Jacobi update; Arg 1: Gauss-Seidel at 0.8 / 0.8, the old defaults), in
-// a synthetic developed load: a dense blob rising through a dilute suspension, with cell noise
-// of the size of the DSMC's (4e-4 in eps per step), the particles' drag as the force and its
-// derivative for the implicit reaction. Warmed up for 200 steps; reports the SIMPLE iterations.
+// (relaxation 1 / 1, one Jacobi update; Arg 1: Gauss-Seidel at 0.8 / 0.8, the old defaults; Arg 2:
+// Jacobi at Patankar's steady-state pair 0.7 / 0.3; Arg 3: Jacobi at 0.8 / 0.8, which suits the
+// riser's CFL of about 0.1), in a synthetic developed load: a dense blob rising through a dilute
+// suspension, with cell noise of the size of the DSMC's (4e-4 in eps per step), the particles'
+// drag as the force and its derivative for the implicit reaction. Warmed up for 200 steps;
+// reports the SIMPLE iterations and the factorizations of the pressure correction per step.
 static void BM_SimpleStep(benchmark::State& st) {
   using namespace riser::gas;
   const GasGrid g = gridOf(riser::Geometry{});
   SimpleSettings set;
   set.superficial_velocity = 5;
-  if (st.range(0) == 0) {
-    set.relax_velocity = set.relax_pressure = 1.0;
-    set.momentum_solver = MomentumSolver::Jacobi;
-  } else {
-    set.relax_velocity = set.relax_pressure = 0.8;
-    set.momentum_solver = MomentumSolver::GaussSeidel;
-  }
+  const double relax[4][2] = {{1.0, 1.0}, {0.8, 0.8}, {0.7, 0.3}, {0.8, 0.8}};
+  set.relax_velocity = relax[st.range(0)][0];
+  set.relax_pressure = relax[st.range(0)][1];
+  set.momentum_solver = st.range(0) == 1 ? MomentumSolver::GaussSeidel : MomentumSolver::Jacobi;
   SimpleSolver solver(g, set);
   GasState s;
   solver.initialise(s);
@@ -143,16 +142,19 @@ static void BM_SimpleStep(benchmark::State& st) {
     load();
     solver.step(s, eps, fy, fz, dt, &B);
   }
-  long iterations = 0;
+  long iterations = 0, factorizations = 0;
   for (auto _ : st) {
     st.PauseTiming();
     load();
     st.ResumeTiming();
-    iterations += solver.step(s, eps, fy, fz, dt, &B).iterations;
+    const SimpleReport r = solver.step(s, eps, fy, fz, dt, &B);
+    iterations += r.iterations;
+    factorizations += r.factorizations;
   }
   st.counters["SIMPLE_it"] = benchmark::Counter(double(iterations) / double(st.iterations()));
+  st.counters["factor"] = benchmark::Counter(double(factorizations) / double(st.iterations()));
 }
-BENCHMARK(BM_SimpleStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SimpleStep)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
 
 // The step's own kernels on a riser state: the paper's scene (U = 5, W = 80 mm, Q_p = 25) run for
 // 1 s (2000 steps, about 45,000 simulated particles on their way up), built once. Each iteration

@@ -1,5 +1,11 @@
 # One GoogleTest executable per test file (tests/<layer>/<name>.cpp -> riser_test_<layer>_<name>),
-# so a layer's tests build and run independently. Labels: the layer name; test_*_full.cpp also `slow`.
+# so a layer's tests build and run independently. Labels: the layer name; test_*_full.cpp also `slow`;
+# the in-process tests below also `unit`: what a developer runs while editing (`ctest -L unit`, about
+# 30 s on 2 cores). The default suite (`ctest -LE slow`) is unchanged by it.
+set(RISER_UNIT_TESTS
+  core/test_collision core/test_forces core/test_integrators core/test_rng core/test_weighting
+  core/test_scene_validation core/test_gas_simple core/test_single_particle core/test_pruning
+  core/test_thread_pool core/test_layering ensemble/plan)
 file(GLOB_RECURSE _test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
 foreach(_src ${_test_sources})
   get_filename_component(_name ${_src} NAME_WE)
@@ -31,5 +37,15 @@ foreach(_src ${_test_sources})
     set_tests_properties(${_target} PROPERTIES LABELS "${_layer};slow" TIMEOUT 3600)
   else()
     gtest_discover_tests(${_target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${_layer} TIMEOUT 600)
+    if("${_layer}/${_name}" IN_LIST RISER_UNIT_TESTS)
+      # The discovered tests' names are known only when ctest reads the discovery's list (the
+      # variable <target>_TESTS): a script read after it adds the label.
+      set(_unit_script ${CMAKE_CURRENT_BINARY_DIR}/${_target}_unit.cmake)
+      file(WRITE ${_unit_script}
+           "foreach(_t IN LISTS ${_target}_TESTS)\n"
+           "  set_tests_properties(\"\${_t}\" PROPERTIES LABELS \"${_layer};unit\")\n"
+           "endforeach()\n")
+      set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${_unit_script})
+    endif()
   endif()
 endforeach()

@@ -3,9 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <ctime>
 #include <cstdio>
 #include <numbers>
 #include <random>
@@ -457,49 +455,9 @@ TEST(GasSimple, TransientContinuityResidualPerStep) {
   EXPECT_GT(uyMax, 0.01);
 }
 
-// Cost on the riser grid (the brief: well under 1 ms per step in a developed flow). Developed
-// synthetic flow with shot noise: warm up, then time. A printout only, no timed assertion; wall
-// and process CPU time both (the test machine is shared). Run with the default relaxation and
-// with alpha_u = alpha_p = 0.8, which suits the riser's CFL of about 0.1 (see the report).
-TEST(GasSimple, RiserStepTiming) {
-  for (const double relax : {-1.0, 0.8}) {
-    const GasGrid g = gridOf(Geometry{});
-    SimpleSettings set = patankarSettings();
-    if (relax > 0) set.relax_velocity = set.relax_pressure = relax;
-    SimpleSolver solver(g, set);
-    GasState s;
-    RiserLoad load(g);
-    CellFields gas;
-    const double dt = 5e-4;
-    warmUp(solver, s, load, gas, dt, 200);
-    if (HasFatalFailure()) return;
-    const int steps = 1000;
-    int iterations = 0, maxIterations = 0, factorizations = 0;
-    double seconds = 0, cpu = 0;
-    for (int n = 201; n <= 200 + steps; ++n) {
-      solver.cellFields(s, gas);
-      load.at(n * dt, true, gas);
-      const auto t0 = std::chrono::steady_clock::now();
-      const std::clock_t c0 = std::clock();
-      const SimpleReport r = solver.step(s, load.eps, load.fy, load.fz, dt);
-      cpu += double(std::clock() - c0) / CLOCKS_PER_SEC;
-      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      ASSERT_TRUE(r.converged) << "step " << n;
-      iterations += r.iterations;
-      maxIterations = std::max(maxIterations, r.iterations);
-      factorizations += r.factorizations;
-    }
-    std::printf("[timing] 20x100, dt 5e-4, relax %.1f/%.1f, developed synthetic flow with shot "
-                "noise: %.0f us wall, %.0f us CPU per step, mean %.2f / max %d SIMPLE iterations, "
-                "%d factorizations in %d steps\n",
-                set.relax_velocity, set.relax_pressure, 1e6 * seconds / steps, 1e6 * cpu / steps,
-                double(iterations) / steps, maxIterations, factorizations, steps);
-  }
-}
-
 // Reference: Simple.cpp / Patankar: the inner momentum solver only produces u* for the outer
 // iteration, so the converged step cannot depend on it. One step of the developed synthetic
-// riser flow (shot noise, as in RiserStepTiming) from the same state, with one Jacobi update per
+// riser flow (shot noise, warmUp) from the same state, with one Jacobi update per
 // outer iteration and with symmetric Gauss-Seidel sweeps, at relaxation 1 / 1 and 0.7 / 0.3:
 // the four results agree to the size of the tolerance, and each satisfies the discrete
 // continuity equation within it. Bound: both states have scaled residuals <= tol = 1e-6 (a

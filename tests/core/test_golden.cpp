@@ -5,22 +5,29 @@
 // "one paper step per file") must leave them all unchanged; a change meant to alter results updates
 // the file (RISER_GOLDEN_WRITE=1 ./riser_test_core_test_golden) and says why in its commit.
 // The fingerprints are per platform (compiler, C library, CPU architecture, AVX2 or not): libm and
-// the compiler may round differently elsewhere, where the test skips and prints what to record.
+// the compiler may round differently elsewhere, where the test skips and prints what to record;
+// with RISER_GOLDEN_REQUIRED=1 (set by .ci/run) it fails instead, with the same message, so CI
+// never passes without having compared anything.
 // A second test resumes the paper case from a checkpoint written half-way and expects the same
 // fingerprints as the uninterrupted run. Without the AVX2 clones (-DRISER_NO_CLONES, the
 // `noclones` preset) the same platform key must give the same fingerprints (docs/DETERMINISM.md).
 #include <gtest/gtest.h>
 
 #include <gnu/libc-version.h>
+#include <sys/wait.h>
 
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <utility>
 #include <map>
 #include <string>
 
 #include "core/util/Hash.hpp"
+#include "tests/core/support_compare.hpp"
 #include "tests/core/support_run.hpp"
-#include "tests/ensemble/Support.hpp"
 
 namespace {
 
@@ -63,11 +70,38 @@ std::string platform() {
 
 json fingerprint(const std::string& file) {
   json out = json::object();
-  for (const auto& [name, bytes] : ens_test::datasetBytes(file)) out[name] = riser::hex16(riser::fnv1a64(bytes));
+  for (const auto& [name, bytes] : riser::test::datasetBytes(file)) out[name] = riser::hex16(riser::fnv1a64(bytes));
   return out;
 }
 
-const std::string kStore = std::string(RISER_SOURCE_DIR) + "/tests/core/golden/fingerprints.json";
+//! The recorded fingerprints; RISER_GOLDEN_STORE names another file (the test of the refusal below).
+const std::string kStore = std::getenv("RISER_GOLDEN_STORE")
+                               ? std::string(std::getenv("RISER_GOLDEN_STORE"))
+                               : std::string(RISER_SOURCE_DIR) + "/tests/core/golden/fingerprints.json";
+
+json readStore() {
+  std::ifstream in(kStore);
+  if (!in) return json::object();
+  try {
+    json j = json::parse(in);
+    return j.is_object() ? j : json::object();
+  } catch (const json::exception&) {
+    return json::object();
+  }
+}
+
+//! Why there is nothing to compare with on this platform, and how to record it.
+std::string notRecorded(const std::string& key) {
+  return "no golden fingerprints recorded for platform " + key + " in " + kStore +
+         " (record them with RISER_GOLDEN_WRITE=1 build/bin/riser_test_core_test_golden "
+         "--gtest_filter=Golden.EveryDatasetOfTheReferenceRunsIsUnchanged, check the run is the "
+         "intended one, and commit the file)";
+}
+
+bool required() {
+  const char* r = std::getenv("RISER_GOLDEN_REQUIRED");
+  return r && std::string(r) == "1";
+}
 
 }  // namespace
 
@@ -81,17 +115,17 @@ TEST(Golden, EveryDatasetOfTheReferenceRunsIsUnchanged) {
     now[c.name] = fingerprint(out);
     ASSERT_FALSE(now[c.name].empty()) << c.name << ": no datasets in " << out;
   }
-  json store = ens_test::readJson(kStore);
-  if (!store.is_object()) store = json::object();
+  json store = readStore();
   const std::string key = platform();
   if (std::getenv("RISER_GOLDEN_WRITE")) {
     store[key] = now;
     std::ofstream(kStore) << store.dump(1) << "\n";
     GTEST_SKIP() << "wrote the fingerprints of " << key << " to " << kStore;
   }
-  if (!store.contains(key))
-    GTEST_SKIP() << "no fingerprints recorded for platform " << key << " in " << kStore
-                 << " (record them with RISER_GOLDEN_WRITE=1 and commit)";
+  if (!store.contains(key)) {
+    if (required()) FAIL() << notRecorded(key) << "; RISER_GOLDEN_REQUIRED=1 makes this a failure";
+    GTEST_SKIP() << notRecorded(key);
+  }
   const json& want = store[key];
   for (const Case& c : kCases) {
     ASSERT_TRUE(want.contains(c.name)) << c.name << " not recorded for " << key;
@@ -107,10 +141,13 @@ TEST(Golden, EveryDatasetOfTheReferenceRunsIsUnchanged) {
 // The paper case stopped half-way with a checkpoint, then resumed through `riser run --resume`:
 // every dataset as in the uninterrupted run's recorded fingerprints.
 TEST(Golden, ResumedFromACheckpointGivesTheUninterruptedFingerprints) {
-  const json store = ens_test::readJson(kStore);
+  const json store = readStore();
   const std::string key = platform();
-  if (std::getenv("RISER_GOLDEN_WRITE") || !store.is_object() || !store.contains(key))
-    GTEST_SKIP() << "no fingerprints recorded for platform " << key;
+  if (std::getenv("RISER_GOLDEN_WRITE")) GTEST_SKIP() << "writing fingerprints: nothing to compare";
+  if (!store.contains(key)) {
+    if (required()) FAIL() << notRecorded(key) << "; RISER_GOLDEN_REQUIRED=1 makes this a failure";
+    GTEST_SKIP() << notRecorded(key);
+  }
   riser::test::TempDir dir;
   const std::string half = dir.file("half.h5"), ckpt = dir.file("half.ckpt"), out = dir.file("resumed.h5");
   std::string err;
@@ -132,10 +169,13 @@ TEST(Golden, ResumedFromACheckpointGivesTheUninterruptedFingerprints) {
 // the fingerprints recorded for the serial run (docs/DETERMINISM.md), and a run checkpointed with
 // 3 threads and resumed with 2 has the uninterrupted serial run's.
 TEST(Golden, EveryThreadCountGivesTheSerialFingerprints) {
-  const json store = ens_test::readJson(kStore);
+  const json store = readStore();
   const std::string key = platform();
-  if (std::getenv("RISER_GOLDEN_WRITE") || !store.is_object() || !store.contains(key))
-    GTEST_SKIP() << "no fingerprints recorded for platform " << key;
+  if (std::getenv("RISER_GOLDEN_WRITE")) GTEST_SKIP() << "writing fingerprints: nothing to compare";
+  if (!store.contains(key)) {
+    if (required()) FAIL() << notRecorded(key) << "; RISER_GOLDEN_REQUIRED=1 makes this a failure";
+    GTEST_SKIP() << notRecorded(key);
+  }
   const json& want = store[key];
   riser::test::TempDir dir;
   for (int threads : {2, 3, 4})
@@ -158,4 +198,31 @@ TEST(Golden, EveryThreadCountGivesTheSerialFingerprints) {
   ASSERT_EQ(riser::test::runCli("run --resume " + ckpt + " --set run.t_end=0.1 --quiet --threads 2 --out " + out, &err), 0)
       << err;
   EXPECT_EQ(fingerprint(out), want["paper"]);
+}
+
+// Without fingerprints for the platform the comparisons skip, unless RISER_GOLDEN_REQUIRED=1 (CI):
+// then they fail, naming the platform key and how to record one. Run on this executable itself
+// with an empty store.
+TEST(Golden, AMissingPlatformFailsWhenRequired) {
+  riser::test::TempDir dir;
+  const std::string store = dir.file("empty.json"), log = dir.file("log.txt");
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  std::ofstream(store) << "{}\n";
+  auto run = [&](const std::string& required) {
+    const std::string cmd = "RISER_GOLDEN_STORE='" + store + "' RISER_GOLDEN_REQUIRED=" + required +
+                            " '" + self + "' --gtest_filter=Golden.ResumedFromACheckpointGivesTheUninterruptedFingerprints"
+                            " >'" + log + "' 2>&1";
+    const int rc = std::system(cmd.c_str());
+    std::ifstream in(log);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return std::make_pair(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text);
+  };
+  const auto [rcRequired, textRequired] = run("1");
+  EXPECT_NE(rcRequired, 0) << textRequired;
+  EXPECT_NE(textRequired.find("no golden fingerprints recorded for platform " + platform()), std::string::npos)
+      << textRequired;
+  EXPECT_NE(textRequired.find("RISER_GOLDEN_WRITE=1"), std::string::npos) << textRequired;
+  const auto [rcOptional, textOptional] = run("0");
+  EXPECT_EQ(rcOptional, 0) << textOptional;
+  EXPECT_NE(textOptional.find("SKIPPED"), std::string::npos) << textOptional;
 }

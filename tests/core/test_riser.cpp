@@ -2,6 +2,7 @@
 // (docs/VERIFICATION.md "Whole riser").
 #include <gtest/gtest.h>
 
+#include "support_compare.hpp"
 #include "support_run.hpp"
 
 using namespace riser;
@@ -34,29 +35,29 @@ TEST(Riser, MassBalanceExactEveryStep) {
 }
 
 namespace {
-std::vector<std::string> datasetNames() {
-  return {"/series/particles_in_domain", "/series/collisions", "/series/temperature_translational",
-          "/series/kinetic_energy", "/particles/final/y", "/particles/final/vz", "/particles/final/wx"};
+//! Datasets that depend on the seed's draws (collisions, velocities and positions) in the small
+//! riser below; the particle count does not differ (the inlet's count is fixed, none left yet).
+std::vector<std::string> seedDependentDatasets() {
+  return {"/series/collisions", "/series/temperature_translational", "/series/kinetic_energy",
+          "/particles/final/y", "/particles/final/vz", "/particles/final/wx"};
 }
 Scene smallRiser() {
   return scene("paper", {"run.t_end=0.25", "geometry.cells=[10,50]", "output.field_interval=0.05"});
 }
 }  // namespace
 
-// Same (scene, seed) -> bitwise-identical datasets; a different seed differs.
+// Same (scene, seed) -> bitwise-identical datasets (every series, the final particles, every
+// field frame); a different seed changes each seed-dependent dataset.
 TEST(Riser, DeterministicPerSeed) {
   TempDir dir;
   Scene s = smallRiser();
   auto a = runToFile(dir, "a.h5", s, 42), b = runToFile(dir, "b.h5", s, 42), c = runToFile(dir, "c.h5", s, 43);
-  h5::File fa = h5::File::openRead(a), fb = h5::File::openRead(b), fc = h5::File::openRead(c);
-  for (auto& name : datasetNames()) {
-    if (name.find("/series/particles") == 0 || name.find("final") != std::string::npos || name.find("temperature") != std::string::npos) {
-      auto va = fa.readDoubles(name), vb = fb.readDoubles(name);
-      EXPECT_EQ(va, vb) << name;
-    }
+  EXPECT_EQ(expectSameDatasets(a, b), 32);  // 5 + 12 series, 8 particle arrays, 7 fields
+  h5::File fa = h5::File::openRead(a), fc = h5::File::openRead(c);
+  for (const auto& name : seedDependentDatasets()) {
+    const auto va = fa.readDoubles(name), vc = fc.readDoubles(name);
+    ASSERT_FALSE(va.empty()) << name;
+    EXPECT_NE(va, vc) << name << " does not depend on the seed";
   }
-  EXPECT_EQ(fa.readFrame("/fields/solid_fraction", 5), fb.readFrame("/fields/solid_fraction", 5));
-  EXPECT_EQ(fa.readFrame("/fields/pressure", 5), fb.readFrame("/fields/pressure", 5));
-  EXPECT_NE(fa.readDoubles("/particles/final/y"), fc.readDoubles("/particles/final/y"));
   EXPECT_EQ(fa.readStringAttribute("/", "scene_hash"), sceneHash(s.resolved));
 }
