@@ -180,8 +180,7 @@ static void BM_MoveAndSort(benchmark::State& st) {
   std::size_t items = 0;
   for (auto _ : st) {
     items += sim.particles().size();
-    sim.runPhase(Simulation::Phase::Move);
-    sim.runPhase(Simulation::Phase::Sort);
+    sim.runPhase(Simulation::Phase::MoveAndSort);
     if (sim.particles().size() + 500 < start.particles.size()) {  // keep the load of the 1 s state
       st.PauseTiming();
       sim.restoreState(start);

@@ -5,7 +5,7 @@
 set(RISER_UNIT_TESTS
   core/test_collision core/test_forces core/test_integrators core/test_rng core/test_weighting
   core/test_scene_validation core/test_gas_simple core/test_single_particle core/test_pruning
-  core/test_thread_pool core/test_layering ensemble/plan)
+  core/test_thread_pool core/test_layering core/test_architecture_doc ensemble/plan)
 file(GLOB_RECURSE _test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
 foreach(_src ${_test_sources})
   get_filename_component(_name ${_src} NAME_WE)
@@ -30,6 +30,9 @@ foreach(_src ${_test_sources})
   endif()
   target_compile_definitions(${_target} PRIVATE
     RISER_BIN="$<TARGET_FILE:riser>" RISER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(_target STREQUAL "riser_test_core_test_layering")
+    target_compile_definitions(${_target} PRIVATE RISER_CMAKE="${CMAKE_COMMAND}")  # runs core/Layering.cmake
+  endif()
   if(_name MATCHES "^test_.*_full$")
     # Slow sets (e.g. the >= 400-replicate calibration): one ctest test per executable, labels
     # <layer> and `slow`; the default suite runs `ctest -LE slow` (Makefile.studies test / test-slow).

@@ -1,4 +1,6 @@
-#include "core/run/Simulation.hpp"
+//! Modified Nanbu (Illner-Neunzert), docs/MODEL.md §5: the collision pass and the per-cell bound of
+//! the relative speed that both schemes use.
+#include "core/dsmc/Collide.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -9,12 +11,11 @@
 
 #include "core/physics/Collision.hpp"
 #include "core/util/Clones.hpp"
-#include "core/util/Errors.hpp"
 #include "core/dsmc/Contact.hpp"
+#include "core/util/Errors.hpp"
+#include "core/util/ThreadPool.hpp"
 
-namespace riser {
-
-using physics::ImpactParams;
+namespace riser::dsmc {
 
 namespace {
 // Modified Nanbu's test for every particle i of a cell (docs/MODEL.md §5): candidate
@@ -42,17 +43,17 @@ RISER_AVX2_CLONES std::int64_t nanbuScreen(
 }
 }  // namespace
 
-RISER_AVX2_CLONES double Simulation::relativeSpeedBound(int o, int N) const {
+RISER_AVX2_CLONES double relativeSpeedBound(const ParticleStore& p, int o, int N) {
   // Upper bound of |g_ij| over a cell: twice the largest speed about the cell mean.
   double mean[3] = {0, 0, 0};
-  for (int q = 0; q < N; ++q) mean[0] += p_.vx[o + q], mean[1] += p_.vy[o + q], mean[2] += p_.vz[o + q];
+  for (int q = 0; q < N; ++q) mean[0] += p.vx[o + q], mean[1] += p.vy[o + q], mean[2] += p.vz[o + q];
   for (double& x : mean) x /= N;
   // The largest c^2 as the largest bit pattern (non-negative doubles order like their bits), so
   // that the loop vectorises: the same value as a floating-point max; a NaN is skipped as
   // std::max(c2max, NaN) would skip it.
-  const double* __restrict vx = p_.vx.data() + o;
-  const double* __restrict vy = p_.vy.data() + o;
-  const double* __restrict vz = p_.vz.data() + o;
+  const double* __restrict vx = p.vx.data() + o;
+  const double* __restrict vy = p.vy.data() + o;
+  const double* __restrict vz = p.vz.data() + o;
   std::int64_t c2bits = 0;
   for (int q = 0; q < N; ++q) {
     const double ax = vx[q] - mean[0], ay = vy[q] - mean[1], az = vz[q] - mean[2];
@@ -63,45 +64,41 @@ RISER_AVX2_CLONES double Simulation::relativeSpeedBound(int o, int N) const {
   return 2.0 * std::sqrt(std::bit_cast<double>(c2bits));
 }
 
-void Simulation::collideNanbu() {
+Tally collideNanbu(const Params& params, const CounterRng& rng, std::int64_t step, ParticleStore& p,
+                   const CellIndex& cellIndex, std::vector<Scratch>& scratchPerThread, ThreadPool* pool) {
   // Modified Nanbu (Illner-Neunzert), docs/MODEL.md §5: each particle i draws R, candidate
   // k = floor(R N); collides if k != i and R > (k+1)/N - P_ik, and only i is updated. Partners are
   // read from the velocities before this (sub-)step, so the result does not depend on the order
   // in which particles are visited.
-  const auto& s = scene_;
-  const int cells = coupling_.grid.cells();
-  const double d = s.particles.diameter, m = s.particles.mass(), I = s.particles.inertia();
-  const double nOverN = s.numberDensityPerSimulated();  // Eq. 17
-  const double base = nOverN * std::numbers::pi * d * d * s.numerics.dt;  // Eq. 2 without |g|
-  const ImpactParams pair{s.particles.restitution, s.particles.friction, 0.5 * m, m, I, d};
-  const bool spin = active_.spin;
+  const int cells = static_cast<int>(cellIndex.count.size());
+  const double m = params.m;
+  const double base = params.base;  // Eq. 2 without |g|
+  const physics::ImpactParams& pair = params.pair;
+  const bool spin = params.spin;
   // Cells are independent (draws keyed by step and cell, partners within the cell), so ranges of
-  // cells run as tasks, each with its thread's scratch and its own exact counts, summed after.
-  struct Tally {
-    std::int64_t collisions = 0, violations = 0, subcycled = 0;
-  };
-  auto collideCells = [&](int cBegin, int cEnd, dsmc::Scratch& scratch, Tally& tally) {
+  // cells run as tasks, each with its thread's scratch and its own exact tally, summed after.
+  auto collideCells = [&](int cBegin, int cEnd, Scratch& scratch, Tally& tally) {
     for (int c = cBegin; c < cEnd; ++c) {
-      const int N = cells_.count[c];
+      const int N = cellIndex.count[c];
       if (N < 2) continue;
-      if (N >= (1 << 20)) throw SolverError("step " + std::to_string(step_) + ": cell " + std::to_string(c) + " holds " + std::to_string(N) + " particles (limit 2^20)");
-      const int o = cells_.start[c];
-      const double gBound = relativeSpeedBound(o, N);
+      if (N >= (1 << 20)) throw SolverError("step " + std::to_string(step) + ": cell " + std::to_string(c) + " holds " + std::to_string(N) + " particles (limit 2^20)");
+      const int o = cellIndex.start[c];
+      const double gBound = relativeSpeedBound(p, o, N);
       int sub = 1;
-      if (s.numerics.subcycling) {
+      if (params.subcycling) {
         double worst = N * base * gBound;  // N P_ij bound; must be <= 1
         if (worst > 1.0) {
           // Compared in double before the conversion: a huge bound must fail, not overflow an int.
           const double need = std::ceil(worst);
-          if (!(need <= s.numerics.max_subcycles)) {
+          if (!(need <= params.maxSubcycles)) {
             std::ostringstream os;
-            os << "step " << step_ << ": collision cell " << c << " needs " << need
-               << " sub-cycles to keep P_ij <= 1/N (numerics.max_subcycles = " << s.numerics.max_subcycles
+            os << "step " << step << ": collision cell " << c << " needs " << need
+               << " sub-cycles to keep P_ij <= 1/N (numerics.max_subcycles = " << params.maxSubcycles
                << "); reduce numerics.dt";
             throw SolverError(os.str());
           }
           sub = static_cast<int>(need);
-          ++tally.subcycled;
+          ++tally.subcycledCells;
         }
       }
       const double baseSub = base / sub;
@@ -114,15 +111,15 @@ void Simulation::collideNanbu() {
                                        scratch.drawWords.data() + 3 * nPad};
       scratch.partner.resize(N);
       scratch.hit.resize(N);
-      const double* vx = p_.vx.data() + o;
-      const double* vy = p_.vy.data() + o;
-      const double* vz = p_.vz.data() + o;
-      const double* wx = p_.wx.data() + o;
-      const double* wy = p_.wy.data() + o;
-      const double* wz = p_.wz.data() + o;
+      const double* vx = p.vx.data() + o;
+      const double* vy = p.vy.data() + o;
+      const double* vz = p.vz.data() + o;
+      const double* wx = p.wx.data() + o;
+      const double* wy = p.wy.data() + o;
+      const double* wz = p.wz.data() + o;
       for (int k = 0; k < sub; ++k) {
         // One block per particle, counter b = (k << 20) | i, all of the cell's at once.
-        rng_.blocks(Stream::Candidate, static_cast<std::uint64_t>(step_), static_cast<std::uint32_t>(c),
+        rng.blocks(Stream::Candidate, static_cast<std::uint64_t>(step), static_cast<std::uint32_t>(c),
                     static_cast<std::uint32_t>(k) << 20, nPad, words);
         tally.violations += nanbuScreen(N, invN, baseSub, words[0], words[1], vx, vy, vz, scratch.partner.data(), scratch.hit.data());
         // The collisions, in the order of i. Partners are read from the velocities before this
@@ -144,9 +141,9 @@ void Simulation::collideNanbu() {
           scratch.pending.push_back({o + i, vnew, wnew});
           ++tally.collisions;
         }
-        for (const dsmc::PendingVelocity& u : scratch.pending) {
-          p_.vx[u.index] = u.v.x, p_.vy[u.index] = u.v.y, p_.vz[u.index] = u.v.z;
-          if (spin) p_.wx[u.index] = u.w.x, p_.wy[u.index] = u.w.y, p_.wz[u.index] = u.w.z;
+        for (const PendingVelocity& u : scratch.pending) {
+          p.vx[u.index] = u.v.x, p.vy[u.index] = u.v.y, p.vz[u.index] = u.v.z;
+          if (spin) p.wx[u.index] = u.w.x, p.wy[u.index] = u.w.y, p.wz[u.index] = u.w.z;
         }
       }
     }
@@ -154,19 +151,18 @@ void Simulation::collideNanbu() {
   // Eight tasks per thread (each thread its block of eight, then what is left of the others'): a
   // dense cell's cost grows with its sub-cycles (N x sub), which the particle counts of the
   // ranges do not see.
-  const int tasks = pool_ ? 8 * pool_->size() : 1;
+  const int tasks = pool ? 8 * pool->size() : 1;
   std::vector<Tally> tally(tasks);
   if (tasks == 1) {
-    collideCells(0, cells, dsmc_, tally[0]);
+    collideCells(0, cells, scratchPerThread.at(0), tally[0]);
   } else {
-    const std::vector<int> range = balancedCellRanges(cells_.start, cells, tasks);
-    pool_->run(tasks, [&](int t, int thread) { collideCells(range[t], range[t + 1], taskScratch_[thread], tally[t]); });
+    scratchPerThread.resize(std::max<std::size_t>(scratchPerThread.size(), static_cast<std::size_t>(pool->size())));
+    const std::vector<int> range = balancedCellRanges(cellIndex.start, cells, tasks);
+    pool->run(tasks, [&](int t, int thread) { collideCells(range[t], range[t + 1], scratchPerThread[thread], tally[t]); });
   }
-  for (const Tally& t : tally) {
-    c_.collisions += t.collisions;
-    c_.nanbu_violations += t.violations;
-    c_.subcycled_cells += t.subcycled;
-  }
+  Tally sum;
+  for (const Tally& t : tally) sum += t;
+  return sum;
 }
 
-}  // namespace riser
+}  // namespace riser::dsmc

@@ -1,19 +1,13 @@
 #include "core/gas/Coupling.hpp"
 
-#include "core/run/Simulation.hpp"
-
 #include <algorithm>
 #include <cstdint>
-#include <sstream>
 #include <vector>
 
-#include "core/gas/Weighting.hpp"
+#include "core/particles/Weighting.hpp"
 #include "core/physics/Lift.hpp"
-#include "core/util/Errors.hpp"
 
-namespace riser {
-
-namespace gas {
+namespace riser::gas {
 
 GasGrid gridOf(const Geometry& g) { return {g.ny, g.nz, g.dy(), g.dz()}; }
 
@@ -30,88 +24,91 @@ SimpleSettings settingsOf(const GasParams& g) {
   return set;
 }
 
-}  // namespace gas
-
-void Simulation::cicCounts(std::vector<double>& w) const {
-  const int ny = coupling_.grid.ny, nz = coupling_.grid.nz;
-  const double invDy = 1.0 / coupling_.grid.dy, invDz = 1.0 / coupling_.grid.dz;
-  w.assign(coupling_.grid.cells(), 0.0);
-  const std::size_t n = p_.size();
-  for (std::size_t i = 0; i < n; ++i) gas::cicStencil(p_.y[i], p_.z[i], invDy, invDz, ny, nz).deposit(w.data(), 1.0);
+void initialise(CouplingState& cs, const Scene& scene) {
+  cs.grid = gridOf(scene.geometry);
+  const int cells = cs.grid.cells();
+  cs.forceY.assign(cells, 0.0);
+  cs.forceZ.assign(cells, 0.0);
+  cs.forceK.assign(cells, 0.0);
+  cs.fpK.assign(cells, 0.0);
+  cs.epsRaw.assign(cells, 1.0);
+  cs.epsFloored.assign(cells, 1.0);
+  cs.fpY.assign(cells, 0.0);
+  cs.fpZ.assign(cells, 0.0);
+  cs.fields.uy.assign(cells, 0.0);
+  cs.fields.uz.assign(cells, 0.0);
+  cs.fields.duzdy.assign(cells, 0.0);
+  cs.fields.curl.assign(cells, 0.0);
+  cs.rootShear.assign(cells, 0.0);
+  if (scene.gas.model == GasModel::Uniform) {
+    std::fill(cs.fields.uy.begin(), cs.fields.uy.end(), scene.gas.uniform_velocity[0]);
+    std::fill(cs.fields.uz.begin(), cs.fields.uz.end(), scene.gas.uniform_velocity[1]);
+  }
+  if (scene.gas.model == GasModel::Simple) {
+    cs.solver = std::make_unique<SimpleSolver>(cs.grid, settingsOf(scene.gas));
+    cs.solver->initialise(cs.state);
+    refreshCellFields(cs);
+  }
 }
 
-void Simulation::deposit() {
-  const int cells = coupling_.grid.cells();
-  const double cellVol = coupling_.grid.dy * coupling_.grid.dz;  // unit depth
-  const double alpha = scene_.alpha();
-  const double vp = scene_.particles.volume();
+particles::GasView gasView(const CouplingState& cs) {
+  return {cs.fields.uy.data(), cs.fields.uz.data(), cs.fields.duzdy.data(), cs.fields.curl.data(), cs.rootShear.data()};
+}
+
+particles::ForceSums forceSums(CouplingState& cs) { return {cs.forceY.data(), cs.forceZ.data(), cs.forceK.data()}; }
+
+void cicCounts(const ParticleStore& p, const GasGrid& grid, std::vector<double>& w) {
+  const int ny = grid.ny, nz = grid.nz;
+  const double invDy = 1.0 / grid.dy, invDz = 1.0 / grid.dz;
+  w.assign(grid.cells(), 0.0);
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i) particles::cicStencil(p.y[i], p.z[i], invDy, invDz, ny, nz).deposit(w.data(), 1.0);
+}
+
+DepositResult deposit(const DepositParams& params, const ParticleStore& p, const CellIndex& cellIndex, CouplingState& cs) {
+  const int cells = cs.grid.cells();
+  const double cellVol = cs.grid.dy * cs.grid.dz;  // unit depth
+  const double alpha = params.alpha;
+  const double vp = params.particleVolume;
   // Eq. 20 (counts after the move: nearest cell, or cloud-in-cell weights) and Eq. 21 (reaction
   // of the fluid forces, deposited by the move kernel with the same weighting).
-  if (active_.cic) cicCounts(coupling_.cicCount);
+  if (params.cic) cicCounts(p, cs.grid, cs.cicCount);
   std::int64_t floored = 0;
   for (int c = 0; c < cells; ++c) {
-    const double count = active_.cic ? coupling_.cicCount[c] : static_cast<double>(cells_.count[c]);
+    const double count = params.cic ? cs.cicCount[c] : static_cast<double>(cellIndex.count[c]);
     double eps = 1.0 - alpha * count * vp / cellVol;
-    coupling_.epsRaw[c] = eps;
-    if (eps < scene_.gas.eps_min) {
+    cs.epsRaw[c] = eps;
+    if (eps < params.epsMin) {
       ++floored;
-      eps = scene_.gas.eps_min;
+      eps = params.epsMin;
     }
-    coupling_.epsFloored[c] = eps;
-    coupling_.fpY[c] = -(alpha / cellVol) * coupling_.forceY[c];
-    coupling_.fpZ[c] = -(alpha / cellVol) * coupling_.forceZ[c];
-    coupling_.fpK[c] = (alpha / cellVol) * coupling_.forceK[c];  // -dF_p/du of Eq. 21 [kg/(m^3 s)]
+    cs.epsFloored[c] = eps;
+    cs.fpY[c] = -(alpha / cellVol) * cs.forceY[c];
+    cs.fpZ[c] = -(alpha / cellVol) * cs.forceZ[c];
+    cs.fpK[c] = (alpha / cellVol) * cs.forceK[c];  // -dF_p/du of Eq. 21 [kg/(m^3 s)]
   }
-  coupling_.flooredThisStep = floored;
+  return {floored};
 }
 
-void Simulation::solveGas() {
-  std::int64_t floored = coupling_.flooredThisStep;
-  if (!active_.gasSolve) {
-    if (!active_.gasOnce || coupling_.solvedOnce) return;
-    // One-way coupling: the gas is solved once, for an empty channel, and frozen.
-    std::fill(coupling_.epsFloored.begin(), coupling_.epsFloored.end(), 1.0);
-    std::fill(coupling_.fpY.begin(), coupling_.fpY.end(), 0.0);
-    std::fill(coupling_.fpZ.begin(), coupling_.fpZ.end(), 0.0);
-    std::fill(coupling_.fpK.begin(), coupling_.fpK.end(), 0.0);
-    floored = 0;
-  }
-  c_.floored_cells += floored;
-  gas::SimpleReport rep;
-  try {
-    const bool implicitDrag = scene_.gas.drag_coupling == DragCoupling::Implicit;
-    rep = coupling_.solver->step(coupling_.state, coupling_.epsFloored, coupling_.fpY, coupling_.fpZ, scene_.numerics.dt, implicitDrag ? &coupling_.fpK : nullptr);
-  } catch (const SolverError& e) {
-    std::ostringstream os;
-    os << "step " << step_ << " (t = " << time() << " s): " << e.what();
-    throw SolverError(os.str());
-  }
-  coupling_.solvedOnce = true;
-  c_.last_simple_iterations = rep.iterations;
-  c_.last_simple_residual = rep.residual;
-  c_.worst_simple_residual = std::max(c_.worst_simple_residual, rep.residual);
-  if (!rep.converged) {
-    ++c_.unconverged_steps;
-    if (c_.unconverged_steps > scene_.gas.max_unconverged_steps) {
-      const int cell = rep.failing_cell >= 0 ? rep.failing_cell : rep.worst_cell;
-      int j = cell % coupling_.grid.ny, k = cell / coupling_.grid.ny;
-      std::ostringstream os;
-      os << "step " << step_ << ": SIMPLE did not converge (" << rep.iterations << " iterations, continuity residual "
-         << rep.residual << ", momentum residual " << rep.momentum_residual << ", tolerance " << scene_.gas.tolerance
-         << ", failing cell " << cell << " = (j "
-         << j << ", k " << k << ")); " << c_.unconverged_steps << " non-converged steps exceed gas.max_unconverged_steps = "
-         << scene_.gas.max_unconverged_steps;
-      throw SolverError(os.str());
-    }
-  }
-  refreshCellFields();
+void clearParticleSources(CouplingState& cs) {
+  std::fill(cs.epsFloored.begin(), cs.epsFloored.end(), 1.0);
+  std::fill(cs.fpY.begin(), cs.fpY.end(), 0.0);
+  std::fill(cs.fpZ.begin(), cs.fpZ.end(), 0.0);
+  std::fill(cs.fpK.begin(), cs.fpK.end(), 0.0);
 }
 
-void Simulation::refreshCellFields() {
-  if (!coupling_.solver) return;
-  coupling_.solver->cellFields(coupling_.state, coupling_.fields);
+SimpleReport advance(CouplingState& cs, double dt, bool implicitDrag) {
+  const SimpleReport rep = cs.solver->step(cs.state, cs.epsFloored, cs.fpY, cs.fpZ, dt, implicitDrag ? &cs.fpK : nullptr);
+  cs.solvedOnce = true;
+  refreshCellFields(cs);
+  return rep;
+}
+
+void refreshCellFields(CouplingState& cs) {
+  if (!cs.solver) return;
+  cs.solver->cellFields(cs.state, cs.fields);
   // Per cell, not per particle: the square root in Saffman's lift (Eq. 9) under nearest weighting.
-  for (std::size_t c = 0; c < coupling_.fields.duzdy.size(); ++c) coupling_.rootShear[c] = physics::signedRootShear(coupling_.fields.duzdy[c]);
+  for (std::size_t c = 0; c < cs.fields.duzdy.size(); ++c) cs.rootShear[c] = physics::signedRootShear(cs.fields.duzdy[c]);
 }
 
-}  // namespace riser
+}  // namespace riser::gas

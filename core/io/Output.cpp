@@ -20,28 +20,28 @@ namespace {
 template <class T>
 struct SeriesColumn {
   const char* name;
-  T (*get)(const Simulation&);
+  T (*get)(const SeriesSample&);
 };
 const SeriesColumn<double> kRealSeries[] = {
-    {"time", [](const Simulation& s) { return s.time(); }},
-    {"temperature_translational", [](const Simulation& s) { return s.temperatureTranslational(); }},
-    {"temperature_rotational", [](const Simulation& s) { return s.temperatureRotational(); }},
-    {"kinetic_energy", [](const Simulation& s) { return s.kineticEnergy(); }},
-    {"simple_residual", [](const Simulation& s) { return s.counters().last_simple_residual; }},
+    {"time", [](const SeriesSample& s) { return s.time; }},
+    {"temperature_translational", [](const SeriesSample& s) { return s.temperatureTranslational; }},
+    {"temperature_rotational", [](const SeriesSample& s) { return s.temperatureRotational; }},
+    {"kinetic_energy", [](const SeriesSample& s) { return s.kineticEnergy; }},
+    {"simple_residual", [](const SeriesSample& s) { return s.counters.last_simple_residual; }},
 };
 const SeriesColumn<std::int64_t> kIntSeries[] = {
-    {"step", [](const Simulation& s) { return s.stepIndex(); }},
-    {"particles_in_domain", [](const Simulation& s) { return static_cast<std::int64_t>(s.particles().size()); }},
-    {"injected", [](const Simulation& s) { return s.counters().injected; }},
-    {"left_top", [](const Simulation& s) { return s.counters().left_top; }},
-    {"left_bottom", [](const Simulation& s) { return s.counters().left_bottom; }},
-    {"collisions", [](const Simulation& s) { return s.counters().collisions; }},
-    {"wall_collisions", [](const Simulation& s) { return s.counters().wall_collisions; }},
-    {"subcycled_cells", [](const Simulation& s) { return s.counters().subcycled_cells; }},
-    {"nanbu_violations", [](const Simulation& s) { return s.counters().nanbu_violations; }},
-    {"floored_cells", [](const Simulation& s) { return s.counters().floored_cells; }},
-    {"simple_iterations", [](const Simulation& s) { return s.counters().last_simple_iterations; }},
-    {"unconverged_steps", [](const Simulation& s) { return s.counters().unconverged_steps; }},
+    {"step", [](const SeriesSample& s) { return s.step; }},
+    {"particles_in_domain", [](const SeriesSample& s) { return s.particles; }},
+    {"injected", [](const SeriesSample& s) { return s.counters.injected; }},
+    {"left_top", [](const SeriesSample& s) { return s.counters.left_top; }},
+    {"left_bottom", [](const SeriesSample& s) { return s.counters.left_bottom; }},
+    {"collisions", [](const SeriesSample& s) { return s.counters.collisions; }},
+    {"wall_collisions", [](const SeriesSample& s) { return s.counters.wall_collisions; }},
+    {"subcycled_cells", [](const SeriesSample& s) { return s.counters.subcycled_cells; }},
+    {"nanbu_violations", [](const SeriesSample& s) { return s.counters.nanbu_violations; }},
+    {"floored_cells", [](const SeriesSample& s) { return s.counters.floored_cells; }},
+    {"simple_iterations", [](const SeriesSample& s) { return s.counters.last_simple_iterations; }},
+    {"unconverged_steps", [](const SeriesSample& s) { return s.counters.unconverged_steps; }},
 };
 
 // The checkpoint's counters, each under its own name in /state/counters/NAME: adding a counter to
@@ -97,23 +97,21 @@ void FieldWriter::create(h5::File& f, const Scene& s) {
   f.writeAttribute("/fields", "nz", static_cast<std::int64_t>(g.nz));
 }
 
-void FieldWriter::append(h5::File& f, const Simulation& sim) {
-  FieldFrame fr;
-  sim.fieldFrame(fr);
-  for (const auto& k : kFields) f.appendFrame(std::string("/fields/") + k.name, fr.*k.data);
-  times.push_back(sim.time());
+void FieldWriter::append(h5::File& f, const FieldFrame& frame, double time) {
+  for (const auto& k : kFields) f.appendFrame(std::string("/fields/") + k.name, frame.*k.data);
+  times.push_back(time);
 }
 
 Series::Series()
     : reals(std::size(kRealSeries)), ints(std::size(kIntSeries)) {}
 
-void Series::sample(const Simulation& s) {
+void Series::sample(const SeriesSample& s) {
   for (std::size_t i = 0; i < std::size(kRealSeries); ++i) reals[i].push_back(kRealSeries[i].get(s));
   for (std::size_t i = 0; i < std::size(kIntSeries); ++i) ints[i].push_back(kIntSeries[i].get(s));
   // Mass balance is exact at every sample: injected = in domain + left top + left bottom.
-  const Counters& c = s.counters();
-  if (c.injected != static_cast<std::int64_t>(s.particles().size()) + c.left_top + c.left_bottom)
-    throw SolverError("step " + std::to_string(s.stepIndex()) + ": mass balance broken (injected " +
+  const Counters& c = s.counters;
+  if (c.injected != s.particles + c.left_top + c.left_bottom)
+    throw SolverError("step " + std::to_string(s.step) + ": mass balance broken (injected " +
                       std::to_string(c.injected) + " != in domain + left)");
 }
 
@@ -160,12 +158,12 @@ void readParticles(const h5::File& f, const std::string& group, ParticleStore& p
   for (std::size_t a = 0; a < arrs.size(); ++a) *arrs[a] = f.readDoubles(group + "/" + ParticleStore::names[a]);
 }
 
-void writeRootAttributes(h5::File& f, const Scene& s, std::uint64_t seed, const ActiveTerms& active) {
+void writeRootAttributes(h5::File& f, const Scene& s, std::uint64_t seed, const std::vector<std::string>& skipped) {
   f.writeAttribute("/", "scene", s.resolved.dump());
   f.writeAttribute("/", "scene_hash", sceneHash(s.resolved));
   f.writeAttribute("/", "seed", static_cast<std::int64_t>(seed));
   f.writeAttribute("/", "version", std::string(programVersion()));
-  f.writeAttribute("/", "skipped", jsonArray(active.skipped()));
+  f.writeAttribute("/", "skipped", jsonArray(skipped));
   f.writeAttribute("/", "status", std::string("running"));
 }
 
@@ -173,28 +171,28 @@ std::string checkpointTempPath(const std::string& path) { return path + ".tmp"; 
 
 // Checkpoint: the whole state (step index is the RNG state: all draws are counter-based),
 // series so far and field frames so far.
-void writeCheckpoint(const std::string& path, const Simulation& sim, const Series& series, h5::File* part,
-                     const FieldWriter& fields) {
+void writeCheckpoint(const std::string& path, const Scene& scene, std::uint64_t seed, const std::vector<std::string>& skipped,
+                     const CheckpointView& state, const Series& series, h5::File* part, const FieldWriter& fields) {
   const std::string tmp = checkpointTempPath(path);
   {
     h5::File f = h5::File::create(tmp);
-    writeRootAttributes(f, sim.scene(), sim.seed(), sim.activeTerms());
+    writeRootAttributes(f, scene, seed, skipped);
     f.writeAttribute("/", "kind", std::string("riser-checkpoint"));
-    f.writeAttribute("/", "step", static_cast<std::int64_t>(sim.stepIndex()));
+    f.writeAttribute("/", "step", static_cast<std::int64_t>(state.step));
     f.writeAttribute("/", "checkpoint_format", static_cast<std::int64_t>(kCheckpointFormat));
-    const Counters& c = sim.counters();
+    const Counters& c = state.counters;
     for (const auto& k : kCounterFields) {
       const std::string name = std::string("/state/counters/") + k.name;
       if (k.i) f.write(name, std::vector<std::int64_t>{c.*k.i});
       else f.write(name, std::vector<double>{c.*k.d});
     }
-    writeParticles(f, "/state/particles", sim.particles());
-    const auto& g = sim.gasState();
+    writeParticles(f, "/state/particles", state.particles);
+    const auto& g = state.gas;
     f.write("/state/gas/uy", g.uy);
     f.write("/state/gas/uz", g.uz);
     f.write("/state/gas/p", g.p);
     f.write("/state/gas/eps", g.eps);
-    f.write("/state/gas/factor", sim.gasFactorState());
+    f.write("/state/gas/factor", state.gasFactor);
     series.write(f);
     if (part && part->exists("/fields")) {
       part->flush();
@@ -207,8 +205,8 @@ void writeCheckpoint(const std::string& path, const Simulation& sim, const Serie
 }
 
 
-Simulation::State readCheckpointState(const h5::File& ck, const std::string& checkpoint) {
-  Simulation::State st;
+CheckpointState readCheckpointState(const h5::File& ck, const std::string& checkpoint) {
+  CheckpointState st;
   st.step = ck.readIntAttribute("/", "step");
   const std::int64_t format = ck.hasAttribute("/", "checkpoint_format") ? ck.readIntAttribute("/", "checkpoint_format") : 1;
   if (format != kCheckpointFormat)

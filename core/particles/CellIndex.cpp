@@ -1,4 +1,6 @@
-#include "core/run/Simulation.hpp"
+//! The sort into collision cells (docs/MODEL.md §8, step 3): a stable counting sort by cell that
+//! drops the particles that left through the top or the bottom, serial or in particle ranges.
+#include "core/particles/CellIndex.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +9,7 @@
 #include <utility>
 
 #include "core/util/Errors.hpp"
-#include "core/particles/CellIndex.hpp"
+#include "core/util/ThreadPool.hpp"
 
 namespace riser {
 
@@ -22,64 +24,84 @@ std::vector<int> balancedCellRanges(const std::vector<std::int32_t>& start, int 
   return b;
 }
 
-void Simulation::classifyForSort() {
+namespace particles {
+
+namespace {
+//! The sort's copy of sorted slots [q0, q1) from the double buffer (the order before the sort) into p.
+void gatherSlots(const std::vector<std::int32_t>& sourceIndex, ParticleStore& doubleBuffer, ParticleStore& p, std::size_t q0,
+                 std::size_t q1) {
+  const std::int32_t* source = sourceIndex.data();
+  const auto src = doubleBuffer.data();
+  const auto dst = p.data();
+  for (std::size_t a = 0; a < src.size(); ++a) {
+    const double* __restrict s = src[a];
+    double* __restrict d = dst[a];
+    for (std::size_t q = q0; q < q1; ++q) d[q] = s[source[q]];
+  }
+}
+}  // namespace
+
+SortPlan classifyForSort(const CellGrid& grid, const ParticleStore& p, SortBuffers& buf, std::int64_t step, double time) {
   // The collision cell of each particle, -1 for those that left through the top or the bottom
   // (the move does the same for the new positions, fused; this pass serves the initial state,
   // a restored checkpoint, and the error message for a non-finite position).
-  const std::size_t n = p_.size();
-  const double L = scene_.geometry.height;
-  const double invDy = 1.0 / coupling_.grid.dy, invDz = 1.0 / coupling_.grid.dz;
-  reserveGrowth(cells_.cell, n);
-  cells_.cell.resize(n);
-  const int cells = coupling_.grid.cells();
-  cells_.newCount.assign(cells + 1, 0);
+  const std::size_t n = p.size();
+  const double L = grid.height;
+  const double invDy = 1.0 / grid.dy, invDz = 1.0 / grid.dz;
+  reserveGrowth(buf.cell, n);
+  buf.cell.resize(n);
+  const int cells = grid.cells();
+  buf.newCount.assign(cells + 1, 0);
   std::int64_t top = 0, bottom = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    double z = p_.z[i];
-    if (!std::isfinite(z) || !std::isfinite(p_.y[i])) {
+    double z = p.z[i];
+    if (!std::isfinite(z) || !std::isfinite(p.y[i])) {
       // Never let a non-finite position pass for a particle leaving through the outlet.
       std::ostringstream os;
-      os << "step " << step_ << " (t = " << time() << " s): particle " << i << " has non-finite "
-         << (std::isfinite(z) ? "y = " : "z = ") << (std::isfinite(z) ? p_.y[i] : z);
+      os << "step " << step << " (t = " << time << " s): particle " << i << " has non-finite "
+         << (std::isfinite(z) ? "y = " : "z = ") << (std::isfinite(z) ? p.y[i] : z);
       throw SolverError(os.str());
     }
-    const int c = classifyPosition(p_.y[i], z, L, invDy, invDz, coupling_.grid.ny, coupling_.grid.nz, cells, top, bottom);
-    cells_.cell[i] = c == cells ? -1 : c;
-    ++cells_.newCount[c];  // slot `cells` collects the departed, as in the move
+    const int c = classifyPosition(p.y[i], z, L, invDy, invDz, grid.ny, grid.nz, cells, top, bottom);
+    buf.cell[i] = c == cells ? -1 : c;
+    ++buf.newCount[c];  // slot `cells` collects the departed, as in the move
   }
-  cells_.classified = {true, top, bottom};
-  cells_.rangesFromMove = false;
+  SortPlan plan;
+  plan.top = top;
+  plan.bottom = bottom;
+  return plan;
 }
 
-void Simulation::sortIntoCells(bool classified) {
+Departures sortIntoCells(const CellGrid& grid, SortPlan plan, ParticleStore& p, SortBuffers& buf, CellIndex& cellIndex,
+                         ThreadPool* pool, std::int64_t step, double time) {
   // Counting sort by collision cell that also drops particles that left through the top or the
   // bottom (counted exactly). Stable, so the order is a function of the previous order only.
-  // The cell of each particle and the counts come from the move (classified) or classifyForSort.
+  // The cell of each particle and the counts come from the move or classifyForSort.
   // The sort makes the source index of every sorted slot, then gathers the particle arrays slot
   // by slot: sequential writes and nearly sequential reads (most particles keep their cell), a
   // little faster than scattering them (measured: 5.8 against 7.2 ns per particle-step).
-  if (!classified || !cells_.classified.finite) classifyForSort();  // throws naming a non-finite position
-  const std::size_t n = p_.size();
-  const int cells = coupling_.grid.cells();
-  const std::int64_t top = cells_.classified.top, bottom = cells_.classified.bottom;
-  std::copy(cells_.newCount.begin(), cells_.newCount.begin() + cells, cells_.count.begin());
-  c_.left_top += top;
-  c_.left_bottom += bottom;
-  cells_.start[0] = 0;
-  for (int c = 0; c < cells; ++c) cells_.start[c + 1] = cells_.start[c] + cells_.count[c];
-  const std::size_t kept = static_cast<std::size_t>(cells_.start[cells]);
-  reserveGrowth(cells_.source, kept);
-  cells_.source.resize(kept);
-  const std::int32_t* cell = cells_.cell.data();
-  std::int32_t* source = cells_.source.data();
-  // The threaded move's particle ranges and their per-cell counts when it left them (only the
-  // threaded move sets the flag; classifyForSort clears it), else equal ranges counted below.
-  const bool fromMove = cells_.rangesFromMove && !cells_.rangeBounds.empty() && cells_.rangeBounds.back() == n &&
-                        taskCounts_.size() + 1 == cells_.rangeBounds.size();
-  const int tasks = fromMove ? static_cast<int>(taskCounts_.size()) : pool_ && n >= 4096 ? pool_->size() : 1;
+  if (!plan.finite) plan = classifyForSort(grid, p, buf, step, time);  // throws naming a non-finite position
+  const std::size_t n = p.size();
+  const int cells = grid.cells();
+  cellIndex.start.resize(cells + 1);
+  cellIndex.count.resize(cells);
+  std::copy(buf.newCount.begin(), buf.newCount.begin() + cells, cellIndex.count.begin());
+  cellIndex.start[0] = 0;
+  for (int c = 0; c < cells; ++c) cellIndex.start[c + 1] = cellIndex.start[c] + cellIndex.count[c];
+  const std::size_t kept = static_cast<std::size_t>(cellIndex.start[cells]);
+  reserveGrowth(buf.source, kept);
+  buf.source.resize(kept);
+  const std::int32_t* cell = buf.cell.data();
+  std::int32_t* source = buf.source.data();
+  // The threaded move's particle ranges and their per-cell counts when the plan has them, else
+  // equal ranges counted below.
+  const bool fromMove = pool && !plan.rangeBounds.empty() && plan.rangeBounds.back() == n &&
+                        plan.rangeCounts.size() + 1 == plan.rangeBounds.size();
+  const int tasks = fromMove ? static_cast<int>(plan.rangeCounts.size()) : pool && n >= 4096 ? pool->size() : 1;
+  std::vector<std::vector<std::int32_t>>& rangeCounts = plan.rangeCounts;
   if (tasks == 1) {
-    cells_.next.assign(cells_.start.begin(), cells_.start.end() - 1);
-    std::int32_t* next = cells_.next.data();
+    buf.next.assign(cellIndex.start.begin(), cellIndex.start.end() - 1);
+    std::int32_t* next = buf.next.data();
     for (std::size_t i = 0; i < n; ++i)
       if (cell[i] >= 0) source[next[cell[i]]++] = static_cast<std::int32_t>(i);
   } else {
@@ -87,54 +109,45 @@ void Simulation::sortIntoCells(bool classified) {
     // counted here); a range's first slot in cell c is the cell's start plus the counts of the
     // ranges before it in c; then each range hands out its slots in its own order.
     auto bound = [&](int t) {
-      return fromMove ? cells_.rangeBounds[t] : n * static_cast<std::size_t>(t) / static_cast<std::size_t>(tasks);
+      return fromMove ? plan.rangeBounds[t] : n * static_cast<std::size_t>(t) / static_cast<std::size_t>(tasks);
     };
     if (!fromMove) {
-      taskCounts_.resize(tasks);
-      pool_->run(tasks, [&](int t, int) {
-        auto& count = taskCounts_[t];
+      rangeCounts.resize(tasks);
+      pool->run(tasks, [&](int t, int) {
+        auto& count = rangeCounts[t];
         count.assign(cells, 0);
         for (std::size_t i = bound(t); i < bound(t + 1); ++i)
           if (cell[i] >= 0) ++count[cell[i]];
       });
     }
     for (int c = 0; c < cells; ++c) {
-      std::int32_t slot = cells_.start[c];
+      std::int32_t slot = cellIndex.start[c];
       for (int t = 0; t < tasks; ++t) {
-        const std::int32_t k = taskCounts_[t][c];
-        taskCounts_[t][c] = slot;
+        const std::int32_t k = rangeCounts[t][c];
+        rangeCounts[t][c] = slot;
         slot += k;
       }
     }
-    pool_->run(tasks, [&](int t, int) {
-      std::int32_t* next = taskCounts_[t].data();
+    pool->run(tasks, [&](int t, int) {
+      std::int32_t* next = rangeCounts[t].data();
       for (std::size_t i = bound(t); i < bound(t + 1); ++i)
         if (cell[i] >= 0) source[next[cell[i]]++] = static_cast<std::int32_t>(i);
     });
   }
-  cells_.rangesFromMove = false;  // used once: the counts become slots above
-  // p_ becomes the sorted store (kept particles, filled by the gather), scratch_ the order before.
-  scratch_.grow(kept);
-  scratch_.resize(kept);
-  std::swap(p_, scratch_);
+  // p becomes the sorted store (kept particles, filled by the gather), buf.doubleBuffer the order before.
+  buf.doubleBuffer.grow(kept);
+  buf.doubleBuffer.resize(kept);
+  std::swap(p, buf.doubleBuffer);
   if (tasks == 1) {
-    gatherSlots(0, kept);
+    gatherSlots(buf.source, buf.doubleBuffer, p, 0, kept);
   } else {
-    pool_->run(tasks, [&](int t, int) {
-      gatherSlots(kept * static_cast<std::size_t>(t) / tasks, kept * static_cast<std::size_t>(t + 1) / tasks);
+    pool->run(tasks, [&](int t, int) {
+      gatherSlots(buf.source, buf.doubleBuffer, p, kept * static_cast<std::size_t>(t) / tasks,
+                  kept * static_cast<std::size_t>(t + 1) / tasks);
     });
   }
+  return {plan.top, plan.bottom};
 }
 
-void Simulation::gatherSlots(std::size_t q0, std::size_t q1) {
-  const std::int32_t* source = cells_.source.data();
-  const auto src = scratch_.data();
-  const auto dst = p_.data();
-  for (std::size_t a = 0; a < src.size(); ++a) {
-    const double* __restrict s = src[a];
-    double* __restrict d = dst[a];
-    for (std::size_t q = q0; q < q1; ++q) d[q] = s[source[q]];
-  }
-}
-
+}  // namespace particles
 }  // namespace riser

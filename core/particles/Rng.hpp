@@ -20,7 +20,9 @@ class CounterRng {
   explicit CounterRng(std::uint64_t seed) : key_{{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)}} {}
   //! Four 32-bit words for counter (stream, step, a, b).
   std::array<std::uint32_t, 4> block(Stream s, std::uint64_t step, std::uint32_t a, std::uint32_t b) const {
-    // The step occupies 32 bits of the counter; runs longer than 2^32 steps are refused at load.
+    // Word 0 holds the stream in bits 0-7 and bits 32-55 of the step in bits 8-31, word 1 the low
+    // 32 bits of the step: 56 bits of step. The scene refuses more than 1e12 steps (parseScene)
+    // and a Simulation 2^40 or more, so every step of a run has its own counters.
     r123::Philox4x32::ctr_type c = {{static_cast<std::uint32_t>(s) | (static_cast<std::uint32_t>(step >> 32) << 8),
                                      static_cast<std::uint32_t>(step), a, b}};
     auto r = gen_(c, key_);

@@ -1,7 +1,7 @@
 #pragma once
 //! The wall contact of free flight (docs/MODEL.md §4, "Walls"): the first time in (0, tmax] at
 //! which a particle at y0 with velocity v and constant acceleration a reaches the wall plane yb,
-//! so that the move kernel (core/run/Move.cpp) rebounds it at the exact contact time on the
+//! so that the move kernel (core/particles/Move.cpp) rebounds it at the exact contact time on the
 //! step's path, with the impulse of core/physics/Collision.hpp against the wall.
 #include <cmath>
 

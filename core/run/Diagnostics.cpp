@@ -46,13 +46,27 @@ double Simulation::kineticEnergy() const {
   return e;
 }
 
+SeriesSample Simulation::seriesSample() const {
+  SeriesSample s;
+  s.step = step_;
+  s.time = time();
+  s.particles = static_cast<std::int64_t>(p_.size());
+  s.temperatureTranslational = temperatureTranslational();
+  s.temperatureRotational = temperatureRotational();
+  s.kineticEnergy = kineticEnergy();
+  s.counters = counters_;
+  return s;
+}
+
 std::size_t Simulation::particleMemoryBytes() const {
   std::size_t b = 0;
   for (auto* a : p_.arrays()) b += a->capacity() * sizeof(double);
-  for (auto* a : scratch_.arrays()) b += a->capacity() * sizeof(double);
-  b += (cells_.cell.capacity() + cells_.source.capacity()) * sizeof(std::int32_t);
-  b += dsmc_.pending.capacity() * sizeof(dsmc::PendingVelocity) + dsmc_.partner.capacity() * sizeof(std::int32_t) + dsmc_.hit.capacity();
-  b += dsmc_.drawWords.capacity() * sizeof(std::uint32_t);
+  for (auto* a : sortBuffers_.doubleBuffer.arrays()) b += a->capacity() * sizeof(double);
+  b += (sortBuffers_.cell.capacity() + sortBuffers_.source.capacity()) * sizeof(std::int32_t);
+  const dsmc::Scratch& serial = work_.collisionScratch.front();
+  b += serial.pending.capacity() * sizeof(dsmc::PendingVelocity) + serial.partner.capacity() * sizeof(std::int32_t) +
+       serial.hit.capacity();
+  b += serial.drawWords.capacity() * sizeof(std::uint32_t);
   return b;
 }
 
@@ -64,7 +78,7 @@ void Simulation::fieldFrame(FieldFrame& f) const {
   f.particle_velocity_z.assign(cells, 0.0);
   f.particle_velocity_y.assign(cells, 0.0);
   std::vector<double> weighted;
-  if (active_.cic) cicCounts(weighted);
+  if (active_.cic) gas::cicCounts(p_, coupling_.grid, weighted);
   for (int c = 0; c < cells; ++c) {
     // 1 - eps of Eq. 20, unfloored, with the scene's weighting
     f.solid_fraction[c] = alpha * (active_.cic ? weighted[c] : static_cast<double>(cells_.count[c])) * vp / cellVol;

@@ -63,7 +63,7 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
   const std::string staleCheckpoint = checkpointTempPath(checkpointPath(opt));
   std::filesystem::remove(staleCheckpoint, ec);
   h5::File f = h5::File::create(part);
-  writeRootAttributes(f, sc, sim.seed(), sim.activeTerms());
+  writeRootAttributes(f, sc, sim.seed(), sim.activeTerms().skipped());
   const std::int64_t steps = sc.stepCount();
   const std::int64_t seriesEvery = std::max<std::int64_t>(1, everySteps(sc.output.series_interval, sc.numerics.dt));
   const std::int64_t fieldEvery = everySteps(sc.output.field_interval, sc.numerics.dt);
@@ -85,8 +85,16 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
   std::int64_t particleSteps = 0;
   auto regularOutput = [&]() {
     const std::int64_t k = sim.stepIndex();
-    if (k % seriesEvery == 0) series.sample(sim);
-    if (fieldEvery > 0 && k % fieldEvery == 0) fields.append(f, sim);
+    if (k % seriesEvery == 0) series.sample(sim.seriesSample());
+    if (fieldEvery > 0 && k % fieldEvery == 0) {
+      FieldFrame frame;
+      sim.fieldFrame(frame);
+      fields.append(f, frame, sim.time());
+    }
+  };
+  auto checkpoint = [&] {
+    writeCheckpoint(checkpointPath(opt), sc, sim.seed(), sim.activeTerms().skipped(), sim.checkpointView(), series, &f,
+                    fields);
   };
   auto finishFailed = [&](const std::string& msg) {
     res.status = RunResult::Status::Failed;
@@ -116,9 +124,9 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
       if (!sim.allFinite()) sim.checkFinite();
       regularOutput();
       if (ckptEvery > 0 && sim.stepIndex() % ckptEvery == 0 && sim.stepIndex() < steps)
-        writeCheckpoint(checkpointPath(opt), sim, series, &f, fields);
+        checkpoint();
       if (int sig = gSignal.load()) {
-        writeCheckpoint(checkpointPath(opt), sim, series, &f, fields);
+        checkpoint();
         res.status = RunResult::Status::Interrupted;
         res.signal = sig;
         res.steps = sim.stepIndex();
@@ -140,10 +148,10 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
         }
       }
     }
-    if (opt.checkpointAtEnd) writeCheckpoint(checkpointPath(opt), sim, series, &f, fields);
+    if (opt.checkpointAtEnd) checkpoint();
     // The end is always sampled, after the checkpoint so that a resumed run's series equals an
     // uninterrupted one.
-    if (sim.stepIndex() % seriesEvery != 0) series.sample(sim);
+    if (sim.stepIndex() % seriesEvery != 0) series.sample(sim.seriesSample());
     if (tty) std::fprintf(stderr, "\n");
   } catch (const SolverError& e) {
     return finishFailed(e.what());
@@ -184,7 +192,7 @@ std::unique_ptr<Simulation> restore(const h5::File& ck, const std::string& check
   Scene scene = parseScene(resolveScene(doc, checkpoint));
   auto seed = static_cast<std::uint64_t>(ck.readIntAttribute("/", "seed"));
   auto sim = std::make_unique<Simulation>(scene, seed);
-  Simulation::State st = readCheckpointState(ck, checkpoint);
+  const CheckpointState st = readCheckpointState(ck, checkpoint);
   sim->restoreState(st);
   return sim;
 }

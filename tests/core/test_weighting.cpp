@@ -10,7 +10,7 @@
 #include <numeric>
 #include <random>
 
-#include "core/gas/Weighting.hpp"
+#include "core/particles/Weighting.hpp"
 #include "core/run/Simulation.hpp"
 #include "support_run.hpp"
 
@@ -31,7 +31,7 @@ TEST(CicStencil, WeightsArePartitionOfUnity) {
     if (n % 4 == 1) y = edge(gen);                // next to the wall y = 0
     if (n % 4 == 2) y = kNy * kDy - edge(gen);    // next to the wall y = W
     if (n % 4 == 3) z = (n % 8 == 3) ? 0.5 * edge(gen) : kNz * kDz - 0.5 * edge(gen);  // inlet / outlet
-    gas::CicStencil s = gas::cicStencil(y, z, 1 / kDy, 1 / kDz, kNy, kNz);
+    particles::CicStencil s = particles::cicStencil(y, z, 1 / kDy, 1 / kDz, kNy, kNz);
     ASSERT_GE(s.c00, 0);
     ASSERT_LE(s.c00 + kNy + 1, kNy * kNz - 1);
     for (double w : {s.w00(), s.w10(), s.w01(), s.w11()}) {
@@ -46,7 +46,7 @@ TEST(CicStencil, WeightsArePartitionOfUnity) {
 TEST(CicStencil, CellCentreIsThatCell) {
   for (int k = 0; k < kNz; k += 7)
     for (int j = 0; j < kNy; j += 3) {
-      gas::CicStencil s = gas::cicStencil((j + 0.5) * kDy, (k + 0.5) * kDz, 1 / kDy, 1 / kDz, kNy, kNz);
+      particles::CicStencil s = particles::cicStencil((j + 0.5) * kDy, (k + 0.5) * kDz, 1 / kDy, 1 / kDz, kNy, kNz);
       std::vector<double> f(kNy * kNz, 0.0);
       s.deposit(f.data(), 1.0);
       EXPECT_NEAR(f[k * kNy + j], 1.0, 1e-12) << "cell (" << j << ", " << k << ")";
@@ -65,13 +65,13 @@ TEST(CicStencil, LinearFieldInterpolatedExactly) {
   std::uniform_real_distribution<double> uy(0.5 * kDy, (kNy - 0.5) * kDy), uz(0.5 * kDz, (kNz - 0.5) * kDz);
   for (int n = 0; n < 10000; ++n) {
     double y = uy(gen), z = uz(gen);
-    EXPECT_NEAR(gas::cicStencil(y, z, 1 / kDy, 1 / kDz, kNy, kNz).interpolate(f.data()), lin(y, z), 1e-12);
+    EXPECT_NEAR(particles::cicStencil(y, z, 1 / kDy, 1 / kDz, kNy, kNz).interpolate(f.data()), lin(y, z), 1e-12);
   }
   // Between the wall and the first centre: the first centre's value (no extrapolation).
   const double z = 1.01;
   const double y0 = 0.25 * kDy;
   const double first = lin(0.5 * kDy, z);
-  EXPECT_NEAR(gas::cicStencil(y0, z, 1 / kDy, 1 / kDz, kNy, kNz).interpolate(f.data()), first, 1e-12);
+  EXPECT_NEAR(particles::cicStencil(y0, z, 1 / kDy, 1 / kDz, kNy, kNz).interpolate(f.data()), first, 1e-12);
 }
 
 // Deposit is the transpose of interpolation: sum_c g_c (deposit of q at x)_c = q g(x) for any field
@@ -83,7 +83,7 @@ TEST(CicStencil, DepositIsTransposeOfInterpolation) {
   for (auto& v : g) v = u01(gen);
   for (int n = 0; n < 1000; ++n) {
     double y = u01(gen) * kNy * kDy, z = u01(gen) * kNz * kDz, q = u01(gen) - 0.5;
-    gas::CicStencil s = gas::cicStencil(y, z, 1 / kDy, 1 / kDz, kNy, kNz);
+    particles::CicStencil s = particles::cicStencil(y, z, 1 / kDy, 1 / kDz, kNy, kNz);
     std::vector<double> d(kNy * kNz, 0.0);
     s.deposit(d.data(), q);
     double dot = 0;

@@ -1,4 +1,4 @@
-#include "core/run/Simulation.hpp"
+#include "core/scene/ActiveTerms.hpp"
 
 #include <string>
 #include <vector>

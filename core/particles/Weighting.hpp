@@ -12,7 +12,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace riser::gas {
+namespace riser::particles {
 
 struct CicStencil {
   int c00 = 0;          //!< cell (j, k) at the lower-left of the stencil, index k ny + j
@@ -52,4 +52,4 @@ inline CicStencil cicStencil(double y, double z, double invDy, double invDz, int
   return s;
 }
 
-}  // namespace riser::gas
+}  // namespace riser::particles

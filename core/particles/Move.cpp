@@ -1,32 +1,20 @@
-#include "core/run/Simulation.hpp"
+//! The free flight (docs/MODEL.md §8, step 2): the compiled kernels moveKernel<Mask, Integrator>,
+//! their table, and particles::move, which runs one of them serially or in cell ranges.
+#include "core/particles/Move.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <array>
-#include <ctime>
 #include <cmath>
-#include <limits>
-#include <numbers>
-#include <sstream>
 #include <utility>
 
-#include "core/gas/Weighting.hpp"
-#include "core/physics/Collision.hpp"
-#include "core/util/Clones.hpp"
-#include "core/util/CpuTime.hpp"
+#include "core/particles/Weighting.hpp"
 #include "core/physics/CvodeIntegrator.hpp"
-#include "core/physics/Drag.hpp"
 #include "core/physics/Integrators.hpp"
-#include "core/physics/Lift.hpp"
-#include "core/physics/Torque.hpp"
 #include "core/physics/WallContact.hpp"
-#include "core/util/Errors.hpp"
+#include "core/util/Clones.hpp"
 #include "core/util/ThreadPool.hpp"
-#include "core/particles/CellIndex.hpp"
 
-namespace riser {
-
-using physics::ImpactParams;
+namespace riser::particles {
 
 namespace {
 
@@ -43,53 +31,43 @@ constexpr unsigned normaliseMask(unsigned m) {
   return m;
 }
 
-struct MoveContext {
-  ParticleStore* p;
-  double* forceY;
-  double* forceZ;
-  double* forceK;  // per cell: sum of dF/du (implicit drag reaction in the gas solve)
-  const double *uy, *uz, *duzdy, *curl;  // cell-centred gas fields
-  double uniformUy, uniformUz;
-  int ny, nz;
-  double dy, dz, W, L, d, m, I, dt, gy, gz;
-  physics::DragParams drag;
-  physics::LiftParams lift;
-  physics::TorqueParams torque;
-  ImpactParams wall;
-  double invM, invI;  // 1/m, 1/I: multiplications in the per-particle forces
-  physics::CvodeIntegrator* cvode = nullptr;
-  const double* rootShear;  // per cell: signedRootShear(du_z/dy) for Saffman (nearest weighting)
+//! One call of a kernel: the run's constants, the views and outputs of this step, and the part of
+//! the work (the threaded move runs the sorted cells in ranges, one per task, then the injected
+//! tail alone): sorted cells [cellBegin, cellEnd), and the tail or not.
+struct MoveTask {
+  const MoveParams* params = nullptr;
+  GasView gas;
+  ParticleStore* p = nullptr;
+  ForceSums forces;
   // The collision cells of the previous sort: particles [cellStart[c], cellStart[c+1]) are in
   // cell c (their force cell, nearest weighting); those from `sorted` on were injected this step.
-  const std::int32_t* cellStart;
-  int cells;
-  std::size_t sorted;
+  const std::int32_t* cellStart = nullptr;
+  std::size_t sorted = 0;
   // Output for the sort (fused, so that it needs no pass of its own over the positions): the
   // collision cell of each particle's new position, -1 if it left through the top or the
   // bottom; the count per cell (slot `cells` collects the departed); the departures.
-  std::int32_t* newCell;
-  std::int32_t* newCount;
-  std::int64_t leftTop = 0, leftBottom = 0, wallHits = 0;
-  bool finite = true;  // every new position finite (else the sort's own pass names the particle)
-  // The part of the work of this call (the threaded step runs the cells in ranges, one range per
-  // task, then the injected tail alone): sorted cells [cellBegin, cellEnd), and the tail or not.
+  std::int32_t* newCell = nullptr;
+  std::int32_t* newCount = nullptr;
+  physics::CvodeIntegrator* cvode = nullptr;
   int cellBegin = 0, cellEnd = 0;
   bool tail = true;
+  std::int64_t leftTop = 0, leftBottom = 0, wallHits = 0;
+  bool finite = true;  // every new position finite (else the sort's own pass names the particle)
 };
 
 // The fluid force and torque on one particle (Eq. 5-10), with the gas state of its cell frozen.
 template <unsigned M>
 struct LocalForces {
-  const MoveContext& cx;
+  const MoveParams& cx;
   double ugy = 0, ugz = 0, duzdy = 0, curl = 0;
-  LocalForces(const MoveContext& c, const gas::CicStencil& st) : cx(c) {
+  LocalForces(const MoveParams& c, const GasView& g, const CicStencil& st) : cx(c) {
     if constexpr (M & kCic) {
-      ugy = st.interpolate(cx.uy), ugz = st.interpolate(cx.uz);
-      duzdy = st.interpolate(cx.duzdy), curl = st.interpolate(cx.curl);
+      ugy = st.interpolate(g.uy), ugz = st.interpolate(g.uz);
+      duzdy = st.interpolate(g.duzdy), curl = st.interpolate(g.curl);
     } else if constexpr (M & kField) {
       const int cell = st.c00;  // the nearest cell
-      ugy = cx.uy[cell], ugz = cx.uz[cell], curl = cx.curl[cell];
-      if constexpr (M & kSaffman) duzdy = cx.rootShear[cell];  // here: the signed root of du_z/dy
+      ugy = g.uy[cell], ugz = g.uz[cell], curl = g.curl[cell];
+      if constexpr (M & kSaffman) duzdy = g.rootShear[cell];  // here: the signed root of du_z/dy
     } else {
       ugy = cx.uniformUy, ugz = cx.uniformUz;
     }
@@ -156,12 +134,14 @@ void cvodeRhs(const double* y, double* ydot, void* ctx) {
 // particles per instruction instead of two. Without FMA contraction (CMakeLists.txt) both
 // versions give the same bits.
 template <unsigned M, Integrator Int>
-RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
-  // A local copy of the constants and restrict-qualified array views: stores to the particle
-  // arrays cannot alias them, so the compiler keeps them (and the run's constant factors of
-  // the force laws) in registers instead of reloading and recomputing them per particle.
-  const MoveContext k = cx;
-  ParticleStore& p = *k.p;
+RISER_AVX2_CLONES void moveKernel(MoveTask& cx) {
+  // Local copies of the constants and the task, and restrict-qualified array views: stores to the
+  // particle arrays cannot alias them, so the compiler keeps them (and the run's constant factors
+  // of the force laws) in registers instead of reloading and recomputing them per particle.
+  const MoveTask t = cx;
+  const MoveParams k = *t.params;
+  const GasView gv = t.gas;
+  ParticleStore& p = *t.p;
   const std::size_t n = p.size();
   const double dt = k.dt, m = k.m, ylo = 0.5 * k.d, yhi = k.W - 0.5 * k.d, L = k.L;
   const double invDy = 1.0 / k.dy, invDz = 1.0 / k.dz;
@@ -174,11 +154,11 @@ RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
   double* __restrict pwx = p.wx.data();
   double* __restrict pwy = p.wy.data();
   double* __restrict pwz = p.wz.data();
-  std::int32_t* __restrict newCell = k.newCell;
-  std::int32_t* __restrict newCount = k.newCount;
-  double* __restrict forceY = k.forceY;
-  double* __restrict forceZ = k.forceZ;
-  double* __restrict forceK = k.forceK;
+  std::int32_t* __restrict newCell = t.newCell;
+  std::int32_t* __restrict newCount = t.newCount;
+  double* __restrict forceY = t.forces.y;
+  double* __restrict forceZ = t.forces.z;
+  double* __restrict forceK = t.forces.k;
   std::int64_t top = 0, bottom = 0, wallHits = 0;
   double finiteAcc = 0;  // x * 0 is 0 for finite x, NaN otherwise
 
@@ -235,7 +215,7 @@ RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
     pz[i] = z1;
     pvx[i] = v1.x, pvy[i] = v1.y, pvz[i] = v1.z;
     if constexpr (M & kSpin) pwx[i] = w1.x, pwy[i] = w1.y, pwz[i] = w1.z;
-    // The sort's classification (Simulation::sortIntoCells): out through the top or the bottom,
+    // The sort's classification (particles::sortIntoCells): out through the top or the bottom,
     // else the collision cell; no branch (departures are a few per step).
     finiteAcc += y1 * 0.0 + z1 * 0.0;
     const int c = classifyPosition(y1, z1, L, invDy, invDz, ny, nz, k.cells, top, bottom);
@@ -248,18 +228,18 @@ RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
   auto one = [&](std::size_t i, int cell, double& fy, double& fz, double& fk) __attribute__((always_inline)) {
     Vec3 v{pvx[i], pvy[i], pvz[i]};
     Vec3 w{pwx[i], pwy[i], pwz[i]};
-    gas::CicStencil st;  // nearest weighting: only c00, the particle's cell
+    CicStencil st;  // nearest weighting: only c00, the particle's cell
     if constexpr (M & kCic)
-      st = gas::cicStencil(py[i], pz[i], invDy, invDz, ny, nz);
+      st = cicStencil(py[i], pz[i], invDy, invDz, ny, nz);
     else
       st.c00 = cell;
-    const LocalForces<M> forces(k, st);
+    const LocalForces<M> forces(k, gv, st);
     physics::StepResult r;
     if constexpr (Int != Integrator::Cvode) {
       r = stepWith<Int>(forces, v, w, dt);
     } else {
       double y[6] = {v.x, v.y, v.z, w.x, w.y, w.z};
-      k.cvode->advance(&cvodeRhs<M>, const_cast<LocalForces<M>*>(&forces), y, dt);
+      t.cvode->advance(&cvodeRhs<M>, const_cast<LocalForces<M>*>(&forces), y, dt);
       r.v1 = {y[0], y[1], y[2]};
       r.w1 = {y[3], y[4], y[5]};
       r = physics::withMeanAcceleration(r, v, w, dt);
@@ -297,14 +277,14 @@ RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
     double fy[B], fz[B], fk[B];
   };
   Block blk;
-  for (int c = k.cellBegin; c < k.cellEnd; ++c) {
+  for (int c = t.cellBegin; c < t.cellEnd; ++c) {
     double fy = 0.0, fz = 0.0, fk = 0.0;
-    const auto e = static_cast<std::size_t>(k.cellStart[c + 1]);
+    const auto e = static_cast<std::size_t>(t.cellStart[c + 1]);
     if constexpr (kBlocked) {
-      gas::CicStencil st;
+      CicStencil st;
       st.c00 = c;
-      const LocalForces<M> forces(k, st);
-      for (auto i0 = static_cast<std::size_t>(k.cellStart[c]); i0 < e; i0 += B) {
+      const LocalForces<M> forces(k, gv, st);
+      for (auto i0 = static_cast<std::size_t>(t.cellStart[c]); i0 < e; i0 += B) {
         const int nb = static_cast<int>(std::min<std::size_t>(B, e - i0));
         const double* __restrict qy = py + i0;
         const double* __restrict qz = pz + i0;
@@ -338,13 +318,13 @@ RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
         }
       }
     } else {
-      for (auto i = static_cast<std::size_t>(k.cellStart[c]); i < e; ++i) one(i, c, fy, fz, fk);
+      for (auto i = static_cast<std::size_t>(t.cellStart[c]); i < e; ++i) one(i, c, fy, fz, fk);
     }
     if constexpr ((M & kFluid) && !(M & kCic)) forceY[c] = fy, forceZ[c] = fz, forceK[c] = fk;
   }
   // Injected this step: after the sorted ones, as before.
   double unused[3];
-  for (std::size_t i = k.tail ? k.sorted : n; i < n; ++i) {
+  for (std::size_t i = t.tail ? t.sorted : n; i < n; ++i) {
     if constexpr ((M & kFluid) && !(M & kCic)) {
       const int c = cellOf(py[i], pz[i], invDy, invDz, ny, nz);
       one(i, c, forceY[c], forceZ[c], forceK[c]);
@@ -358,7 +338,7 @@ RISER_AVX2_CLONES void moveKernel(MoveContext& cx) {
   cx.finite = finiteAcc == 0.0;
 }
 
-using MoveFn = void (*)(MoveContext&);
+using MoveFn = void (*)(MoveTask&);
 template <Integrator Int, std::size_t... Is>
 constexpr std::array<MoveFn, sizeof...(Is)> makeMoveTable(std::index_sequence<Is...>) {
   return {&moveKernel<normaliseMask(static_cast<unsigned>(Is)), Int>...};
@@ -371,97 +351,74 @@ constexpr std::array<std::array<MoveFn, kMasks>, 5> moveTables = {
     makeMoveTable<Integrator::Exponential>(std::make_index_sequence<kMasks>{}),
     makeMoveTable<Integrator::Cvode>(std::make_index_sequence<kMasks>{})};
 
+unsigned maskOf(const ActiveTerms& a) {
+  return (a.fluid ? kFluid : 0) | (a.field ? kField : 0) | (a.spin ? kSpin : 0) | (a.magnus ? kMagnus : 0) |
+         (a.torque ? kTorque : 0) | (a.saffman ? kSaffman : 0) | (a.walls ? kWalls : 0) | (a.cic ? kCic : 0);
+}
+
 }  // namespace
 
-void Simulation::move() {
-  const auto& s = scene_;
-  const double d = s.particles.diameter;
-  MoveContext cx;
-  cx.p = &p_;
-  std::fill(coupling_.forceY.begin(), coupling_.forceY.end(), 0.0);
-  std::fill(coupling_.forceZ.begin(), coupling_.forceZ.end(), 0.0);
-  std::fill(coupling_.forceK.begin(), coupling_.forceK.end(), 0.0);
-  cx.forceY = coupling_.forceY.data();
-  cx.forceZ = coupling_.forceZ.data();
-  cx.forceK = coupling_.forceK.data();
-  cx.uy = coupling_.fields.uy.data();
-  cx.uz = coupling_.fields.uz.data();
-  cx.duzdy = coupling_.fields.duzdy.data();
-  cx.curl = coupling_.fields.curl.data();
-  cx.uniformUy = s.gas.uniform_velocity[0];
-  cx.uniformUz = s.gas.uniform_velocity[1];
-  cx.ny = coupling_.grid.ny, cx.nz = coupling_.grid.nz, cx.dy = coupling_.grid.dy, cx.dz = coupling_.grid.dz;
-  cx.W = s.geometry.width, cx.L = s.geometry.height, cx.d = d;
-  cx.m = s.particles.mass(), cx.I = s.particles.inertia(), cx.dt = s.numerics.dt;
-  cx.gy = s.physics.gravity[0], cx.gz = s.physics.gravity[1];
-  const double area = std::numbers::pi * d * d / 4.0;
-  cx.drag = {s.gas.density, s.gas.kinematic_viscosity, d, area};
-  cx.lift = {s.gas.density, s.gas.mu(), d, area};
-  cx.torque = {s.gas.density, s.gas.kinematic_viscosity, d};
-  cx.wall = {s.walls.restitution, s.walls.friction, cx.m, cx.m, cx.I, d};
-  unsigned mask = (active_.fluid ? kFluid : 0) | (active_.field ? kField : 0) | (active_.spin ? kSpin : 0) |
-                  (active_.magnus ? kMagnus : 0) | (active_.torque ? kTorque : 0) |
-                  (active_.saffman ? kSaffman : 0) | (active_.walls ? kWalls : 0) | (active_.cic ? kCic : 0);
-  if (s.numerics.integrator == Integrator::Cvode && !cvode_)
-    cvode_ = std::make_unique<physics::CvodeIntegrator>(s.numerics.rtol, 1e-12, 1e-9);
-  cx.cvode = cvode_.get();
-  cx.invM = 1.0 / cx.m;
-  cx.invI = 1.0 / cx.I;
-  cx.rootShear = coupling_.rootShear.data();
-  cx.cellStart = cells_.start.data();
-  cx.cells = coupling_.grid.cells();
-  cx.sorted = static_cast<std::size_t>(cells_.start[coupling_.grid.cells()]);
-  if (cx.sorted > p_.size())
-    throw Error("step " + std::to_string(step_) + ": " + std::to_string(p_.size()) + " particles but " +
-                std::to_string(cx.sorted) + " sorted into cells: particles were removed outside the step loop");
-  const std::size_t n = p_.size();
-  reserveGrowth(cells_.cell, n);
-  cells_.cell.resize(n);
-  cells_.newCount.assign(coupling_.grid.cells() + 1, 0);
-  cx.newCell = cells_.cell.data();
-  cx.newCount = cells_.newCount.data();
+MoveResult move(const MoveParams& params, const GasView& gas, const ForceSums& forces, ParticleStore& p,
+                const CellIndex& cellIndex, SortBuffers& buf, physics::CvodeIntegrator* cvode, ThreadPool* pool) {
+  const int cells = params.cells;
+  MoveTask cx;
+  cx.params = &params;
+  cx.gas = gas;
+  cx.p = &p;
+  std::fill(forces.y, forces.y + cells, 0.0);
+  std::fill(forces.z, forces.z + cells, 0.0);
+  std::fill(forces.k, forces.k + cells, 0.0);
+  cx.forces = forces;
+  cx.cvode = cvode;
+  cx.cellStart = cellIndex.start.data();
+  cx.sorted = static_cast<std::size_t>(cellIndex.start[cells]);
+  const std::size_t n = p.size();
+  reserveGrowth(buf.cell, n);
+  buf.cell.resize(n);
+  buf.newCount.assign(cells + 1, 0);
+  cx.newCell = buf.cell.data();
+  cx.newCount = buf.newCount.data();
   cx.cellBegin = 0;
-  cx.cellEnd = coupling_.grid.cells();
-  const MoveFn kernel = moveTables[static_cast<int>(s.numerics.integrator)][mask];
+  cx.cellEnd = cells;
+  const MoveFn kernel = moveTables[static_cast<int>(params.integrator)][maskOf(params.terms)];
   // Threaded: the sorted cells in ranges of about equal particle counts, one per task, each cell's
   // force sums by one task in the serial order; the per-cell counts of the new positions per task
   // (exact integers, summed after); then the injected tail alone, as in the serial order. Cloud-in-
   // cell deposits reach neighbour cells and CVODE keeps one integrator's state: those run serially.
   // One task per thread: ranges of equal particle counts balance the move (measured with the
   // pool's fixed blocks: four or eight tasks per thread gained nothing). The ranges and their
-  // counts are left for the sort (CellIndex::rangeBounds).
-  const int tasks = pool_ && !active_.cic && s.numerics.integrator != Integrator::Cvode ? pool_->size() : 1;
-  cells_.rangesFromMove = false;
+  // counts go to the sort in the returned plan.
+  const int tasks = pool && !params.terms.cic && params.integrator != Integrator::Cvode ? pool->size() : 1;
+  MoveResult result;
+  SortPlan& plan = result.sort;
   if (tasks == 1) {
     kernel(cx);
   } else {
-    const int cells = coupling_.grid.cells();
-    std::vector<MoveContext> part(tasks, cx);
-    taskCounts_.resize(tasks);
-    const std::vector<int> range = balancedCellRanges(cells_.start, cells, tasks);
+    std::vector<MoveTask> part(tasks, cx);
+    plan.rangeCounts.resize(tasks);
+    const std::vector<int> range = balancedCellRanges(cellIndex.start, cells, tasks);
     for (int t = 0; t < tasks; ++t) {
       part[t].cellBegin = range[t];
       part[t].cellEnd = range[t + 1];
       part[t].tail = false;
-      taskCounts_[t].assign(cells + 1, 0);
-      part[t].newCount = taskCounts_[t].data();
+      plan.rangeCounts[t].assign(cells + 1, 0);
+      part[t].newCount = plan.rangeCounts[t].data();
     }
-    pool_->run(tasks, [&](int t, int) { kernel(part[t]); });
+    pool->run(tasks, [&](int t, int) { kernel(part[t]); });
     cx.cellBegin = cx.cellEnd = cells;  // the tail, on the step's own counts
     kernel(cx);
     // The sort takes these particle ranges and their counts for its own (no counting pass of its
     // own): the injected tail joins the last range.
-    cells_.rangeBounds.resize(tasks + 1);
-    for (int t = 0; t < tasks; ++t) cells_.rangeBounds[t] = static_cast<std::size_t>(cells_.start[range[t]]);
-    cells_.rangeBounds[tasks] = n;
+    plan.rangeBounds.resize(tasks + 1);
+    for (int t = 0; t < tasks; ++t) plan.rangeBounds[t] = static_cast<std::size_t>(cellIndex.start[range[t]]);
+    plan.rangeBounds[tasks] = n;
     for (int c = 0; c <= cells; ++c) {
-      const std::int32_t tail = cells_.newCount[c];
+      const std::int32_t tail = buf.newCount[c];
       std::int32_t sum = tail;
-      for (int t = 0; t < tasks; ++t) sum += taskCounts_[t][c];
-      cells_.newCount[c] = sum;
-      taskCounts_[tasks - 1][c] += tail;
+      for (int t = 0; t < tasks; ++t) sum += plan.rangeCounts[t][c];
+      buf.newCount[c] = sum;
+      plan.rangeCounts[tasks - 1][c] += tail;
     }
-    cells_.rangesFromMove = true;
     for (int t = 0; t < tasks; ++t) {
       cx.leftTop += part[t].leftTop;
       cx.leftBottom += part[t].leftBottom;
@@ -469,9 +426,11 @@ void Simulation::move() {
       cx.finite = cx.finite && part[t].finite;
     }
   }
-  c_.wall_collisions += cx.wallHits;
-  cells_.classified = {cx.finite, cx.leftTop, cx.leftBottom};
+  plan.finite = cx.finite;
+  plan.top = cx.leftTop;
+  plan.bottom = cx.leftBottom;
+  result.wallCollisions = cx.wallHits;
+  return result;
 }
 
-
-}  // namespace riser
+}  // namespace riser::particles
