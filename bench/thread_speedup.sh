@@ -2,7 +2,7 @@
 # Speed-up of threads inside one realization (docs/PERFORMANCE.md, "Threads inside one
 # realization"): `riser bench reference --threads T` against `--threads 1`, interleaved in pairs
 # in the same minutes, on the developed reference state. Prints every pair and, per thread
-# count, the fastest and the median ns per particle-step with their ratios. Target (issue 18):
+# count, the fastest and the median ns per particle-step with their ratios. Target:
 # >= 1.7x on 2 threads on an idle 2-core machine.
 # Why pairs and the fastest run: on a shared virtual machine the host's other tenants slow
 # single runs by up to 40 %, and a threaded run more (both its cores must be free); the fastest
