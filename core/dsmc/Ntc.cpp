@@ -37,13 +37,13 @@ Tally collideNtc(const Params& params, const CounterRng& rng, std::int64_t step,
       auto blk = rng.block(Stream::NtcPair, static_cast<std::uint64_t>(step), static_cast<std::uint32_t>(c), q);
       int i = std::min(static_cast<int>(CounterRng::uniform(blk[0], blk[1]) * N), N - 1);
       int j = (i + 1 + std::min(static_cast<int>(CounterRng::uniform(blk[2], blk[3]) * (N - 1)), N - 2)) % N;
-      auto acc = rng.block(Stream::NtcGeometry, static_cast<std::uint64_t>(step), static_cast<std::uint32_t>(c), q);
+      auto acc = rng.block(Stream::NtcAccept, static_cast<std::uint64_t>(step), static_cast<std::uint32_t>(c), q);
       Vec3 vi{p.vx[o + i], p.vy[o + i], p.vz[o + i]}, vj{p.vx[o + j], p.vy[o + j], p.vz[o + j]};
       Vec3 g = vi - vj;
       double gmag = norm(g);
       if (!(CounterRng::uniform(acc[0], acc[1]) * gmax < gmag)) continue;
-      // Geometry from the two remaining words of the acceptance block plus one more block.
-      auto geo = rng.uniform2(Stream::NtcGeometry, static_cast<std::uint64_t>(step) ^ (1ULL << 39), static_cast<std::uint32_t>(c), q);
+      // The contact geometry of an accepted pair from its own stream, keyed like the pair.
+      auto geo = rng.uniform2(Stream::NtcContact, static_cast<std::uint64_t>(step), static_cast<std::uint32_t>(c), q);
       Vec3 n = contactNormal(g, gmag, geo[0], geo[1]);
       Vec3 wi{p.wx[o + i], p.wy[o + i], p.wz[o + i]}, wj{p.wx[o + j], p.wy[o + j], p.wz[o + j]};
       physics::Impulse J = physics::impulse(pair, n, vj - vi, spin ? wi + wj : Vec3{});

@@ -10,10 +10,20 @@
 
 namespace riser {
 
-// The stream is part of every counter, so the numbers are fixed: Geometry = 2 is reserved (the
-// Nanbu contact geometry now comes from words 2-3 of the candidate block; renumbering the others
-// would change every realization).
-enum class Stream : std::uint32_t { Inject = 0, Candidate = 1, Geometry = 2, Initial = 3, NtcPair = 4, NtcGeometry = 5 };
+// The stream is part of every counter, so the numbers are fixed (renumbering one would change
+// every realization that draws from it): Geometry = 2 is reserved (the Nanbu contact geometry comes
+// from words 2-3 of the candidate block). NTC draws its candidate pair from NtcPair, the
+// acceptance of the pair from NtcAccept and the contact geometry of an accepted pair from
+// NtcContact, each keyed by (step, cell, candidate).
+enum class Stream : std::uint32_t {
+  Inject = 0,
+  Candidate = 1,
+  Geometry = 2,
+  Initial = 3,
+  NtcPair = 4,
+  NtcAccept = 5,
+  NtcContact = 6
+};
 
 class CounterRng {
  public:
