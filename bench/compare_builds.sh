@@ -42,7 +42,7 @@ for t in 1 "$THREADS"; do
   for ph in $phases; do
     a=$(median "$work/base-$t-$ph")
     b=$(median "$work/cand-$t-$ph")
-    awk -v n="$ph" -v a="$a" -v b="$b" 'BEGIN{printf "  %-8s %10.3f %10.3f %+7.1f %%\n", n, a, b, a > 0 ? 100 * (b - a) / a : 0}'
+    awk -v n="$ph" -v a="$a" -v b="$b" 'BEGIN{printf "  %-8s %10.3f %10.3f %+7.1f %%\n", n, a, b, (a > 0 ? 100 * (b - a) / a : 0)}'
   done
 done
 awk -v a1="$(median "$work/base-1-step")" -v aN="$(median "$work/base-$THREADS-step")" \
