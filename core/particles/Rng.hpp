@@ -10,17 +10,29 @@
 
 namespace riser {
 
-// The stream is part of every counter, so the numbers are fixed: Geometry = 2 is reserved (the
-// Nanbu contact geometry now comes from words 2-3 of the candidate block; renumbering the others
-// would change every realization).
-enum class Stream : std::uint32_t { Inject = 0, Candidate = 1, Geometry = 2, Initial = 3, NtcPair = 4, NtcGeometry = 5 };
+// The stream is part of every counter, so the numbers are fixed (renumbering one would change
+// every realization that draws from it): Geometry = 2 is reserved (the Nanbu contact geometry comes
+// from words 2-3 of the candidate block). NTC draws its candidate pair from NtcPair, the
+// acceptance of the pair from NtcAccept and the contact geometry of an accepted pair from
+// NtcContact, each keyed by (step, cell, candidate).
+enum class Stream : std::uint32_t {
+  Inject = 0,
+  Candidate = 1,
+  Geometry = 2,
+  Initial = 3,
+  NtcPair = 4,
+  NtcAccept = 5,
+  NtcContact = 6
+};
 
 class CounterRng {
  public:
   explicit CounterRng(std::uint64_t seed) : key_{{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)}} {}
   //! Four 32-bit words for counter (stream, step, a, b).
   std::array<std::uint32_t, 4> block(Stream s, std::uint64_t step, std::uint32_t a, std::uint32_t b) const {
-    // The step occupies 32 bits of the counter; runs longer than 2^32 steps are refused at load.
+    // Word 0 holds the stream in bits 0-7 and bits 32-55 of the step in bits 8-31, word 1 the low
+    // 32 bits of the step: 56 bits of step. The scene refuses more than 1e12 steps (parseScene)
+    // and a Simulation 2^40 or more, so every step of a run has its own counters.
     r123::Philox4x32::ctr_type c = {{static_cast<std::uint32_t>(s) | (static_cast<std::uint32_t>(step >> 32) << 8),
                                      static_cast<std::uint32_t>(step), a, b}};
     auto r = gen_(c, key_);
