@@ -889,21 +889,18 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
           bad);
     // Each velocity's class against the level: what the U_L set is made of.
     for (const auto& g : r.groups) {
-      const json& f = g.uc[kUcLevel].fit;
-      if (!f.contains("points")) continue;
+      const auto& lc = g.uc[kUcLevel].crossing;
+      if (!lc) continue;
       std::vector<std::vector<std::string>> cr;
-      for (const auto& p : f["points"]) {
-        auto bound = [&](const char* k) {
-          return p[k].is_number() ? num(std::exp(p[k].get<double>())) : std::string("open");
-        };
-        cr.push_back({num(p["u"].get<double>()), std::to_string(p["n"].get<int>()), num(p["median"].get<double>()),
-                      num(p["sd_log"].get<double>()), num(p["df"].get<double>()),
-                      "[" + bound("lower") + ", " + bound("upper") + "]", p["class"].get<std::string>()});
+      for (const auto& p : lc->points) {
+        auto bound = [&](double z) { return std::isfinite(z) ? num(std::exp(z)) : std::string("open"); };
+        cr.push_back({num(p.u), std::to_string(p.n), num(std::exp(p.mean)), num(p.sd), num(p.df),
+                      "[" + bound(p.lower) + ", " + bound(p.upper) + "]",
+                      p.tested ? levelClassName(p.cls) : "untested"});
       }
       para("Classes against the level " + num(r.settings.unstable.threshold) + " (" + groupLabel(g.fixed) +
            "): per velocity the median order parameter (exp of the mean log), the sd of log y, the moderated "
-           "variance's degrees of freedom and the one-sided bounds at " +
-           num(f["alpha_each"].get<double>(), 3) + " each.");
+           "variance's degrees of freedom and the one-sided bounds at " + num(lc->alpha_each, 3) + " each.");
       table({"U [m/s]", "n", "median", "sd log y", "df", "bounds", "class"}, cr);
     }
     for (const auto& g : r.groups)

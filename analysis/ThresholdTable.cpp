@@ -236,12 +236,13 @@ void writeThresholdReport(const std::vector<TableGroup>& groups, const AnalysisS
     m << "## " << label(g.fixed) << "\n\n";
     for (const auto& c : g.uc) m << "- " << c.method << ": " << c.decision << "\n";
     m << "\n| U [m/s] | n | median | sd log y | df | bounds | class |\n|---|---|---|---|---|---|---|\n";
-    for (const auto& p : g.uc[kUcLevel].fit["points"]) {
-      auto bound = [&](const char* k) { return p[k].is_number() ? num(std::exp(p[k].get<double>())) : std::string("open"); };
-      m << "| " << num(p["u"].get<double>()) << " | " << p["n"].get<int>() << " | " << num(p["median"].get<double>())
-        << " | " << num(p["sd_log"].get<double>(), 3) << " | " << num(p["df"].get<double>(), 3) << " | [" << bound("lower")
-        << ", " << bound("upper") << "] | " << p["class"].get<std::string>() << " |\n";
-    }
+    if (const auto& lc = g.uc[kUcLevel].crossing)
+      for (const auto& p : lc->points) {
+        auto bound = [&](double z) { return std::isfinite(z) ? num(std::exp(z)) : std::string("open"); };
+        m << "| " << num(p.u) << " | " << p.n << " | " << num(std::exp(p.mean)) << " | " << num(p.sd, 3) << " | "
+          << num(p.df, 3) << " | [" << bound(p.lower) << ", " << bound(p.upper) << "] | "
+          << (p.tested ? levelClassName(p.cls) : "untested") << " |\n";
+      }
     m << "\n";
   }
   std::error_code ec;

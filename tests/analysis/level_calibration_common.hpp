@@ -38,6 +38,7 @@
 #include "analysis/CriticalVelocity.hpp"
 #include "analysis/LevelCrossing.hpp"
 #include "analysis/Stats.hpp"
+#include "core/util/Hash.hpp"
 
 namespace lcal {
 
@@ -211,18 +212,12 @@ inline Data simulate(const Design& d, const Truth& t, Noise n, double ul, const 
   return x;
 }
 
-inline std::uint64_t splitmix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
 inline std::uint64_t replicateSeed(std::size_t design, std::size_t truth, Noise n, int rep) {
-  std::uint64_t h = splitmix(kSeedBase);
-  h = splitmix(h ^ (1000 + design));
-  h = splitmix(h ^ (2000 + truth));
-  h = splitmix(h ^ (3000 + static_cast<std::uint64_t>(n)));
-  return splitmix(h ^ (1000000ULL + static_cast<std::uint64_t>(rep)));
+  std::uint64_t h = riser::splitmix64(kSeedBase);
+  h = riser::splitmix64(h ^ (1000 + design));
+  h = riser::splitmix64(h ^ (2000 + truth));
+  h = riser::splitmix64(h ^ (3000 + static_cast<std::uint64_t>(n)));
+  return riser::splitmix64(h ^ (1000000ULL + static_cast<std::uint64_t>(rep)));
 }
 
 // ---------------------------------------------------------------------------------------------
