@@ -89,17 +89,49 @@ std::vector<DesignPoint> accumulate(std::vector<DesignPoint> points, const std::
   return points;
 }
 
+const char* phaseName(Phase p) {
+  switch (p) {
+    case Phase::Initial: return "initial";
+    case Phase::Explore: return "explore";
+    case Phase::Straddle: return "straddle";
+    case Phase::Refine: return "refine";
+  }
+  return "?";
+}
+
+const char* stopReasonName(StopReason s) {
+  switch (s) {
+    case StopReason::IntervalWidth: return "interval_width";
+    case StopReason::Budget: return "budget";
+    case StopReason::MaxBatches: return "max_batches";
+    case StopReason::Exhausted: return "exhausted";
+  }
+  return "?";
+}
+
+std::optional<Phase> parsePhase(const std::string& name) {
+  for (Phase p : {Phase::Initial, Phase::Explore, Phase::Straddle, Phase::Refine})
+    if (name == phaseName(p)) return p;
+  return std::nullopt;
+}
+
+std::optional<StopReason> parseStopReason(const std::string& name) {
+  for (StopReason s : {StopReason::IntervalWidth, StopReason::Budget, StopReason::MaxBatches, StopReason::Exhausted})
+    if (name == stopReasonName(s)) return s;
+  return std::nullopt;
+}
+
 Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vector<Outcome>& so_far,
                 const CriticalVelocity* est, int batches) {
   Decision out;
   const int seeds = std::max(1, seeds_per_velocity);
   if (batches >= d.max_batches) {
-    out.stop = "max_batches";
+    out.stop = StopReason::MaxBatches;
     out.why = "the design reached its cap of " + std::to_string(d.max_batches) + " batches";
     return out;
   }
   if (batches == 0) {
-    out.phase = "initial";
+    out.phase = Phase::Initial;
     const int n = d.initial_velocities;
     for (int k = 0; k < n; ++k) {
       double u = k == 0 ? d.u_lo : k == n - 1 ? d.u_hi : snap(d, d.u_lo + k * (d.u_hi - d.u_lo) / (n - 1));
@@ -115,14 +147,14 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
   for (const auto& o : so_far) spent += o.core_seconds / 3600.0;
   const double width = rangeWidth(est);
   if (width <= d.interval_width) {
-    out.stop = "interval_width";
+    out.stop = StopReason::IntervalWidth;
     out.why = std::string(est->method == "level" ? "the U_L set" : "the U_50 range") + " is " + num(width) +
               " m/s wide, at most the target " +
               num(d.interval_width) + " m/s";
     return out;
   }
   if (spent >= d.budget_core_hours) {
-    out.stop = "budget";
+    out.stop = StopReason::Budget;
     out.why = "spent " + num(spent) + " of the " + num(d.budget_core_hours) + " core-hour budget";
     return out;
   }
@@ -164,7 +196,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
       if (u > maxDeveloped && u < d.u_hi && usable(u)) chosen.push_back(u), outward += "; open above, so " + num(u);
     }
     const int rest = parts - static_cast<int>(chosen.size());
-    out.phase = "refine";
+    out.phase = Phase::Refine;
     if (est->crossing) {
       // The U_L set is a union of grid gaps: only velocities sampled inside it narrow it. Every
       // velocity strictly inside is ambiguous (its median within its bound of L). Bisect the set's
@@ -240,7 +272,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
         double u = snap(d, lo + k * (hi - lo) / (parts + 1));
         if (usable(u) && std::find(chosen.begin(), chosen.end(), u) == chosen.end()) chosen.push_back(u);
       }
-      out.phase = "straddle";
+      out.phase = Phase::Straddle;
       out.why = "nothing located yet, but the developed realizations " + where + ": sample there";
     }
   }
@@ -278,7 +310,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
     std::stable_sort(gaps.begin(), gaps.end(), [](const Gap& a, const Gap& b) { return a.hi - a.lo > b.hi - b.lo; });
     for (std::size_t i = 0; i < gaps.size() && static_cast<int>(i) < parts; ++i)
       chosen.push_back(snap(d, 0.5 * (gaps[i].lo + gaps[i].hi)));
-    out.phase = "explore";
+    out.phase = Phase::Explore;
     out.why = std::string(est && est->supported ? "the range gives no new velocity" : "nothing located yet") +
               (allStable ? "; every developed realization is stable, so below them" : "") +
               (allUnstable ? "; every developed realization is unstable, so above them" : "") +
@@ -294,8 +326,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
     }
   }
   if (chosen.empty()) {
-    out.stop = "exhausted";
-    out.phase.clear();
+    out.stop = StopReason::Exhausted;
     out.why = "no usable velocity is left in the range (every candidate chokes or failed twice)";
     return out;
   }
@@ -317,8 +348,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
     out.predicted_core_hours = predict();
   }
   if (out.add.empty()) {
-    out.stop = "budget";
-    out.phase.clear();
+    out.stop = StopReason::Budget;
     out.why = "the next realization would take the spent " + num(spent) + " core-hours past the budget of " +
               num(d.budget_core_hours);
   }

@@ -46,10 +46,21 @@ struct Outcome {
   std::string cause;        //!< why not developed, or the failure
 };
 
+//! Which rule chose a batch (the three phases above, and the straddle between them).
+enum class Phase { Initial, Explore, Straddle, Refine };
+//! Why a design stopped: its range is as narrow as asked, the next batch would pass the budget, the
+//! cap on batches, or no usable velocity is left.
+enum class StopReason { IntervalWidth, Budget, MaxBatches, Exhausted };
+//! The names design.json, the report and the log use ("initial", ..., "interval_width", ...).
+const char* phaseName(Phase p);
+const char* stopReasonName(StopReason s);
+std::optional<Phase> parsePhase(const std::string& name);
+std::optional<StopReason> parseStopReason(const std::string& name);
+
 struct Decision {
   std::vector<ensemble::DesignPoint> add;  //!< velocities and how many more seeds each gets
-  std::string phase;                       //!< initial | explore | straddle | refine (empty when stopping)
-  std::string stop;                        //!< "" (go on) | interval_width | budget | max_batches | exhausted
+  Phase phase = Phase::Initial;            //!< meaningless when stopping
+  std::optional<StopReason> stop;          //!< set: the design stops (add is empty)
   std::string why;                         //!< one sentence, for the history and the report
   double predicted_core_hours = 0;         //!< of `add`, from the recorded costs nearby
 };

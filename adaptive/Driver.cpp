@@ -8,6 +8,7 @@
 #include <ostream>
 
 #include "adaptive/Design.hpp"
+#include "adaptive/DesignState.hpp"
 #include "analysis/Analyze.hpp"
 #include "analysis/Study.hpp"
 #include "core/util/Errors.hpp"
@@ -29,8 +30,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kFormat = "riser.design.v1";
-
 std::string statePath(const StudyDir& dir) { return dir.root + "/design.json"; }
 
 std::string num(double v, const char* f = "%.3g") {
@@ -40,51 +39,23 @@ std::string num(double v, const char* f = "%.3g") {
   return b;
 }
 
-json freshState(const StudySpec& spec) {
-  return {{"format", kFormat},   {"study", spec.name}, {"design_hash", designHash(spec)},
-          {"batches", json::array()}, {"stopped", nullptr}};
-}
-
 // The state as the file says, checked against this spec; a fresh state when there is none.
-json loadState(const StudySpec& spec, const StudyDir& dir) {
+DesignState loadState(const StudySpec& spec, const StudyDir& dir) {
   const std::string path = statePath(dir);
-  if (!fs::exists(path)) return freshState(spec);
-  json j = ensemble::readJsonOrNull(path);
-  if (!j.is_object() || j.value("format", "") != kFormat || !j.contains("batches") || !j["batches"].is_array())
-    throw SceneError(path + ": not a design state of this program (expected an object with format \"" +
-                     std::string(kFormat) + "\" and batches); move it aside to start the design afresh");
-  if (j.value("design_hash", "") != designHash(spec))
-    throw SceneError(path + ": written for another spec (design hash " + j.value("design_hash", "?") + ", " +
-                     spec.origin + " has " + designHash(spec) +
+  if (!fs::exists(path)) return DesignState{spec.name, designHash(spec), std::nullopt, {}, std::nullopt};
+  DesignState s = readDesignState(path);
+  if (s.design_hash != designHash(spec))
+    throw SceneError(path + ": written for another spec (design hash " + s.design_hash + ", " + spec.origin + " has " +
+                     designHash(spec) +
                      "): its scene, seeds, range, batch, resolution or analysis changed. Use another --results, "
                      "or move the results aside; only interval_width, budget_core_hours and max_batches may change");
-  return j;
+  return s;
 }
 
-// The design's settings as this spec has them (the stopping ones may change between runs).
-json settingsJson(const StudySpec& spec) {
-  const auto& d = spec.design;
-  return {{"target", d.target},           {"estimator", d.estimator},
-          {"velocity_key", d.velocity_key}, {"u_lo", d.u_lo},
-          {"u_hi", d.u_hi},               {"interval_width", d.interval_width},
-          {"budget_core_hours", d.budget_core_hours}, {"batch", d.batch},
-          {"initial_velocities", d.initial_velocities}, {"resolution", d.step()},
-          {"max_batches", d.max_batches}, {"seeds_per_velocity", spec.seed_count}};
-}
-
-void saveState(const StudySpec& spec, const StudyDir& dir, json& j) {
-  j["settings"] = settingsJson(spec);
-  ensemble::writeJsonAtomic(statePath(dir), j);
-}
-
-std::vector<DesignPoint> pointsOf(const json& state) {
-  std::vector<DesignPoint> pts;
-  for (const auto& b : state["batches"]) {
-    std::vector<DesignPoint> add;
-    for (const auto& a : b["add"]) add.push_back({a.at("u").get<double>(), a.at("seeds").get<int>()});
-    pts = accumulate(pts, add);
-  }
-  return pts;
+// Written with the design's settings as this spec has them (the stopping ones may change between runs).
+void saveState(const StudySpec& spec, const StudyDir& dir, DesignState& s) {
+  s.settings = DesignSettings{spec.design, spec.seed_count};
+  writeDesignState(statePath(dir), s);
 }
 
 struct Analysed {
@@ -140,38 +111,29 @@ Analysed analyse(const StudySpec& spec, const Plan& plan, const StudyDir& dir,
   return a;
 }
 
-json afterJson(const Analysed& a) {
+BatchResult resultOf(const Analysed& a) {
   const CriticalVelocity* e = a.est ? &*a.est : nullptr;
   double w = rangeWidth(e);
-  return {{"core_hours", a.core_hours},
-          {"developed", a.developed},
-          {"undeveloped", a.undeveloped},
-          {"failed", a.failed},
-          {"uc", e ? e->brief() : json(nullptr)},
-          {"decision", e ? json(e->decision) : json(nullptr)},
-          {"width", std::isfinite(w) ? json(w) : json(nullptr)}};
+  BatchResult r;
+  r.core_hours = a.core_hours;
+  r.developed = a.developed, r.undeveloped = a.undeveloped, r.failed = a.failed;
+  if (e) r.uc = RangeRecord::of(*e), r.decision = e->decision;
+  if (std::isfinite(w)) r.width = w;
+  return r;
 }
 
-std::string rangeText(const json& uc) {
-  if (uc.is_null() || !uc.value("supported", false) || uc["range"].is_null()) return "nothing located yet";
-  auto side = [](const json& v, const char* open) { return v.is_null() ? std::string(open) : num(v.get<double>()); };
-  std::string est = uc["estimate"].is_null() ? "" : num(uc["estimate"].get<double>()) + " ";
-  const std::string kind = uc.value("range_kind", "");
-  return std::string(uc.value("method", "") == "level" ? "U_L " : "U_50 ") + est + (kind == "set" ? "set " : "") + "[" +
-         side(uc["range"][0], "below") + ", " + side(uc["range"][1], "above") + "] m/s" +
-         (kind == "bracket" ? " (bracket)" : "");
-}
+std::string rangeText(const std::optional<RangeRecord>& uc) { return uc ? uc->text() : "nothing located yet"; }
 
-std::string addText(const json& add) {
+std::string addText(const std::vector<DesignPoint>& add) {
   std::string s;
-  for (const auto& a : add) s += (s.empty() ? "" : ", ") + num(a["u"].get<double>(), "%.4g") + " x" + a["seeds"].dump();
+  for (const auto& a : add) s += (s.empty() ? "" : ", ") + num(a.u, "%.4g") + " x" + std::to_string(a.seeds);
   return s;
 }
 
 // Realization ids a batch adds, in plan order, for the history.
-json batchIds(const Plan& plan, const std::vector<DesignPoint>& before, const std::vector<DesignPoint>& add,
-              const std::string& key) {
-  json ids = json::array();
+std::vector<std::string> batchIds(const Plan& plan, const std::vector<DesignPoint>& before,
+                                  const std::vector<DesignPoint>& add, const std::string& key) {
+  std::vector<std::string> ids;
   for (const auto& r : plan.realizations) {
     double u = plan.points[r.point].values.at(key).get<double>();
     int first = 0;
@@ -208,17 +170,18 @@ int designLoop(const StudySpec& spec, const std::string& results, const ensemble
   const auto& d = spec.design;
   StudyDir dir(results, spec.name);
   fs::create_directories(dir.runs());
-  json state = loadState(spec, dir);
+  DesignState state = loadState(spec, dir);
   auto say = [&](const std::string& s) {
     if (!pool.quiet) std::fprintf(stderr, "[%s] %s\n", spec.name.c_str(), s.c_str());
   };
   for (;;) {
-    auto points = pointsOf(state);
-    json& batches = state["batches"];
-    if (!batches.empty() && batches.back().value("state", "") != "done") {
-      json& b = batches.back();
+    auto points = state.points();
+    auto& batches = state.batches;
+    if (!batches.empty() && !batches.back().after) {
+      Batch& b = batches.back();
       Plan plan = ensemble::expandAt(spec, points);
-      say("batch " + b["index"].dump() + " (" + b.value("phase", "") + "): " + addText(b["add"]));
+      const std::string index = std::to_string(b.index);
+      say("batch " + index + " (" + phaseName(b.phase) + "): " + addText(b.add));
       ensemble::PoolOptions p = pool;
       p.next.clear();
       p.quiet = true;  // the design prints its own lines; the pool's summary would repeat per batch
@@ -226,17 +189,15 @@ int designLoop(const StudySpec& spec, const std::string& results, const ensemble
       auto states = ensemble::scanAll(plan, dir);
       for (std::size_t i = 0; i < states.size(); ++i)
         if (states[i].status == Status::Missing || states[i].status == Status::Running) {
-          say("batch " + b["index"].dump() + " is not complete (" + plan.realizations[i].id + " " +
+          say("batch " + index + " is not complete (" + plan.realizations[i].id + " " +
               ensemble::statusName(states[i].status) + "); run again to continue");
           return 1;
         }
       Analysed a = analyse(spec, plan, dir, states);
-      b["state"] = "done";
-      b["after"] = afterJson(a);
+      b.after = resultOf(a);
       saveState(spec, dir, state);
-      say("after batch " + b["index"].dump() + ": " + num(a.core_hours) + " core-hours, " + rangeText(b["after"]["uc"]) +
-          (b["after"]["width"].is_null() ? "" : " (width " + num(b["after"]["width"].get<double>()) + ", target " +
-                                                   num(d.interval_width) + ")"));
+      say("after batch " + index + ": " + num(a.core_hours) + " core-hours, " + rangeText(b.after->uc) +
+          (b.after->width ? " (width " + num(*b.after->width) + ", target " + num(d.interval_width) + ")" : ""));
       continue;
     }
     // Decide the next batch from every result so far.
@@ -246,29 +207,23 @@ int designLoop(const StudySpec& spec, const std::string& results, const ensemble
       a = analyse(spec, plan, dir, ensemble::scanAll(plan, dir));
     }
     Decision dec = decide(d, spec.seed_count, a.outcomes, a.est ? &*a.est : nullptr, static_cast<int>(batches.size()));
-    if (!dec.stop.empty()) {
-      json stopped = {{"reason", dec.stop}, {"why", dec.why}, {"core_hours", a.core_hours},
-                      {"batches", batches.size()}, {"uc", a.est ? a.est->brief() : json(nullptr)}};
-      bool again = !state["stopped"].is_null() && state["stopped"] == stopped;
-      state["stopped"] = stopped;
+    if (dec.stop) {
+      const std::string reason = stopReasonName(*dec.stop);
+      Stopped stopped{*dec.stop, dec.why, a.core_hours, batches.size(),
+                      a.est ? std::optional<RangeRecord>(RangeRecord::of(*a.est)) : std::nullopt};
+      bool again = state.stopped && *state.stopped == stopped;
+      state.stopped = stopped;
       saveState(spec, dir, state);
-      if (again) say("the design is finished (" + dec.stop + ": " + dec.why + "); nothing to run");
-      else say("design stopped after " + std::to_string(batches.size()) + " batches (" + dec.stop + "): " + dec.why);
+      if (again) say("the design is finished (" + reason + ": " + dec.why + "); nothing to run");
+      else say("design stopped after " + std::to_string(batches.size()) + " batches (" + reason + "): " + dec.why);
       if (!pool.quiet && !pool.next.empty()) std::fprintf(stderr, "%s\n", pool.next.c_str());
       return 0;
     }
-    state["stopped"] = nullptr;
-    json add = json::array();
-    for (const auto& p : dec.add) add.push_back({{"u", p.u}, {"seeds", p.seeds}});
+    state.stopped.reset();
     auto after = accumulate(points, dec.add);
     Plan plan = ensemble::expandAt(spec, after);
-    batches.push_back({{"index", batches.size()},
-                       {"phase", dec.phase},
-                       {"why", dec.why},
-                       {"add", add},
-                       {"predicted_core_hours", dec.predicted_core_hours},
-                       {"realizations", batchIds(plan, points, dec.add, d.velocity_key)},
-                       {"state", "decided"}});
+    batches.push_back({static_cast<int>(batches.size()), dec.phase, dec.why, dec.add, dec.predicted_core_hours,
+                       batchIds(plan, points, dec.add, d.velocity_key), std::nullopt});
     saveState(spec, dir, state);  // decided before anything runs: a crash now resumes this batch
   }
 }
@@ -290,29 +245,26 @@ int runDesign(const StudySpec& spec, const std::string& results, const ensemble:
 
 int designStatus(const StudySpec& spec, const std::string& results, bool as_json) {
   StudyDir dir(results, spec.name);
-  json state = loadState(spec, dir);
+  DesignState state = loadState(spec, dir);
   if (as_json) {
-    std::printf("%s\n", state.dump(1).c_str());
+    std::printf("%s\n", designStateJson(state).dump(1).c_str());
     return 0;
   }
   const auto& d = spec.design;
-  const auto& batches = state["batches"];
+  const auto& batches = state.batches;
   double spent = 0;
   for (const auto& b : batches)
-    if (b.contains("after")) spent = b["after"].value("core_hours", 0.0);
+    if (b.after) spent = b.after->core_hours;
   std::printf("adaptive study %s in %s: %zu batch%s, %.3g of %.3g core-hours, target width %.3g m/s (%s)\n",
               spec.name.c_str(), dir.root.c_str(), batches.size(), batches.size() == 1 ? "" : "es", spent,
               d.budget_core_hours, d.interval_width, d.estimator.c_str());
   for (const auto& b : batches) {
-    std::printf("  batch %2d %-8s %-40s %s\n", b["index"].get<int>(), b.value("phase", "").c_str(),
-                addText(b["add"]).c_str(),
-                b.contains("after") ? (num(b["after"].value("core_hours", 0.0)) + " core-h, " +
-                                       rangeText(b["after"]["uc"])).c_str()
-                                    : "decided, not finished");
+    std::printf("  batch %2d %-8s %-40s %s\n", b.index, phaseName(b.phase), addText(b.add).c_str(),
+                b.after ? (num(b.after->core_hours) + " core-h, " + rangeText(b.after->uc)).c_str()
+                        : "decided, not finished");
   }
-  if (!state["stopped"].is_null())
-    std::printf("  stopped (%s): %s\n", state["stopped"].value("reason", "").c_str(),
-                state["stopped"].value("why", "").c_str());
+  if (state.stopped)
+    std::printf("  stopped (%s): %s\n", stopReasonName(state.stopped->reason), state.stopped->why.c_str());
   else if (batches.empty())
     std::printf("  not started (`riser study run %s`)\n", spec.origin.c_str());
   else
@@ -322,8 +274,7 @@ int designStatus(const StudySpec& spec, const std::string& results, bool as_json
 
 int designPlan(const StudySpec& spec, const std::string& results, bool as_json) {
   StudyDir dir(results, spec.name);
-  json state = loadState(spec, dir);
-  auto points = pointsOf(state);
+  auto points = loadState(spec, dir).points();
   if (points.empty()) {
     if (as_json) std::printf("{\"study\": \"%s\", \"realizations\": []}\n", spec.name.c_str());
     else

@@ -70,7 +70,7 @@ DesignTrace runAdaptive(const ensemble::AdaptiveDesign& d, int seeds, const Synt
   std::optional<CriticalVelocity> est;
   for (;;) {
     Decision dec = decide(d, seeds, t.outcomes, est ? &*est : nullptr, t.batches);
-    if (!dec.stop.empty()) {
+    if (dec.stop) {
       t.stop = dec.stop;
       break;
     }
@@ -88,7 +88,7 @@ DesignTrace runAdaptive(const ensemble::AdaptiveDesign& d, int seeds, const Synt
     est = estimate(t.outcomes, d.estimator, opt);
     json us = json::array();
     for (const auto& a : dec.add) us.push_back({a.u, a.seeds});
-    t.history.push_back({{"phase", dec.phase}, {"add", us}, {"core_hours", t.core_hours}, {"range", rangeJson(*est)}});
+    t.history.push_back({{"phase", phaseName(dec.phase)}, {"add", us}, {"core_hours", t.core_hours}, {"range", rangeJson(*est)}});
   }
   t.final = est ? *est : estimate(t.outcomes, d.estimator, opt);
   return t;
@@ -103,7 +103,6 @@ DesignTrace runGrid(const std::vector<double>& u, int seeds, const std::string& 
       t.core_hours += t.outcomes.back().core_seconds / 3600.0;
     }
   t.batches = 1;
-  t.stop = "grid";
   t.final = estimate(t.outcomes, estimator, opt);
   return t;
 }
@@ -178,7 +177,7 @@ Comparison compare(const ensemble::AdaptiveDesign& design, int seeds, int grid_v
     c.adaptive_core_hours += a.core_hours / replicates;
     aw.push_back(rangeWidth(&a.final));
     ac += covers(a.final, target);
-    reached += a.stop == "interval_width";
+    reached += a.stop == StopReason::IntervalWidth;
   }
   c.adaptive_width = median(aw);
   c.adaptive_coverage = static_cast<double>(ac) / replicates;

@@ -50,7 +50,7 @@ struct DesignTrace {
   std::vector<Outcome> outcomes;
   analysis::CriticalVelocity final;  //!< the estimator on every outcome at the end
   double core_hours = 0;
-  std::string stop;
+  std::optional<StopReason> stop;  //!< none for a grid
   int batches = 0;
   nlohmann::json history = nlohmann::json::array();  //!< per batch: velocities, core-hours, range after
 };

@@ -7,7 +7,6 @@
 #include <fstream>
 #include <iostream>
 
-#include "analysis/Report.hpp"
 #include "analysis/Study.hpp"
 #include "core/util/Errors.hpp"
 #include "core/util/TextFile.hpp"
@@ -17,9 +16,7 @@ namespace riser::analysis {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-namespace {
-
-json readJson(const fs::path& p, const std::string& what) {
+json readJsonFile(const fs::path& p, const std::string& what) {
   // A regular file of at most 16 MiB (core/util/TextFile.hpp): never a device or FIFO read forever.
   std::string text = readTextFile(p.string(), what);
   try {
@@ -29,14 +26,16 @@ json readJson(const fs::path& p, const std::string& what) {
   }
 }
 
+namespace {
+
 std::string fmtU(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.3g", v);
   return b;
 }
 
-//! One headline line per method: "U_L (all points): between 5 and 5.5 m/s (5.26 interpolated)",
-//! "U_50 (all points): 5.3 m/s, interval [5.1, 5.5]", "onset (all points): breakpoint ... (descriptive)".
+}  // namespace
+
 std::string ucLine(const GroupResult& g, const CriticalVelocity& c) {
   std::string where = " (";
   if (g.fixed.empty()) where += "all points";
@@ -58,7 +57,6 @@ std::string ucLine(const GroupResult& g, const CriticalVelocity& c) {
   return who + (c.estimate ? fmtU(*c.estimate) + " m/s" : std::string("-")) + ", interval [" + lo + ", " + hi + "]";
 }
 
-}  // namespace
 
 AnalysisSettings studySettings(const json& index, const std::string& index_origin, const json& spec,
                                const std::string& spec_origin) {
@@ -79,43 +77,9 @@ AnalysisSettings studySettings(const json& index, const std::string& index_origi
   return a;
 }
 
-int analyzeCommand(const std::string& specPath, const std::string& resultsDir, bool quiet) {
-  std::ostream nullStream(nullptr);
-  std::ostream& log = quiet ? nullStream : std::cerr;
-  try {
-    json spec = readJson(specPath, "study spec");
-    if (!spec.is_object()) throw SceneError(specPath + ": expected a JSON object");
-    if (!spec.contains("name") || !spec["name"].is_string() || spec["name"].get<std::string>().empty())
-      throw SceneError(specPath + ": /name: missing or not a non-empty string");
-    const std::string name = spec["name"].get<std::string>();
-    if (name.find('/') != std::string::npos || name == "." || name == "..")
-      throw SceneError(specPath + ": /name: must be a plain directory name, got '" + name + "'");
-    fs::path studyDir = fs::path(resultsDir) / name;
-    fs::path indexPath = studyDir / "index.json";
-    if (!fs::exists(indexPath))
-      throw SceneError(indexPath.string() + ": no study index (run `riser study plan/run " + specPath + "` first)");
-    json index = readJson(indexPath, "study index");
-    if (!index.is_object()) throw SceneError(indexPath.string() + ": expected a JSON object");
-    AnalysisSettings a = studySettings(index, indexPath.string(), spec, specPath);
-    StudyResult result = analyzeStudy(studyDir.string(), index, a, log);
-    ReportOutcome out = writeReport(result, studyDir.string(), log);
-    // The headline in one line per group and method, then where the report is.
-    for (const auto& g : result.groups)
-      for (const auto& c : g.uc) std::cout << ucLine(g, c) << "\n";
-    std::cout << (fs::path(out.dir) / "report.html").string() << "\n";
-    return 0;
-  } catch (const SceneError& e) {
-    std::cerr << "riser analyze: bad input: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "riser analyze: error: " << e.what() << "\n";
-    return 1;
-  }
-}
-
 int thresholdCommand(const std::string& specPath, const std::string& tablePath, const std::string& outDir) {
   try {
-    json spec = readJson(specPath, "study spec");
+    json spec = readJsonFile(specPath, "study spec");
     if (!spec.is_object()) throw SceneError(specPath + ": expected a JSON object");
     AnalysisSettings a = studySettings(json::object(), specPath, spec, specPath);
     auto rows = readRealizationsTable(tablePath, a.velocity_key);

@@ -1,14 +1,16 @@
 #pragma once
-//! `riser analyze SPEC.json [--results DIR]`: reads the spec for its `name` (and `analysis` /
-//! `developed` when index.json lacks them), then DIR/<name>/index.json and the realization files,
-//! and writes DIR/<name>/report/{report.md, report.html, report.json, *.png}.
-//! Exit status: 0 ok, 1 runtime fault, 2 bad input (the message names the file or JSON path).
+//! What `riser analyze` (app/analyze.cpp) and `riser threshold` share: the settings a study is
+//! analysed with, the headline lines, a JSON file read with a clear error.
+//! Exit status of the commands: 0 ok, 1 runtime fault, 2 bad input (the message names the file or
+//! JSON path).
 
+#include <filesystem>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "analysis/Settings.hpp"
+#include "analysis/Study.hpp"
 
 namespace riser::analysis {
 
@@ -18,9 +20,12 @@ namespace riser::analysis {
 AnalysisSettings studySettings(const nlohmann::json& index, const std::string& index_origin,
                                const nlohmann::json& spec, const std::string& spec_origin);
 
-//! `riser analyze` (its command line: app/analyze.cpp). Messages and progress go to stderr (no
-//! progress when quiet), the headline and the report path to stdout.
-int analyzeCommand(const std::string& specPath, const std::string& resultsDir, bool quiet);
+//! A JSON document from a regular file; riser::SceneError naming the file when it is not JSON.
+nlohmann::json readJsonFile(const std::filesystem::path& p, const std::string& what);
+
+//! One headline line per method: "U_L (all points): between 5 and 5.5 m/s (5.26 interpolated)",
+//! "U_50 (all points): 5.3 m/s, interval [5.1, 5.5]", "onset (all points): breakpoint ... (descriptive)".
+std::string ucLine(const GroupResult& g, const CriticalVelocity& c);
 
 //! `riser threshold SPEC.json TABLE.csv [--out DIR]`: the critical-velocity estimands recomputed
 //! from a realizations.csv under the spec's analysis settings (ThresholdTable.hpp); writes

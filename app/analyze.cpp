@@ -1,12 +1,76 @@
-//! The command line of `riser analyze` (docs/ANALYSIS.md): options parsed here, the command in
-//! analysis/Analyze.cpp.
+//! `riser analyze` and `riser threshold` (docs/ANALYSIS.md). `riser analyze SPEC.json [--results
+//! DIR]` reads the spec for its `name` (and `analysis` / `developed` when index.json lacks them),
+//! then DIR/<name>/index.json, the realization files and an adaptive design's state, and writes
+//! DIR/<name>/report/{report.md, report.html, report.json, *.csv, *.png}. The layers meet here: the
+//! analysis of the files (analysis/), the design's history (adaptive/) as a section of the report.
 #include "app/cli.hpp"
+
+#include <filesystem>
+#include <iostream>
 
 #include <CLI/CLI.hpp>
 
+#include "adaptive/DesignReport.hpp"
+#include "adaptive/DesignState.hpp"
 #include "analysis/Analyze.hpp"
+#include "analysis/Report.hpp"
+#include "analysis/Study.hpp"
+#include "core/util/Errors.hpp"
 
 namespace riser::app {
+
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+// Messages and progress go to stderr (no progress when quiet), the headline and the report path to
+// stdout. Exit status: 0 ok, 1 runtime fault, 2 bad input (the message names the file or JSON path).
+int analyzeCommand(const std::string& specPath, const std::string& resultsDir, bool quiet) {
+  std::ostream nullStream(nullptr);
+  std::ostream& log = quiet ? nullStream : std::cerr;
+  try {
+    json spec = analysis::readJsonFile(specPath, "study spec");
+    if (!spec.is_object()) throw SceneError(specPath + ": expected a JSON object");
+    if (!spec.contains("name") || !spec["name"].is_string() || spec["name"].get<std::string>().empty())
+      throw SceneError(specPath + ": /name: missing or not a non-empty string");
+    const std::string name = spec["name"].get<std::string>();
+    if (name.find('/') != std::string::npos || name == "." || name == "..")
+      throw SceneError(specPath + ": /name: must be a plain directory name, got '" + name + "'");
+    fs::path studyDir = fs::path(resultsDir) / name;
+    fs::path indexPath = studyDir / "index.json";
+    if (!fs::exists(indexPath))
+      throw SceneError(indexPath.string() + ": no study index (run `riser study plan/run " + specPath + "` first)");
+    json index = analysis::readJsonFile(indexPath, "study index");
+    if (!index.is_object()) throw SceneError(indexPath.string() + ": expected a JSON object");
+    analysis::AnalysisSettings a = analysis::studySettings(index, indexPath.string(), spec, specPath);
+    analysis::StudyResult result = analysis::analyzeStudy(studyDir.string(), index, a, log);
+    // An adaptive design's history, from its state file (docs/ADAPTIVE.md), as a section of the report.
+    std::vector<analysis::ReportExtra> extras;
+    const fs::path designPath = studyDir / "design.json";
+    if (fs::exists(designPath)) {
+      try {
+        extras.push_back(adaptive::designReport(adaptive::readDesignState(designPath.string())));
+      } catch (const SceneError& e) {
+        log << "warning: " << designPath.string() << ": unreadable (" << e.what() << ")\n";
+      }
+    }
+    analysis::ReportOutcome out = analysis::writeReport(result, studyDir.string(), log, extras);
+    // The headline in one line per group and method, then where the report is.
+    for (const auto& g : result.groups)
+      for (const auto& c : g.uc) std::cout << analysis::ucLine(g, c) << "\n";
+    std::cout << (fs::path(out.dir) / "report.html").string() << "\n";
+    return 0;
+  } catch (const SceneError& e) {
+    std::cerr << "riser analyze: bad input: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "riser analyze: error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace
 
 int analyzeMain(int argc, char** argv) {
   CLI::App app{"Analyse a study's realizations and write its report", "riser analyze"};
@@ -20,7 +84,7 @@ int analyzeMain(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return cliExit(app, e);
   }
-  return analysis::analyzeCommand(specPath, resultsDir, quiet);
+  return analyzeCommand(specPath, resultsDir, quiet);
 }
 
 int thresholdMain(int argc, char** argv) {

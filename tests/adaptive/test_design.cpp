@@ -8,6 +8,8 @@
 using riser::adaptive::Decision;
 using riser::adaptive::decide;
 using riser::adaptive::Outcome;
+using riser::adaptive::Phase;
+using riser::adaptive::StopReason;
 using riser::analysis::CriticalVelocity;
 using riser::ensemble::AdaptiveDesign;
 using riser::ensemble::DesignPoint;
@@ -65,7 +67,7 @@ std::vector<double> us(const Decision& d) {
 
 TEST(AdaptiveDecide, FirstBatchSpreadsEvenlyOverTheRange) {
   Decision d = decide(design(), 2, {}, nullptr, 0);
-  EXPECT_EQ(d.phase, "initial");
+  EXPECT_EQ(d.phase, Phase::Initial);
   EXPECT_EQ(us(d), (std::vector<double>{4.5, 6.0, 7.5, 9.0}));
   for (const auto& a : d.add) EXPECT_EQ(a.seeds, 2);
 }
@@ -77,14 +79,14 @@ TEST(AdaptiveDecide, AllStableExploresBelowTheLowestStableVelocity) {
   // 4.5 is stable too: no gap lies below every stable velocity, so more seeds where there are fewest,
   // lowest velocities first.
   Decision d = decide(design(), 1, o, &n, 1);
-  EXPECT_EQ(d.phase, "explore");
+  EXPECT_EQ(d.phase, Phase::Explore);
   EXPECT_EQ(us(d), (std::vector<double>{4.5, 6.0}));
   EXPECT_NE(d.why.find("more seeds where there are fewest"), std::string::npos) << d.why;
   // With 4.5 choking instead, the gap (4.5, 6) is the one to bisect.
   o[0].kind = Outcome::Kind::Undeveloped;
   o[0].choking = true;
   d = decide(design(), 1, o, &n, 1);
-  EXPECT_EQ(d.phase, "explore");
+  EXPECT_EQ(d.phase, Phase::Explore);
   ASSERT_FALSE(d.add.empty()) << d.why;
   EXPECT_DOUBLE_EQ(us(d).front(), 5.25);
   EXPECT_NE(d.why.find("every developed realization is stable"), std::string::npos) << d.why;
@@ -94,7 +96,7 @@ TEST(AdaptiveDecide, RefineSplitsTheBracketAndReplicatesOnceItIsAsNarrowAsTheLat
   std::vector<Outcome> o = {developed(5.0, 0, true), developed(6.0, 0, false), developed(7.5, 0, false)};
   CriticalVelocity b = bracket(5.0, 6.0);
   Decision d = decide(design(), 1, o, &b, 1);
-  EXPECT_EQ(d.phase, "refine");
+  EXPECT_EQ(d.phase, Phase::Refine);
   EXPECT_EQ(us(d), (std::vector<double>{5.35, 5.65}));  // thirds of [5, 6] on the 0.05 lattice
   // A logistic interval [5.33, 5.47] with 5.35, 5.4 and 5.45 sampled: quarters of it snap onto them,
   // two onto 5.4, so the batch adds seeds (how much) rather than velocities (where).
@@ -110,7 +112,7 @@ TEST(AdaptiveDecide, RefineSplitsTheBracketAndReplicatesOnceItIsAsNarrowAsTheLat
   ci.ci_hi = 5.47;
   std::vector<Outcome> near = {developed(5.35, 0, true), developed(5.4, 0, true), developed(5.45, 0, false)};
   d = decide(four, 1, near, &ci, 2);
-  EXPECT_EQ(d.phase, "refine");
+  EXPECT_EQ(d.phase, Phase::Refine);
   ASSERT_EQ(d.add.size(), 3u);
   EXPECT_EQ(d.add[0].u, 5.35);
   EXPECT_EQ(d.add[1].u, 5.4);
@@ -140,7 +142,7 @@ TEST(AdaptiveDecide, TheLevelSetIsBisectedAroundItsAmbiguousVelocities) {
   d.interval_width = 0.25;
   d.batch = 6;  // three slots of two seeds
   Decision dec = decide(d, 2, o, &est, 2);
-  EXPECT_EQ(dec.phase, "refine");
+  EXPECT_EQ(dec.phase, Phase::Refine);
   const auto u = us(dec);
   ASSERT_EQ(u.size(), 3u) << dec.why;
   EXPECT_TRUE(u[0] > 5.0 && u[0] < 5.25) << dec.why;  // 5.125 on the 0.05 lattice
@@ -183,25 +185,25 @@ TEST(AdaptiveDecide, StopsOnTheWidthTheBudgetAndTheCap) {
   std::vector<Outcome> o = {developed(5.4, 0, true), developed(5.6, 0, false)};
   CriticalVelocity b = bracket(5.4, 5.6);
   Decision d = decide(design(), 1, o, &b, 3);
-  EXPECT_EQ(d.stop, "interval_width");
+  EXPECT_EQ(d.stop, StopReason::IntervalWidth);
   EXPECT_TRUE(d.add.empty());
 
   CriticalVelocity wide = bracket(5.0, 6.0);
   std::vector<Outcome> costly = {developed(5.0, 0, true, 3000), developed(6.0, 0, false, 700)};
   d = decide(design(), 1, costly, &wide, 1);  // 3700 s spent: 1.03 core-hours of 1
-  EXPECT_EQ(d.stop, "budget");
+  EXPECT_EQ(d.stop, StopReason::Budget);
   // Spent 0.56 of 1 core-hour; the batch (5.35 costs like 5.0, 5.65 like 6.0) would cost 0.56: the
   // dearer run is dropped and the cheaper one fits.
   std::vector<Outcome> half = {developed(5.0, 0, true, 1300), developed(6.0, 0, false, 700)};
   d = decide(design(), 1, half, &wide, 1);
-  EXPECT_TRUE(d.stop.empty()) << d.why;
+  EXPECT_FALSE(d.stop) << d.why;
   EXPECT_EQ(us(d), (std::vector<double>{5.65}));
   EXPECT_NEAR(d.predicted_core_hours, 700.0 / 3600, 1e-12);
 
   AdaptiveDesign capped = design();
   capped.max_batches = 3;
   d = decide(capped, 1, o, &wide, 3);
-  EXPECT_EQ(d.stop, "max_batches");
+  EXPECT_EQ(d.stop, StopReason::MaxBatches);
 }
 
 TEST(AdaptiveDecide, TwiceFailedVelocitiesGetNoMoreSeeds) {
@@ -253,7 +255,7 @@ TEST(AdaptiveDecide, AnOpenSideIsSampledOutwardUntilNothingDevelopsThere) {
   ci.estimate = 5.6;
   ci.ci_hi = 6.2;  // open below
   Decision dec = decide(d, 2, o, &ci, 2);
-  EXPECT_EQ(dec.phase, "refine");
+  EXPECT_EQ(dec.phase, Phase::Refine);
   EXPECT_EQ(us(dec), (std::vector<double>{4.9}));  // halfway from the choking 4.5 to the lowest developed 5.25
   // 4.9 ran but did not develop (still filling at the end of the run): it becomes the floor.
   Outcome filling = choke;
@@ -288,6 +290,6 @@ TEST(AdaptiveDecide, NothingDevelopedAnywhereKeepsExploring) {
   }
   CriticalVelocity n = none();
   Decision d = decide(design(), 1, o, &n, 1);
-  EXPECT_EQ(d.phase, "explore");
+  EXPECT_EQ(d.phase, Phase::Explore);
   EXPECT_EQ(us(d), (std::vector<double>{5.65, 7.9}));
 }

@@ -1,0 +1,29 @@
+#pragma once
+//! How the report spells numbers, intervals and grid points: shared by its sections and its plots.
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/CriticalVelocity.hpp"
+#include "analysis/Stats.hpp"
+
+namespace riser::analysis {
+
+//! `sig` significant digits; "n/a" when not finite.
+std::string num(double v, int sig = 4);
+//! "[lo, hi]", or "n/a".
+std::string ci(const std::optional<Interval>& i);
+//! A critical velocity's interval, set or bracket with its open sides named.
+std::string ciUc(const CriticalVelocity& c);
+//! A label of the metric as the plots' axes and the tables' text name it.
+std::string metricLabel(const std::string& m);
+//! "U=5, e_p=0.9" from grid values; "(single point)" when there are none.
+std::string valuesLabel(const nlohmann::json& v);
+//! valuesLabel, "all points" for the group of a study without other grid keys.
+std::string groupLabel(const nlohmann::json& v);
+//! Writes `text` through a temporary file and a rename, so no half-written report file is left.
+void writeText(const std::filesystem::path& p, const std::string& text);
+
+}  // namespace riser::analysis

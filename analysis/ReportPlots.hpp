@@ -1,0 +1,59 @@
+#pragma once
+//! The report's plots: gnuplot data files and scripts from the study's results and the frames read
+//! beforehand (analysis/ReportFigures.hpp), then gnuplot. Nothing here opens a realization file.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "analysis/Gnuplot.hpp"
+#include "analysis/ReportDoc.hpp"
+#include "analysis/ReportFigures.hpp"
+#include "analysis/Study.hpp"
+
+namespace riser::analysis {
+
+//! A range per x with a point inside it and an integer label: e.g. an adaptive design's U_c range
+//! after each batch against the core-hours spent.
+struct RangeChart {
+  struct Row {
+    double x = 0, mid = 0, lo = 0, hi = 0;
+    long long label = 0;
+  };
+  std::string name, caption, xlabel, ylabel, title, series;
+  std::vector<Row> rows;
+};
+
+class Plotter {
+ public:
+  //! Plots go to `dir`, their data and scripts to dir/plot-data.
+  Plotter(const StudyResult& r, const std::filesystem::path& dir);
+  const Gnuplot& gnuplot() const { return gp_; }
+  //! Every plot tried so far, made or not, in order.
+  const std::vector<Figure>& figures() const { return figures_; }
+
+  //! The order parameter (raw: the relative RMS with its sampling floor) against U, one group.
+  void orderVsU(std::size_t gi, bool raw);
+  //! U_L and U_50 of each group against the one numeric key that tells the groups apart.
+  void ucVsGroupKey();
+  void unstableFraction(std::size_t gi);
+  //! Cluster size and position histograms per grid point.
+  void histograms();
+  void snapshots(const SnapshotData& s);
+  void sequence(const SequenceData& s);
+  void closeUp(const CloseUpData& c);
+  void rangeChart(const RangeChart& c);
+
+ private:
+  //! Writes the script (first line of `body`: the terminal size) and runs gnuplot.
+  void run(const std::string& name, const std::string& caption, const std::string& body);
+  std::string ucBands(const GroupResult& g) const;
+  std::string ucLegend(const GroupResult& g) const;
+  std::string panels(const FramePanels& p, const std::string& prefix, const std::string& title) const;
+
+  const StudyResult& r_;
+  std::filesystem::path dir_, data_;
+  Gnuplot gp_;
+  std::vector<Figure> figures_;
+};
+
+}  // namespace riser::analysis

@@ -1,0 +1,348 @@
+#include "analysis/ReportSections.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "analysis/ReportFormat.hpp"
+
+namespace riser::analysis {
+
+using nlohmann::json;
+
+namespace {
+
+//! Builds one section's blocks.
+struct Blocks {
+  std::vector<Block> out;
+  void heading(const std::string& t) { out.push_back(Heading{t, 2}); }
+  void para(const std::string& t, bool warn = false) {
+    out.push_back(Paragraph{t, warn ? Paragraph::Style::Warning : Paragraph::Style::Plain});
+  }
+  void table(const std::vector<std::string>& head, const std::vector<std::vector<std::string>>& rows,
+             const std::vector<bool>& bad = {}) {
+    out.push_back(TableBlock{head, rows, bad});
+  }
+};
+
+const Summary& find(const PointResult& p, const std::string& n) {
+  for (const auto& m : p.metrics)
+    if (m.name == n) return m.s;
+  throw std::logic_error(n);
+}
+
+//! The points in table order: group by group (as the groups first appear), each by increasing U;
+//! the study's own order when the velocity is not a grid key.
+std::vector<const PointResult*> pointsByU(const StudyResult& r) {
+  std::vector<const PointResult*> out;
+  if (!r.velocity_in_grid || r.groups.empty()) {
+    for (const auto& p : r.points) out.push_back(&p);
+    return out;
+  }
+  for (const auto& g : r.groups) {
+    std::vector<std::size_t> idx = g.points;
+    std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
+      return r.points[a].velocity < r.points[b].velocity;
+    });
+    for (std::size_t i : idx) out.push_back(&r.points[i]);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Block> reportHeader(const StudyResult& r) {
+  Blocks b;
+  const auto& c = r.counts;
+  b.out.push_back(Heading{"Study report: " + r.name, 1});
+  b.para(std::to_string(c.planned) + " realizations planned: " + std::to_string(c.included) + " analysed, " +
+         std::to_string(c.excluded) + " excluded (done but unusable), " + std::to_string(c.failed) + " failed, " +
+         std::to_string(c.missing) + " missing, " + std::to_string(c.running) + " still running. Metrics from cache: " +
+         std::to_string(c.from_cache) + ".");
+  if (!r.program_version.empty())
+    b.para("Program version: " + r.program_version + ". Settings hash: " + r.settings.hash() + ".");
+  for (const auto& w : r.warnings) b.out.push_back(Paragraph{"Warning: " + w, Paragraph::Style::Quote});
+  return b.out;
+}
+
+std::vector<Block> criticalVelocitySection(const StudyResult& r) {
+  Blocks b;
+  const auto& c = r.counts;
+  // Critical velocity.
+  b.heading("Critical superficial velocity");
+  const std::string confPct = num(100 * r.settings.confidence, 3) + " %";
+  if (!r.velocity_in_grid) {
+    b.para("Not applicable: the grid does not vary " + r.settings.velocity_key + ".");
+  } else {
+    b.para("Order parameter: " + metricLabel(r.settings.unstable.metric) + " (`" + r.settings.unstable.metric +
+         "`); a realization is unstable when it exceeds " + num(r.settings.unstable.threshold) +
+         ". Only developed realizations enter (" + std::to_string(c.included - c.undeveloped) + " of " +
+         std::to_string(c.included) + ").");
+    std::vector<std::vector<std::string>> rows;
+    std::vector<bool> bad;
+    for (const auto& g : r.groups)
+      for (const auto& u : g.uc) {
+        const std::string name = u.method == "level" ? "U_L (level " + num(r.settings.unstable.threshold) + ")"
+                                 : u.method == "logistic" ? "U_50 (logistic)" : "onset breakpoint (descriptive)";
+        std::string est = u.method == "onset" ? (u.breakpoint ? num(*u.breakpoint) + " (this design)" : "none")
+                          : u.supported && u.estimate ? num(*u.estimate) + (u.method == "level" ? " (interpolated)" : "")
+                          : (u.supported && u.bracket_lo ? "none (separated)" : "none");
+        rows.push_back({groupLabel(g.fixed), name, est, u.method == "onset" ? "none" : ciUc(u), u.decision, u.validity});
+        bad.push_back(u.method != "onset" && !u.supported);
+      }
+    b.table({"group", "estimand", "estimate [m/s]", confPct + " set, interval or bracket", "decision", "validity"}, rows,
+          bad);
+    // Each velocity's class against the level: what the U_L set is made of.
+    for (const auto& g : r.groups) {
+      const auto& lc = g.uc[kUcLevel].crossing;
+      if (!lc) continue;
+      std::vector<std::vector<std::string>> cr;
+      for (const auto& p : lc->points) {
+        auto bound = [&](double z) { return std::isfinite(z) ? num(std::exp(z)) : std::string("open"); };
+        cr.push_back({num(p.u), std::to_string(p.n), num(std::exp(p.mean)), num(p.sd), num(p.df),
+                      "[" + bound(p.lower) + ", " + bound(p.upper) + "]",
+                      p.tested ? levelClassName(p.cls) : "untested"});
+      }
+      b.para("Classes against the level " + num(r.settings.unstable.threshold) + " (" + groupLabel(g.fixed) +
+           "): per velocity the median order parameter (exp of the mean log), the sd of log y, the moderated "
+           "variance's degrees of freedom and the one-sided bounds at " + num(lc->alpha_each, 3) + " each.");
+      b.table({"U [m/s]", "n", "median", "sd log y", "df", "bounds", "class"}, cr);
+    }
+    for (const auto& g : r.groups)
+      for (const auto& n : g.notes) b.para("Note (" + groupLabel(g.fixed) + "): " + n, true);
+    if (!r.differences.empty()) {
+      b.heading("Critical velocity: differences between groups");
+      std::vector<std::vector<std::string>> dr;
+      for (const auto& d : r.differences) {
+        auto rng = d["range"];
+        std::string rs = rng.is_array() ? "[" + (rng[0].is_number() ? num(rng[0].get<double>()) : std::string("open")) + ", " +
+                                              (rng[1].is_number() ? num(rng[1].get<double>()) : std::string("open")) + "]"
+                                        : "n/a";
+        dr.push_back({groupLabel(d["group"]) + " minus " + groupLabel(d["reference"]), d["method"].get<std::string>(),
+                      d["difference"].is_number() ? num(d["difference"].get<double>()) : "n/a", rs,
+                      d["note"].get<std::string>()});
+      }
+      b.table({"groups", "method", "difference [m/s]", "range", "how"}, dr);
+    }
+    if (!r.sensitivity.empty()) {
+      b.heading("Critical velocity: sensitivity to the analysis choices");
+      std::vector<std::vector<std::string>> sr;
+      auto brief = [&](const json& m) {
+        if (!m.value("supported", false)) return std::string("not supported");
+        std::string e = m["estimate"].is_number() ? num(m["estimate"].get<double>()) : "-";
+        const json& rg = m["range"];
+        std::string rs = "[" + (rg[0].is_number() ? num(rg[0].get<double>()) : std::string("below")) + ", " +
+                         (rg[1].is_number() ? num(rg[1].get<double>()) : std::string("above")) + "]";
+        return e + " " + (m["range_kind"] == "bracket" ? "bracket " : "") + rs;
+      };
+      auto briefOf = [&](const json& m) {
+        if (m.value("method", "") != "onset") return brief(m);
+        return m["breakpoint"].is_number() ? num(m["breakpoint"].get<double>()) + " (descriptive)" : std::string("none");
+      };
+      for (std::size_t gi = 0; gi < r.groups.size(); ++gi) {
+        std::vector<std::string> base = {groupLabel(r.groups[gi].fixed), "as reported"};
+        for (const auto& u : r.groups[gi].uc) base.push_back(briefOf(u.brief()));
+        sr.push_back(base);
+        for (const auto& v : r.sensitivity) {
+          if (v.contains("error")) {
+            sr.push_back({groupLabel(r.groups[gi].fixed), v["description"].get<std::string>(), "error: " + v["error"].get<std::string>(), ""});
+            continue;
+          }
+          if (gi >= v["groups"].size()) continue;
+          const json& g = v["groups"][gi];
+          std::vector<std::string> row = {groupLabel(r.groups[gi].fixed), v["description"].get<std::string>()};
+          for (const auto& m : g["critical_velocity"]) row.push_back(briefOf(m));
+          sr.push_back(row);
+        }
+      }
+      b.table({"group", "analysis", "U_L and set", "U_50 and range", "onset breakpoint"}, sr);
+    }
+  }
+
+  return b.out;
+}
+
+std::vector<Block> developedSection(const StudyResult& r) {
+  Blocks b;
+  // Developed state.
+  b.heading("Developed-state check");
+  {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& inc : r.included)
+      if (!inc.developed)
+        rows.push_back({inc.entry.id, valuesLabel(inc.entry.values), std::to_string(inc.entry.seed_index),
+                        "not developed: " + inc.developed_reason});
+    if (rows.empty()) b.para("Every analysed realization passed the developed-state check.");
+    else {
+      b.para(std::to_string(rows.size()) + " realization(s) are not developed and enter no mean and no critical velocity:", true);
+      b.table({"id", "point", "seed index", "reason"}, rows);
+    }
+  }
+
+  return b.out;
+}
+
+std::vector<Block> pointsSection(const StudyResult& r) {
+  Blocks b;
+  const std::string confPct = num(100 * r.settings.confidence, 3) + " %";
+  // Per point table.
+  b.heading("Per grid point (developed realizations, mean over seeds)");
+  {
+    std::vector<std::vector<std::string>> rows;
+    for (const PointResult* pp : pointsByU(r)) {
+      const PointResult& p = *pp;
+      const auto &ex = find(p, "rms_excess_relative"), &di = find(p, "dispersion_index"), &rr = find(p, "rms_rel"),
+                 &ppc = find(p, "particles_per_cell"), &h = find(p, "mean_c"), &cl = find(p, "clusters_per_snapshot"),
+                 &ws = find(p, "cluster_wall_share"), &vs = find(p, "v_shaped_per_snapshot"),
+                 &cs = find(p, "cluster_central_share"),
+                 &pr = find(p, "rms_profile_relative");
+      bool any = !p.members.empty();
+      auto m = [&](const Summary& x) { return any ? num(x.mean) : std::string("n/a"); };
+      rows.push_back({valuesLabel(p.values),
+                      std::to_string(p.members.size()) + " / " + std::to_string(p.planned) +
+                          (p.undeveloped.empty() ? "" : " (" + std::to_string(p.undeveloped.size()) + " not developed)"),
+                      m(ex), ci(ex.t_ci), m(di), ci(di.t_ci), m(rr), m(pr), m(ppc), m(h), m(cl), m(ws),
+                      m(cs) + " " + ci(cs.t_ci), m(vs),
+                      any ? num(p.unstable_fraction) : "n/a"});
+    }
+    b.table({"point", "developed / planned", "rel. excess RMS", "t-CI", "dispersion index D", "D t-CI", "raw rel. RMS",
+           "steady-profile rel. RMS", "particles / cell", "hold-up mean c", "clusters / snapshot", "wall share",
+           "central-band share (t-CI)", "V-shaped / snapshot", "P(unstable)"},
+          rows);
+  }
+  b.para("Intervals: Student-t over seeds (" + confPct + "), lower ends held at 0 for these non-negative quantities. "
+       "All other per-point metrics (absolute RMS, cluster areas, solids in clusters, wall strands, V-index, bootstrap "
+       "intervals) are in report.json.");
+
+  return b.out;
+}
+
+std::vector<Block> clusterDynamicsSection(const StudyResult& r) {
+  Blocks b;
+  // Cluster dynamics and the velocities in and behind clusters (ClusterDynamics.hpp).
+  b.heading("Cluster dynamics and velocities (developed realizations, mean over seeds)");
+  {
+    std::vector<std::vector<std::string>> rows;
+    for (const PointResult* pp : pointsByU(r)) {
+      const PointResult& p = *pp;
+      if (p.members.empty()) continue;
+      auto m = [&](const char* n) { return num(find(p, n).mean); };
+      auto mc = [&](const char* n) { return num(find(p, n).mean) + " " + ci(find(p, n).t_ci); };
+      rows.push_back({valuesLabel(p.values), m("cluster_births_per_pair"), m("cluster_vanishings_per_pair"),
+                      m("cluster_mergers_per_pair"), m("cluster_splits_per_pair"), m("cluster_continuations_per_pair"),
+                      m("cluster_growth_per_frame"), mc("wall_cluster_vz"), m("wall_cluster_descending_share"),
+                      m("gas_uz_cluster") + " / " + m("gas_uz_wake") + " / " + m("gas_uz_dilute"),
+                      m("particle_vz_cluster") + " / " + m("particle_vz_wake") + " / " + m("particle_vz_dilute")});
+    }
+    b.table({"point", "births / pair", "vanishings / pair", "mergers / pair", "splits / pair", "continued / pair",
+           "area ratio / frame", "wall-cluster v_z [m/s] (t-CI)", "share descending",
+           "gas u_z: cluster / wake / dilute [m/s]", "particle v_z: cluster / wake / dilute [m/s]"},
+          rows);
+  }
+  b.para("Clusters of consecutive snapshots are linked when they share a cell: no predecessor is a birth, two or more a "
+       "merger; no successor a vanishing, two or more a split. A one-to-one link is a continuation; the wall-cluster "
+       "velocity is the solids-weighted centroid velocity of continuing clusters that touch a wall (negative: sliding "
+       "down). Wake: cells within two rows above a cluster cell of the same column that are not in a cluster. Gas u_z "
+       "is a cell mean, particle v_z weighted by the simulated particles per cell. Per pair counts depend on the "
+       "snapshot interval (output.field_interval): a cluster that moves more than its length between snapshots "
+       "counts as a vanishing and a birth.");
+
+  return b.out;
+}
+
+namespace {
+
+std::string methodsText(const StudyResult& r) {
+  const auto& s = r.settings;
+  std::ostringstream m;
+  m << "- Developed region: snapshots with t >= " << num(s.developed.t_discard) << " s and cells with centre "
+    << num(s.developed.z_min) << " m <= z <= " << (std::isfinite(s.developed.z_max) ? num(s.developed.z_max) + " m" : "top")
+    << (s.developed.given ? "" : " (not given: defaults)") << ".\n";
+  m << "- Order parameter: c = kappa N per cell (N simulated particles, kappa = sum c / sum N over the developed "
+       "set). A homogeneous suspension has Poisson N, so var(c) = kappa mean(c) is the sampling floor of the "
+       "simulated particles. Dispersion index D = var(c) / (kappa mean c) (1 when homogeneous; grows with N_IN "
+       "where there is structure); relative excess RMS = sqrt(max(var(c) - kappa mean c, 0)) / mean c (does not "
+       "move with N_IN). Raw RMS = sqrt(var(c)) over all developed cells and snapshots. Standard errors from the "
+       "effective sample size of the per-snapshot series (Geyer initial positive sequence), delta method.\n";
+  m << "- Developed-state check: at least " << num(s.check.min_particles_per_cell)
+    << " simulated particles per developed cell; hold-up and relative excess RMS stationary (halves of the window "
+       "differ by more than " << num(100 * s.check.max_relative_drift) << " % with |z| > " << num(s.check.stationarity_z)
+    << ", each half's SE from its own effective sample size); over the window the domain keeps at most "
+    << num(100 * s.check.max_accumulation) << " % of the injected solids and at most "
+    << num(100 * s.check.max_bottom_outflow) << " % fall out of the bottom (choking).\n";
+  m << "- Clusters: " << s.cluster.connectivity << "-connected regions of cells with c > "
+    << (s.cluster.threshold >= 0 ? num(s.cluster.threshold) + " (absolute)"
+                                 : num(s.cluster.threshold_factor) + " x the realization's developed mean c")
+    << ", at least " << s.cluster.min_cells << " cell(s). Near-wall: cell centre within " << num(s.cluster.wall_band)
+    << " W of a wall. Wall strand: near-wall share >= " << num(s.cluster.wall_share_min)
+    << " and taller than wide. V-shaped: centroid within " << num(s.cluster.central_band)
+    << " W of the centre line, near-wall share below that, >= 3 columns and V-index >= " << num(s.cluster.v_index_min)
+    << ".\n";
+  m << "- Per grid point: mean, sample sd, Student-t " << num(100 * s.confidence) << " % interval (lower end held at 0) "
+       "and percentile bootstrap interval (" << s.bootstrap_resamples << " resamples) over the developed seeds.\n";
+  m << "- Critical velocity, (a) U_L, the headline: the velocity at which the median over seeds of y = "
+    << s.unstable.metric << " crosses the level L = " << num(s.unstable.threshold)
+    << ". Per velocity the mean of log y (clamped at " << num(s.onset.floor)
+    << ") with a moderated variance (its own sample variance combined with a log-variance model linear in U, "
+       "pooled across velocities, whose prior degrees of freedom are estimated and capped by those it rests on); "
+       "one-sided " << num(100 * s.confidence) << " % bounds with Bonferroni's correction over the tested velocities "
+       "class each velocity as above, below or ambiguous; the set runs from the highest velocity significantly "
+       "above L to the lowest one above it significantly below L, a union of whole grid gaps; the point inside it is "
+       "interpolated on the antitonic (pool-adjacent-violators) fit of the means. (b) U_50, where P(y > L) = 1/2: "
+       "Firth-penalised logistic regression; the slope test compares the full model's penalised likelihood with its "
+       "maximum at slope 0; interval by profile penalised likelihood; under complete or quasi-complete separation no "
+       "point estimate but the grid's bracket. (c) Onset, descriptive only: the breakpoint of the broken-stick fit "
+       "log y = a + b (U - mean U) + d (U_c - U)_+ (d >= 0) to the per-velocity means, weighted by moderated "
+       "variances (" << num(s.onset.prior_df)
+    << " prior degrees of freedom) with a between-velocity discrepancy tau^2, given with its residual degrees of "
+       "freedom; no interval and no claim: its noise-free limit moves with the sampled velocities.\n";
+  m << "- Excluded realizations (unreadable, wrong scene_hash or seed, status not complete, missing datasets, mass "
+       "balance violated) are listed below and never enter any statistic. Details: docs/ANALYSIS.md.\n";
+  return m.str();
+}
+
+}  // namespace
+
+std::vector<Block> exclusionsSection(const StudyResult& r) {
+  Blocks b;
+  b.heading("Excluded, failed and missing realizations");
+  if (r.excluded.empty() && r.failed.empty() && r.not_done.empty()) {
+    b.para("None.");
+    return b.out;
+  }
+  std::vector<std::vector<std::string>> rows;
+  auto row = [&](const IndexEntry& e, const std::string& status, const std::string& reason) {
+    rows.push_back({e.id, valuesLabel(e.values), std::to_string(e.seed_index), status, reason});
+  };
+  for (const auto& e : r.excluded) row(e.entry, "excluded", e.reason);
+  for (const auto& e : r.failed) row(e, "failed", e.error);
+  for (const auto& e : r.not_done) row(e, e.status, "");
+  b.table({"id", "point", "seed index", "status", "reason"}, rows);
+  return b.out;
+}
+
+std::vector<Block> methodsSection(const StudyResult& r) {
+  Blocks b;
+  b.heading("How the numbers were obtained");
+  BulletList list;
+  std::istringstream ms(methodsText(r));
+  std::string line;
+  while (std::getline(ms, line))
+    if (line.size() > 2) list.items.push_back(line.substr(2));
+  b.out.push_back(list);
+  return b.out;
+}
+
+std::vector<Block> plotsSection(const Gnuplot& gp, const std::vector<Figure>& figures,
+                                const std::vector<std::string>& notes) {
+  Blocks b;
+  b.heading("Plots");
+  if (!gp.available()) b.para("No plots: " + gp.why() + ".", true);
+  for (const auto& f : figures)
+    if (f.made || gp.available()) b.out.push_back(f);
+  for (const auto& n : notes) b.para("Note: " + n, true);
+  return b.out;
+}
+
+}  // namespace riser::analysis
