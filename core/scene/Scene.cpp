@@ -358,7 +358,40 @@ struct ChoiceCollector {
     for (const auto& [name, e] : key.names) names[key.pointer].push_back(name);
   }
 };
+
+// The allowed range of every numeric key, from the same walk.
+struct RangeCollector {
+  std::map<std::string, SceneNumberRange> ranges;
+  void number(const std::string& ptr, double, const Range& r) {
+    ranges[ptr] = {r.lo, r.hi, r.loOpen, r.hiOpen, false, r.desc};
+  }
+  template <class I>
+  void integer(const std::string& ptr, I, long long lo, long long hi) {
+    ranges[ptr] = {static_cast<double>(lo), static_cast<double>(hi), false, false, true, "an integer"};
+  }
+  void boolean(const std::string&, bool) {}
+  template <typename E, std::size_t N>
+  void choice(const EnumKey<E, N>&, E) {}
+};
 }  // namespace
+
+std::optional<SceneNumberRange> sceneNumberRange(const std::string& pointer) {
+  static const std::map<std::string, SceneNumberRange> all = [] {
+    RangeCollector c;
+    const Scene s{};
+    visitSceneFields(s, c);
+    return std::move(c.ranges);
+  }();
+  auto it = all.find(pointer);
+  if (it == all.end()) return std::nullopt;
+  return it->second;
+}
+
+bool SceneNumberRange::contains(double x) const {
+  if (!std::isfinite(x)) return false;
+  if (integer && x != std::floor(x)) return false;
+  return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+}
 
 std::vector<std::string> sceneChoices(const std::string& pointer) {
   static const std::map<std::string, std::vector<std::string>> all = [] {

@@ -4,6 +4,7 @@
 //! defaults do not have is unknown, a value whose JSON type differs from the default's is wrong.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -170,6 +171,18 @@ std::string closestKey(const std::string& key, const std::vector<std::string>& c
 //! The accepted names of an enumerated scene key by its JSON pointer ("/numerics/integrator"), in
 //! the parser's order; empty for a key that is not an enumeration. The parser's own table.
 std::vector<std::string> sceneChoices(const std::string& pointer);
+
+//! The values a numeric scene key accepts, as its parser checks them.
+struct SceneNumberRange {
+  double lo = 0, hi = 0;
+  bool lo_open = false, hi_open = false;
+  bool integer = false;
+  const char* description = "";  //!< as the parser's message says it: "a number in [0, 1]"
+  bool contains(double x) const;
+};
+//! The range of a numeric scene key by its JSON pointer ("/particles/restitution"); none for a key
+//! that is not a number. The parser's own table (visitSceneFields), so the two cannot differ.
+std::optional<SceneNumberRange> sceneNumberRange(const std::string& pointer);
 
 }  // namespace riser
 

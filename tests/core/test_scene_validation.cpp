@@ -2,6 +2,7 @@
 // nothing written (a scene is validated once, before anything runs).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -143,4 +144,42 @@ TEST(SceneValidation, ParserAndWriterWalkTheSameKeys) {
   moved["geometry"]["cells"] = {10, 50};
   moved["particle"]["spin"][2] = 3.5;
   EXPECT_EQ(riser::sceneJson(riser::parseScene(moved)).dump(), moved.dump());
+}
+
+// The range a study may draw a key from is the parser's own: for numeric keys, the ends of
+// sceneNumberRange are accepted or refused by parseScene exactly as the range says.
+TEST(SceneValidation, NumberRangesAreTheParsersOwn) {
+  auto r = riser::sceneNumberRange("/particles/restitution");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->lo, 0.0);
+  EXPECT_EQ(r->hi, 1.0);
+  EXPECT_TRUE(r->contains(1.0));
+  EXPECT_FALSE(r->contains(1.0000001));
+  auto f = riser::sceneNumberRange("/particles/diameter");
+  ASSERT_TRUE(f);
+  EXPECT_FALSE(f->contains(0.0));  // a positive number
+  EXPECT_TRUE(f->contains(1e-4));
+  auto n = riser::sceneNumberRange("/inlet/particles_per_step");
+  ASSERT_TRUE(n && n->integer);
+  EXPECT_FALSE(n->contains(2.5));
+  EXPECT_FALSE(riser::sceneNumberRange("/gas/model"));
+  EXPECT_FALSE(riser::sceneNumberRange("/particles/no_such_key"));
+  for (const char* ptr : {"/particles/restitution", "/walls/friction", "/particles/diameter", "/gas/eps_min",
+                          "/numerics/rtol"}) {
+    SCOPED_TRACE(ptr);
+    auto range = riser::sceneNumberRange(ptr);
+    ASSERT_TRUE(range);
+    for (double x : {range->lo, range->hi, range->lo - 1e-3, range->hi + 1e-3}) {
+      if (!std::isfinite(x)) continue;
+      nlohmann::json doc = riser::defaultSceneJson();
+      doc[nlohmann::json::json_pointer(ptr)] = x;
+      bool accepted = true;
+      try {
+        riser::parseScene(doc);
+      } catch (const riser::SceneError&) {
+        accepted = false;
+      }
+      EXPECT_EQ(accepted, range->contains(x)) << x;
+    }
+  }
 }
