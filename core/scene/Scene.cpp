@@ -84,7 +84,7 @@ std::string closestKey(const std::string& key, const std::vector<std::string>& c
 // Merge `user` onto `base` (a copy of the defaults), where the defaults define allowed keys.
 static void mergeChecked(json& base, const json& user, const std::string& pointer, const std::string& origin) {
   if (!user.is_object())
-    throw SceneError(origin + ": " + (pointer.empty() ? "/" : pointer) + ": expected an object, got " +
+    throw SceneError(origin, pointer.empty() ? "/" : pointer, "expected an object, got " +
                      jsonTypeName(user));
   for (auto it = user.begin(); it != user.end(); ++it) {
     std::string path = pointer + "/" + it.key();
@@ -94,7 +94,7 @@ static void mergeChecked(json& base, const json& user, const std::string& pointe
       std::string hint = closestKey(it.key(), keys);
       std::string all;
       for (auto& k : keys) all += (all.empty() ? "" : ", ") + k;
-      throw SceneError(origin + ": " + path + ": unknown key" +
+      throw SceneError(origin, path, "unknown key" +
                        (hint.empty() ? "" : " (did you mean '" + hint + "'?)") + "; allowed here: " + all);
     }
     json& slot = base[it.key()];
@@ -103,29 +103,29 @@ static void mergeChecked(json& base, const json& user, const std::string& pointe
       mergeChecked(slot, val, path, origin);
     } else if (slot.is_array()) {
       if (!val.is_array() || val.size() != slot.size())
-        throw SceneError(origin + ": " + path + ": expected an array of " + std::to_string(slot.size()) +
+        throw SceneError(origin, path, "expected an array of " + std::to_string(slot.size()) +
                          " " + (slot[0].is_number_integer() ? "integers" : "numbers") + ", got " + shortDump(val));
       for (size_t i = 0; i < val.size(); ++i) {
         bool wantInt = slot[i].is_number_integer();
         long long n = 0;
         bool ok = wantInt ? jsonInteger(val[i], n) : val[i].is_number();
         if (!ok)
-          throw SceneError(origin + ": " + path + "/" + std::to_string(i) + ": expected " +
+          throw SceneError(origin, path + "/" + std::to_string(i), std::string("expected ") +
                            (wantInt ? "an integer" : "a number") + ", got " + shortDump(val[i]));
         slot[i] = wantInt ? json(n) : json(val[i].get<double>());
       }
     } else if (slot.is_boolean()) {
-      if (!val.is_boolean()) throw SceneError(origin + ": " + path + ": expected true or false, got " + shortDump(val));
+      if (!val.is_boolean()) throw SceneError(origin, path, "expected true or false, got " + shortDump(val));
       slot = val;
     } else if (slot.is_number_integer()) {
       long long n = 0;
-      if (!jsonInteger(val, n)) throw SceneError(origin + ": " + path + ": expected an integer, got " + shortDump(val));
+      if (!jsonInteger(val, n)) throw SceneError(origin, path, "expected an integer, got " + shortDump(val));
       slot = n;
     } else if (slot.is_number()) {
-      if (!val.is_number()) throw SceneError(origin + ": " + path + ": expected a number, got " + shortDump(val));
+      if (!val.is_number()) throw SceneError(origin, path, "expected a number, got " + shortDump(val));
       slot = val.get<double>();
     } else if (slot.is_string()) {
-      if (!val.is_string()) throw SceneError(origin + ": " + path + ": expected a string, got " + shortDump(val));
+      if (!val.is_string()) throw SceneError(origin, path, "expected a string, got " + shortDump(val));
       slot = val;
     }
   }
@@ -299,7 +299,7 @@ struct Reader {
   const json& doc;
   const json& at(const std::string& ptr) const { return doc.at(json::json_pointer(ptr)); }
   [[noreturn]] void bad(const std::string& ptr, const std::string& expected, const json& got) const {
-    throw SceneError("scene: " + ptr + ": expected " + expected + ", got " + shortDump(got));
+    throw SceneError("scene", ptr, "expected " + expected + ", got " + shortDump(got));
   }
   void number(const std::string& ptr, double& out, const Range& r) const {
     const json& v = at(ptr);
@@ -429,18 +429,18 @@ Scene parseScene(const json& doc) {
   // Checks across fields, before anything runs.
   const auto& geo = s.geometry;
   if (geo.width <= p.diameter)
-    throw SceneError("scene: /geometry/width: expected a width larger than /particles/diameter (" +
+    throw SceneError("scene", "/geometry/width", "expected a width larger than /particles/diameter (" +
                      shortDump(doc["particles"]["diameter"]) + " m), got " + shortDump(doc["geometry"]["width"]));
   if (geo.dy() < p.diameter || geo.dz() < p.diameter)
-    throw SceneError("scene: /geometry/cells: cells of " + std::to_string(geo.dy()) + " x " + std::to_string(geo.dz()) +
+    throw SceneError("scene", "/geometry/cells", "cells of " + std::to_string(geo.dy()) + " x " + std::to_string(geo.dz()) +
                      " m are smaller than a particle diameter; expected fewer cells");
   if (s.run.t_end < nu.dt)
-    throw SceneError("scene: /run/t_end: expected at least one step (>= /numerics/dt = " +
+    throw SceneError("scene", "/run/t_end", "expected at least one step (>= /numerics/dt = " +
                      shortDump(doc["numerics"]["dt"]) + "), got " + shortDump(doc["run"]["t_end"]));
   // stepCount() rounds t_end / dt to long long: bound it so the count is exact and representable
   // (t_end = 1e300 used to read as -2^63 steps and "complete" at once; fuzz finding).
   if (!(s.run.t_end / nu.dt <= 1e12))
-    throw SceneError("scene: /run/t_end: expected at most 1e12 steps of /numerics/dt (" + shortDump(doc["numerics"]["dt"]) +
+    throw SceneError("scene", "/run/t_end", "expected at most 1e12 steps of /numerics/dt (" + shortDump(doc["numerics"]["dt"]) +
                      " s), got " + shortDump(doc["run"]["t_end"]));
   if (s.kind == SceneKind::Riser) {
     // A particle must not cross more than one collision cell per step on average at the inlet
@@ -449,29 +449,29 @@ Scene parseScene(const json& doc) {
     {
       char buf[160];
       std::snprintf(buf, sizeof buf, "expected dt <= dz / V_i = %.6g s, got %.6g s", geo.dz() / in.mean_velocity, nu.dt);
-      throw SceneError("scene: /numerics/dt: inlet particles would cross more than one cell per step (V_i dt > dz); " +
+      throw SceneError("scene", "/numerics/dt", "inlet particles would cross more than one cell per step (V_i dt > dz); " +
                        std::string(buf));
     }
   }
   if (s.kind == SceneKind::Box && std::sqrt(s.box.temperature / p.mass()) > 1e4)
-    throw SceneError("scene: /box/temperature: expected a temperature with sqrt(T/m) <= 1e4 m/s, got " +
+    throw SceneError("scene", "/box/temperature", "expected a temperature with sqrt(T/m) <= 1e4 m/s, got " +
                      shortDump(doc["box"]["temperature"]) + " J");
   if (s.kind == SceneKind::Box) {
     if (g.model != GasModel::Off)
-      throw SceneError("scene: /gas/model: the periodic box has no gas phase; expected \"off\", got " + shortDump(doc["gas"]["model"]));
+      throw SceneError("scene", "/gas/model", "the periodic box has no gas phase; expected \"off\", got " + shortDump(doc["gas"]["model"]));
     if (ph.gravity[0] != 0.0 || ph.gravity[1] != 0.0)
-      throw SceneError("scene: /physics/gravity: the periodic box has no gravity; expected [0, 0], got " +
+      throw SceneError("scene", "/physics/gravity", "the periodic box has no gravity; expected [0, 0], got " +
                        shortDump(doc["physics"]["gravity"]));
     ph.walls = false;
   }
   if (s.kind == SceneKind::Particle) {
     if (g.model == GasModel::Simple)
-      throw SceneError("scene: /gas/model: a single particle cannot drive the gas solve; expected \"off\" or \"uniform\"");
+      throw SceneError("scene", "/gas/model", "a single particle cannot drive the gas solve; expected \"off\" or \"uniform\"");
     double y = s.particle.position[0], z = s.particle.position[1];
     if (!(y >= p.diameter / 2 && y <= geo.width - p.diameter / 2))
-      throw SceneError("scene: /particle/position/0: expected y in [d/2, W - d/2], got " + shortDump(doc["particle"]["position"][0]));
+      throw SceneError("scene", "/particle/position/0", "expected y in [d/2, W - d/2], got " + shortDump(doc["particle"]["position"][0]));
     if (!(z >= 0 && z <= geo.height))
-      throw SceneError("scene: /particle/position/1: expected z in [0, L], got " + shortDump(doc["particle"]["position"][1]));
+      throw SceneError("scene", "/particle/position/1", "expected z in [0, L], got " + shortDump(doc["particle"]["position"][1]));
   }
   return s;
 }

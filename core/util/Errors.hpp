@@ -13,6 +13,17 @@ struct Error : std::runtime_error {
 //! The message starts with the JSON path or the file name.
 struct SceneError : Error {
   using Error::Error;
+  //! "origin: pointer: detail", with the pointer and the detail kept apart, so that a layer above
+  //! can say the same detail against its own path (a study names the spec key that set `pointer`).
+  SceneError(const std::string& origin, const std::string& pointer, const std::string& detail)
+      : Error(origin + ": " + pointer + ": " + detail), pointer_(pointer), detail_(detail) {}
+  //! The JSON pointer the error is about ("" when the message names no single key).
+  const std::string& pointer() const { return pointer_; }
+  //! The message without its origin and pointer (the whole message when there is no pointer).
+  std::string detail() const { return pointer_.empty() ? what() : detail_; }
+
+ private:
+  std::string pointer_, detail_;
 };
 //! A numerical failure during a run (non-converged solve past its limit, NaN, bound violated).
 struct SolverError : Error {
