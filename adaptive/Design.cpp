@@ -116,7 +116,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
   const double width = rangeWidth(est);
   if (width <= d.interval_width) {
     out.stop = "interval_width";
-    out.why = std::string(est->method == "level" ? "the U_L set" : "the U_50 range") + " is " + num(width) +
+    out.why = std::string(est->method == analysis::UcMethod::Level ? "the U_L set" : "the U_50 range") + " is " + num(width) +
               " m/s wide, at most the target " +
               num(d.interval_width) + " m/s";
     return out;
@@ -209,7 +209,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
         double u = snap(d, lo + k * (hi - lo) / (rest + 1));
         if (usable(u)) chosen.push_back(u);
       }
-      out.why = "split the " + est->method + " range [" + num(lo) + ", " + num(hi) + "] m/s into " +
+      out.why = "split the " + analysis::toString(est->method) + " range [" + num(lo) + ", " + num(hi) + "] m/s into " +
                 std::to_string(rest + 1) + " parts" + outward;
     }
   }

@@ -136,7 +136,7 @@ Analysed analyse(const StudySpec& spec, const Plan& plan, const StudyDir& dir,
     a.outcomes.push_back(o);
   }
   if (!r.groups.empty() && r.groups[0].uc.size() > analysis::kUcLogistic)
-    a.est = r.groups[0].uc[spec.design.estimator == "logistic" ? analysis::kUcLogistic : analysis::kUcLevel];
+    a.est = r.groups[0].ucOf(analysis::ucMethodFromString(spec.design.estimator));
   return a;
 }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 
 #include "analysis/UcDetail.hpp"
 
@@ -31,8 +32,30 @@ std::vector<std::vector<std::size_t>> strataMembers(const std::vector<int>& stra
 
 }  // namespace
 
+std::string toString(UcMethod m) {
+  switch (m) {
+    case UcMethod::Level: return "level";
+    case UcMethod::Logistic: return "logistic";
+    case UcMethod::Onset: return "onset";
+  }
+  return "unknown";
+}
+
+UcMethod ucMethodFromString(const std::string& name) {
+  for (UcMethod m : {UcMethod::Level, UcMethod::Logistic, UcMethod::Onset})
+    if (toString(m) == name) return m;
+  throw std::invalid_argument("unknown critical-velocity method '" + name + "' (valid: level, logistic, onset)");
+}
+
+const CriticalVelocity& ucOf(const std::vector<CriticalVelocity>& uc, UcMethod m) {
+  const std::size_t i = ucIndex(m);
+  if (i >= uc.size() || uc[i].method != m)
+    throw std::out_of_range("no " + toString(m) + " result at position " + std::to_string(i));
+  return uc[i];
+}
+
 json CriticalVelocity::toJson() const {
-  json j = {{"method", method},
+  json j = {{"method", toString(method)},
             {"supported", supported},
             {"decision", decision},
             {"estimate", optNum(estimate)},
@@ -47,10 +70,10 @@ json CriticalVelocity::toJson() const {
 }
 
 json CriticalVelocity::brief() const {
-  json j = {{"method", method}, {"supported", supported}, {"estimate", optNum(estimate)}, {"breakpoint", optNum(breakpoint)}};
+  json j = {{"method", toString(method)}, {"supported", supported}, {"estimate", optNum(estimate)}, {"breakpoint", optNum(breakpoint)}};
   auto rg = range();
   j["range"] = rg ? json::array({finiteOrNull(rg->lo), finiteOrNull(rg->hi)}) : json(nullptr);
-  j["range_kind"] = method == "level" && supported ? "set" : bracket_lo ? "bracket" : (supported ? "ci" : "none");
+  j["range_kind"] = method == UcMethod::Level && supported ? "set" : bracket_lo ? "bracket" : (supported ? "ci" : "none");
   return j;
 }
 

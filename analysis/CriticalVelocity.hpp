@@ -74,9 +74,18 @@ struct Separation {
 };
 Separation separation(const std::vector<double>& u, const std::vector<int>& unstable);
 
+//! The three methods, in the order criticalVelocities returns them (the headline first).
+enum class UcMethod { Level, Logistic, Onset };
+//! "level", "logistic", "onset": the method's name in report.json, threshold.json and design.json.
+std::string toString(UcMethod m);
+//! The inverse of toString (a spec's `design.estimator`); throws std::invalid_argument on any other name.
+UcMethod ucMethodFromString(const std::string& name);
+//! The method's position in a result vector ordered as criticalVelocities returns it.
+constexpr std::size_t ucIndex(UcMethod m) { return static_cast<std::size_t>(m); }
+
 //! One method's answer: the decision, the estimate only when supported, and its interval or bracket.
 struct CriticalVelocity {
-  std::string method;
+  UcMethod method = UcMethod::Level;
   bool supported = false;
   std::string decision;                //!< one sentence: why (not) supported
   std::optional<double> estimate;      //!< null when not supported or separated
@@ -94,6 +103,10 @@ struct CriticalVelocity {
   //! are +-inf; none when nothing is located (and always for the onset description).
   std::optional<Interval> range() const;
 };
+
+//! The result of method `m` in `uc` (ordered as criticalVelocities returns it); throws
+//! std::out_of_range when `uc` does not hold it, so a reordered vector cannot be misread.
+const CriticalVelocity& ucOf(const std::vector<CriticalVelocity>& uc, UcMethod m);
 
 struct UcOptions {
   double confidence = 0.95;

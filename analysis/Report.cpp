@@ -166,8 +166,8 @@ class Plotter {
       const auto& c = g.uc[m];
       if (!c.supported) continue;
       b << ", NaN with lines lc rgb '" << (m ? "#c0504d" : "#1f4e9e") << "' lw 2" << (m ? " dt 2" : "") << " title '"
-        << (c.method == "level" ? "U_L" : "U_50") << (c.bracket_lo ? " (band: bracket)"
-                                                     : c.method == "level" ? " (band: " + conf + " set, line: interpolated)"
+        << (c.method == UcMethod::Level ? "U_L" : "U_50") << (c.bracket_lo ? " (band: bracket)"
+                                                     : c.method == UcMethod::Level ? " (band: " + conf + " set, line: interpolated)"
                                                                            : " (band: " + conf + " " + c.ci_method + " interval)")
         << "'";
     }
@@ -877,13 +877,13 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
     std::vector<bool> bad;
     for (const auto& g : r.groups)
       for (const auto& u : g.uc) {
-        const std::string name = u.method == "level" ? "U_L (level " + num(r.settings.unstable.threshold) + ")"
-                                 : u.method == "logistic" ? "U_50 (logistic)" : "onset breakpoint (descriptive)";
-        std::string est = u.method == "onset" ? (u.breakpoint ? num(*u.breakpoint) + " (this design)" : "none")
-                          : u.supported && u.estimate ? num(*u.estimate) + (u.method == "level" ? " (interpolated)" : "")
+        const std::string name = u.method == UcMethod::Level ? "U_L (level " + num(r.settings.unstable.threshold) + ")"
+                                 : u.method == UcMethod::Logistic ? "U_50 (logistic)" : "onset breakpoint (descriptive)";
+        std::string est = u.method == UcMethod::Onset ? (u.breakpoint ? num(*u.breakpoint) + " (this design)" : "none")
+                          : u.supported && u.estimate ? num(*u.estimate) + (u.method == UcMethod::Level ? " (interpolated)" : "")
                           : (u.supported && u.bracket_lo ? "none (separated)" : "none");
-        rows.push_back({groupLabel(g.fixed), name, est, u.method == "onset" ? "none" : ciUc(u), u.decision, u.validity});
-        bad.push_back(u.method != "onset" && !u.supported);
+        rows.push_back({groupLabel(g.fixed), name, est, u.method == UcMethod::Onset ? "none" : ciUc(u), u.decision, u.validity});
+        bad.push_back(u.method != UcMethod::Onset && !u.supported);
       }
     table({"group", "estimand", "estimate [m/s]", confPct + " set, interval or bracket", "decision", "validity"}, rows,
           bad);

@@ -288,7 +288,7 @@ std::vector<std::string> disagreement(const std::vector<CriticalVelocity>& uc) {
       auto ra = uc[a].range(), rb = uc[b].range();
       if (!ra || !rb) continue;
       if (ra->hi < rb->lo || rb->hi < ra->lo)
-        notes.push_back("the " + uc[a].method + " range " + rangeText(*ra) + " and the " + uc[b].method + " range " +
+        notes.push_back("the " + toString(uc[a].method) + " range " + rangeText(*ra) + " and the " + toString(uc[b].method) + " range " +
                         rangeText(*rb) + " do not overlap: the two answer different questions (where the median "
                         "order parameter crosses the level, and where half the realizations exceed it); read both");
     }
@@ -565,13 +565,13 @@ json ucDifferences(const std::vector<GroupResult>& groups) {
   for (std::size_t gi = 1; gi < groups.size(); ++gi)
     for (std::size_t m = 0; m < groups[gi].uc.size() && m < ref.uc.size() && m < kUcOnset; ++m) {
       const auto &a = groups[gi].uc[m], &b = ref.uc[m];
-      json d = {{"group", groups[gi].fixed}, {"reference", ref.fixed}, {"method", a.method}};
+      json d = {{"group", groups[gi].fixed}, {"reference", ref.fixed}, {"method", toString(a.method)}};
       auto ra = a.range(), rb = b.range();
       if (!ra || !rb) {
         d["difference"] = nullptr;
         d["range"] = nullptr;
         d["note"] = "not both supported";
-      } else if (a.method == "level") {
+      } else if (a.method == UcMethod::Level) {
         // Sets of whole grid gaps: every difference the two sets allow, never finer than both
         // designs resolve; it holds whenever both sets do (confidence >= 1 - 2 alpha).
         double lo = ra->lo - rb->hi, hi = ra->hi - rb->lo;

@@ -66,13 +66,16 @@ struct PointResult {
 };
 
 //! Positions of the methods in GroupResult::uc.
-inline constexpr std::size_t kUcLevel = 0, kUcLogistic = 1, kUcOnset = 2;
+inline constexpr std::size_t kUcLevel = ucIndex(UcMethod::Level), kUcLogistic = ucIndex(UcMethod::Logistic),
+                             kUcOnset = ucIndex(UcMethod::Onset);
 
 struct GroupResult {
   nlohmann::json fixed;               //!< values of the grid keys other than the velocity key
   std::vector<std::size_t> points;    //!< indices into StudyResult::points
   std::vector<CriticalVelocity> uc;   //!< level (U_L), logistic (U_50), onset (descriptive): kUcLevel, kUcLogistic, kUcOnset
   std::vector<std::string> notes;     //!< e.g. where the methods' intervals disagree
+  //! The result of one method (analysis::ucOf on `uc`).
+  const CriticalVelocity& ucOf(UcMethod m) const { return analysis::ucOf(uc, m); }
 };
 
 struct StudyCounts {

@@ -76,7 +76,7 @@ std::string label(const json& fixed) {
 }
 
 std::string rangeText(const CriticalVelocity& c) {
-  if (c.method == "onset") return "none";
+  if (c.method == UcMethod::Onset) return "none";
   if (!c.supported) return "none";
   if (c.bracket_lo && c.bracket_hi) return "bracket [" + num(*c.bracket_lo) + ", " + num(*c.bracket_hi) + "]";
   std::string lo = c.ci_lo ? num(*c.ci_lo) : std::string("below range");
@@ -234,7 +234,7 @@ void writeThresholdReport(const std::vector<TableGroup>& groups, const AnalysisS
   }
   for (const auto& g : groups) {
     m << "## " << label(g.fixed) << "\n\n";
-    for (const auto& c : g.uc) m << "- " << c.method << ": " << c.decision << "\n";
+    for (const auto& c : g.uc) m << "- " << toString(c.method) << ": " << c.decision << "\n";
     m << "\n| U [m/s] | n | median | sd log y | df | bounds | class |\n|---|---|---|---|---|---|---|\n";
     if (const auto& lc = g.uc[kUcLevel].crossing)
       for (const auto& p : lc->points) {

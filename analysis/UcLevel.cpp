@@ -20,7 +20,7 @@ using uc_detail::kInf;
 CriticalVelocity levelCriticalVelocity(const std::vector<double>& u, const std::vector<double>& y,
                                        const std::vector<int>& stratum, const UcOptions& opt) {
   CriticalVelocity r;
-  r.method = "level";
+  r.method = UcMethod::Level;
   r.ci_method = "test inversion (union of grid gaps)";
   LevelCrossing c = levelCrossing(u, y, {opt.level, opt.confidence, opt.floor});
   r.fit = toJson(c);

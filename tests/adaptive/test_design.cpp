@@ -41,7 +41,7 @@ Outcome developed(double u, int seed, bool unstable, double cost = 60) {
 
 CriticalVelocity bracket(double lo, double hi) {
   CriticalVelocity c;
-  c.method = "logistic";
+  c.method = riser::analysis::UcMethod::Logistic;
   c.supported = true;
   c.bracket_lo = lo;
   c.bracket_hi = hi;
@@ -50,7 +50,7 @@ CriticalVelocity bracket(double lo, double hi) {
 
 CriticalVelocity none() {
   CriticalVelocity c;
-  c.method = "logistic";
+  c.method = riser::analysis::UcMethod::Logistic;
   c.decision = "no transition";
   return c;
 }
@@ -103,7 +103,7 @@ TEST(AdaptiveDecide, RefineSplitsTheBracketAndReplicatesOnceItIsAsNarrowAsTheLat
   four.interval_width = 0.1;
   four.batch = 4;
   CriticalVelocity ci;
-  ci.method = "logistic";
+  ci.method = riser::analysis::UcMethod::Logistic;
   ci.supported = true;
   ci.estimate = 5.4;
   ci.ci_lo = 5.33;
@@ -248,7 +248,7 @@ TEST(AdaptiveDecide, AnOpenSideIsSampledOutwardUntilNothingDevelopsThere) {
   choke.core_seconds = 60;
   std::vector<Outcome> o = {choke, developed(5.25, 0, true), developed(6.0, 0, false), developed(7.5, 0, false)};
   CriticalVelocity ci;
-  ci.method = "logistic";
+  ci.method = riser::analysis::UcMethod::Logistic;
   ci.supported = true;
   ci.estimate = 5.6;
   ci.ci_hi = 6.2;  // open below
