@@ -103,7 +103,9 @@ Analysed analyse(const StudySpec& spec, const Plan& plan, const StudyDir& dir,
   json index = ensemble::indexJson(plan, states);
   analysis::AnalysisSettings settings = analysis::studySettings(index, dir.index(), spec.raw, spec.origin);
   std::ostream quiet(nullptr);
-  analysis::StudyResult r = analysis::analyzeStudy(dir.root, index, settings, quiet, false);
+  analysis::StudyResult r = analysis::analyzeStudy(
+      dir.root, analysis::parseStudyIndex(index, (std::filesystem::path(dir.root) / "index.json").string()), settings,
+      quiet, false);
   for (std::size_t i = 0; i < plan.realizations.size(); ++i) {
     const auto& rz = plan.realizations[i];
     Outcome o;
@@ -123,8 +125,8 @@ Analysed analyse(const StudySpec& spec, const Plan& plan, const StudyDir& dir,
           o.kind = inc.developed ? Outcome::Kind::Developed : Outcome::Kind::Undeveloped;
           o.y = analysis::orderParameter(inc.metrics, settings.unstable.metric);
           o.unstable = inc.unstable;
-          o.cause = inc.developed_reason;
-          o.choking = inc.developed_reason.find("choking") != std::string::npos;
+          o.cause = inc.developed.text();
+          o.choking = inc.developed.has(analysis::DevelopedFailure::Choking);
         }
       for (const auto& ex : r.excluded)
         if (ex.entry.id == rz.id) o.cause = ex.reason;

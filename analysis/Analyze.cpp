@@ -97,7 +97,7 @@ int analyzeCommand(const std::string& specPath, const std::string& resultsDir, b
     json index = readJson(indexPath, "study index");
     if (!index.is_object()) throw SceneError(indexPath.string() + ": expected a JSON object");
     AnalysisSettings a = studySettings(index, indexPath.string(), spec, specPath);
-    StudyResult result = analyzeStudy(studyDir.string(), index, a, log);
+    StudyResult result = analyzeStudy(studyDir.string(), parseStudyIndex(index, indexPath.string()), a, log);
     ReportOutcome out = writeReport(result, studyDir.string(), log);
     // The headline in one line per group and method, then where the report is.
     for (const auto& g : result.groups)

@@ -36,14 +36,6 @@ std::string ciUc(const CriticalVelocity& c) {
 }
 constexpr double kHuge = 1e300;
 
-std::string metricLabel(const std::string& m) {
-  if (m == "rms_excess_relative") return "relative excess RMS of c";
-  if (m == "rms_relative") return "relative RMS of c";
-  if (m == "rms_absolute") return "RMS of c";
-  if (m == "dispersion_index") return "dispersion index var(c)/(kappa mean c)";
-  return m;
-}
-
 std::string htmlEscape(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -179,7 +171,7 @@ class Plotter {
     const auto& g = r_.groups[gi];
     const std::string tag = (raw ? "rms_vs_u" : "order_vs_u") + (r_.groups.size() > 1 ? "_g" + std::to_string(gi) : "");
     const std::string metric = raw ? "rms_relative" : r_.settings.unstable.metric;
-    const std::string pointName = metric == "rms_relative" ? "rms_rel" : metric == "rms_absolute" ? "rms_abs" : metric;
+    const std::string pointName(orderParameterMetric(metric).name);
     fs::path pts = data_ / (tag + "_points.dat"), dev = data_ / (tag + "_developed.dat"),
              und = data_ / (tag + "_undeveloped.dat");
     double ymin = kHuge, ymax = 0, umin = kHuge, umax = -kHuge;
@@ -909,13 +901,10 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
       heading("Critical velocity: differences between groups");
       std::vector<std::vector<std::string>> dr;
       for (const auto& d : r.differences) {
-        auto rng = d["range"];
-        std::string rs = rng.is_array() ? "[" + (rng[0].is_number() ? num(rng[0].get<double>()) : std::string("open")) + ", " +
-                                              (rng[1].is_number() ? num(rng[1].get<double>()) : std::string("open")) + "]"
-                                        : "n/a";
-        dr.push_back({groupLabel(d["group"]) + " minus " + groupLabel(d["reference"]), d["method"].get<std::string>(),
-                      d["difference"].is_number() ? num(d["difference"].get<double>()) : "n/a", rs,
-                      d["note"].get<std::string>()});
+        auto side = [&](double v) { return std::isfinite(v) ? num(v) : std::string("open"); };
+        std::string rs = d.range ? "[" + side(d.range->lo) + ", " + side(d.range->hi) + "]" : "n/a";
+        dr.push_back({groupLabel(d.group) + " minus " + groupLabel(d.reference), toString(d.method),
+                      d.difference ? num(*d.difference) : "n/a", rs, d.note});
       }
       table({"groups", "method", "difference [m/s]", "range", "how"}, dr);
     }
@@ -939,14 +928,14 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
         for (const auto& u : r.groups[gi].uc) base.push_back(briefOf(u.brief()));
         sr.push_back(base);
         for (const auto& v : r.sensitivity) {
-          if (v.contains("error")) {
-            sr.push_back({groupLabel(r.groups[gi].fixed), v["description"].get<std::string>(), "error: " + v["error"].get<std::string>(), ""});
+          if (v.error) {
+            sr.push_back({groupLabel(r.groups[gi].fixed), v.description, "error: " + *v.error, ""});
             continue;
           }
-          if (gi >= v["groups"].size()) continue;
-          const json& g = v["groups"][gi];
-          std::vector<std::string> row = {groupLabel(r.groups[gi].fixed), v["description"].get<std::string>()};
-          for (const auto& m : g["critical_velocity"]) row.push_back(briefOf(m));
+          if (gi >= v.groups.size()) continue;
+          const auto& g = v.groups[gi];
+          std::vector<std::string> row = {groupLabel(r.groups[gi].fixed), v.description};
+          for (const auto& m : g.uc) row.push_back(briefOf(m.brief()));
           sr.push_back(row);
         }
       }
@@ -961,7 +950,7 @@ ReportOutcome writeReport(const StudyResult& r, const std::string& studyDir, std
     for (const auto& inc : r.included)
       if (!inc.developed)
         rows.push_back({inc.entry.id, valuesLabel(inc.entry.values), std::to_string(inc.entry.seed_index),
-                        "not developed: " + inc.developed_reason});
+                        "not developed: " + inc.developed.text()});
     if (rows.empty()) para("Every analysed realization passed the developed-state check.");
     else {
       para(std::to_string(rows.size()) + " realization(s) are not developed and enter no mean and no critical velocity:", true);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "analysis/MetricRegistry.hpp"
 #include "core/util/Errors.hpp"
 #include "core/util/Hash.hpp"
 
@@ -52,11 +53,6 @@ long long getInt(const json& obj, const std::string& key, long long def, long lo
 }
 
 }  // namespace
-
-bool isOrderParameter(const std::string& name) {
-  return name == "rms_excess_relative" || name == "rms_relative" || name == "rms_absolute" ||
-         name == "dispersion_index";
-}
 
 AnalysisSettings parseSettings(const json& analysis, const json& developed, const std::string& origin) {
   AnalysisSettings s;
@@ -115,8 +111,7 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
       s.unstable.metric = u["metric"].get<std::string>();
       if (!isOrderParameter(s.unstable.metric))
         bad(origin, p + "/metric",
-            "unknown metric '" + s.unstable.metric +
-                "' (valid: rms_excess_relative, rms_relative, rms_absolute, dispersion_index)");
+            "unknown metric '" + s.unstable.metric + "' (valid: " + orderParameterNames() + ")");
     }
     s.unstable.threshold = getNumber(u, "threshold", s.unstable.threshold, 0.0, inf, origin, p);
   }

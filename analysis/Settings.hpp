@@ -36,7 +36,7 @@ struct ClusterSettings {
 //! the relative excess RMS: the fluctuation above the sampling floor of the simulated particles,
 //! which does not move with N_IN (docs/ANALYSIS.md, "Order parameter").
 struct UnstableRule {
-  std::string metric = "rms_excess_relative";  // rms_excess_relative | rms_relative | rms_absolute | dispersion_index
+  std::string metric = "rms_excess_relative";  // an order parameter of MetricRegistry.hpp, by its settings spelling
   double threshold = 0.6;                      // a realization is unstable when metric > threshold
 };
 
@@ -77,9 +77,6 @@ struct AnalysisSettings {
   //! hex16 of the canonical dump of toJson() and kMetricsVersion: the metrics cache key.
   std::string hash() const;
 };
-
-//! true for the names `unstable.metric` accepts.
-bool isOrderParameter(const std::string& name);
 
 //! Parse `analysis` (object or null) and `developed` (object or null). `origin` prefixes errors
 //! (e.g. "results/demo/index.json"). Throws riser::SceneError naming the JSON path.

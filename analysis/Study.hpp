@@ -10,18 +10,15 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/CriticalVelocity.hpp"
+#include "analysis/DevelopedVerdict.hpp"
+#include "analysis/MetricRegistry.hpp"
 #include "analysis/Metrics.hpp"
+#include "analysis/Sensitivity.hpp"
 #include "analysis/Settings.hpp"
 #include "analysis/Stats.hpp"
+#include "analysis/StudyIndex.hpp"
 
 namespace riser::analysis {
-
-struct IndexEntry {
-  std::string id, point_id, scene_hash, path, status, error;
-  int seed_index = 0;
-  long long seed = 0;
-  nlohmann::json values;
-};
 
 struct IncludedRealization {
   IndexEntry entry;
@@ -29,14 +26,8 @@ struct IncludedRealization {
   bool from_cache = false;
   double velocity = 0.0;  //!< values[velocity_key], NaN when the key is not in the values
   bool unstable = false;
-  bool developed = true;          //!< passed the developed-state check (docs/ANALYSIS.md)
-  std::string developed_reason;   //!< "" when developed; otherwise every failed test, with its numbers
+  DevelopedVerdict developed;  //!< the developed-state check (docs/ANALYSIS.md): true when it passed
 };
-
-//! The developed-state check of one realization: "" when developed, else the reasons ("; "-joined).
-std::string developedReason(const RealizationMetrics& m, const DevelopedCheck& check);
-//! The order parameter named by `unstable.metric` (isOrderParameter) of one realization.
-double orderParameter(const RealizationMetrics& m, const std::string& metric);
 
 struct ExcludedRealization {
   IndexEntry entry;
@@ -96,24 +87,16 @@ struct StudyResult {
   std::vector<GroupResult> groups;
   std::vector<std::string> warnings;
   //! The critical velocity under alternative analysis choices (threshold, window, region, raw parameter).
-  nlohmann::json sensitivity = nlohmann::json::array();
+  std::vector<SensitivityVariant> sensitivity;
   //! U_L and U_50 of each group minus the first group's (ucDifferences).
-  nlohmann::json differences = nlohmann::json::array();
+  std::vector<UcDifference> differences;
   nlohmann::json toJson() const;
 };
 
-//! Parses index.json content; throws SceneError naming `origin` and the JSON path.
-std::vector<IndexEntry> parseIndexRealizations(const nlohmann::json& index, const std::string& origin);
-
-//! The whole study analysis; `studyDir` is results/<name>. Progress lines go to `log`.
-//! `withSensitivity` false skips the alternative analyses (they re-read the files).
-StudyResult analyzeStudy(const std::string& studyDir, const nlohmann::json& index, const AnalysisSettings& settings,
+//! The whole study analysis; `studyDir` is results/<name>, `index` its parsed index.json. Progress
+//! lines go to `log`. `withSensitivity` false skips the alternative analyses (they re-read the files).
+StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, const AnalysisSettings& settings,
                          std::ostream& log, bool withSensitivity = true);
-
-//! Names of the per-point metrics, in table order.
-const std::vector<std::string>& pointMetricNames();
-//! The value of a named per-point metric for one realization.
-double metricValue(const RealizationMetrics& m, const std::string& name);
 
 //! The three critical-velocity results (kUcLevel, kUcLogistic, kUcOnset) of one group's developed
 //! realizations: velocities `u`, order parameters `y` under `rule`, `stratum` their grid point;
@@ -122,8 +105,20 @@ std::vector<CriticalVelocity> criticalVelocities(const std::vector<double>& u, c
                                                  const std::vector<int>& stratum, const AnalysisSettings& settings,
                                                  const UnstableRule& rule, std::size_t gi);
 
+//! The three critical-velocity results of group `g` (index `gi`) of `r` from its developed
+//! realizations, their order parameters read under `rule`.
+std::vector<CriticalVelocity> groupCriticalVelocities(const StudyResult& r, const GroupResult& g,
+                                                      const AnalysisSettings& settings, const UnstableRule& rule,
+                                                      std::size_t gi);
+
 //! Each group's U_L and U_50 minus the first group's (docs/ANALYSIS.md, "Sensitivity and group
-//! differences"): one entry per group and method with `difference`, `range` and `note`.
-nlohmann::json ucDifferences(const std::vector<GroupResult>& groups);
+//! differences"): one entry per group and method.
+std::vector<UcDifference> ucDifferences(const std::vector<GroupResult>& groups);
+
+//! The alternative analyses of `r` (Sensitivity.cpp): other thresholds and the raw parameter refit
+//! the groups; a later window or the upper region re-read the files under their own cache tag.
+std::vector<SensitivityVariant> sensitivityVariants(const StudyResult& r, const std::string& studyDir,
+                                                    const StudyIndex& index, const AnalysisSettings& base,
+                                                    std::ostream& log);
 
 }  // namespace riser::analysis

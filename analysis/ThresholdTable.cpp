@@ -213,22 +213,20 @@ void writeThresholdReport(const std::vector<TableGroup>& groups, const AnalysisS
   m << "\n";
   std::vector<GroupResult> gr;
   for (const auto& g : groups) gr.push_back({g.fixed, {}, g.uc, {}});
-  const json diffs = ucDifferences(gr);
-  j["differences"] = diffs;
+  const auto diffs = ucDifferences(gr);
+  j["differences"] = toJson(diffs);
   if (!diffs.empty()) {
     m << "## Differences from " << label(groups.front().fixed) << "\n\n| group | estimand | difference [m/s] | range "
       << "[m/s] | how |\n|---|---|---|---|---|\n";
     for (const auto& d : diffs) {
-      auto side = [](const json& v) { return v.is_number() ? num(v.get<double>(), 3) : std::string("open"); };
-      const json& rg = d["range"];
-      m << "| " << label(d["group"]) << " | " << (d["method"] == "level" ? "U_L" : "U_50") << " | "
-        << (d["difference"].is_number() ? num(d["difference"].get<double>(), 3) +
-                                              (d["method"] == "level" ? " (interpolated)" : "")
-                                        : std::string("-"))
+      auto side = [](double v) { return std::isfinite(v) ? num(v, 3) : std::string("open"); };
+      m << "| " << label(d.group) << " | " << (d.method == UcMethod::Level ? "U_L" : "U_50") << " | "
+        << (d.difference ? num(*d.difference, 3) + (d.method == UcMethod::Level ? " (interpolated)" : "")
+                         : std::string("-"))
         << " | ";
-      if (rg.is_array()) m << "[" << side(rg[0]) << ", " << side(rg[1]) << "]";
+      if (d.range) m << "[" << side(d.range->lo) << ", " << side(d.range->hi) << "]";
       else m << "-";
-      m << " | " << d["note"].get<std::string>() << " |\n";
+      m << " | " << d.note << " |\n";
     }
     m << "\n";
   }

@@ -305,13 +305,14 @@ TEST(Calibration, WholePipelineFromRealizationFiles) {
     std::map<std::string, double> drawn;
     json index = writeStudy(dir, truth, rep, drawn);
     std::ostringstream log;
-    StudyResult res = analyzeStudy(dir.string(), index, settings, log, /*withSensitivity=*/false);
+    StudyResult res = analyzeStudy(dir.string(), parseStudyIndex(index, (dir / "index.json").string()), settings, log,
+                                   /*withSensitivity=*/false);
     ASSERT_EQ(res.groups.size(), 1u);
     ASSERT_EQ(res.excluded.size(), 0u) << res.excluded.front().reason;
     undeveloped += static_cast<int>(res.counts.undeveloped);
     for (const auto& inc : res.included)
       if (!inc.developed)
-        undevelopedWhy.push_back("U = " + num(inc.velocity, "%g") + ": " + inc.developed_reason);
+        undevelopedWhy.push_back("U = " + num(inc.velocity, "%g") + ": " + inc.developed.text());
     realizations += static_cast<int>(res.counts.included);
     const auto& uc = res.groups[0].uc;
     ASSERT_EQ(uc.size(), 3u);

@@ -101,14 +101,17 @@ TEST(OrderParameter, EmptyRegionIsNotDevelopedNotStable) {
   s.developed.z_min = 0.5;
   RealizationMetrics m = metricsOf(r, s);
   EXPECT_EQ(m.developed.particles_per_cell, 0.0);
-  std::string why = developedReason(m, s.check);
+  const DevelopedVerdict v = developedVerdict(m, s.check);
+  std::string why = v.text();
   EXPECT_NE(why.find("simulated particles per developed cell"), std::string::npos) << why;
+  EXPECT_TRUE(v.has(DevelopedFailure::TooFewParticles));
+  EXPECT_FALSE(v);
 }
 
 TEST(DevelopedCheck, FlagsFewParticlesDriftAccumulationAndChoking) {
   AnalysisSettings s = developedSettings();
   // Few particles per cell.
-  EXPECT_NE(developedReason(metricsOf(poissonRun([](int, int) { return 4.0; }, 1.0, 1)), s.check).find("particles per"),
+  EXPECT_NE(developedVerdict(metricsOf(poissonRun([](int, int) { return 4.0; }, 1.0, 1)), s.check).text().find("particles per"),
             std::string::npos);
   // A hold-up rising through the window (filling): the second half holds 60 % more.
   {
@@ -116,8 +119,11 @@ TEST(DevelopedCheck, FlagsFewParticlesDriftAccumulationAndChoking) {
     auto base = r.count;
     r.count = [base](int t, int iz, int iy) { return std::round(base(t, iz, iy) * (1.0 + 0.02 * t)); };
     r.field = [base](int t, int iz, int iy) { return 2e-4 * std::round(base(t, iz, iy) * (1.0 + 0.02 * t)); };
-    std::string why = developedReason(metricsOf(r), s.check);
+    const DevelopedVerdict v = developedVerdict(metricsOf(r), s.check);
+    std::string why = v.text();
     EXPECT_NE(why.find("not stationary: hold-up"), std::string::npos) << why;
+    EXPECT_TRUE(v.has(DevelopedFailure::NotStationary));
+    EXPECT_FALSE(v.has(DevelopedFailure::Choking));
   }
   // Series over the window: the domain keeps 30 % of what enters (accumulating), or 80 % falls out of
   // the bottom (choking).
@@ -132,11 +138,17 @@ TEST(DevelopedCheck, FlagsFewParticlesDriftAccumulationAndChoking) {
       r.left_bottom.push_back(bot);
       r.left_top.push_back(inj - dom - bot);
     }
-    std::string why = developedReason(metricsOf(r), s.check);
+    const DevelopedVerdict v = developedVerdict(metricsOf(r), s.check);
+    std::string why = v.text();
     EXPECT_NE(why.find(kind == 0 ? "accumulating" : "choking"), std::string::npos) << why;
+    // The kind says the same as the text, which is what adaptive's choking rule reads.
+    EXPECT_EQ(v.has(DevelopedFailure::Accumulating), kind == 0) << why;
+    EXPECT_EQ(v.has(DevelopedFailure::Choking), kind == 1) << why;
   }
   // A steady realization passes.
-  EXPECT_EQ(developedReason(metricsOf(poissonRun([](int, int) { return 30.0; }, 1.0, 4)), s.check), "");
+  const DevelopedVerdict steady = developedVerdict(metricsOf(poissonRun([](int, int) { return 30.0; }, 1.0, 4)), s.check);
+  EXPECT_EQ(steady.text(), "");
+  EXPECT_TRUE(steady.passed());
 }
 
 TEST(DevelopedCheck, SlowWanderingOfAnUnstableRunIsNotADrift) {
@@ -155,7 +167,7 @@ TEST(DevelopedCheck, SlowWanderingOfAnUnstableRunIsNotADrift) {
     auto base = r.count;
     r.count = [base, level](int t, int iz, int iy) { return std::round(base(t, iz, iy) * level[t]); };
     r.field = [base, level](int t, int iz, int iy) { return 2e-4 * std::round(base(t, iz, iy) * level[t]); };
-    if (developedReason(metricsOf(r), AnalysisSettings().check).find("not stationary") != std::string::npos) ++flagged;
+    if (developedVerdict(metricsOf(r), AnalysisSettings().check).has(DevelopedFailure::NotStationary)) ++flagged;
   }
   std::printf("correlated stationary hold-up flagged as drifting in %d of 20\n", flagged);
   EXPECT_LE(flagged, 3);

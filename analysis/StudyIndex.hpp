@@ -1,0 +1,41 @@
+#pragma once
+//! A study's index.json (docs/STUDY_LAYOUT.md) parsed once into what the analysis reads: the
+//! name, the grid keys, the points and the realizations with their status, and the index's own
+//! `analysis` and `developed` blocks (the settings read them, Analyze.hpp's studySettings).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace riser::analysis {
+
+struct IndexEntry {
+  std::string id, point_id, scene_hash, path, status, error;
+  int seed_index = 0;
+  long long seed = 0;
+  nlohmann::json values;
+  //! The entry as report.json lists it (`error` only when set).
+  nlohmann::json toJson() const;
+};
+
+struct IndexPoint {
+  std::string point_id, scene_hash;
+  nlohmann::json values;  //!< the point's grid values (an object unless the index says otherwise)
+};
+
+struct StudyIndex {
+  std::optional<std::string> name;  //!< none: the analysis names the study after its directory
+  std::string program_version;      //!< "" when absent or not a string
+  std::vector<std::string> grid_keys;
+  std::vector<IndexPoint> points;         //!< in index order
+  std::vector<IndexEntry> realizations;   //!< in index order
+  nlohmann::json analysis, developed;     //!< the index's blocks as they are; null when absent
+};
+
+//! Parses index.json content; throws SceneError naming `origin` and the JSON path.
+StudyIndex parseStudyIndex(const nlohmann::json& index, const std::string& origin);
+//! Reads (a regular file of at most 16 MiB) and parses `path`; throws SceneError naming it.
+StudyIndex readStudyIndex(const std::string& path);
+
+}  // namespace riser::analysis
