@@ -69,7 +69,12 @@ class Reader {
   std::optional<RangeRecord> range(const json& v, const std::string& where) const {
     if (v.is_null()) return std::nullopt;
     RangeRecord r;
-    r.method = text(v, where, "method");
+    const std::string method = text(v, where, "method");
+    try {
+      r.method = analysis::ucMethodFromString(method);
+    } catch (const std::invalid_argument&) {
+      fail(where + "/method", "expected level, logistic or onset, got '" + method + "'");
+    }
     const json& s = member(v, where, "supported");
     if (!s.is_boolean()) fail(where + "/supported", "expected true or false");
     r.supported = s.get<bool>();
@@ -169,7 +174,7 @@ class Reader {
 
 json rangeJson(const std::optional<RangeRecord>& r) {
   if (!r) return nullptr;
-  return {{"method", r->method},
+  return {{"method", analysis::toString(r->method)},
           {"supported", r->supported},
           {"estimate", optNum(r->estimate)},
           {"breakpoint", optNum(r->breakpoint)},
@@ -190,7 +195,7 @@ RangeRecord RangeRecord::of(const analysis::CriticalVelocity& c) {
     if (std::isfinite(rg->lo)) r.lo = rg->lo;
     if (std::isfinite(rg->hi)) r.hi = rg->hi;
   }
-  r.kind = c.method == "level" && c.supported ? Kind::Set
+  r.kind = c.method == analysis::UcMethod::Level && c.supported ? Kind::Set
            : c.bracket_lo                     ? Kind::Bracket
            : c.supported                      ? Kind::Interval
                                               : Kind::None;
@@ -200,7 +205,7 @@ RangeRecord RangeRecord::of(const analysis::CriticalVelocity& c) {
 std::string RangeRecord::text() const {
   if (!supported || !located) return "nothing located yet";
   auto side = [](const std::optional<double>& v, const char* open) { return v ? num(*v) : std::string(open); };
-  return std::string(method == "level" ? "U_L " : "U_50 ") + (estimate ? num(*estimate) + " " : "") +
+  return std::string(method == analysis::UcMethod::Level ? "U_L " : "U_50 ") + (estimate ? num(*estimate) + " " : "") +
          (kind == Kind::Set ? "set " : "") + "[" + side(lo, "below") + ", " + side(hi, "above") + "] m/s" +
          (kind == Kind::Bracket ? " (bracket)" : "");
 }

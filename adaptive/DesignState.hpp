@@ -20,7 +20,7 @@ inline constexpr const char* kDesignFormat = "riser.design.v1";
 //! What the history keeps of the estimator's answer (analysis::CriticalVelocity::brief()).
 struct RangeRecord {
   enum class Kind { Set, Interval, Bracket, None };
-  std::string method;  //!< "level" (U_L) | "logistic" (U_50)
+  analysis::UcMethod method = analysis::UcMethod::Level;
   bool supported = false;
   std::optional<double> estimate, breakpoint;
   bool located = false;             //!< a range exists; its open sides are nullopt

@@ -26,14 +26,6 @@ std::string ciUc(const CriticalVelocity& c) {
   return "[" + (c.ci_lo ? num(*c.ci_lo) : std::string("below range")) + ", " +
          (c.ci_hi ? num(*c.ci_hi) : std::string("above range")) + "]";
 }
-std::string metricLabel(const std::string& m) {
-  if (m == "rms_excess_relative") return "relative excess RMS of c";
-  if (m == "rms_relative") return "relative RMS of c";
-  if (m == "rms_absolute") return "RMS of c";
-  if (m == "dispersion_index") return "dispersion index var(c)/(kappa mean c)";
-  return m;
-}
-
 std::string valuesLabel(const json& v) {
   std::string s;
   for (auto it = v.begin(); it != v.end(); ++it) {

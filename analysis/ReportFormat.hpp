@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/CriticalVelocity.hpp"
+#include "analysis/MetricRegistry.hpp"
 #include "analysis/Stats.hpp"
 
 namespace riser::analysis {
@@ -17,8 +18,6 @@ std::string num(double v, int sig = 4);
 std::string ci(const std::optional<Interval>& i);
 //! A critical velocity's interval, set or bracket with its open sides named.
 std::string ciUc(const CriticalVelocity& c);
-//! A label of the metric as the plots' axes and the tables' text name it.
-std::string metricLabel(const std::string& m);
 //! "U=5, e_p=0.9" from grid values; "(single point)" when there are none.
 std::string valuesLabel(const nlohmann::json& v);
 //! valuesLabel, "all points" for the group of a study without other grid keys.

@@ -71,8 +71,8 @@ std::string Plotter::ucLegend(const GroupResult& g) const {
     const auto& c = g.uc[m];
     if (!c.supported) continue;
     b << ", NaN with lines lc rgb '" << (m ? "#c0504d" : "#1f4e9e") << "' lw 2" << (m ? " dt 2" : "") << " title '"
-      << (c.method == "level" ? "U_L" : "U_50") << (c.bracket_lo ? " (band: bracket)"
-                                                   : c.method == "level" ? " (band: " + conf + " set, line: interpolated)"
+      << (c.method == UcMethod::Level ? "U_L" : "U_50") << (c.bracket_lo ? " (band: bracket)"
+                                                   : c.method == UcMethod::Level ? " (band: " + conf + " set, line: interpolated)"
                                                                          : " (band: " + conf + " " + c.ci_method + " interval)")
       << "'";
   }
@@ -83,7 +83,7 @@ void Plotter::orderVsU(std::size_t gi, bool raw) {
   const auto& g = r_.groups[gi];
   const std::string tag = (raw ? "rms_vs_u" : "order_vs_u") + (r_.groups.size() > 1 ? "_g" + std::to_string(gi) : "");
   const std::string metric = raw ? "rms_relative" : r_.settings.unstable.metric;
-  const std::string pointName = metric == "rms_relative" ? "rms_rel" : metric == "rms_absolute" ? "rms_abs" : metric;
+  const std::string pointName(orderParameterMetric(metric).name);
   fs::path pts = data_ / (tag + "_points.dat"), dev = data_ / (tag + "_developed.dat"),
            und = data_ / (tag + "_undeveloped.dat");
   double ymin = kHuge, ymax = 0, umin = kHuge, umax = -kHuge;

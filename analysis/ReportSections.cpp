@@ -83,13 +83,13 @@ std::vector<Block> criticalVelocitySection(const StudyResult& r) {
     std::vector<bool> bad;
     for (const auto& g : r.groups)
       for (const auto& u : g.uc) {
-        const std::string name = u.method == "level" ? "U_L (level " + num(r.settings.unstable.threshold) + ")"
-                                 : u.method == "logistic" ? "U_50 (logistic)" : "onset breakpoint (descriptive)";
-        std::string est = u.method == "onset" ? (u.breakpoint ? num(*u.breakpoint) + " (this design)" : "none")
-                          : u.supported && u.estimate ? num(*u.estimate) + (u.method == "level" ? " (interpolated)" : "")
+        const std::string name = u.method == UcMethod::Level ? "U_L (level " + num(r.settings.unstable.threshold) + ")"
+                                 : u.method == UcMethod::Logistic ? "U_50 (logistic)" : "onset breakpoint (descriptive)";
+        std::string est = u.method == UcMethod::Onset ? (u.breakpoint ? num(*u.breakpoint) + " (this design)" : "none")
+                          : u.supported && u.estimate ? num(*u.estimate) + (u.method == UcMethod::Level ? " (interpolated)" : "")
                           : (u.supported && u.bracket_lo ? "none (separated)" : "none");
-        rows.push_back({groupLabel(g.fixed), name, est, u.method == "onset" ? "none" : ciUc(u), u.decision, u.validity});
-        bad.push_back(u.method != "onset" && !u.supported);
+        rows.push_back({groupLabel(g.fixed), name, est, u.method == UcMethod::Onset ? "none" : ciUc(u), u.decision, u.validity});
+        bad.push_back(u.method != UcMethod::Onset && !u.supported);
       }
     b.table({"group", "estimand", "estimate [m/s]", confPct + " set, interval or bracket", "decision", "validity"}, rows,
           bad);
@@ -115,13 +115,10 @@ std::vector<Block> criticalVelocitySection(const StudyResult& r) {
       b.heading("Critical velocity: differences between groups");
       std::vector<std::vector<std::string>> dr;
       for (const auto& d : r.differences) {
-        auto rng = d["range"];
-        std::string rs = rng.is_array() ? "[" + (rng[0].is_number() ? num(rng[0].get<double>()) : std::string("open")) + ", " +
-                                              (rng[1].is_number() ? num(rng[1].get<double>()) : std::string("open")) + "]"
-                                        : "n/a";
-        dr.push_back({groupLabel(d["group"]) + " minus " + groupLabel(d["reference"]), d["method"].get<std::string>(),
-                      d["difference"].is_number() ? num(d["difference"].get<double>()) : "n/a", rs,
-                      d["note"].get<std::string>()});
+        auto side = [&](double v) { return std::isfinite(v) ? num(v) : std::string("open"); };
+        std::string rs = d.range ? "[" + side(d.range->lo) + ", " + side(d.range->hi) + "]" : "n/a";
+        dr.push_back({groupLabel(d.group) + " minus " + groupLabel(d.reference), toString(d.method),
+                      d.difference ? num(*d.difference) : "n/a", rs, d.note});
       }
       b.table({"groups", "method", "difference [m/s]", "range", "how"}, dr);
     }
@@ -145,14 +142,14 @@ std::vector<Block> criticalVelocitySection(const StudyResult& r) {
         for (const auto& u : r.groups[gi].uc) base.push_back(briefOf(u.brief()));
         sr.push_back(base);
         for (const auto& v : r.sensitivity) {
-          if (v.contains("error")) {
-            sr.push_back({groupLabel(r.groups[gi].fixed), v["description"].get<std::string>(), "error: " + v["error"].get<std::string>(), ""});
+          if (v.error) {
+            sr.push_back({groupLabel(r.groups[gi].fixed), v.description, "error: " + *v.error, ""});
             continue;
           }
-          if (gi >= v["groups"].size()) continue;
-          const json& g = v["groups"][gi];
-          std::vector<std::string> row = {groupLabel(r.groups[gi].fixed), v["description"].get<std::string>()};
-          for (const auto& m : g["critical_velocity"]) row.push_back(briefOf(m));
+          if (gi >= v.groups.size()) continue;
+          const auto& g = v.groups[gi];
+          std::vector<std::string> row = {groupLabel(r.groups[gi].fixed), v.description};
+          for (const auto& m : g.uc) row.push_back(briefOf(m.brief()));
           sr.push_back(row);
         }
       }
@@ -172,7 +169,7 @@ std::vector<Block> developedSection(const StudyResult& r) {
     for (const auto& inc : r.included)
       if (!inc.developed)
         rows.push_back({inc.entry.id, valuesLabel(inc.entry.values), std::to_string(inc.entry.seed_index),
-                        "not developed: " + inc.developed_reason});
+                        "not developed: " + inc.developed.text()});
     if (rows.empty()) b.para("Every analysed realization passed the developed-state check.");
     else {
       b.para(std::to_string(rows.size()) + " realization(s) are not developed and enter no mean and no critical velocity:", true);

@@ -76,7 +76,7 @@ std::string label(const json& fixed) {
 }
 
 std::string rangeText(const CriticalVelocity& c) {
-  if (c.method == "onset") return "none";
+  if (c.method == UcMethod::Onset) return "none";
   if (!c.supported) return "none";
   if (c.bracket_lo && c.bracket_hi) return "bracket [" + num(*c.bracket_lo) + ", " + num(*c.bracket_hi) + "]";
   std::string lo = c.ci_lo ? num(*c.ci_lo) : std::string("below range");
@@ -213,28 +213,26 @@ void writeThresholdReport(const std::vector<TableGroup>& groups, const AnalysisS
   m << "\n";
   std::vector<GroupResult> gr;
   for (const auto& g : groups) gr.push_back({g.fixed, {}, g.uc, {}});
-  const json diffs = ucDifferences(gr);
-  j["differences"] = diffs;
+  const auto diffs = ucDifferences(gr);
+  j["differences"] = toJson(diffs);
   if (!diffs.empty()) {
     m << "## Differences from " << label(groups.front().fixed) << "\n\n| group | estimand | difference [m/s] | range "
       << "[m/s] | how |\n|---|---|---|---|---|\n";
     for (const auto& d : diffs) {
-      auto side = [](const json& v) { return v.is_number() ? num(v.get<double>(), 3) : std::string("open"); };
-      const json& rg = d["range"];
-      m << "| " << label(d["group"]) << " | " << (d["method"] == "level" ? "U_L" : "U_50") << " | "
-        << (d["difference"].is_number() ? num(d["difference"].get<double>(), 3) +
-                                              (d["method"] == "level" ? " (interpolated)" : "")
-                                        : std::string("-"))
+      auto side = [](double v) { return std::isfinite(v) ? num(v, 3) : std::string("open"); };
+      m << "| " << label(d.group) << " | " << (d.method == UcMethod::Level ? "U_L" : "U_50") << " | "
+        << (d.difference ? num(*d.difference, 3) + (d.method == UcMethod::Level ? " (interpolated)" : "")
+                         : std::string("-"))
         << " | ";
-      if (rg.is_array()) m << "[" << side(rg[0]) << ", " << side(rg[1]) << "]";
+      if (d.range) m << "[" << side(d.range->lo) << ", " << side(d.range->hi) << "]";
       else m << "-";
-      m << " | " << d["note"].get<std::string>() << " |\n";
+      m << " | " << d.note << " |\n";
     }
     m << "\n";
   }
   for (const auto& g : groups) {
     m << "## " << label(g.fixed) << "\n\n";
-    for (const auto& c : g.uc) m << "- " << c.method << ": " << c.decision << "\n";
+    for (const auto& c : g.uc) m << "- " << toString(c.method) << ": " << c.decision << "\n";
     m << "\n| U [m/s] | n | median | sd log y | df | bounds | class |\n|---|---|---|---|---|---|---|\n";
     if (const auto& lc = g.uc[kUcLevel].crossing)
       for (const auto& p : lc->points) {

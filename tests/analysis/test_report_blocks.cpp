@@ -14,6 +14,7 @@
 
 #include "analysis/Report.hpp"
 #include "analysis/ReportSections.hpp"
+#include "analysis/MetricRegistry.hpp"
 #include "analysis/Study.hpp"
 
 namespace fs = std::filesystem;
@@ -53,8 +54,8 @@ StudyResult madeUpStudy() {
       inc.entry.values = p.values;
       inc.velocity = us[k];
       inc.metrics.rms_excess_rel = level[k] * (1.0 + 0.05 * (s - 1));
-      inc.developed = !(k == 2 && s == 2);
-      if (!inc.developed) inc.developed_reason = "accumulating: the domain kept 30 % of the solids";
+      if (k == 2 && s == 2)
+        inc.developed.failures.push_back({DevelopedFailure::Accumulating, "accumulating: the domain kept 30 % of the solids"});
       inc.unstable = inc.metrics.rms_excess_rel > r.settings.unstable.threshold;
       (inc.developed ? p.members : p.undeveloped).push_back(r.included.size());
       if (inc.developed) {
@@ -64,7 +65,8 @@ StudyResult madeUpStudy() {
       r.included.push_back(inc);
     }
     p.representative = p.members.front();
-    for (const auto& name : pointMetricNames()) {
+    for (const auto& def : metricTable()) {
+      const std::string name(def.name);
       MetricSummary m{name, {}};
       m.s.n = p.members.size();
       m.s.mean = name == "rms_excess_relative" ? (ys[0] + ys[1] + (ys.size() > 2 ? ys[2] : 0.0)) / ys.size() : 1.0;
