@@ -10,7 +10,8 @@ endif()
 
 set(_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1)
 set(_scene_src ${PROJECT_SOURCE_DIR}/core/scene/Scene.cpp ${PROJECT_SOURCE_DIR}/core/util/TextFile.cpp)
-set(_spec_src ${PROJECT_SOURCE_DIR}/ensemble/Spec.cpp)
+set(_spec_src ${PROJECT_SOURCE_DIR}/ensemble/Spec.cpp ${PROJECT_SOURCE_DIR}/ensemble/SpecCheck.cpp
+              ${PROJECT_SOURCE_DIR}/ensemble/SpecParse.cpp ${PROJECT_SOURCE_DIR}/ensemble/SpecAdaptive.cpp)
 
 foreach(_t IN ITEMS fuzz_scene fuzz_spec)
   if(_t STREQUAL "fuzz_scene")
