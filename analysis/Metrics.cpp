@@ -7,11 +7,13 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/io/DatasetNames.hpp"
 #include "core/io/H5.hpp"
 
 namespace riser::analysis {
 
 using nlohmann::json;
+namespace names = io::names;
 
 std::pair<int, int> developedRows(int nz, double height, const DevelopedRegion& d) {
   double dz = height / nz;
@@ -216,10 +218,10 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
   m.seed = f.hasAttribute("/", "seed") ? f.readIntAttribute("/", "seed") : 0;
 
   // Mass balance over every series sample.
-  auto injected = f.readInts("/series/injected");
-  auto inDomain = f.readInts("/series/particles_in_domain");
-  auto leftTop = f.readInts("/series/left_top");
-  auto leftBottom = f.readInts("/series/left_bottom");
+  auto injected = f.readInts(names::kInjected);
+  auto inDomain = f.readInts(names::kParticlesInDomain);
+  auto leftTop = f.readInts(names::kLeftTop);
+  auto leftBottom = f.readInts(names::kLeftBottom);
   if (injected.size() != inDomain.size() || injected.size() != leftTop.size() || injected.size() != leftBottom.size())
     throw RealizationRejected(path + ": /series datasets have different lengths");
   m.mass.samples = static_cast<long long>(injected.size());
@@ -235,8 +237,8 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
     m.mass.left_bottom = leftBottom.back();
   }
   // The developed window of the series: particles injected, the domain's gain and the outflows.
-  if (f.exists("/series/time")) {
-    auto st = f.readDoubles("/series/time");
+  if (f.exists(names::kSeriesTime)) {
+    auto st = f.readDoubles(names::kSeriesTime);
     if (st.size() == injected.size()) {
       std::size_t i0 = st.size();
       for (std::size_t i = 0; i < st.size(); ++i)
@@ -262,20 +264,20 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
     throw RealizationRejected(path + ": mass balance violated (max |injected - in_domain - left_top - left_bottom| = " +
                               std::to_string(m.mass.max_discrepancy) + ")");
 
-  auto dims = f.shape("/fields/solid_fraction");
-  if (dims.size() != 3) throw RealizationRejected(path + ": /fields/solid_fraction is not [time, z, y]");
-  auto times = f.readDoubles("/fields/time");
+  auto dims = f.shape(names::kSolidFraction);
+  if (dims.size() != 3) throw RealizationRejected(path + ": " + names::kSolidFraction + " is not [time, z, y]");
+  auto times = f.readDoubles(names::kFieldTime);
   if (times.size() != dims[0])
-    throw RealizationRejected(path + ": /fields/time has " + std::to_string(times.size()) + " entries, " +
-                              "/fields/solid_fraction " + std::to_string(dims[0]) + " frames");
+    throw RealizationRejected(path + ": " + names::kFieldTime + " has " + std::to_string(times.size()) + " entries, " +
+                              names::kSolidFraction + " " + std::to_string(dims[0]) + " frames");
   FieldGrid g;
   g.nz = static_cast<int>(dims[1]);
   g.ny = static_cast<int>(dims[2]);
-  if (f.hasAttribute("/fields", "width") && f.hasAttribute("/fields", "height")) {
-    g.width = f.readDoubleAttribute("/fields", "width");
-    g.height = f.readDoubleAttribute("/fields", "height");
+  if (f.hasAttribute(names::kFields, "width") && f.hasAttribute(names::kFields, "height")) {
+    g.width = f.readDoubleAttribute(names::kFields, "width");
+    g.height = f.readDoubleAttribute(names::kFields, "height");
   } else {
-    throw RealizationRejected(path + ": /fields lacks the width/height attributes");
+    throw RealizationRejected(path + ": " + names::kFields + " lacks the width/height attributes");
   }
   if (!(g.width > 0 && g.height > 0 && g.ny > 0 && g.nz > 0))
     throw RealizationRejected(path + ": empty or degenerate field grid");
@@ -289,16 +291,16 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
   m.row_begin = rb;
   m.row_end = re;
 
-  if (!f.exists("/fields/particle_count") || f.shape("/fields/particle_count") != dims)
-    throw RealizationRejected(path + ": no /fields/particle_count of the shape of /fields/solid_fraction (needed for "
-                              "the sampling floor of the order parameter)");
+  if (!f.exists(names::kParticleCount) || f.shape(names::kParticleCount) != dims)
+    throw RealizationRejected(path + ": no " + names::kParticleCount + " of the shape of " + names::kSolidFraction +
+                              " (needed for the sampling floor of the order parameter)");
   std::vector<std::vector<double>> frames, counts;
   std::vector<double> frameTimes;
   std::vector<std::size_t> frameIndex;  // of each developed snapshot in the file
   for (std::size_t t = 0; t < times.size(); ++t) {
     if (times[t] + 1e-12 < settings.developed.t_discard) continue;
-    frames.push_back(f.readFrame("/fields/solid_fraction", t));
-    counts.push_back(f.readFrame("/fields/particle_count", t));
+    frames.push_back(f.readFrame(names::kSolidFraction, t));
+    counts.push_back(f.readFrame(names::kParticleCount, t));
     frameTimes.push_back(times[t]);
     frameIndex.push_back(t);
   }
@@ -415,14 +417,14 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
   const double cellArea = g.dy() * g.dz();
   // The velocity frames, where the file has them, for the velocities in and behind clusters.
   auto hasField = [&](const char* name) { return f.exists(name) && f.shape(name) == dims; };
-  const bool gasField = hasField("/fields/gas_velocity_z"), partField = hasField("/fields/particle_velocity_z");
+  const bool gasField = hasField(names::kGasVelocityZ), partField = hasField(names::kParticleVelocityZ);
   ClusterDynamicsBuilder dyn(g, rb, re);
   std::vector<int> labels;
   for (std::size_t t = 0; t < nt; ++t) {
     const auto& fr = frames[t];
     auto cl = findClusters(fr, g, rb, re, cs.threshold, settings.cluster, &labels);
-    dyn.add(frameTimes[t], cl, labels, gasField ? f.readFrame("/fields/gas_velocity_z", frameIndex[t]) : std::vector<double>{},
-            partField ? f.readFrame("/fields/particle_velocity_z", frameIndex[t]) : std::vector<double>{}, counts[t]);
+    dyn.add(frameTimes[t], cl, labels, gasField ? f.readFrame(names::kGasVelocityZ, frameIndex[t]) : std::vector<double>{},
+            partField ? f.readFrame(names::kParticleVelocityZ, frameIndex[t]) : std::vector<double>{}, counts[t]);
     for (int iz = rb; iz < re; ++iz)
       for (int iy = 0; iy < ny; ++iy) solidsTotal += fr[iz * ny + iy] * cellArea;
     for (const auto& c : cl) {

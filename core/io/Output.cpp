@@ -7,41 +7,45 @@
 #include <fstream>
 #include <string>
 
+#include "core/io/DatasetNames.hpp"
 #include "core/util/Errors.hpp"
 #include "core/util/JsonText.hpp"
 #include "core/util/Version.hpp"
 
 namespace riser {
 
+namespace names = io::names;
+
 namespace {
 
 //! The time series, each under its name in /series/NAME (docs/OUTPUT.md): one line per series
-//! here, read from the simulation at each sample; adding a series is one edit.
+//! here, read from the simulation at each sample; adding a series is this line and its name in
+//! DatasetNames.hpp.
 template <class T>
 struct SeriesColumn {
-  const char* name;
+  const char* path;
   T (*get)(const SeriesSample&);
 };
 const SeriesColumn<double> kRealSeries[] = {
-    {"time", [](const SeriesSample& s) { return s.time; }},
-    {"temperature_translational", [](const SeriesSample& s) { return s.temperatureTranslational; }},
-    {"temperature_rotational", [](const SeriesSample& s) { return s.temperatureRotational; }},
-    {"kinetic_energy", [](const SeriesSample& s) { return s.kineticEnergy; }},
-    {"simple_residual", [](const SeriesSample& s) { return s.counters.last_simple_residual; }},
+    {names::kSeriesTime, [](const SeriesSample& s) { return s.time; }},
+    {names::kTemperatureTranslational, [](const SeriesSample& s) { return s.temperatureTranslational; }},
+    {names::kTemperatureRotational, [](const SeriesSample& s) { return s.temperatureRotational; }},
+    {names::kKineticEnergy, [](const SeriesSample& s) { return s.kineticEnergy; }},
+    {names::kSimpleResidual, [](const SeriesSample& s) { return s.counters.last_simple_residual; }},
 };
 const SeriesColumn<std::int64_t> kIntSeries[] = {
-    {"step", [](const SeriesSample& s) { return s.step; }},
-    {"particles_in_domain", [](const SeriesSample& s) { return s.particles; }},
-    {"injected", [](const SeriesSample& s) { return s.counters.injected; }},
-    {"left_top", [](const SeriesSample& s) { return s.counters.left_top; }},
-    {"left_bottom", [](const SeriesSample& s) { return s.counters.left_bottom; }},
-    {"collisions", [](const SeriesSample& s) { return s.counters.collisions; }},
-    {"wall_collisions", [](const SeriesSample& s) { return s.counters.wall_collisions; }},
-    {"subcycled_cells", [](const SeriesSample& s) { return s.counters.subcycled_cells; }},
-    {"nanbu_violations", [](const SeriesSample& s) { return s.counters.nanbu_violations; }},
-    {"floored_cells", [](const SeriesSample& s) { return s.counters.floored_cells; }},
-    {"simple_iterations", [](const SeriesSample& s) { return s.counters.last_simple_iterations; }},
-    {"unconverged_steps", [](const SeriesSample& s) { return s.counters.unconverged_steps; }},
+    {names::kStep, [](const SeriesSample& s) { return s.step; }},
+    {names::kParticlesInDomain, [](const SeriesSample& s) { return s.particles; }},
+    {names::kInjected, [](const SeriesSample& s) { return s.counters.injected; }},
+    {names::kLeftTop, [](const SeriesSample& s) { return s.counters.left_top; }},
+    {names::kLeftBottom, [](const SeriesSample& s) { return s.counters.left_bottom; }},
+    {names::kCollisions, [](const SeriesSample& s) { return s.counters.collisions; }},
+    {names::kWallCollisions, [](const SeriesSample& s) { return s.counters.wall_collisions; }},
+    {names::kSubcycledCells, [](const SeriesSample& s) { return s.counters.subcycled_cells; }},
+    {names::kNanbuViolations, [](const SeriesSample& s) { return s.counters.nanbu_violations; }},
+    {names::kFlooredCells, [](const SeriesSample& s) { return s.counters.floored_cells; }},
+    {names::kSimpleIterations, [](const SeriesSample& s) { return s.counters.last_simple_iterations; }},
+    {names::kUnconvergedSteps, [](const SeriesSample& s) { return s.counters.unconverged_steps; }},
 };
 
 // The checkpoint's counters, each under its own name in /state/counters/NAME: adding a counter to
@@ -73,32 +77,32 @@ std::string jsonArray(const std::vector<std::string>& v) {
 
 //! The field frames, each under its name in /fields/NAME ([frame][z][y]), one line per field.
 struct FieldColumn {
-  const char* name;
+  const char* path;
   std::vector<double> FieldFrame::*data;
 };
 const FieldColumn kFields[] = {
-    {"solid_fraction", &FieldFrame::solid_fraction},
-    {"gas_velocity_y", &FieldFrame::gas_velocity_y},
-    {"gas_velocity_z", &FieldFrame::gas_velocity_z},
-    {"pressure", &FieldFrame::pressure},
-    {"particle_velocity_z", &FieldFrame::particle_velocity_z},
-    {"particle_count", &FieldFrame::particle_count},
-    {"particle_velocity_y", &FieldFrame::particle_velocity_y},
+    {names::kSolidFraction, &FieldFrame::solid_fraction},
+    {names::kGasVelocityY, &FieldFrame::gas_velocity_y},
+    {names::kGasVelocityZ, &FieldFrame::gas_velocity_z},
+    {names::kPressure, &FieldFrame::pressure},
+    {names::kParticleVelocityZ, &FieldFrame::particle_velocity_z},
+    {names::kParticleCount, &FieldFrame::particle_count},
+    {names::kParticleVelocityY, &FieldFrame::particle_velocity_y},
 };
 
 }  // namespace
 
 void FieldWriter::create(h5::File& f, const Scene& s) {
   const auto& g = s.geometry;
-  for (const auto& k : kFields) f.createFrames(std::string("/fields/") + k.name, g.nz, g.ny);
-  f.writeAttribute("/fields", "width", g.width);
-  f.writeAttribute("/fields", "height", g.height);
-  f.writeAttribute("/fields", "ny", static_cast<std::int64_t>(g.ny));
-  f.writeAttribute("/fields", "nz", static_cast<std::int64_t>(g.nz));
+  for (const auto& k : kFields) f.createFrames(k.path, g.nz, g.ny);
+  f.writeAttribute(names::kFields, "width", g.width);
+  f.writeAttribute(names::kFields, "height", g.height);
+  f.writeAttribute(names::kFields, "ny", static_cast<std::int64_t>(g.ny));
+  f.writeAttribute(names::kFields, "nz", static_cast<std::int64_t>(g.nz));
 }
 
 void FieldWriter::append(h5::File& f, const FieldFrame& frame, double time) {
-  for (const auto& k : kFields) f.appendFrame(std::string("/fields/") + k.name, frame.*k.data);
+  for (const auto& k : kFields) f.appendFrame(k.path, frame.*k.data);
   times.push_back(time);
 }
 
@@ -116,13 +120,13 @@ void Series::sample(const SeriesSample& s) {
 }
 
 void Series::write(h5::File& f) const {
-  for (std::size_t i = 0; i < std::size(kRealSeries); ++i) f.write(std::string("/series/") + kRealSeries[i].name, reals[i]);
-  for (std::size_t i = 0; i < std::size(kIntSeries); ++i) f.write(std::string("/series/") + kIntSeries[i].name, ints[i]);
+  for (std::size_t i = 0; i < std::size(kRealSeries); ++i) f.write(kRealSeries[i].path, reals[i]);
+  for (std::size_t i = 0; i < std::size(kIntSeries); ++i) f.write(kIntSeries[i].path, ints[i]);
 }
 
 void Series::read(const h5::File& f) {
-  for (std::size_t i = 0; i < std::size(kRealSeries); ++i) reals[i] = f.readDoubles(std::string("/series/") + kRealSeries[i].name);
-  for (std::size_t i = 0; i < std::size(kIntSeries); ++i) ints[i] = f.readInts(std::string("/series/") + kIntSeries[i].name);
+  for (std::size_t i = 0; i < std::size(kRealSeries); ++i) reals[i] = f.readDoubles(kRealSeries[i].path);
+  for (std::size_t i = 0; i < std::size(kIntSeries); ++i) ints[i] = f.readInts(kIntSeries[i].path);
 }
 
 void writeXdmf(const std::string& h5path, const Scene& s, const std::vector<double>& times) {
@@ -137,12 +141,11 @@ void writeXdmf(const std::string& h5path, const Scene& s, const std::vector<doub
       << "<Geometry GeometryType=\"ORIGIN_DXDY\">\n<DataItem Dimensions=\"2\" Format=\"XML\">0 0</DataItem>\n"
       << "<DataItem Dimensions=\"2\" Format=\"XML\">" << g.dz() << " " << g.dy() << "</DataItem>\n</Geometry>\n";
     for (const auto& k : kFields) {
-      const char* n = k.name;
-      x << "<Attribute Name=\"" << n << "\" Center=\"Cell\">\n"
+      x << "<Attribute Name=\"" << names::leafName(k.path) << "\" Center=\"Cell\">\n"
         << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" << g.nz << " " << g.ny << "\">\n"
         << "<DataItem Dimensions=\"3 3\" Format=\"XML\">" << t << " 0 0 1 1 1 1 " << g.nz << " " << g.ny << "</DataItem>\n"
         << "<DataItem Dimensions=\"" << times.size() << " " << g.nz << " " << g.ny << "\" Format=\"HDF\">" << file
-        << ":/fields/" << n << "</DataItem>\n</DataItem>\n</Attribute>\n";
+        << ":" << k.path << "</DataItem>\n</DataItem>\n</Attribute>\n";
     }
     x << "</Grid>\n";
   }
@@ -194,9 +197,9 @@ void writeCheckpoint(const std::string& path, const Scene& scene, std::uint64_t 
     f.write("/state/gas/eps", g.eps);
     f.write("/state/gas/factor", state.gasFactor);
     series.write(f);
-    if (part && part->exists("/fields")) {
+    if (part && part->exists(names::kFields)) {
       part->flush();
-      f.copyFrom(*part, "/fields");
+      f.copyFrom(*part, names::kFields);
       f.write("/state/field_times", fields.times);
     }
     f.flush();  // throws IoError (e.g. disk full) before a truncated checkpoint could be renamed

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/io/DatasetNames.hpp"
 #include "core/io/H5.hpp"
 #include "core/io/Output.hpp"
 #include "core/util/Errors.hpp"
@@ -69,8 +70,8 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
   const std::int64_t fieldEvery = everySteps(sc.output.field_interval, sc.numerics.dt);
   const std::int64_t ckptEvery = everySteps(sc.output.checkpoint_interval, sc.numerics.dt);
   if (fieldEvery > 0) {
-    if (resumeFrom && resumeFrom->exists("/fields")) {
-      f.copyFrom(*resumeFrom, "/fields");
+    if (resumeFrom && resumeFrom->exists(io::names::kFields)) {
+      f.copyFrom(*resumeFrom, io::names::kFields);
       fields.times = resumeFrom->readDoubles("/state/field_times");
     } else {
       fields.create(f, sc);
@@ -101,7 +102,7 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
     res.message = msg;
     try {
       series.write(f);
-      if (fieldEvery > 0) f.write("/fields/time", fields.times);
+      if (fieldEvery > 0) f.write(io::names::kFieldTime, fields.times);
       f.writeAttribute("/", "status", std::string("failed"));
       f.writeAttribute("/", "error", msg);
       f.writeAttribute("/", "steps", static_cast<std::int64_t>(sim.stepIndex()));
@@ -162,7 +163,7 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
   res.steps = sim.stepIndex();
   res.particleSteps = particleSteps;
   series.write(f);
-  if (fieldEvery > 0) f.write("/fields/time", fields.times);
+  if (fieldEvery > 0) f.write(io::names::kFieldTime, fields.times);
   if (sc.output.final_particles) writeParticles(f, "/particles/final", sim.particles());
   f.writeAttribute("/", "steps", static_cast<std::int64_t>(sim.stepIndex()));
   f.writeAttribute("/", "wall_time", res.wallSeconds);
