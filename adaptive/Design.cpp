@@ -325,7 +325,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
   return out;
 }
 
-CriticalVelocity estimate(const std::vector<Outcome>& so_far, const std::string& estimator,
+CriticalVelocity estimate(const std::vector<Outcome>& so_far, ensemble::ThresholdEstimand estimator,
                           const analysis::UcOptions& opt) {
   std::vector<double> u, y;
   std::vector<int> unstable, stratum;
@@ -341,7 +341,7 @@ CriticalVelocity estimate(const std::vector<Outcome>& so_far, const std::string&
     unstable.push_back(o.unstable ? 1 : 0);
     stratum.push_back(static_cast<int>(std::lower_bound(distinct.begin(), distinct.end(), o.u) - distinct.begin()));
   }
-  return estimator == "logistic" ? analysis::logisticCriticalVelocity(u, unstable, stratum, opt)
+  return estimator == ensemble::ThresholdEstimand::Logistic ? analysis::logisticCriticalVelocity(u, unstable, stratum, opt)
                                  : analysis::levelCriticalVelocity(u, y, stratum, opt);
 }
 

@@ -72,7 +72,7 @@ double rangeWidth(const analysis::CriticalVelocity* est);
 
 //! The estimator on outcomes directly (the synthetic benchmark; the driver uses the analysis of the
 //! files, which calls the same functions): developed outcomes, strata by velocity.
-analysis::CriticalVelocity estimate(const std::vector<Outcome>& so_far, const std::string& estimator,
+analysis::CriticalVelocity estimate(const std::vector<Outcome>& so_far, ensemble::ThresholdEstimand estimator,
                                     const analysis::UcOptions& opt);
 
 }  // namespace riser::adaptive

@@ -64,7 +64,7 @@ json loadState(const StudySpec& spec, const StudyDir& dir) {
 // The design's settings as this spec has them (the stopping ones may change between runs).
 json settingsJson(const StudySpec& spec) {
   const auto& d = spec.design;
-  return {{"target", d.target},           {"estimator", d.estimator},
+  return {{"target", d.target},           {"estimator", ensemble::toString(d.estimator)},
           {"velocity_key", d.velocity_key}, {"u_lo", d.u_lo},
           {"u_hi", d.u_hi},               {"interval_width", d.interval_width},
           {"budget_core_hours", d.budget_core_hours}, {"batch", d.batch},
@@ -136,7 +136,7 @@ Analysed analyse(const StudySpec& spec, const Plan& plan, const StudyDir& dir,
     a.outcomes.push_back(o);
   }
   if (!r.groups.empty() && r.groups[0].uc.size() > analysis::kUcLogistic)
-    a.est = r.groups[0].uc[spec.design.estimator == "logistic" ? analysis::kUcLogistic : analysis::kUcLevel];
+    a.est = r.groups[0].uc[spec.design.estimator == ensemble::ThresholdEstimand::Logistic ? analysis::kUcLogistic : analysis::kUcLevel];
   return a;
 }
 
@@ -302,7 +302,7 @@ int designStatus(const StudySpec& spec, const std::string& results, bool as_json
     if (b.contains("after")) spent = b["after"].value("core_hours", 0.0);
   std::printf("adaptive study %s in %s: %zu batch%s, %.3g of %.3g core-hours, target width %.3g m/s (%s)\n",
               spec.name.c_str(), dir.root.c_str(), batches.size(), batches.size() == 1 ? "" : "es", spent,
-              d.budget_core_hours, d.interval_width, d.estimator.c_str());
+              d.budget_core_hours, d.interval_width, ensemble::toString(d.estimator));
   for (const auto& b : batches) {
     std::printf("  batch %2d %-8s %-40s %s\n", b["index"].get<int>(), b.value("phase", "").c_str(),
                 addText(b["add"]).c_str(),

@@ -94,7 +94,7 @@ DesignTrace runAdaptive(const ensemble::AdaptiveDesign& d, int seeds, const Synt
   return t;
 }
 
-DesignTrace runGrid(const std::vector<double>& u, int seeds, const std::string& estimator, const SyntheticRiser& truth,
+DesignTrace runGrid(const std::vector<double>& u, int seeds, ensemble::ThresholdEstimand estimator, const SyntheticRiser& truth,
                     const analysis::UcOptions& opt, std::uint64_t replicate) {
   DesignTrace t;
   for (double v : u)

@@ -4,7 +4,9 @@
 //! resolved and range-checked before anything runs. Formats: docs/ENSEMBLE.md; ids and seeds:
 //! docs/DETERMINISM.md.
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -30,13 +32,22 @@ struct Developed {
 //! One key -> value assignment, dotted scene key (`gas.superficial_velocity`).
 using Assignment = std::pair<std::string, nlohmann::json>;
 
+//! Which critical velocity an adaptive design's stopping rule reads (docs/ADAPTIVE.md): the level
+//! crossing U_L or the logistic U_50. The ensemble only carries the choice; the analysis computes
+//! both. The spec, design.json and `study status` spell it as toString does.
+enum class ThresholdEstimand { Level, Logistic };
+//! "level" | "logistic".
+const char* toString(ThresholdEstimand e);
+//! The estimand of that name; nothing for any other name (the spec's message lists the names).
+std::optional<ThresholdEstimand> parseThresholdEstimand(std::string_view name);
+
 //! `design.adaptive`: a sequential threshold design (docs/ADAPTIVE.md). The velocities are chosen
 //! batch by batch from the results so far; the spec then has no `grid` and no `points`, and
 //! `seeds.count` is the number of seeds each newly chosen velocity gets.
 struct AdaptiveDesign {
   bool enabled = false;
   std::string target = "critical_velocity";
-  std::string estimator = "level";  //!< whose range the stopping rule reads: level (U_L) | logistic (U_50)
+  ThresholdEstimand estimator = ThresholdEstimand::Level;  //!< whose range the stopping rule reads
   std::string velocity_key = "gas.superficial_velocity";  //!< analysis.velocity_key
   double u_lo = 0, u_hi = 0;        //!< [m/s] the range the design may sample
   double interval_width = 0;        //!< [m/s] stop when the U_c interval is at most this wide

@@ -1,8 +1,37 @@
-//! The spec's `design` key: a sequential threshold design (docs/ADAPTIVE.md).
+//! The spec's `design` key: a sequential threshold design (docs/ADAPTIVE.md), and the names of its
+//! estimands.
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "ensemble/SpecCheck.hpp"
+
+namespace riser::ensemble {
+
+// The one table of the estimands' names: the spec reads them, design.json and `study status`
+// write them, so a name changes nowhere else.
+namespace {
+struct EstimandName {
+  ThresholdEstimand value;
+  const char* name;
+};
+constexpr EstimandName kEstimandNames[] = {{ThresholdEstimand::Level, "level"},
+                                           {ThresholdEstimand::Logistic, "logistic"}};
+}  // namespace
+
+const char* toString(ThresholdEstimand e) {
+  for (const auto& n : kEstimandNames)
+    if (n.value == e) return n.name;
+  return "?";
+}
+
+std::optional<ThresholdEstimand> parseThresholdEstimand(std::string_view name) {
+  for (const auto& n : kEstimandNames)
+    if (name == n.name) return n.value;
+  return std::nullopt;
+}
+
+}  // namespace riser::ensemble
 
 namespace riser::ensemble::speccheck {
 
@@ -25,12 +54,13 @@ void parseDesign(const Ctx& c, const ordered_json& d, const std::string& fixed, 
   }
   if (a.contains("estimator")) {
     const auto& e = a["estimator"];
-    if (!e.is_string() || (e.get<std::string>() != "level" && e.get<std::string>() != "logistic"))
+    const auto estimand = e.is_string() ? parseThresholdEstimand(e.get<std::string>()) : std::nullopt;
+    if (!estimand)
       c.fail(P + "/estimator", std::string("expected \"level\" (U_L) or \"logistic\" (U_50), got ") +
                                    dumpForMessage(toJson(e)) +
                                    (e == "onset" ? " (the onset breakpoint is descriptive: it has no interval to stop on)"
                                                  : ""));
-    x.estimator = e.get<std::string>();
+    x.estimator = *estimand;
   }
   for (const char* k : {"u_range", "interval_width", "budget_core_hours"})
     if (!a.contains(k)) c.fail(P + "/" + k, "missing; expected " + std::string(k == std::string("u_range") ? "[U_lo, U_hi] in m/s" : "a number > 0"));

@@ -24,7 +24,7 @@ AdaptiveDesign design() {
   d.budget_core_hours = 1.0;
   d.batch = 2;
   d.initial_velocities = 4;
-  d.estimator = "logistic";
+  d.estimator = riser::ensemble::ThresholdEstimand::Logistic;
   return d;
 }
 
@@ -99,7 +99,7 @@ TEST(AdaptiveDecide, RefineSplitsTheBracketAndReplicatesOnceItIsAsNarrowAsTheLat
   // A logistic interval [5.33, 5.47] with 5.35, 5.4 and 5.45 sampled: quarters of it snap onto them,
   // two onto 5.4, so the batch adds seeds (how much) rather than velocities (where).
   AdaptiveDesign four = design();
-  four.estimator = "logistic";
+  four.estimator = riser::ensemble::ThresholdEstimand::Logistic;
   four.interval_width = 0.1;
   four.batch = 4;
   CriticalVelocity ci;
@@ -131,12 +131,12 @@ TEST(AdaptiveDecide, TheLevelSetIsBisectedAroundItsAmbiguousVelocities) {
     o.back().y = 0.45 + 0.01 * k;
   }
   riser::analysis::UcOptions opt;
-  CriticalVelocity est = riser::adaptive::estimate(o, "level", opt);
+  CriticalVelocity est = riser::adaptive::estimate(o, riser::ensemble::ThresholdEstimand::Level, opt);
   ASSERT_TRUE(est.supported && est.ci_lo && est.ci_hi) << est.decision;
   ASSERT_EQ(*est.ci_lo, 5.0);
   ASSERT_EQ(*est.ci_hi, 5.5);
   AdaptiveDesign d = design();
-  d.estimator = "level";
+  d.estimator = riser::ensemble::ThresholdEstimand::Level;
   d.interval_width = 0.25;
   d.batch = 6;  // three slots of two seeds
   Decision dec = decide(d, 2, o, &est, 2);
@@ -169,10 +169,10 @@ TEST(AdaptiveDecide, AGapSiteThatNeverDevelopsIsSteppedOver) {
     o.push_back(f);
   }
   riser::analysis::UcOptions opt;
-  CriticalVelocity est = riser::adaptive::estimate(o, "level", opt);
+  CriticalVelocity est = riser::adaptive::estimate(o, riser::ensemble::ThresholdEstimand::Level, opt);
   ASSERT_TRUE(est.supported && est.ci_lo && est.ci_hi) << est.decision;
   AdaptiveDesign d = design();
-  d.estimator = "level";
+  d.estimator = riser::ensemble::ThresholdEstimand::Level;
   d.interval_width = 0.25;
   d.batch = 2;
   Decision dec = decide(d, 2, o, &est, 2);
@@ -223,7 +223,7 @@ TEST(AdaptiveDecide, TwiceFailedVelocitiesGetNoMoreSeeds) {
 
 TEST(AdaptiveDecide, SyntheticDesignsAreBitwiseReproducible) {
   AdaptiveDesign d = design();
-  d.estimator = "level";
+  d.estimator = riser::ensemble::ThresholdEstimand::Level;
   d.interval_width = 0.5;
   d.resolution = 0.0;
   d.batch = 4;
@@ -238,7 +238,7 @@ TEST(AdaptiveDecide, SyntheticDesignsAreBitwiseReproducible) {
 
 TEST(AdaptiveDecide, AnOpenSideIsSampledOutwardUntilNothingDevelopsThere) {
   AdaptiveDesign d = design();
-  d.estimator = "logistic";
+  d.estimator = riser::ensemble::ThresholdEstimand::Logistic;
   d.interval_width = 0.5;
   d.batch = 2;  // one velocity per batch with two seeds
   Outcome choke;
