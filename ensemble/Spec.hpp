@@ -110,6 +110,13 @@ struct Plan {
   const Realization* find(const std::string& id) const;
 };
 
+//! The one rule for a study's name, which names its directory under the results root: a non-empty
+//! string of letters, digits, '_', '-', '.' that does not start with '.'. Returns what is wrong
+//! with `name` (the spec's message after "/name: ", e.g. "expected a non-empty string of letters,
+//! digits, '_', '-', '.', got \"a/b\""), or nothing for a valid name. parseSpec applies it; so must
+//! every other reader of a spec's name.
+std::optional<std::string> studyNameProblem(const nlohmann::json& name);
+
 //! Parse and check a spec document; throws riser::SceneError naming `origin` and the JSON path.
 StudySpec parseSpec(const nlohmann::ordered_json& doc, const std::string& origin, const std::string& base_dir);
 StudySpec loadSpec(const std::string& path);

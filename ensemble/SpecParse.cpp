@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,11 +23,7 @@ namespace {
 
 // name: used as a directory name.
 std::string parseName(const Ctx& c, const ordered_json& name) {
-  bool nameOk = name.is_string() && !name.get<std::string>().empty() && name.get<std::string>()[0] != '.';
-  if (nameOk)
-    for (char ch : name.get<std::string>())
-      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.')) nameOk = false;
-  if (!nameOk) c.fail("/name", "expected a non-empty string of letters, digits, '_', '-', '.', got " + dumpForMessage(toJson(name)));
+  if (auto problem = studyNameProblem(toJson(name))) c.fail("/name", *problem);
   return name.get<std::string>();
 }
 
@@ -221,6 +218,15 @@ void checkPlanSize(const Ctx& c, const StudySpec& s) {
 }
 
 }  // namespace
+
+std::optional<std::string> studyNameProblem(const json& name) {
+  bool ok = name.is_string() && !name.get<std::string>().empty() && name.get<std::string>()[0] != '.';
+  if (ok)
+    for (char ch : name.get<std::string>())
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.')) ok = false;
+  if (ok) return std::nullopt;
+  return "expected a non-empty string of letters, digits, '_', '-', '.', got " + dumpForMessage(name);
+}
 
 StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const std::string& base_dir) {
   Ctx c{origin};

@@ -246,6 +246,16 @@ TEST(Plan, ErrorsNameThePathAndWhatWasExpected) {
             std::string::npos);
 }
 
+// The rule is public so that every reader of a spec's name (`riser analyze` too) applies this one.
+TEST(Plan, StudyNameRuleIsTheSpecsRule) {
+  for (const char* ok : {"demo", "fig4_U-5.5", "a.b", "A1"}) EXPECT_FALSE(studyNameProblem(json(ok))) << ok;
+  EXPECT_EQ(studyNameProblem(json("a/b")).value_or(""),
+            "expected a non-empty string of letters, digits, '_', '-', '.', got \"a/b\"");
+  for (const json& bad : {json(""), json("."), json(".."), json(".hidden"), json("a b"), json(3), json(nullptr)})
+    EXPECT_TRUE(studyNameProblem(bad)) << bad.dump();
+  EXPECT_EQ(errorOf(R"({"name": "a/b", "scene": "paper"})"), "t.json: /name: " + *studyNameProblem(json("a/b")));
+}
+
 TEST(Plan, ShippedStudiesAllExpand) {
   std::map<std::string, std::size_t> expected = {
       {"demo.json", 8},      {"tiny.json", 4},          {"fig4_velocity.json", 78},  {"fig5_wide.json", 8},
