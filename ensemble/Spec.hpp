@@ -40,6 +40,12 @@ enum class ThresholdEstimand { Level, Logistic };
 const char* toString(ThresholdEstimand e);
 //! The estimand of that name; nothing for any other name (the spec's message lists the names).
 std::optional<ThresholdEstimand> parseThresholdEstimand(std::string_view name);
+//! A ThresholdEstimand in a JSON document is its name: without this, nlohmann would write the enum's
+//! number, and a design.json written from the struct would silently change.
+template <class Json>
+void to_json(Json& j, ThresholdEstimand e) {
+  j = toString(e);
+}
 
 //! `design.adaptive`: a sequential threshold design (docs/ADAPTIVE.md). The velocities are chosen
 //! batch by batch from the results so far; the spec then has no `grid` and no `points`, and

@@ -246,6 +246,18 @@ TEST(Plan, ErrorsNameThePathAndWhatWasExpected) {
             std::string::npos);
 }
 
+// The estimand's names are the spec's, in the spec and wherever the struct is written as JSON.
+TEST(Plan, ThresholdEstimandNamesRoundTrip) {
+  for (auto e : {ThresholdEstimand::Level, ThresholdEstimand::Logistic}) {
+    EXPECT_EQ(parseThresholdEstimand(toString(e)), e);
+    EXPECT_EQ(json(e).dump(), "\"" + std::string(toString(e)) + "\"");
+    EXPECT_EQ(ordered_json(e).dump(), json(e).dump());
+  }
+  EXPECT_EQ(std::string(toString(ThresholdEstimand::Level)), "level");
+  EXPECT_EQ(std::string(toString(ThresholdEstimand::Logistic)), "logistic");
+  EXPECT_FALSE(parseThresholdEstimand("onset"));
+}
+
 // The rule is public so that every reader of a spec's name (`riser analyze` too) applies this one.
 TEST(Plan, StudyNameRuleIsTheSpecsRule) {
   for (const char* ok : {"demo", "fig4_U-5.5", "a.b", "A1"}) EXPECT_FALSE(studyNameProblem(json(ok))) << ok;
