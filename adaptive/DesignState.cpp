@@ -100,7 +100,10 @@ class Reader {
     auto& d = s.design;
     d.enabled = true;
     d.target = text(v, where, "target");
-    d.estimator = text(v, where, "estimator");
+    const std::string estimator = text(v, where, "estimator");
+    const auto e = ensemble::parseThresholdEstimand(estimator);
+    if (!e) fail(where + "/estimator", "expected level or logistic, got '" + estimator + "'");
+    d.estimator = *e;
     d.velocity_key = text(v, where, "velocity_key");
     d.u_lo = number(v, where, "u_lo");
     d.u_hi = number(v, where, "u_hi");
@@ -220,7 +223,7 @@ json designStateJson(const DesignState& s) {
   json j = {{"format", kDesignFormat}, {"study", s.study}, {"design_hash", s.design_hash}};
   if (s.settings) {
     const auto& d = s.settings->design;
-    j["settings"] = {{"target", d.target},           {"estimator", d.estimator},
+    j["settings"] = {{"target", d.target},           {"estimator", ensemble::toString(d.estimator)},
                      {"velocity_key", d.velocity_key}, {"u_lo", d.u_lo},
                      {"u_hi", d.u_hi},               {"interval_width", d.interval_width},
                      {"budget_core_hours", d.budget_core_hours}, {"batch", d.batch},

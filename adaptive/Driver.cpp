@@ -109,7 +109,7 @@ Analysed analyse(const StudySpec& spec, const Plan& plan, const StudyDir& dir,
     a.outcomes.push_back(o);
   }
   if (!r.groups.empty() && r.groups[0].uc.size() > analysis::kUcLogistic)
-    a.est = r.groups[0].ucOf(analysis::ucMethodFromString(spec.design.estimator));
+    a.est = r.groups[0].ucOf(spec.design.estimator == ensemble::ThresholdEstimand::Logistic ? analysis::UcMethod::Logistic : analysis::UcMethod::Level);
   return a;
 }
 
@@ -259,7 +259,7 @@ int designStatus(const StudySpec& spec, const std::string& results, bool as_json
     if (b.after) spent = b.after->core_hours;
   std::printf("adaptive study %s in %s: %zu batch%s, %.3g of %.3g core-hours, target width %.3g m/s (%s)\n",
               spec.name.c_str(), dir.root.c_str(), batches.size(), batches.size() == 1 ? "" : "es", spent,
-              d.budget_core_hours, d.interval_width, d.estimator.c_str());
+              d.budget_core_hours, d.interval_width, ensemble::toString(d.estimator));
   for (const auto& b : batches) {
     std::printf("  batch %2d %-8s %-40s %s\n", b.index, phaseName(b.phase), addText(b.add).c_str(),
                 b.after ? (num(b.after->core_hours) + " core-h, " + rangeText(b.after->uc)).c_str()

@@ -4,11 +4,13 @@
 #include <filesystem>
 
 #include "analysis/ReportFormat.hpp"
+#include "core/io/DatasetNames.hpp"
 #include "core/io/H5.hpp"
 
 namespace riser::analysis {
 
 namespace fs = std::filesystem;
+namespace names = io::names;
 
 namespace {
 
@@ -24,9 +26,9 @@ class FileReader {
     std::vector<std::vector<double>> out;
     try {
       h5::File f = h5::File::openRead(path(inc));
-      auto t = f.readDoubles("/fields/time");
+      auto t = f.readDoubles(names::kFieldTime);
       for (std::size_t k : which) {
-        out.push_back(f.readFrame("/fields/solid_fraction", k));
+        out.push_back(f.readFrame(names::kSolidFraction, k));
         if (times) times->push_back(t.at(k));
       }
     } catch (const std::exception& e) {
@@ -39,7 +41,7 @@ class FileReader {
   //! The snapshot times of one realization; empty on failure with *err set.
   std::vector<double> times(const IncludedRealization& inc, std::string* err) const {
     try {
-      return h5::File::openRead(path(inc)).readDoubles("/fields/time");
+      return h5::File::openRead(path(inc)).readDoubles(names::kFieldTime);
     } catch (const std::exception& e) {
       *err = e.what();
       return {};
@@ -175,14 +177,14 @@ std::optional<CloseUpData> readCloseUp(const StudyResult& r, const FileReader& f
   d.cluster = bestCluster;
   try {
     h5::File f = h5::File::openRead((fs::path(studyDir) / r.included[bestInc].entry.path).string());
-    d.c = f.readFrame("/fields/solid_fraction", bestFrame);
-    d.gas_uy = f.readFrame("/fields/gas_velocity_y", bestFrame);
-    d.gas_uz = f.readFrame("/fields/gas_velocity_z", bestFrame);
-    d.particle_vz = f.readFrame("/fields/particle_velocity_z", bestFrame);
+    d.c = f.readFrame(names::kSolidFraction, bestFrame);
+    d.gas_uy = f.readFrame(names::kGasVelocityY, bestFrame);
+    d.gas_uz = f.readFrame(names::kGasVelocityZ, bestFrame);
+    d.particle_vz = f.readFrame(names::kParticleVelocityZ, bestFrame);
     // Files written before the cross-stream particle velocity was recorded lack it (docs/OUTPUT.md); then only
     // the axial component is drawn.
-    if (f.exists("/fields/particle_velocity_y")) d.particle_vy = f.readFrame("/fields/particle_velocity_y", bestFrame);
-    d.time = f.readDoubles("/fields/time").at(bestFrame);
+    if (f.exists(names::kParticleVelocityY)) d.particle_vy = f.readFrame(names::kParticleVelocityY, bestFrame);
+    d.time = f.readDoubles(names::kFieldTime).at(bestFrame);
   } catch (const std::exception& e) {
     notes.push_back(std::string("close-up: cannot read the velocity fields: ") + e.what());
     return std::nullopt;

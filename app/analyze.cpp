@@ -16,6 +16,7 @@
 #include "analysis/Report.hpp"
 #include "analysis/Study.hpp"
 #include "core/util/Errors.hpp"
+#include "ensemble/Spec.hpp"
 
 namespace riser::app {
 
@@ -32,11 +33,11 @@ int analyzeCommand(const std::string& specPath, const std::string& resultsDir, b
   try {
     json spec = analysis::readJsonFile(specPath, "study spec");
     if (!spec.is_object()) throw SceneError(specPath + ": expected a JSON object");
-    if (!spec.contains("name") || !spec["name"].is_string() || spec["name"].get<std::string>().empty())
-      throw SceneError(specPath + ": /name: missing or not a non-empty string");
+    // The spec's own rule for the name (it is a directory under the results root).
+    if (!spec.contains("name"))
+      throw SceneError(specPath + ": /name: missing; expected the study name (letters, digits, '_', '-', '.')");
+    if (auto problem = ensemble::studyNameProblem(spec["name"])) throw SceneError(specPath + ": /name: " + *problem);
     const std::string name = spec["name"].get<std::string>();
-    if (name.find('/') != std::string::npos || name == "." || name == "..")
-      throw SceneError(specPath + ": /name: must be a plain directory name, got '" + name + "'");
     fs::path studyDir = fs::path(resultsDir) / name;
     fs::path indexPath = studyDir / "index.json";
     if (!fs::exists(indexPath))

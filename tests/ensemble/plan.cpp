@@ -246,6 +246,28 @@ TEST(Plan, ErrorsNameThePathAndWhatWasExpected) {
             std::string::npos);
 }
 
+// The estimand's names are the spec's, in the spec and wherever the struct is written as JSON.
+TEST(Plan, ThresholdEstimandNamesRoundTrip) {
+  for (auto e : {ThresholdEstimand::Level, ThresholdEstimand::Logistic}) {
+    EXPECT_EQ(parseThresholdEstimand(toString(e)), e);
+    EXPECT_EQ(json(e).dump(), "\"" + std::string(toString(e)) + "\"");
+    EXPECT_EQ(ordered_json(e).dump(), json(e).dump());
+  }
+  EXPECT_EQ(std::string(toString(ThresholdEstimand::Level)), "level");
+  EXPECT_EQ(std::string(toString(ThresholdEstimand::Logistic)), "logistic");
+  EXPECT_FALSE(parseThresholdEstimand("onset"));
+}
+
+// The rule is public so that every reader of a spec's name (`riser analyze` too) applies this one.
+TEST(Plan, StudyNameRuleIsTheSpecsRule) {
+  for (const char* ok : {"demo", "fig4_U-5.5", "a.b", "A1"}) EXPECT_FALSE(studyNameProblem(json(ok))) << ok;
+  EXPECT_EQ(studyNameProblem(json("a/b")).value_or(""),
+            "expected a non-empty string of letters, digits, '_', '-', '.', got \"a/b\"");
+  for (const json& bad : {json(""), json("."), json(".."), json(".hidden"), json("a b"), json(3), json(nullptr)})
+    EXPECT_TRUE(studyNameProblem(bad)) << bad.dump();
+  EXPECT_EQ(errorOf(R"({"name": "a/b", "scene": "paper"})"), "t.json: /name: " + *studyNameProblem(json("a/b")));
+}
+
 TEST(Plan, ShippedStudiesAllExpand) {
   std::map<std::string, std::size_t> expected = {
       {"demo.json", 8},      {"tiny.json", 4},          {"fig4_velocity.json", 78},  {"fig5_wide.json", 8},
