@@ -95,12 +95,83 @@ void statistics(const double* M, std::size_t n, std::size_t d, std::size_t r, do
   }
 }
 
+//! Type-7 quantile of sorted values.
+double quantileSorted(const std::vector<double>& v, double p) {
+  const double h = std::clamp(p, 0.0, 1.0) * static_cast<double>(v.size() - 1);
+  const auto k = static_cast<std::size_t>(std::floor(h));
+  if (k + 1 >= v.size()) return v.back();
+  return v[k] + (h - static_cast<double>(k)) * (v[k + 1] - v[k]);
+}
+
 std::vector<double> statisticsOfRows(const Terms& T, const std::vector<double>& sums, std::size_t n) {
   const std::size_t K = termCount(T.d);
   std::vector<double> M(K), out(statCount(T.d));
   for (std::size_t k = 0; k < K; ++k) M[k] = sums[k] / static_cast<double>(n);
   statistics(M.data(), n, T.d, T.seeds, out.data());
   return out;
+}
+
+//! The terms each statistic depends on (the mean, the variances, each index's own terms): the
+//! delta-method variance needs only these entries of the terms' covariance.
+std::vector<std::vector<std::size_t>> dependencies(std::size_t d) {
+  const std::vector<std::size_t> var = {0, 1, 2};
+  std::vector<std::vector<std::size_t>> dep(statCount(d));
+  dep[0] = {0};
+  dep[1] = dep[3] = dep[4] = var;
+  dep[2] = {2};
+  for (std::size_t i = 0; i < d; ++i) {
+    const std::vector<std::size_t> first = {0, 1, 2, 3 + i, 3 + d + i}, total = {0, 1, 2, 3 + 2 * d + i};
+    dep[5 + i] = dep[5 + 2 * d + i] = first;
+    dep[5 + d + i] = dep[5 + 3 * d + i] = total;
+  }
+  return dep;
+}
+
+//! Delta-method (linearisation) standard errors of every statistic at term means M over n rows,
+//! given the rows' second moments about the full sample's means M0 (S2[k * K + l] = mean of
+//! (T_k - M0_k)(T_l - M0_l), filled for the needed pairs with k <= l). The gradient of the statistics in M is
+//! taken by central differences with steps of 1e-5 term standard deviations (sd0); the
+//! statistics are rational functions of M, smooth where the variances are positive.
+struct Linearisation {
+  std::size_t d = 0, r = 0, K = 0, Q = 0;
+  std::vector<std::vector<std::size_t>> dep;
+  std::vector<double> M0, sd0;
+
+  std::vector<double> standardErrors(const std::vector<double>& M, const std::vector<double>& S2, std::size_t n) const {
+    std::vector<double> G(Q * K, 0.0), Mp = M, plus(Q), minus(Q);
+    for (std::size_t k = 0; k < K; ++k) {
+      if (!(sd0[k] > 0)) continue;  // a constant term contributes no variance
+      const double h = 1e-5 * sd0[k];
+      Mp[k] = M[k] + h;
+      statistics(Mp.data(), n, d, r, plus.data());
+      Mp[k] = M[k] - h;
+      statistics(Mp.data(), n, d, r, minus.data());
+      Mp[k] = M[k];
+      for (std::size_t q = 0; q < Q; ++q) G[q * K + k] = (plus[q] - minus[q]) / (2 * h);
+    }
+    std::vector<double> se(Q);
+    for (std::size_t q = 0; q < Q; ++q) {
+      double v = 0;
+      for (std::size_t k : dep[q])
+        for (std::size_t l : dep[q]) {
+          // Covariance about M from moments about M0.
+          const double c = S2[std::min(k, l) * K + std::max(k, l)] - (M[k] - M0[k]) * (M[l] - M0[l]);
+          v += G[q * K + k] * G[q * K + l] * c;
+        }
+      se[q] = v > 0 ? std::sqrt(v / static_cast<double>(n)) : std::numeric_limits<double>::quiet_NaN();
+    }
+    return se;
+  }
+};
+
+//! Bootstrap-t interval [theta - t_(1-a/2) se, theta - t_(a/2) se] from the replicates'
+//! studentised values t_b = (theta_b - theta) / se_b (Efron & Tibshirani 1993, §12.5; Hall 1988).
+std::optional<Interval> studentizedInterval(double theta, double se, std::vector<double> t, double conf) {
+  t.erase(std::remove_if(t.begin(), t.end(), [](double v) { return !std::isfinite(v); }), t.end());
+  if (t.size() < 2 || !std::isfinite(theta) || !std::isfinite(se)) return std::nullopt;
+  std::sort(t.begin(), t.end());
+  const double a = (1 - conf) / 2;
+  return Interval{theta - quantileSorted(t, 1 - a) * se, theta - quantileSorted(t, a) * se};
 }
 
 //! The interval of one statistic from its bootstrap replicates (NaNs dropped) and, for BCa, its
@@ -142,14 +213,7 @@ std::optional<Interval> bootInterval(double theta, std::vector<double> boot, con
     };
     lo = adjust(lo), hi = adjust(hi);
   }
-  auto q = [&](double p) {
-    // Type-7 quantile of the sorted replicates.
-    const double h = std::clamp(p, 0.0, 1.0) * (B - 1);
-    const auto k = static_cast<std::size_t>(std::floor(h));
-    if (k + 1 >= boot.size()) return boot.back();
-    return boot[k] + (h - static_cast<double>(k)) * (boot[k + 1] - boot[k]);
-  };
-  return Interval{q(lo), q(hi)};
+  return Interval{quantileSorted(boot, lo), quantileSorted(boot, hi)};
 }
 
 }  // namespace
@@ -177,18 +241,58 @@ SobolResult sobolIndices(const SaltelliOutputs& o, const SobolSettings& s) {
 
   std::vector<std::optional<Interval>> ci(Q);
   if (s.resamples > 0) {
-    // Bootstrap over rows: replicate b's statistics in boot[q][b].
+    const bool studentized = s.method == BootstrapMethod::Studentized;
+    // For the bootstrap-t: the terms centred on their full-sample means, and the pairs (k, l) of
+    // terms whose second moments the standard errors need.
+    Linearisation lin{d, o.seeds, K, Q, dependencies(d), std::vector<double>(K), std::vector<double>(K)};
+    std::vector<double> Tc;
+    std::vector<std::size_t> pairs, pk, pl;  // p = k * K + l, and its k and l
+    std::vector<double> S2full(K * K, 0.0);
+    if (studentized) {
+      for (std::size_t k = 0; k < K; ++k) lin.M0[k] = sums[k] / static_cast<double>(n);
+      Tc.resize(T.t.size());
+      for (std::size_t j = 0; j < n; ++j)
+        for (std::size_t k = 0; k < K; ++k) Tc[j * K + k] = T.row(j)[k] - lin.M0[k];
+      std::vector<char> need(K * K, 0);
+      for (const auto& dq : lin.dep)
+        for (std::size_t k : dq)
+          for (std::size_t l : dq) need[std::min(k, l) * K + std::max(k, l)] = 1;  // symmetric: k <= l
+      for (std::size_t p = 0; p < K * K; ++p)
+        if (need[p]) pairs.push_back(p), pk.push_back(p / K), pl.push_back(p % K);
+      for (std::size_t j = 0; j < n; ++j)
+        for (std::size_t p : pairs) S2full[p] += Tc[j * K + p / K] * Tc[j * K + p % K] / static_cast<double>(n);
+      for (std::size_t k = 0; k < K; ++k) lin.sd0[k] = std::sqrt(std::max(S2full[k * K + k], 0.0));
+    }
+    const std::vector<double> seFull =
+        studentized ? lin.standardErrors(lin.M0, S2full, n) : std::vector<double>(Q, 0.0);
+
+    // Bootstrap over rows: replicate b's statistics (or, for the bootstrap-t, their studentised
+    // values) in boot[q][b].
     const Rng rng(s.seed);
     std::vector<std::vector<double>> boot(Q, std::vector<double>(static_cast<std::size_t>(s.resamples)));
-    std::vector<double> bs(K);
+    std::vector<double> bs(K), S2(K * K);
     for (int b = 0; b < s.resamples; ++b) {
       std::fill(bs.begin(), bs.end(), 0.0);
+      std::fill(S2.begin(), S2.end(), 0.0);
       for (std::size_t j = 0; j < n; ++j) {
-        const double* t = T.row(rng.uniformIndex(n));
+        const std::size_t row = rng.uniformIndex(n);
+        const double* t = T.row(row);
         for (std::size_t k = 0; k < K; ++k) bs[k] += t[k];
+        if (studentized) {
+          const double* tc = &Tc[row * K];
+          for (std::size_t m = 0; m < pairs.size(); ++m) S2[pairs[m]] += tc[pk[m]] * tc[pl[m]];
+        }
       }
       const auto st = statisticsOfRows(T, bs, n);
-      for (std::size_t q = 0; q < Q; ++q) boot[q][static_cast<std::size_t>(b)] = st[q];
+      if (studentized) {
+        std::vector<double> Mb(K);
+        for (std::size_t k = 0; k < K; ++k) Mb[k] = bs[k] / static_cast<double>(n);
+        for (std::size_t p : pairs) S2[p] /= static_cast<double>(n);
+        const auto se = lin.standardErrors(Mb, S2, n);
+        for (std::size_t q = 0; q < Q; ++q) boot[q][static_cast<std::size_t>(b)] = (st[q] - theta[q]) / se[q];
+      } else {
+        for (std::size_t q = 0; q < Q; ++q) boot[q][static_cast<std::size_t>(b)] = st[q];
+      }
     }
     // Row jackknife, for the BCa acceleration.
     std::vector<std::vector<double>> jack(Q, std::vector<double>(n));
@@ -200,7 +304,9 @@ SobolResult sobolIndices(const SaltelliOutputs& o, const SobolSettings& s) {
         for (std::size_t q = 0; q < Q; ++q) jack[q][j] = st[q];
       }
     }
-    for (std::size_t q = 0; q < Q; ++q) ci[q] = bootInterval(theta[q], boot[q], jack[q], s.confidence, s.method);
+    for (std::size_t q = 0; q < Q; ++q)
+      ci[q] = studentized ? studentizedInterval(theta[q], seFull[q], boot[q], s.confidence)
+                          : bootInterval(theta[q], boot[q], jack[q], s.confidence, s.method);
   }
 
   auto est = [&](std::size_t q) { return Estimate{theta[q], ci[q]}; };

@@ -25,7 +25,11 @@
 //!                 second term removes the noise the squared difference picks up (sigma^2/r from
 //!                 each of the two runs), run by run, so it also holds when sigma depends on x.
 //! Intervals: bootstrap over the rows of the design (a row's A, B, A_B^(i) runs and all their seeds
-//! resampled together), percentile or BCa (Efron 1987; acceleration from the row jackknife).
+//! resampled together, rows being the independent units of a Monte Carlo base). By default the
+//! bootstrap-t (studentised with each replicate's delta-method standard error): the per-row terms
+//! of the index estimators are products of outputs, heavy-tailed, so their standard error is itself
+//! uncertain at moderate N and the percentile and BCa intervals (Efron 1987; BCa's acceleration
+//! from the row jackknife), also offered, undercover there (docs/SENSITIVITY.md, measured coverage).
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -46,13 +50,13 @@ struct SaltelliOutputs {
   double at(std::size_t run, std::size_t k) const { return y[run * seeds + k]; }
 };
 
-enum class BootstrapMethod { Percentile, BCa };
+enum class BootstrapMethod { Percentile, BCa, Studentized };
 
 struct SobolSettings {
   double confidence = 0.95;
   int resamples = 2000;  //!< bootstrap resamples of the rows; 0: point estimates only
   std::uint64_t seed = 1996;
-  BootstrapMethod method = BootstrapMethod::BCa;
+  BootstrapMethod method = BootstrapMethod::Studentized;  //!< the best measured coverage
 };
 
 struct Estimate {
