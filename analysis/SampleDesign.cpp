@@ -53,16 +53,25 @@ PointSet sobolPoints(const DesignSettings& s, std::size_t dim, std::size_t first
   std::unique_ptr<gsl_qrng, QrngFree> q(gsl_qrng_alloc(gsl_qrng_sobol, static_cast<unsigned>(dim)));
   if (!q) throw std::bad_alloc();
   std::vector<double> x(dim);
-  // The sequence is generated in order: point i costs i steps (Gray-code updates, cheap).
-  const std::size_t skip = first + (s.sobol_digital_shift ? 0 : 1);
-  for (std::size_t i = 0; i < skip; ++i) gsl_qrng_get(q.get(), x.data());
+  // GSL's generator starts at the sequence's point 1 (its first output is (1/2, ..., 1/2)): it
+  // never returns point 0 = (0, ..., 0). The shifted design puts point 0 back in front, so that its
+  // first 2^m points are the net of the whole sequence's first 2^m points; the unshifted design is
+  // GSL's stream as it is. The sequence is generated in order: point i costs i Gray-code steps.
+  const bool zeroFirst = s.sobol_digital_shift;
+  std::size_t index = 0;  // of the next point `next` yields
+  auto next = [&] {
+    if (zeroFirst && index == 0) std::fill(x.begin(), x.end(), 0.0);
+    else gsl_qrng_get(q.get(), x.data());
+    ++index;
+  };
+  for (std::size_t i = 0; i < first; ++i) next();
   std::vector<std::uint32_t> shift(dim, 0);
   if (s.sobol_digital_shift)
     for (std::size_t k = 0; k < dim; ++k)
       shift[k] = static_cast<std::uint32_t>(hash3(s.seed, kTagSobolShift, k, 0) >> (64 - kSobolBits));
   PointSet p{count, dim, std::vector<double>(count * dim)};
   for (std::size_t i = 0; i < count; ++i) {
-    gsl_qrng_get(q.get(), x.data());
+    next();
     for (std::size_t k = 0; k < dim; ++k) {
       if (s.sobol_digital_shift) {
         const auto xi = static_cast<std::uint32_t>(std::lround(x[k] * kSobolScale));
@@ -70,8 +79,8 @@ PointSet sobolPoints(const DesignSettings& s, std::size_t dim, std::size_t first
         // elementary box of the nets (side >= 2^-30) changes.
         p.u[i * dim + k] = (static_cast<double>(xi ^ shift[k]) + 0.5) / kSobolScale;
       } else {
-        p.u[i * dim + k] = x[k];  // > 0 for every point after the first (each 1-D projection of
-                                  // the first 2^m points is {k / 2^m}, 0 only at point 0)
+        p.u[i * dim + k] = x[k];  // > 0: each 1-D projection of the sequence's first 2^m points
+                                  // is {k / 2^m}, 0 only at point 0, which GSL does not return
       }
     }
   }

@@ -8,12 +8,13 @@
 //!  - Monte Carlo: counter-based, u_ik = a hash of (seed, i, k) (core's splitmix64, Hash.hpp);
 //!  - Sobol': GSL's gsl_qrng_sobol (Bratley & Fox 1988, Algorithm 659; at most 40 dimensions),
 //!    randomised by a digital shift drawn from the seed (a 30-bit XOR per dimension, Owen 2003,
-//!    "Variance with alternative scramblings of digital nets", §2.1). The shift keeps every (t,m)-net
-//!    of the sequence a net and moves its first point away from 0, where an unbounded inverse CDF
-//!    is infinite, so no point is dropped (dropping the first point spoils the balance of the first
-//!    2^m points, Owen 2022, "On dropping the first Sobol' point"). Without the shift the raw GSL
-//!    sequence is used with its first point (0, ..., 0) skipped. Distinct seeds give independent
-//!    randomisations: replicated designs for honest error bars;
+//!    "Variance with alternative scramblings of digital nets", §2.1). GSL never returns the
+//!    sequence's point 0 = (0, ..., 0) (its first output is (1/2, ..., 1/2)); the shifted design
+//!    puts it back in front, since the shift moves it away from 0, where an unbounded inverse CDF is
+//!    infinite, and with it the first 2^m points are a (t,m)-net (dropping point 0 spoils that
+//!    balance, Owen 2022, "On dropping the first Sobol' point"). The shift keeps every net a net.
+//!    Without the shift the design is GSL's stream as it is (point 0 left out). Distinct seeds give
+//!    independent randomisations: replicated designs for honest error bars;
 //! and does NOT hold for
 //!  - Latin hypercube (McKay, Beckman & Conover 1979): its strata are 1/N wide, so a design of size
 //!    N is not a prefix of one of size 2N. It is fixed-N: its size is part of the settings
@@ -35,7 +36,7 @@ struct DesignSettings {
   DesignKind kind = DesignKind::Sobol;
   std::uint64_t seed = 1;           //!< the design seed (MC hash, LHS permutations, Sobol' shift)
   std::size_t lhs_points = 0;       //!< Latin hypercube only: its fixed size N
-  bool sobol_digital_shift = true;  //!< false: the raw GSL sequence, its first point skipped
+  bool sobol_digital_shift = true;  //!< false: GSL's raw stream (from the sequence's point 1)
 };
 
 //! `count` points of dimension `dim`, row-major: u[i * dim + k] (unit points in (0, 1), or inputs).
