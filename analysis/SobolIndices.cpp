@@ -8,9 +8,11 @@
 #include <stdexcept>
 #include <string>
 
-#include "analysis/SampleDesign.hpp"
+#include "core/util/SampleDesign.hpp"
 
 namespace riser::analysis {
+
+using namespace sampling;  // the run numbering of the Saltelli design (core/util/SampleDesign.hpp)
 
 namespace {
 

@@ -13,7 +13,7 @@
 //! so that sum_i S_i + seed <= 1, with equality for an additive f. The same indices relative to
 //! Var(f) (the mean response's classical indices) are reported beside them.
 //!
-//! Estimators, from a Saltelli design (analysis/SampleDesign) whose every run has r >= 2 seeds, f
+//! Estimators, from a Saltelli design (core/util/SampleDesign) whose every run has r >= 2 seeds, f
 //! replaced by the mean of the r seeds of the run (ybar, noise variance sigma^2(x) / r) and s^2 the
 //! runs' sample variance over the seeds (unbiased for sigma^2(x)):
 //!   E[Var(Y|X)] = mean over all N (d+2) runs of s^2                    (every run's x ~ X)
@@ -40,7 +40,7 @@
 namespace riser::analysis {
 
 //! The outputs of a Saltelli design: y[run * seeds + k] is realization k of run `run`, runs numbered
-//! as analysis/SampleDesign's saltelliRun. Rows are the unit of the statistics: a row with a failed
+//! as core/util/SampleDesign's saltelliRun. Rows are the unit of the statistics: a row with a failed
 //! run must be dropped whole (renumbering the rows), never patched.
 struct SaltelliOutputs {
   std::size_t inputs = 0;  //!< d

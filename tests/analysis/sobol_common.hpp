@@ -11,13 +11,14 @@
 #include <string>
 #include <vector>
 
-#include "analysis/SampleDesign.hpp"
+#include "core/util/SampleDesign.hpp"
 #include "analysis/SobolIndices.hpp"
 #include "core/util/Hash.hpp"
 
 namespace sobtest {
 
 using namespace riser::analysis;
+using namespace riser::sampling;
 
 //! A deterministic model f, its inputs and its exact decomposition; the noise added to it.
 struct Problem {

@@ -1,4 +1,4 @@
-// Sample designs (analysis/SampleDesign) and the Sobol' indices of a stochastic output
+// Sample designs (core/util/SampleDesign) and the Sobol' indices of a stochastic output
 // (analysis/SobolIndices), fast version (default suite): the designs extend, the Saltelli runs and
 // roles, the transforms' bounds and weights; on the Ishigami and g functions plus Gaussian noise of
 // known variance (seed share 20 %, r = 2 seeds): convergence to the analytic indices as N grows, the
@@ -21,6 +21,7 @@
 #include "sobol_common.hpp"
 
 using namespace riser::analysis;
+using namespace riser::sampling;
 using namespace sobtest;
 
 namespace {

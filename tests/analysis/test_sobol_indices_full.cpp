@@ -15,6 +15,7 @@
 #include "sobol_common.hpp"
 
 using namespace riser::analysis;
+using namespace riser::sampling;
 using namespace sobtest;
 
 namespace {

@@ -1,4 +1,4 @@
-#include "analysis/SampleDesign.hpp"
+#include "core/util/SampleDesign.hpp"
 
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_qrng.h>
@@ -12,7 +12,7 @@
 
 #include "core/util/Hash.hpp"
 
-namespace riser::analysis {
+namespace riser::sampling {
 
 namespace {
 
@@ -296,4 +296,4 @@ PointSet toInputs(const std::vector<InputDistribution>& inputs, const PointSet& 
   return x;
 }
 
-}  // namespace riser::analysis
+}  // namespace riser::sampling

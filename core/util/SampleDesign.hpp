@@ -24,7 +24,7 @@
 #include <limits>
 #include <vector>
 
-namespace riser::analysis {
+namespace riser::sampling {
 
 enum class DesignKind { MonteCarlo, LatinHypercube, Sobol };
 const char* designKindName(DesignKind k);
@@ -123,4 +123,4 @@ double fromUnit(const InputDistribution& d, double u);
 //! Each point's coordinates through its input's transform: the same layout as `p`.
 PointSet toInputs(const std::vector<InputDistribution>& inputs, const PointSet& p);
 
-}  // namespace riser::analysis
+}  // namespace riser::sampling
