@@ -100,9 +100,97 @@ struct RealizationMetrics {
   ClusterSummary clusters;
   ClusterDynamics dynamics;  // tracking between snapshots, velocities in and behind clusters
 
+  //! The metrics' JSON form (report.json's realizations[].metrics and the cache): every field at
+  //! the JSON pointer visitMetricFields gives it; fromJson throws when one is missing.
   nlohmann::json toJson() const;
   static RealizationMetrics fromJson(const nlohmann::json& j);
 };
+
+//! Every stored field of RealizationMetrics once, with its JSON pointer: the one list the JSON
+//! writer and reader (analysis/MetricsCache.cpp) both walk, so a field added here is cached and in
+//! report.json without a second edit. M is RealizationMetrics or const RealizationMetrics; V has
+//! field(pointer, member) for every member type used here, and dynamics(pointer, member).
+template <class M, class V>
+void visitMetricFields(M& m, V& v) {
+  v.field("/scene_hash", m.scene_hash);
+  v.field("/seed", m.seed);
+  v.field("/grid/ny", m.ny);
+  v.field("/grid/nz", m.nz);
+  v.field("/grid/width", m.width);
+  v.field("/grid/height", m.height);
+  v.field("/frames_total", m.frames_total);
+  v.field("/frames_used", m.frames_used);
+  v.field("/rows/0", m.row_begin);
+  v.field("/rows/1", m.row_end);
+  v.field("/t_first", m.t_first);
+  v.field("/t_last", m.t_last);
+  v.field("/mean_c", m.mean_c);
+  v.field("/holdup_channel", m.holdup_channel);
+  v.field("/rms_abs", m.rms_abs);
+  v.field("/rms_rel", m.rms_rel);
+  auto& vs = m.variance_series;
+  v.field("/variance_series/n", vs.n);
+  v.field("/variance_series/tau", vs.tau);
+  v.field("/variance_series/n_eff", vs.n_eff);
+  v.field("/variance_series/se_mean", vs.se_mean);
+  v.field("/variance_series/se_batch", vs.se_batch);
+  v.field("/variance_series/batches", vs.batches);
+  v.field("/rms_se", m.rms_se);
+  v.field("/rms_rel_se", m.rms_rel_se);
+  v.field("/rms_se_batch", m.rms_se_batch);
+  v.field("/kappa", m.kappa);
+  v.field("/dispersion_index", m.dispersion_index);
+  v.field("/dispersion_index_se", m.dispersion_index_se);
+  v.field("/rms_excess", m.rms_excess);
+  v.field("/rms_excess_se", m.rms_excess_se);
+  v.field("/rms_excess_relative", m.rms_excess_rel);
+  v.field("/rms_excess_relative_se", m.rms_excess_rel_se);
+  v.field("/rms_profile_relative", m.rms_profile_rel);
+  v.field("/rms_fluctuation_excess_relative", m.rms_fluct_excess_rel);
+  auto& d = m.developed;
+  v.field("/developed_numbers/particles_per_cell", d.particles_per_cell);
+  v.field("/developed_numbers/holdup_first", d.holdup_first);
+  v.field("/developed_numbers/holdup_second", d.holdup_second);
+  v.field("/developed_numbers/holdup_z", d.holdup_z);
+  v.field("/developed_numbers/order_first", d.order_first);
+  v.field("/developed_numbers/order_second", d.order_second);
+  v.field("/developed_numbers/order_z", d.order_z);
+  v.field("/developed_numbers/window_samples", d.window_samples);
+  v.field("/developed_numbers/window_injected", d.window_injected);
+  v.field("/developed_numbers/window_gain", d.window_gain);
+  v.field("/developed_numbers/window_left_top", d.window_left_top);
+  v.field("/developed_numbers/window_left_bottom", d.window_left_bottom);
+  v.field("/developed_numbers/window_mean_in_domain", d.window_mean_in_domain);
+  auto& mb = m.mass;
+  v.field("/mass_balance/ok", mb.ok);
+  v.field("/mass_balance/samples", mb.samples);
+  v.field("/mass_balance/max_discrepancy", mb.max_discrepancy);
+  v.field("/mass_balance/injected", mb.injected);
+  v.field("/mass_balance/particles_in_domain", mb.in_domain);
+  v.field("/mass_balance/left_top", mb.left_top);
+  v.field("/mass_balance/left_bottom", mb.left_bottom);
+  auto& c = m.clusters;
+  v.field("/clusters/threshold", c.threshold);
+  v.field("/clusters/snapshots", c.snapshots);
+  v.field("/clusters/total", c.total);
+  v.field("/clusters/per_snapshot", c.per_snapshot);
+  v.field("/clusters/mean_cells", c.mean_cells);
+  v.field("/clusters/mean_area", c.mean_area);
+  v.field("/clusters/mean_solids", c.mean_solids);
+  v.field("/clusters/solids_in_clusters", c.solids_in_clusters);
+  v.field("/clusters/wall_share", c.wall_share);
+  v.field("/clusters/central_share", c.central_share);
+  v.field("/clusters/mean_y_over_w", c.mean_y_over_w);
+  v.field("/clusters/mean_aspect", c.mean_aspect);
+  v.field("/clusters/mean_v_index", c.mean_v_index);
+  v.field("/clusters/largest_area", c.largest_area);
+  v.field("/clusters/wall_strands", c.wall_strands);
+  v.field("/clusters/v_shaped", c.v_shaped);
+  v.field("/clusters/other", c.other);
+  v.field("/clusters/size_hist", c.size_hist);
+  v.field("/clusters/position_hist", c.position_hist);
+  v.dynamics("/dynamics", m.dynamics);
+}
 
 //! Reads and checks the file (status complete, /fields/solid_fraction [t,z,y], /fields/time,
 //! /series/*) and computes every metric. Throws IoError for unreadable files, RealizationRejected

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <type_traits>
 
 #include "analysis/Metrics.hpp"
 #include "analysis/Stats.hpp"
@@ -186,4 +188,47 @@ TEST(Settings, BadKeysNameThePath) {
   EXPECT_THROW(parseSettings({{"cluster", {{"connectivity", 6}}}}, nullptr, "x"), riser::SceneError);
   EXPECT_THROW(parseSettings({{"unstable", {{"metric", "rms"}}}}, nullptr, "x"), riser::SceneError);
   EXPECT_THROW(parseSettings(nullptr, {{"z_min", 1.0}, {"z_max", 0.5}}, "x"), riser::SceneError);
+}
+
+namespace {
+// Gives every field of the walk its own value (its position in the walk), so a field written
+// under one pointer and read under another, or two fields sharing a pointer, shows up.
+struct DistinctValues {
+  int k = 0;
+  std::vector<std::string> pointers;
+  template <class T>
+  void field(const char* ptr, T& x) {
+    pointers.push_back(ptr);
+    ++k;
+    if constexpr (std::is_same_v<T, std::string>) x = "s" + std::to_string(k);
+    else if constexpr (std::is_same_v<T, bool>) x = k % 2 == 0;
+    else if constexpr (std::is_same_v<T, std::vector<long long>>) {
+      for (auto& e : x) e = k++;
+    } else x = static_cast<T>(k);
+  }
+  void dynamics(const char* ptr, riser::analysis::ClusterDynamics& d) {
+    pointers.push_back(ptr);
+    d.pairs = ++k;
+  }
+};
+}  // namespace
+
+// The cache and report.json hold every field of the one walk (visitMetricFields), each under its
+// own pointer, and read each back unchanged.
+TEST(Metrics, EveryFieldOfTheWalkRoundTripsUnderItsOwnPointer) {
+  riser::analysis::RealizationMetrics m;
+  DistinctValues fill;
+  riser::analysis::visitMetricFields(m, fill);
+  const std::set<std::string> unique(fill.pointers.begin(), fill.pointers.end());
+  EXPECT_EQ(unique.size(), fill.pointers.size());
+  const nlohmann::json j = m.toJson();
+  for (const auto& p : fill.pointers) EXPECT_TRUE(j.contains(nlohmann::json::json_pointer(p))) << p;
+  const auto back = riser::analysis::RealizationMetrics::fromJson(j);
+  EXPECT_EQ(back.toJson(), j);
+  EXPECT_EQ(back.rms_excess_rel, m.rms_excess_rel);
+  EXPECT_EQ(back.clusters.size_hist, m.clusters.size_hist);
+  EXPECT_EQ(back.row_end, m.row_end);
+  nlohmann::json broken = j;
+  broken["clusters"].erase("wall_share");
+  EXPECT_ANY_THROW(riser::analysis::RealizationMetrics::fromJson(broken));
 }
