@@ -66,6 +66,90 @@ std::vector<Block> reportHeader(const StudyResult& r) {
   return b.out;
 }
 
+namespace {
+
+// Each velocity's class against the level: what the U_L set is made of; then the groups' notes.
+std::vector<Block> levelClassBlocks(const StudyResult& r) {
+  Blocks b;
+  // Each velocity's class against the level: what the U_L set is made of.
+  for (const auto& g : r.groups) {
+    const auto& lc = g.uc[kUcLevel].crossing;
+    if (!lc) continue;
+    std::vector<std::vector<std::string>> cr;
+    for (const auto& p : lc->points) {
+      auto bound = [&](double z) { return std::isfinite(z) ? num(std::exp(z)) : std::string("open"); };
+      cr.push_back({num(p.u), std::to_string(p.n), num(std::exp(p.mean)), num(p.sd), num(p.df),
+                    "[" + bound(p.lower) + ", " + bound(p.upper) + "]",
+                    p.tested ? levelClassName(p.cls) : "untested"});
+    }
+    b.para("Classes against the level " + num(r.settings.unstable.threshold) + " (" + groupLabel(g.fixed) +
+         "): per velocity the median order parameter (exp of the mean log), the sd of log y, the moderated "
+         "variance's degrees of freedom and the one-sided bounds at " + num(lc->alpha_each, 3) + " each.");
+    b.table({"U [m/s]", "n", "median", "sd log y", "df", "bounds", "class"}, cr);
+  }
+  for (const auto& g : r.groups)
+    for (const auto& n : g.notes) b.para("Note (" + groupLabel(g.fixed) + "): " + n, true);
+  return b.out;
+}
+
+// U_L and U_50 of each group minus the first group's.
+std::vector<Block> differenceBlocks(const StudyResult& r) {
+  Blocks b;
+  if (!r.differences.empty()) {
+    b.heading("Critical velocity: differences between groups");
+    std::vector<std::vector<std::string>> dr;
+    for (const auto& d : r.differences) {
+      auto side = [&](double v) { return std::isfinite(v) ? num(v) : std::string("open"); };
+      std::string rs = d.range ? "[" + side(d.range->lo) + ", " + side(d.range->hi) + "]" : "n/a";
+      dr.push_back({groupLabel(d.group) + " minus " + groupLabel(d.reference), toString(d.method),
+                    d.difference ? num(*d.difference) : "n/a", rs, d.note});
+    }
+    b.table({"groups", "method", "difference [m/s]", "range", "how"}, dr);
+  }
+  return b.out;
+}
+
+// The critical velocity under the alternative analysis choices, beside the reported one.
+std::vector<Block> sensitivityBlocks(const StudyResult& r) {
+  Blocks b;
+  if (!r.sensitivity.empty()) {
+    b.heading("Critical velocity: sensitivity to the analysis choices");
+    std::vector<std::vector<std::string>> sr;
+    auto brief = [&](const json& m) {
+      if (!m.value("supported", false)) return std::string("not supported");
+      std::string e = m["estimate"].is_number() ? num(m["estimate"].get<double>()) : "-";
+      const json& rg = m["range"];
+      std::string rs = "[" + (rg[0].is_number() ? num(rg[0].get<double>()) : std::string("below")) + ", " +
+                       (rg[1].is_number() ? num(rg[1].get<double>()) : std::string("above")) + "]";
+      return e + " " + (m["range_kind"] == "bracket" ? "bracket " : "") + rs;
+    };
+    auto briefOf = [&](const json& m) {
+      if (m.value("method", "") != "onset") return brief(m);
+      return m["breakpoint"].is_number() ? num(m["breakpoint"].get<double>()) + " (descriptive)" : std::string("none");
+    };
+    for (std::size_t gi = 0; gi < r.groups.size(); ++gi) {
+      std::vector<std::string> base = {groupLabel(r.groups[gi].fixed), "as reported"};
+      for (const auto& u : r.groups[gi].uc) base.push_back(briefOf(u.brief()));
+      sr.push_back(base);
+      for (const auto& v : r.sensitivity) {
+        if (v.error) {
+          sr.push_back({groupLabel(r.groups[gi].fixed), v.description, "error: " + *v.error, ""});
+          continue;
+        }
+        if (gi >= v.groups.size()) continue;
+        const auto& g = v.groups[gi];
+        std::vector<std::string> row = {groupLabel(r.groups[gi].fixed), v.description};
+        for (const auto& m : g.uc) row.push_back(briefOf(m.brief()));
+        sr.push_back(row);
+      }
+    }
+    b.table({"group", "analysis", "U_L and set", "U_50 and range", "onset breakpoint"}, sr);
+  }
+  return b.out;
+}
+
+}  // namespace
+
 std::vector<Block> criticalVelocitySection(const StudyResult& r) {
   Blocks b;
   const auto& c = r.counts;
@@ -93,70 +177,11 @@ std::vector<Block> criticalVelocitySection(const StudyResult& r) {
       }
     b.table({"group", "estimand", "estimate [m/s]", confPct + " set, interval or bracket", "decision", "validity"}, rows,
           bad);
-    // Each velocity's class against the level: what the U_L set is made of.
-    for (const auto& g : r.groups) {
-      const auto& lc = g.uc[kUcLevel].crossing;
-      if (!lc) continue;
-      std::vector<std::vector<std::string>> cr;
-      for (const auto& p : lc->points) {
-        auto bound = [&](double z) { return std::isfinite(z) ? num(std::exp(z)) : std::string("open"); };
-        cr.push_back({num(p.u), std::to_string(p.n), num(std::exp(p.mean)), num(p.sd), num(p.df),
-                      "[" + bound(p.lower) + ", " + bound(p.upper) + "]",
-                      p.tested ? levelClassName(p.cls) : "untested"});
-      }
-      b.para("Classes against the level " + num(r.settings.unstable.threshold) + " (" + groupLabel(g.fixed) +
-           "): per velocity the median order parameter (exp of the mean log), the sd of log y, the moderated "
-           "variance's degrees of freedom and the one-sided bounds at " + num(lc->alpha_each, 3) + " each.");
-      b.table({"U [m/s]", "n", "median", "sd log y", "df", "bounds", "class"}, cr);
-    }
-    for (const auto& g : r.groups)
-      for (const auto& n : g.notes) b.para("Note (" + groupLabel(g.fixed) + "): " + n, true);
-    if (!r.differences.empty()) {
-      b.heading("Critical velocity: differences between groups");
-      std::vector<std::vector<std::string>> dr;
-      for (const auto& d : r.differences) {
-        auto side = [&](double v) { return std::isfinite(v) ? num(v) : std::string("open"); };
-        std::string rs = d.range ? "[" + side(d.range->lo) + ", " + side(d.range->hi) + "]" : "n/a";
-        dr.push_back({groupLabel(d.group) + " minus " + groupLabel(d.reference), toString(d.method),
-                      d.difference ? num(*d.difference) : "n/a", rs, d.note});
-      }
-      b.table({"groups", "method", "difference [m/s]", "range", "how"}, dr);
-    }
-    if (!r.sensitivity.empty()) {
-      b.heading("Critical velocity: sensitivity to the analysis choices");
-      std::vector<std::vector<std::string>> sr;
-      auto brief = [&](const json& m) {
-        if (!m.value("supported", false)) return std::string("not supported");
-        std::string e = m["estimate"].is_number() ? num(m["estimate"].get<double>()) : "-";
-        const json& rg = m["range"];
-        std::string rs = "[" + (rg[0].is_number() ? num(rg[0].get<double>()) : std::string("below")) + ", " +
-                         (rg[1].is_number() ? num(rg[1].get<double>()) : std::string("above")) + "]";
-        return e + " " + (m["range_kind"] == "bracket" ? "bracket " : "") + rs;
-      };
-      auto briefOf = [&](const json& m) {
-        if (m.value("method", "") != "onset") return brief(m);
-        return m["breakpoint"].is_number() ? num(m["breakpoint"].get<double>()) + " (descriptive)" : std::string("none");
-      };
-      for (std::size_t gi = 0; gi < r.groups.size(); ++gi) {
-        std::vector<std::string> base = {groupLabel(r.groups[gi].fixed), "as reported"};
-        for (const auto& u : r.groups[gi].uc) base.push_back(briefOf(u.brief()));
-        sr.push_back(base);
-        for (const auto& v : r.sensitivity) {
-          if (v.error) {
-            sr.push_back({groupLabel(r.groups[gi].fixed), v.description, "error: " + *v.error, ""});
-            continue;
-          }
-          if (gi >= v.groups.size()) continue;
-          const auto& g = v.groups[gi];
-          std::vector<std::string> row = {groupLabel(r.groups[gi].fixed), v.description};
-          for (const auto& m : g.uc) row.push_back(briefOf(m.brief()));
-          sr.push_back(row);
-        }
-      }
-      b.table({"group", "analysis", "U_L and set", "U_50 and range", "onset breakpoint"}, sr);
+    for (auto* part : {&levelClassBlocks, &differenceBlocks, &sensitivityBlocks}) {
+      auto blocks = (*part)(r);
+      b.out.insert(b.out.end(), blocks.begin(), blocks.end());
     }
   }
-
   return b.out;
 }
 
