@@ -211,6 +211,7 @@ json indexJson(const Plan& plan, const std::vector<RealizationState>& states) {
   for (auto& p : plan.points) {
     json j = {{"point_id", p.point_id}, {"values", p.values}, {"scene_hash", p.scene_hash}};
     if (!p.derived.empty()) j["derived"] = p.derived;
+    if (!p.sample.is_null()) j["sample"] = p.sample;
     points.push_back(j);
   }
   idx["points"] = points;

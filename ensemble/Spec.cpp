@@ -130,7 +130,8 @@ Plan expand(const StudySpec& s) {
       if (!s.points.empty())
         for (auto& [k, v] : s.points[e]) {
           assigned.emplace_back(k, v);
-          paths.push_back("/points/" + std::to_string(e) + "/" + esc(k));
+          paths.push_back(s.uncertain.enabled ? "/uncertain/inputs/" + esc(k) + " (input sample " + std::to_string(e) + ")"
+                                              : "/points/" + std::to_string(e) + "/" + esc(k));
         }
       json user = s.scene_user;
       for (auto& [k, v] : assigned) assign(user, k, v);
@@ -153,6 +154,7 @@ Plan expand(const StudySpec& s) {
         rethrowForPoint(s, e, assigned, paths, pt.values);
       }
       pt.scene = resolved;
+      if (e < s.point_samples.size()) pt.sample = s.point_samples[e];
       pt.scene_hash = sceneHash(resolved);
       pt.point_id = pointId(pt.values);
       if (!seen.insert(pt.point_id).second)

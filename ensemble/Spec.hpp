@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/util/SampleDesign.hpp"
+
 namespace riser::ensemble {
 
 //! The paper's rule for the inlet count: N_IN = below for U < threshold, `from` for U >= threshold.
@@ -65,6 +67,28 @@ struct AdaptiveDesign {
   double step() const { return resolution > 0 ? resolution : 0.5 * interval_width; }
 };
 
+//! `uncertain`: scene inputs drawn from distributions by a sample design (docs/ENSEMBLE.md,
+//! "Uncertain inputs"). Each input sample is one point of the study (crossed with the grid), its
+//! values the sampled inputs, so its id and seeds follow from its values as for any point and a
+//! larger `samples` of an extensible design (Monte Carlo, Sobol', Saltelli) adds points and reruns
+//! nothing.
+struct UncertainInputs {
+  enum class Design { MonteCarlo, LatinHypercube, Sobol, Saltelli };
+  struct Input {
+    std::string key;  //!< dotted scene key
+    sampling::InputDistribution distribution;
+  };
+  bool enabled = false;
+  std::vector<Input> inputs;                        //!< in file order: the design's coordinates
+  Design design = Design::Sobol;
+  sampling::DesignKind base = sampling::DesignKind::Sobol;  //!< Saltelli: the base sequence of A and B
+  std::size_t samples = 0;                          //!< input samples (Saltelli: rows, N (d + 2) runs)
+  std::uint64_t seed = 1;                           //!< the design seed
+  //! The input samples the design runs: samples, or samples (d + 2) for Saltelli.
+  std::size_t runs() const;
+};
+const char* uncertainDesignName(UncertainInputs::Design d);
+
 //! Bounds on the size of one study, checked by parseSpec before anything is expanded (docs/
 //! ENSEMBLE.md): each point holds its resolved scene (~11 KB), each realization ~100 bytes, and
 //! every command (plan, status, make, analyze) expands the whole plan.
@@ -89,6 +113,9 @@ struct StudySpec {
   bool developed_z_max_given = false;
   nlohmann::json analysis = nlohmann::json::object();
   AdaptiveDesign design;  //!< `design.adaptive`; disabled for grid studies
+  UncertainInputs uncertain;  //!< `uncertain`; its samples are `points`, described by `point_samples`
+  //! Per explicit point drawn by `uncertain`: {"run", and for Saltelli "row", "block", "input"}; empty otherwise.
+  std::vector<nlohmann::json> point_samples;
 };
 
 struct Point {
@@ -97,6 +124,7 @@ struct Point {
   nlohmann::json derived;  //!< keys set by derived rules, e.g. {"inlet.particles_per_step": 50}
   nlohmann::json scene;    //!< the resolved scene
   std::string scene_hash;  //!< riser::sceneHash(scene)
+  nlohmann::json sample;   //!< an uncertain-input point's place in its design (index.json); null otherwise
 };
 
 struct Realization {

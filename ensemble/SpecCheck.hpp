@@ -52,4 +52,8 @@ void checkKeys(const Ctx& c, const std::string& path, const ordered_json& obj, c
 //! ("" when it has neither), which an adaptive design does not allow (SpecAdaptive.cpp).
 void parseDesign(const Ctx& c, const ordered_json& design, const std::string& fixed, StudySpec& s);
 
+//! `uncertain` into s.uncertain, and its input samples into s.points / s.point_keys /
+//! s.point_samples (SpecUncertain.cpp). After /grid, /set and /seeds, which it is checked against.
+void parseUncertain(const Ctx& c, const ordered_json& block, StudySpec& s);
+
 }  // namespace riser::ensemble::speccheck

@@ -208,8 +208,10 @@ void checkPlanSize(const Ctx& c, const StudySpec& s) {
   if (!s.grid.empty()) factors += " grid values";
   if (!s.points.empty()) {
     n = times(n, s.points.size());
-    factors += (factors.empty() ? "" : " x ") + std::to_string(s.points.size()) + " explicit points";
-    if (n > kMaxPoints) c.fail("/points", bounds + ", got " + factors + " = " + num(n) + " points");
+    factors += (factors.empty() ? "" : " x ") + std::to_string(s.points.size()) +
+               (s.uncertain.enabled ? " input samples" : " explicit points");
+    if (n > kMaxPoints)
+      c.fail(s.uncertain.enabled ? "/uncertain/samples" : "/points", bounds + ", got " + factors + " = " + num(n) + " points");
   }
   std::uint64_t total = times(n, static_cast<std::uint64_t>(s.seed_count));
   if (total > kMaxRealizations)
@@ -236,7 +238,7 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
   s.raw = doc;
   if (!doc.is_object()) c.fail("", "expected a JSON object at the top level, got " + jsonTypeName(doc));
   checkKeys(c, "", doc, {"$schema", "name", "description", "scene", "set", "grid", "points", "rules", "seeds",
-                         "developed", "analysis", "design"});
+                         "developed", "analysis", "design", "uncertain"});
   if (!doc.contains("name")) c.fail("/name", "missing; expected the study name (letters, digits, '_', '-', '.')");
   s.name = parseName(c, doc["name"]);
   if (!doc.contains("scene")) c.fail("/scene", "missing; expected a built-in scene name, a path or an inline scene object");
@@ -252,6 +254,8 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
   // so a /grid or /points beside it is refused (named: the grid if both are given).
   if (doc.contains("design"))
     parseDesign(c, doc["design"], doc.contains("grid") ? "/grid" : doc.contains("points") ? "/points" : "", s);
+  // After /grid, /set, /seeds and /design, which it is checked against.
+  if (doc.contains("uncertain")) parseUncertain(c, doc["uncertain"], s);
   checkPlanSize(c, s);
   return s;
 }
