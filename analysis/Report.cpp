@@ -23,6 +23,7 @@ ReportDocument reportDocument(const StudyResult& r, const Gnuplot& gp, const std
   add(developedSection(r));
   add(pointsSection(r));
   add(clusterDynamicsSection(r));
+  add(inputSensitivitySection(r));
   for (const auto& e : extras) add(e.blocks);
   add(plotsSection(gp, figures, plotNotes));
   add(exclusionsSection(r));

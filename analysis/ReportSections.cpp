@@ -326,6 +326,31 @@ std::string methodsText(const StudyResult& r) {
 
 }  // namespace
 
+std::vector<Block> inputSensitivitySection(const StudyResult& r) {
+  Blocks b;
+  if (r.input_sensitivity.empty()) return b.out;
+  b.heading("Uncertain inputs: Sobol' indices");
+  b.para("Per group of the other grid keys and per output: the first-order index S_i and the total index S_Ti of "
+         "each uncertain input and the seed's share of the variance, all relative to the variance of one "
+         "realization (so the S_i and the seed share add to at most 1 for an additive output), from the rows of the "
+         "Saltelli design whose every run developed in every seed; " + num(100 * r.settings.confidence, 3) +
+         " % bootstrap-t intervals over rows (docs/SENSITIVITY.md).");
+  auto est = [](const Estimate& e) { return num(e.value, 3) + (e.ci ? " " + ci(e.ci) : std::string()); };
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& s : r.input_sensitivity) {
+    const std::string group = groupLabel(s.fixed), used = std::to_string(s.rows_used) + " / " + std::to_string(s.rows_planned);
+    if (!s.indices) {
+      rows.push_back({group, s.output, used, "-", "-", "-", s.why_not});
+      continue;
+    }
+    for (std::size_t i = 0; i < s.inputs.size(); ++i)
+      rows.push_back({group, s.output, used, s.inputs[i], est(s.indices->first[i]), est(s.indices->total[i]), ""});
+    rows.push_back({group, s.output, used, "seed (intrinsic)", est(s.indices->seed_share), "", ""});
+  }
+  b.table({"group", "output", "rows used", "input", "first-order S_i", "total S_Ti", "note"}, rows);
+  return b.out;
+}
+
 std::vector<Block> exclusionsSection(const StudyResult& r) {
   Blocks b;
   b.heading("Excluded, failed and missing realizations");

@@ -292,6 +292,9 @@ StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, c
     if (withSensitivity) r.sensitivity = sensitivityVariants(r, studyDir, index, settings, log);
     r.differences = ucDifferences(r.groups);
   }
+  SobolSettings sobol;
+  sobol.confidence = settings.confidence;
+  r.input_sensitivity = inputSensitivity(index, r, sobol);
   return r;
 }
 
@@ -309,6 +312,11 @@ json StudyResult::toJson() const {
                  {"not_developed", counts.undeveloped}};
   j["warnings"] = warnings;
   j["order_parameter"] = settings.unstable.metric;
+  if (!input_sensitivity.empty()) {
+    json s = json::array();
+    for (const auto& x : input_sensitivity) s.push_back(x.toJson());
+    j["input_sensitivity"] = s;
+  }
   json inc = json::array();
   for (const auto& i : included) {
     json e = i.entry.toJson();

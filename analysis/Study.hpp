@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/CriticalVelocity.hpp"
+#include "analysis/InputSensitivity.hpp"
 #include "analysis/DevelopedVerdict.hpp"
 #include "analysis/MetricRegistry.hpp"
 #include "analysis/Metrics.hpp"
@@ -90,6 +91,9 @@ struct StudyResult {
   std::vector<SensitivityVariant> sensitivity;
   //! U_L and U_50 of each group minus the first group's (ucDifferences).
   std::vector<UcDifference> differences;
+  //! Sobol' indices of the uncertain inputs, per group of the other grid keys and output (a
+  //! Saltelli study only; empty otherwise: report.json then has no such key).
+  std::vector<InputSensitivity> input_sensitivity;
   nlohmann::json toJson() const;
 };
 

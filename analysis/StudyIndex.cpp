@@ -94,6 +94,7 @@ StudyIndex parseStudyIndex(const json& index, const std::string& origin) {
       pt.point_id = str(p, "point_id", origin, path);
       pt.scene_hash = str(p, "scene_hash", origin, path, false);
       pt.values = p.value("values", json::object());
+      pt.sample = p.value("sample", json(nullptr));
       s.points.push_back(std::move(pt));
     }
   }

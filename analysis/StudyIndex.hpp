@@ -22,6 +22,7 @@ struct IndexEntry {
 struct IndexPoint {
   std::string point_id, scene_hash;
   nlohmann::json values;  //!< the point's grid values (an object unless the index says otherwise)
+  nlohmann::json sample;  //!< an uncertain-input point's place in its design (docs/ENSEMBLE.md); null otherwise
 };
 
 struct StudyIndex {

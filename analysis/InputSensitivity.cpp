@@ -1,0 +1,140 @@
+#include "analysis/InputSensitivity.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "analysis/MetricRegistry.hpp"
+#include "analysis/Study.hpp"
+#include "core/util/SampleDesign.hpp"
+
+namespace riser::analysis {
+
+using nlohmann::json;
+
+namespace {
+
+json estimateJson(const Estimate& e) {
+  json j = {{"value", e.value}};
+  j["ci"] = e.ci ? json::array({e.ci->lo, e.ci->hi}) : json(nullptr);
+  return j;
+}
+
+}  // namespace
+
+std::vector<std::string> sensitivityOutputs(const AnalysisSettings& settings) {
+  std::vector<std::string> out = {std::string(orderParameterMetric(settings.unstable.metric).name)};
+  for (const char* m : {"dispersion_index", "clusters_per_snapshot", "cluster_wall_share", "cluster_mean_area"})
+    if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+  out.push_back("unstable");
+  return out;
+}
+
+std::vector<InputSensitivity> inputSensitivity(const StudyIndex& index, const StudyResult& r,
+                                               const SobolSettings& settings) {
+  // The design's shape from the points' places: the inputs (in A_B^(i) order) and the rows.
+  std::map<std::string, const json*> sampleOf;
+  std::map<std::size_t, std::string> inputOfBlock;
+  std::size_t rows = 0, maxRun = 0;
+  bool any = false;
+  for (const auto& p : index.points) {
+    if (!p.sample.is_object() || !p.sample.contains("block")) continue;
+    any = true;
+    sampleOf[p.point_id] = &p.sample;
+    rows = std::max(rows, p.sample.value("row", std::size_t{0}) + 1);
+    maxRun = std::max(maxRun, p.sample.value("run", std::size_t{0}));
+  }
+  if (!any) return {};
+  const std::size_t perRow = (maxRun + 1) / rows;  // d + 2
+  if (perRow < 3 || perRow * rows != maxRun + 1) return {};
+  const std::size_t d = perRow - 2;
+  for (const auto& [id, s] : sampleOf)
+    if ((*s)["block"] == "AB") inputOfBlock[(*s)["run"].get<std::size_t>() % perRow] = (*s)["input"].get<std::string>();
+  std::vector<std::string> inputs;
+  for (std::size_t i = 0; i < d; ++i) inputs.push_back(inputOfBlock.count(2 + i) ? inputOfBlock[2 + i] : "?");
+  const std::set<std::string> inputKeys(inputs.begin(), inputs.end());
+
+  // Points by (other grid values, run).
+  std::map<std::string, json> fixedOf;
+  std::map<std::string, std::map<std::size_t, const PointResult*>> runs;
+  std::size_t seeds = 0;
+  for (const auto& p : r.points) {
+    auto it = sampleOf.find(p.point_id);
+    if (it == sampleOf.end()) continue;
+    json fixed = json::object();
+    for (auto v = p.values.begin(); v != p.values.end(); ++v)
+      if (!inputKeys.count(v.key())) fixed[v.key()] = v.value();
+    fixedOf[fixed.dump()] = fixed;
+    runs[fixed.dump()][(*it->second)["run"].get<std::size_t>()] = &p;
+    seeds = std::max(seeds, p.planned);
+  }
+
+  std::vector<InputSensitivity> out;
+  for (const auto& [key, byRun] : runs)
+    for (const auto& output : sensitivityOutputs(r.settings)) {
+      InputSensitivity s;
+      s.fixed = fixedOf[key];
+      s.output = output;
+      s.inputs = inputs;
+      s.rows_planned = rows;
+      SaltelliOutputs o;
+      o.inputs = d;
+      o.seeds = seeds;
+      for (std::size_t j = 0; j < rows; ++j) {
+        std::vector<double> row;
+        bool complete = true;
+        for (std::size_t b = 0; b < perRow && complete; ++b) {
+          auto it = byRun.find(j * perRow + b);
+          if (it == byRun.end() || it->second->members.size() < seeds) {
+            complete = false;
+            break;
+          }
+          for (std::size_t k = 0; k < seeds; ++k) {
+            const auto& inc = r.included[it->second->members[k]];
+            row.push_back(output == "unstable" ? (inc.unstable ? 1.0 : 0.0) : metricValue(inc.metrics, output));
+          }
+        }
+        if (!complete) continue;
+        o.y.insert(o.y.end(), row.begin(), row.end());
+        ++o.rows;
+      }
+      s.rows_used = o.rows;
+      if (o.rows < 2 || seeds < 2) {
+        s.why_not = std::to_string(o.rows) + " of " + std::to_string(rows) +
+                    " rows have every run developed in every seed (at least 2 rows and 2 seeds needed)";
+      } else {
+        try {
+          s.indices = sobolIndices(o, settings);
+          s.distribution = outputDistribution(o);
+        } catch (const std::invalid_argument& e) {
+          s.why_not = e.what();
+        }
+      }
+      out.push_back(std::move(s));
+    }
+  return out;
+}
+
+json InputSensitivity::toJson() const {
+  json j = {{"fixed", fixed}, {"output", output}, {"inputs", inputs}, {"rows_planned", rows_planned},
+            {"rows_used", rows_used}, {"why_not", why_not}};
+  if (indices) {
+    const auto& x = *indices;
+    json first = json::object(), total = json::object();
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      first[inputs[i]] = estimateJson(x.first[i]);
+      total[inputs[i]] = estimateJson(x.total[i]);
+    }
+    j["indices"] = {{"first", first}, {"total", total}, {"seed_share", estimateJson(x.seed_share)},
+                    {"mean", estimateJson(x.mean)}, {"var_total", estimateJson(x.var_total)},
+                    {"var_seed", estimateJson(x.var_seed)}, {"seeds", x.seeds}};
+  }
+  if (distribution)
+    j["distribution"] = {{"n", distribution->n}, {"mean", distribution->mean}, {"sd", distribution->sd},
+                         {"probabilities", distribution->probabilities}, {"quantiles", distribution->quantiles}};
+  return j;
+}
+
+}  // namespace riser::analysis
