@@ -226,7 +226,7 @@ TEST(Plan, ErrorsNameThePathAndWhatWasExpected) {
   // Top-level keys, seeds, developed region, names.
   EXPECT_EQ(errorOf(R"({"name": "d", "scene": "paper", "seed": {"count": 2}})"),
             "t.json: /seed: unknown key (did you mean 'seeds'?); allowed here: name, description, scene, set, grid, "
-            "points, rules, seeds, developed, analysis, design");
+            "points, rules, seeds, developed, analysis, design, uncertain");
   EXPECT_EQ(errorOf(R"({"name": "d", "scene": "paper", "seeds": {"count": 0}})"),
             "t.json: /seeds/count: expected an integer in [1, 1000000], got 0");
   EXPECT_EQ(errorOf(R"({"name": "d", "scene": "paper", "set": {"run.t_end": 0.3}, "developed": {"t_discard": 0.5}})"),
