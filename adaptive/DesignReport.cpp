@@ -40,7 +40,7 @@ analysis::ReportExtra designReport(const DesignState& state) {
     if (b.after && b.after->uc && b.after->uc->located) {
       const auto& uc = *b.after->uc;
       range = "[" + (uc.lo ? num(*uc.lo) : std::string("below")) + ", " + (uc.hi ? num(*uc.hi) : std::string("above")) +
-              "]" + (uc.kind == RangeRecord::Kind::Bracket ? " bracket" : "");
+              "]" + (uc.kind == analysis::RangeKind::Bracket ? " bracket" : "");
     }
     t.rows.push_back({std::to_string(b.index), phaseName(b.phase), us, b.after ? num(b.after->core_hours, 3) : "-", range,
                       b.why});

@@ -22,16 +22,6 @@ std::string num(double v) {
 
 json optNum(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
 
-const char* kindName(RangeRecord::Kind k) {
-  switch (k) {
-    case RangeRecord::Kind::Set: return "set";
-    case RangeRecord::Kind::Interval: return "ci";
-    case RangeRecord::Kind::Bracket: return "bracket";
-    case RangeRecord::Kind::None: return "none";
-  }
-  return "none";
-}
-
 // Reads one design.json; every complaint names the file and the JSON path.
 class Reader {
  public:
@@ -88,10 +78,9 @@ class Reader {
       r.hi = optNumber(rg[1], where + "/range/1");
     }
     const std::string kind = text(v, where, "range_kind");
-    bool known = false;
-    for (auto k : {RangeRecord::Kind::Set, RangeRecord::Kind::Interval, RangeRecord::Kind::Bracket, RangeRecord::Kind::None})
-      if (kind == kindName(k)) r.kind = k, known = true;
+    const auto known = analysis::rangeKindFromString(kind);
     if (!known) fail(where + "/range_kind", "expected set, ci, bracket or none, got '" + kind + "'");
+    r.kind = *known;
     return r;
   }
 
@@ -182,7 +171,7 @@ json rangeJson(const std::optional<RangeRecord>& r) {
           {"estimate", optNum(r->estimate)},
           {"breakpoint", optNum(r->breakpoint)},
           {"range", r->located ? json::array({optNum(r->lo), optNum(r->hi)}) : json(nullptr)},
-          {"range_kind", kindName(r->kind)}};
+          {"range_kind", analysis::toString(r->kind)}};
 }
 
 }  // namespace
@@ -198,10 +187,7 @@ RangeRecord RangeRecord::of(const analysis::CriticalVelocity& c) {
     if (std::isfinite(rg->lo)) r.lo = rg->lo;
     if (std::isfinite(rg->hi)) r.hi = rg->hi;
   }
-  r.kind = c.method == analysis::UcMethod::Level && c.supported ? Kind::Set
-           : c.bracket_lo                     ? Kind::Bracket
-           : c.supported                      ? Kind::Interval
-                                              : Kind::None;
+  r.kind = c.rangeKind();
   return r;
 }
 
@@ -209,8 +195,8 @@ std::string RangeRecord::text() const {
   if (!supported || !located) return "nothing located yet";
   auto side = [](const std::optional<double>& v, const char* open) { return v ? num(*v) : std::string(open); };
   return std::string(method == analysis::UcMethod::Level ? "U_L " : "U_50 ") + (estimate ? num(*estimate) + " " : "") +
-         (kind == Kind::Set ? "set " : "") + "[" + side(lo, "below") + ", " + side(hi, "above") + "] m/s" +
-         (kind == Kind::Bracket ? " (bracket)" : "");
+         (kind == analysis::RangeKind::Set ? "set " : "") + "[" + side(lo, "below") + ", " + side(hi, "above") + "] m/s" +
+         (kind == analysis::RangeKind::Bracket ? " (bracket)" : "");
 }
 
 std::vector<ensemble::DesignPoint> DesignState::points() const {

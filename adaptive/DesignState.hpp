@@ -19,13 +19,12 @@ inline constexpr const char* kDesignFormat = "riser.design.v1";
 
 //! What the history keeps of the estimator's answer (analysis::CriticalVelocity::brief()).
 struct RangeRecord {
-  enum class Kind { Set, Interval, Bracket, None };
   analysis::UcMethod method = analysis::UcMethod::Level;
   bool supported = false;
   std::optional<double> estimate, breakpoint;
   bool located = false;             //!< a range exists; its open sides are nullopt
   std::optional<double> lo, hi;
-  Kind kind = Kind::None;
+  analysis::RangeKind kind = analysis::RangeKind::None;
   static RangeRecord of(const analysis::CriticalVelocity& c);
   //! "U_L 5.24 set [5.2, 5.4] m/s", "nothing located yet", ...
   std::string text() const;

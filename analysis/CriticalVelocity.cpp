@@ -47,6 +47,28 @@ UcMethod ucMethodFromString(const std::string& name) {
   throw std::invalid_argument("unknown critical-velocity method '" + name + "' (valid: level, logistic, onset)");
 }
 
+std::string toString(RangeKind k) {
+  switch (k) {
+    case RangeKind::Set: return "set";
+    case RangeKind::Interval: return "ci";
+    case RangeKind::Bracket: return "bracket";
+    case RangeKind::None: return "none";
+  }
+  return "none";
+}
+
+std::optional<RangeKind> rangeKindFromString(const std::string& name) {
+  for (RangeKind k : {RangeKind::Set, RangeKind::Interval, RangeKind::Bracket, RangeKind::None})
+    if (toString(k) == name) return k;
+  return std::nullopt;
+}
+
+RangeKind CriticalVelocity::rangeKind() const {
+  if (method == UcMethod::Level && supported) return RangeKind::Set;
+  if (bracket_lo) return RangeKind::Bracket;
+  return supported ? RangeKind::Interval : RangeKind::None;
+}
+
 const CriticalVelocity& ucOf(const std::vector<CriticalVelocity>& uc, UcMethod m) {
   const std::size_t i = ucIndex(m);
   if (i >= uc.size() || uc[i].method != m)
@@ -73,7 +95,7 @@ json CriticalVelocity::brief() const {
   json j = {{"method", toString(method)}, {"supported", supported}, {"estimate", optNum(estimate)}, {"breakpoint", optNum(breakpoint)}};
   auto rg = range();
   j["range"] = rg ? json::array({finiteOrNull(rg->lo), finiteOrNull(rg->hi)}) : json(nullptr);
-  j["range_kind"] = method == UcMethod::Level && supported ? "set" : bracket_lo ? "bracket" : (supported ? "ci" : "none");
+  j["range_kind"] = toString(rangeKind());
   return j;
 }
 

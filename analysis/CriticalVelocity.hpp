@@ -83,6 +83,14 @@ UcMethod ucMethodFromString(const std::string& name);
 //! The method's position in a result vector ordered as criticalVelocities returns it.
 constexpr std::size_t ucIndex(UcMethod m) { return static_cast<std::size_t>(m); }
 
+//! What a method's range is: the U_L confidence set, a U_50 interval, the grid's bracket under
+//! separation, or nothing located.
+enum class RangeKind { Set, Interval, Bracket, None };
+//! "set", "ci", "bracket", "none": the range kind's name in report.json and design.json.
+std::string toString(RangeKind k);
+//! The inverse of toString; none for any other name.
+std::optional<RangeKind> rangeKindFromString(const std::string& name);
+
 //! One method's answer: the decision, the estimate only when supported, and its interval or bracket.
 struct CriticalVelocity {
   UcMethod method = UcMethod::Level;
@@ -102,6 +110,7 @@ struct CriticalVelocity {
   //! The range [lo, hi] the estimand is reported in (U_L set, U_50 interval or bracket); open sides
   //! are +-inf; none when nothing is located (and always for the onset description).
   std::optional<Interval> range() const;
+  RangeKind rangeKind() const;
 };
 
 //! The result of method `m` in `uc` (ordered as criticalVelocities returns it); throws

@@ -48,9 +48,9 @@ class FileReader {
     }
   }
 
-  std::vector<std::size_t> developedFrameIndices(const IncludedRealization& inc, std::string* err) const {
+  //! The snapshots at or after the developed window's start, of these snapshot times.
+  std::vector<std::size_t> developedFrames(const std::vector<double>& t) const {
     std::vector<std::size_t> idx;
-    auto t = times(inc, err);
     for (std::size_t k = 0; k < t.size(); ++k)
       if (t[k] + 1e-12 >= r_.settings.developed.t_discard) idx.push_back(k);
     return idx;
@@ -116,19 +116,14 @@ std::optional<SequenceData> readSequence(const StudyResult& r, const FileReader&
   s.included = *r.points[*best].representative;
   const auto& inc = r.included[s.included];
   std::string err;
-  auto idx = files.developedFrameIndices(inc, &err);
+  const std::vector<double> allT = files.times(inc, &err);
+  const auto idx = files.developedFrames(allT);
   if (idx.empty()) {
     notes.push_back("sequence: cannot read " + inc.entry.path + ": " + err);
     return std::nullopt;
   }
   // Backward from the last developed snapshot, frames at least sequence_interval apart, so that
   // growth, coalescence and clusters sliding down a wall have time to show.
-  std::string terr;
-  std::vector<double> allT = files.times(inc, &terr);
-  if (allT.empty()) {
-    notes.push_back("sequence: cannot read the times: " + terr);
-    return std::nullopt;
-  }
   std::vector<std::size_t> which;
   for (auto it = idx.rbegin(); it != idx.rend() && which.size() < static_cast<std::size_t>(r.settings.sequence_frames);
        ++it)
@@ -157,7 +152,7 @@ std::optional<CloseUpData> readCloseUp(const StudyResult& r, const FileReader& f
     const auto& inc = r.included[*p.representative];
     if (inc.metrics.clusters.v_shaped == 0) continue;
     std::string err;
-    auto idx = files.developedFrameIndices(inc, &err);
+    auto idx = files.developedFrames(files.times(inc, &err));
     auto fr = files.frames(inc, idx, nullptr, &err);
     FieldGrid g{inc.metrics.ny, inc.metrics.nz, inc.metrics.width, inc.metrics.height};
     for (std::size_t k = 0; k < fr.size(); ++k)

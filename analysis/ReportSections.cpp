@@ -9,7 +9,6 @@
 
 namespace riser::analysis {
 
-using nlohmann::json;
 
 namespace {
 
@@ -115,21 +114,19 @@ std::vector<Block> sensitivityBlocks(const StudyResult& r) {
   if (!r.sensitivity.empty()) {
     b.heading("Critical velocity: sensitivity to the analysis choices");
     std::vector<std::vector<std::string>> sr;
-    auto brief = [&](const json& m) {
-      if (!m.value("supported", false)) return std::string("not supported");
-      std::string e = m["estimate"].is_number() ? num(m["estimate"].get<double>()) : "-";
-      const json& rg = m["range"];
-      std::string rs = "[" + (rg[0].is_number() ? num(rg[0].get<double>()) : std::string("below")) + ", " +
-                       (rg[1].is_number() ? num(rg[1].get<double>()) : std::string("above")) + "]";
-      return e + " " + (m["range_kind"] == "bracket" ? "bracket " : "") + rs;
-    };
-    auto briefOf = [&](const json& m) {
-      if (m.value("method", "") != "onset") return brief(m);
-      return m["breakpoint"].is_number() ? num(m["breakpoint"].get<double>()) + " (descriptive)" : std::string("none");
+    auto briefOf = [&](const CriticalVelocity& u) {
+      if (u.method == UcMethod::Onset)
+        return u.breakpoint && std::isfinite(*u.breakpoint) ? num(*u.breakpoint) + " (descriptive)" : std::string("none");
+      const auto rg = u.range();
+      if (!u.supported || !rg) return std::string("not supported");
+      auto side = [](double v, const char* open) { return std::isfinite(v) ? num(v) : std::string(open); };
+      return (u.estimate && std::isfinite(*u.estimate) ? num(*u.estimate) : std::string("-")) + " " +
+             (u.rangeKind() == RangeKind::Bracket ? "bracket " : "") + "[" + side(rg->lo, "below") + ", " +
+             side(rg->hi, "above") + "]";
     };
     for (std::size_t gi = 0; gi < r.groups.size(); ++gi) {
       std::vector<std::string> base = {groupLabel(r.groups[gi].fixed), "as reported"};
-      for (const auto& u : r.groups[gi].uc) base.push_back(briefOf(u.brief()));
+      for (const auto& u : r.groups[gi].uc) base.push_back(briefOf(u));
       sr.push_back(base);
       for (const auto& v : r.sensitivity) {
         if (v.error) {
@@ -139,7 +136,7 @@ std::vector<Block> sensitivityBlocks(const StudyResult& r) {
         if (gi >= v.groups.size()) continue;
         const auto& g = v.groups[gi];
         std::vector<std::string> row = {groupLabel(r.groups[gi].fixed), v.description};
-        for (const auto& m : g.uc) row.push_back(briefOf(m.brief()));
+        for (const auto& m : g.uc) row.push_back(briefOf(m));
         sr.push_back(row);
       }
     }

@@ -30,12 +30,6 @@ namespace speccheck {
 
 namespace {
 
-std::string pointerOfKey(const std::string& key) {
-  std::string p = "/" + key;
-  std::replace(p.begin(), p.end(), '.', '/');
-  return p;
-}
-
 std::string rangeText(double lo, double hi) {
   return "[" + dumpForMessage(json(lo)) + ", " + dumpForMessage(json(hi)) + "]";
 }
@@ -68,7 +62,7 @@ InputDistribution parseInput(const Ctx& c, const std::string& path, const std::s
   requireObject(c, path, v);
   if (!leaf.is_number())
     c.fail(path, "'" + key + "' is not a number (" + expectedOf(leaf, false) + "); only numeric scene keys can be uncertain");
-  const auto valid = sceneNumberRange(pointerOfKey(key));
+  const auto valid = sceneNumberRange(pointerOf(key));
   if (!valid) c.fail(path, "'" + key + "' has no numeric range in the scene");
   if (!v.contains("distribution"))
     c.fail(path + "/distribution", "missing; expected one of \"uniform\", \"normal\", \"lognormal\", \"choice\"");
@@ -138,6 +132,7 @@ void parseUncertain(const Ctx& c, const ordered_json& block, StudySpec& s) {
   u.enabled = true;
   if (!block.contains("inputs") || !block["inputs"].is_object() || block["inputs"].empty())
     c.fail("/uncertain/inputs", "expected an object of scene key -> distribution, with at least one key");
+  std::vector<json> leaves;  // each input's default value: its type, for the samples below
   for (auto it = block["inputs"].begin(); it != block["inputs"].end(); ++it) {
     const std::string path = "/uncertain/inputs/" + esc(it.key());
     const json& leaf = requireSceneKey(c, path, it.key());
@@ -146,6 +141,7 @@ void parseUncertain(const Ctx& c, const ordered_json& block, StudySpec& s) {
     for (auto& [k, v] : s.set)
       if (k == it.key()) c.fail(path, "'" + it.key() + "' is also set in /set; use one or the other");
     u.inputs.push_back({it.key(), parseInput(c, path, it.key(), it.value(), leaf)});
+    leaves.push_back(leaf);
   }
   const std::size_t d = u.inputs.size();
   const std::string design = block.contains("design") && block["design"].is_string() ? block["design"].get<std::string>() : "";
@@ -209,10 +205,7 @@ void parseUncertain(const Ctx& c, const ordered_json& block, StudySpec& s) {
   s.point_keys = keys;
   for (std::size_t run = 0; run < x.count; ++run) {
     std::vector<Assignment> point;
-    for (std::size_t k = 0; k < d; ++k) {
-      const json& leaf = requireSceneKey(c, "/uncertain/inputs/" + esc(u.inputs[k].key), u.inputs[k].key);
-      point.emplace_back(u.inputs[k].key, canonical(leaf, json(x(run, k))));
-    }
+    for (std::size_t k = 0; k < d; ++k) point.emplace_back(u.inputs[k].key, canonical(leaves[k], json(x(run, k))));
     json meta = {{"run", run}};
     if (u.design == UncertainInputs::Design::Saltelli) {
       const auto role = sampling::saltelliRole(d, run);

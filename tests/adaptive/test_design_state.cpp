@@ -44,7 +44,7 @@ TEST(DesignState, TheCommittedStateIsReadAndWrittenBackByteForByte) {
   ASSERT_TRUE(s.stopped);
   EXPECT_EQ(s.stopped->reason, StopReason::IntervalWidth);
   ASSERT_TRUE(s.batches[1].after && s.batches[1].after->uc);
-  EXPECT_EQ(s.batches[1].after->uc->kind, RangeRecord::Kind::Set);
+  EXPECT_EQ(s.batches[1].after->uc->kind, riser::analysis::RangeKind::Set);
   EXPECT_FALSE(s.batches[1].after->uc->lo);  // open below after the first refinement
   EXPECT_EQ(s.batches[1].after->uc->text(), "U_L set [below, 6] m/s");
   const fs::path out = scratch("design.json");
