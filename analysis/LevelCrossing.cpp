@@ -82,40 +82,19 @@ std::vector<double> antitonic(const std::vector<double>& x, const std::vector<do
   return out;
 }
 
-LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<double>& y, const LevelOptions& opt) {
-  LevelCrossing c;
-  c.level = opt.level;
-  c.log_level = std::log(opt.level);
-  c.confidence = opt.confidence;
-  std::map<double, std::vector<double>> by;
-  for (std::size_t i = 0; i < u.size() && i < y.size(); ++i)
-    if (std::isfinite(u[i]) && std::isfinite(y[i])) by[u[i]].push_back(std::log(std::max(y[i], opt.floor)));
-  std::vector<double> s2;
-  for (auto& [uu, z] : by) {
-    LevelPoint p;
-    p.u = uu;
-    p.n = z.size();
-    p.mean = gsl_stats_mean(z.data(), 1, z.size());
-    double v = z.size() > 1 ? gsl_stats_variance(z.data(), 1, z.size()) : 0.0;
-    p.sd = std::sqrt(v);
-    s2.push_back(v);
-    c.points.push_back(p);
-  }
-  if (c.points.empty()) return c;
-
-  // The variance model: bias-corrected log sample variances (E log s^2 = log sigma^2 + psi(nu/2) -
-  // log(nu/2), with sampling variance trigamma(nu/2)) regressed on U, weighted by the inverse of
-  // that sampling variance; linear from 3 velocities with a variance, a constant below that.
+VarianceModel varianceModel(const std::vector<double>& u, const std::vector<double>& s2, const std::vector<double>& df,
+                            bool excessTested) {
+  // Bias-corrected log sample variances (E log s^2 = log sigma^2 + psi(nu/2) - log(nu/2), with
+  // sampling variance trigamma(nu/2)) regressed on U, weighted by the inverse of that sampling
+  // variance; linear from 3 velocities with a variance, a constant below that.
   std::vector<double> xu, e, w, nu;
-  for (std::size_t j = 0; j < c.points.size(); ++j) {
-    if (c.points[j].n < 2) continue;
-    double df = c.points[j].n - 1.0;
-    xu.push_back(c.points[j].u);
-    e.push_back(std::log(std::max(s2[j], kTinyVar)) - (gsl_sf_psi(df / 2) - std::log(df / 2)));
-    w.push_back(1.0 / gsl_sf_psi_1(df / 2));
-    nu.push_back(df);
+  for (std::size_t j = 0; j < u.size(); ++j) {
+    xu.push_back(u[j]);
+    e.push_back(std::log(std::max(s2[j], kTinyVar)) - (gsl_sf_psi(df[j] / 2) - std::log(df[j] / 2)));
+    w.push_back(1.0 / gsl_sf_psi_1(df[j] / 2));
+    nu.push_back(df[j]);
   }
-  VarianceModel& vm = c.variance;
+  VarianceModel vm;
   vm.velocities = xu.size();
   if (!xu.empty()) {
     double sw = 0, su = 0;
@@ -149,10 +128,58 @@ LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<doub
     double d0 = cap;
     if (xu.size() > params) {
       double excess = rss / static_cast<double>(xu.size() - params) - triMean;
+      // Tested: an excess within two of its standard errors is sampling noise (the log of a chi^2
+      // with few degrees of freedom is heavy-tailed: its 4th cumulant is the tetragamma psi_3(nu/2)),
+      // not a spread of the true variances around the trend.
+      if (excessTested && excess > 0) {
+        double m4 = 0;
+        for (std::size_t i = 0; i < xu.size(); ++i) {
+          const double t1 = gsl_sf_psi_1(nu[i] / 2);
+          m4 += (2 * t1 * t1 + gsl_sf_psi_n(3, nu[i] / 2)) / xu.size();
+        }
+        if (excess < 2 * std::sqrt(m4 / static_cast<double>(xu.size() - params))) excess = 0;
+      }
       if (excess > 0) d0 = std::min(cap, 2.0 * trigammaInverse(excess));
     }
     vm.prior_df = d0;
   }
+  return vm;
+}
+
+LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<double>& y, const LevelOptions& opt) {
+  LevelCrossing c;
+  c.level = opt.level;
+  c.log_level = std::log(opt.level);
+  c.confidence = opt.confidence;
+  std::map<double, std::vector<double>> by;
+  for (std::size_t i = 0; i < u.size() && i < y.size(); ++i)
+    if (std::isfinite(u[i]) && std::isfinite(y[i])) by[u[i]].push_back(std::log(std::max(y[i], opt.floor)));
+  std::vector<double> s2;
+  for (auto& [uu, z] : by) {
+    LevelPoint p;
+    p.u = uu;
+    p.n = z.size();
+    p.mean = gsl_stats_mean(z.data(), 1, z.size());
+    double v = z.size() > 1 ? gsl_stats_variance(z.data(), 1, z.size()) : 0.0;
+    p.sd = std::sqrt(v);
+    s2.push_back(v);
+    c.points.push_back(p);
+  }
+  if (c.points.empty()) return c;
+
+  // The variance model: fitted here from the velocities' own sample variances, unless one fitted
+  // elsewhere is given (pooled over a nested design's input samples).
+  {
+    std::vector<double> xu, v, nu;
+    for (std::size_t j = 0; j < c.points.size(); ++j) {
+      if (c.points[j].n < 2) continue;
+      xu.push_back(c.points[j].u);
+      v.push_back(s2[j]);
+      nu.push_back(c.points[j].n - 1.0);
+    }
+    c.variance = opt.variance ? *opt.variance : varianceModel(xu, v, nu);
+  }
+  const VarianceModel& vm = c.variance;
 
   // Moderated variances and the one-sided bounds at alpha / k.
   for (auto& p : c.points) {

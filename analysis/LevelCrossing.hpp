@@ -31,11 +31,6 @@
 
 namespace riser::analysis {
 
-struct LevelOptions {
-  double level = 0.6;        //!< L, on the order parameter's own scale
-  double confidence = 0.95;  //!< of the set
-  double floor = 0.02;       //!< order parameters below it are clamped before the log
-};
 
 enum class LevelClass { Above, Below, Ambiguous };
 const char* levelClassName(LevelClass c);
@@ -63,6 +58,26 @@ struct VarianceModel {
   std::size_t velocities = 0;  //!< velocities with a sample variance (n >= 2)
   double var(double u) const;
 };
+
+//! The variance model from per-velocity sample variances `s2` of log y with `df` degrees of freedom
+//! each (>= 1) at velocities `u` (entries may repeat a velocity: e.g. several input samples).
+//! `excessTested`: the prior degrees of freedom stay at their cap unless the log variances scatter
+//! around the trend by more than two standard errors beyond their chi^2 sampling (for a model pooled
+//! over many one-degree-of-freedom variances, whose untested excess is mostly noise); false: Smyth's
+//! estimate as it is (what a study's own level crossing uses).
+VarianceModel varianceModel(const std::vector<double>& u, const std::vector<double>& s2, const std::vector<double>& df,
+                            bool excessTested = false);
+
+struct LevelOptions {
+  double level = 0.6;        //!< L, on the order parameter's own scale
+  double confidence = 0.95;  //!< of the set
+  double floor = 0.02;       //!< order parameters below it are clamped before the log
+  //! A variance model fitted elsewhere, used instead of the one fitted from these velocities: e.g.
+  //! pooled over the input samples of a nested design, each of which has too few velocities and
+  //! seeds for its own (UlUnderInputs.hpp).
+  std::optional<VarianceModel> variance;
+};
+
 
 struct LevelCrossing {
   double level = 0, log_level = 0, confidence = 0;

@@ -24,6 +24,7 @@ ReportDocument reportDocument(const StudyResult& r, const Gnuplot& gp, const std
   add(pointsSection(r));
   add(clusterDynamicsSection(r));
   add(inputSensitivitySection(r));
+  add(ulUnderInputsSection(r));
   for (const auto& e : extras) add(e.blocks);
   add(plotsSection(gp, figures, plotNotes));
   add(exclusionsSection(r));
@@ -49,6 +50,15 @@ ReportOutcome writeReport(const StudyResult& r, const FigureInputs& in, const st
     if (in.snapshots) pl.snapshots(*in.snapshots);
     if (in.sequence) pl.sequence(*in.sequence);
     if (in.closeup) pl.closeUp(*in.closeup);
+    // Uncertain inputs: the order parameter's indices and scatter per group, its CDF, U_L per sample.
+    const std::string op = r.input_sensitivity.empty() ? std::string() : r.input_sensitivity.front().output;
+    for (std::size_t si = 0; si < r.input_sensitivity.size(); ++si)
+      if (r.input_sensitivity[si].output == op) {
+        pl.sobolBars(si);
+        pl.inputScatter(si);
+      }
+    if (!op.empty()) pl.outputCdf(op);
+    for (std::size_t qi = 0; qi < r.ul_under_inputs.size(); ++qi) pl.ulSamples(qi);
   }
   for (const auto& e : extras)
     for (const auto& c : e.charts) pl.rangeChart(c);

@@ -42,6 +42,13 @@ class Plotter {
   void sequence(const SequenceData& s);
   void closeUp(const CloseUpData& c);
   void rangeChart(const RangeChart& c);
+  //! Uncertain inputs (ReportUncertainPlots.cpp): entry `si` of input_sensitivity as index bars with
+  //! intervals, and its output against each input with the seeds' spread; the CDF of one output, a
+  //! curve per group; U_L per input sample of entry `qi` of ul_under_inputs.
+  void sobolBars(std::size_t si);
+  void inputScatter(std::size_t si);
+  void outputCdf(const std::string& output);
+  void ulSamples(std::size_t qi);
 
  private:
   //! Writes the script (first line of `body`: the terminal size) and runs gnuplot.

@@ -20,6 +20,8 @@ std::vector<Block> pointsSection(const StudyResult& r);
 std::vector<Block> clusterDynamicsSection(const StudyResult& r);
 //! The Sobol' indices of the uncertain inputs and the seed's share; nothing for other studies.
 std::vector<Block> inputSensitivitySection(const StudyResult& r);
+//! U_L under the uncertain inputs (a nested design), per group: form, interval, effects.
+std::vector<Block> ulUnderInputsSection(const StudyResult& r);
 //! The plots made (and the ones that could not be, when gnuplot is there) and the plot notes.
 std::vector<Block> plotsSection(const Gnuplot& gp, const std::vector<Figure>& figures,
                                 const std::vector<std::string>& notes);

@@ -295,6 +295,7 @@ StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, c
   SobolSettings sobol;
   sobol.confidence = settings.confidence;
   r.input_sensitivity = inputSensitivity(index, r, sobol);
+  r.ul_under_inputs = ulUnderInputs(index, r);
   return r;
 }
 
@@ -316,6 +317,11 @@ json StudyResult::toJson() const {
     json s = json::array();
     for (const auto& x : input_sensitivity) s.push_back(x.toJson());
     j["input_sensitivity"] = s;
+  }
+  if (!ul_under_inputs.empty()) {
+    json s = json::array();
+    for (const auto& x : ul_under_inputs) s.push_back(x.toJson());
+    j["ul_under_inputs"] = s;
   }
   json inc = json::array();
   for (const auto& i : included) {

@@ -18,6 +18,7 @@
 #include "analysis/Settings.hpp"
 #include "analysis/Stats.hpp"
 #include "analysis/StudyIndex.hpp"
+#include "analysis/UlUnderInputs.hpp"
 
 namespace riser::analysis {
 
@@ -94,6 +95,9 @@ struct StudyResult {
   //! Sobol' indices of the uncertain inputs, per group of the other grid keys and output (a
   //! Saltelli study only; empty otherwise: report.json then has no such key).
   std::vector<InputSensitivity> input_sensitivity;
+  //! U_L under the uncertain inputs (a nested design: input samples crossed with a velocity grid),
+  //! per group of the other grid keys; empty otherwise (report.json then has no such key).
+  std::vector<UlUnderInputs> ul_under_inputs;
   nlohmann::json toJson() const;
 };
 

@@ -236,10 +236,110 @@ Table pointsTable(const json& report) {
                     });
 }
 
+namespace {
+
+json ciEnd(const json& e, std::size_t k) {
+  return e.is_object() && e.contains("ci") && e["ci"].is_array() && e["ci"].size() == 2 ? e["ci"][k] : json(nullptr);
+}
+
+//! The group's values as cells under the keys `keys` (every group's keys, sorted).
+void groupCells(const json& fixed, const std::vector<std::string>& keys, std::vector<std::string>& row) {
+  for (const auto& k : keys) row.push_back(fixed.is_object() && fixed.contains(k) ? cellText(fixed[k]) : "");
+}
+
+std::vector<std::string> groupKeys(const json& entries) {
+  std::set<std::string> keys;
+  for (const auto& e : entries)
+    if (e.contains("fixed") && e["fixed"].is_object())
+      for (auto it = e["fixed"].begin(); it != e["fixed"].end(); ++it) keys.insert(it.key());
+  return {keys.begin(), keys.end()};
+}
+
+}  // namespace
+
+Table sensitivityTable(const json& report) {
+  Table t;
+  if (!report.contains("input_sensitivity")) return t;
+  const json& all = report["input_sensitivity"];
+  if (!all.is_array()) malformed("/input_sensitivity", "an array");
+  const auto keys = groupKeys(all);
+  t.header = keys;
+  for (const char* c : {"output", "factor", "rows_used", "rows_planned", "first", "first.lo", "first.hi", "total",
+                        "total.lo", "total.hi", "why_not"})
+    t.header.push_back(c);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const json& e = all[i];
+    auto row = [&](const std::string& factor, const json& first, const json& total) {
+      std::vector<std::string> r;
+      groupCells(e.value("fixed", json::object()), keys, r);
+      r.push_back(e.value("output", ""));
+      r.push_back(factor);
+      r.push_back(cellText(e.value("rows_used", json(nullptr))));
+      r.push_back(cellText(e.value("rows_planned", json(nullptr))));
+      for (const json* x : {&first, &total}) {
+        r.push_back(x->is_object() ? cellText(x->value("value", json(nullptr))) : "");
+        r.push_back(cellText(ciEnd(*x, 0)));
+        r.push_back(cellText(ciEnd(*x, 1)));
+      }
+      r.push_back(e.value("why_not", ""));
+      t.rows.push_back(r);
+    };
+    if (!e.contains("indices")) {
+      row("", json(nullptr), json(nullptr));
+      continue;
+    }
+    const json& ix = e["indices"];
+    if (!ix.contains("first") || !ix["first"].is_object())
+      malformed("/input_sensitivity/" + std::to_string(i) + "/indices/first", "an object");
+    for (auto it = ix["first"].begin(); it != ix["first"].end(); ++it)
+      row(it.key(), *it, ix.contains("total") ? ix["total"].value(it.key(), json(nullptr)) : json(nullptr));
+    row("seed", ix.value("seed_share", json(nullptr)), json(nullptr));
+  }
+  return t;
+}
+
+Table ulSamplesTable(const json& report) {
+  Table t;
+  if (!report.contains("ul_under_inputs")) return t;
+  const json& all = report["ul_under_inputs"];
+  if (!all.is_array()) malformed("/ul_under_inputs", "an array");
+  const auto keys = groupKeys(all);
+  std::set<std::string> inputSet;
+  for (const auto& e : all)
+    for (const auto& k : e.value("inputs", json::array())) inputSet.insert(k.get<std::string>());
+  const std::vector<std::string> inputs(inputSet.begin(), inputSet.end());
+  t.header = keys;
+  t.header.push_back("run");
+  t.header.insert(t.header.end(), inputs.begin(), inputs.end());
+  for (const char* c : {"velocities", "realizations", "set.lo", "set.hi", "interpolated"}) t.header.push_back(c);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const json& e = all[i];
+    if (!e.contains("samples") || !e["samples"].is_array())
+      malformed("/ul_under_inputs/" + std::to_string(i) + "/samples", "an array");
+    for (const auto& s : e["samples"]) {
+      std::vector<std::string> r;
+      groupCells(e.value("fixed", json::object()), keys, r);
+      r.push_back(cellText(s.value("run", json(nullptr))));
+      const json x = s.value("inputs", json::object());
+      for (const auto& k : inputs) r.push_back(x.contains(k) ? cellText(x[k]) : "");
+      r.push_back(cellText(s.value("velocities", json(nullptr))));
+      r.push_back(cellText(s.value("realizations", json(nullptr))));
+      const json set = s.value("set", json::array({nullptr, nullptr}));
+      r.push_back(set.is_array() && set.size() == 2 ? cellText(set[0]) : "");
+      r.push_back(set.is_array() && set.size() == 2 ? cellText(set[1]) : "");
+      r.push_back(cellText(s.value("interpolated", json(nullptr))));
+      t.rows.push_back(r);
+    }
+  }
+  return t;
+}
+
 void writeTables(const json& report, const fs::path& dir) {
-  // Both tables are built (and checked) before anything is written.
-  const std::pair<std::string, std::string> files[] = {{"realizations.csv", tableText(realizationsTable(report))},
-                                                       {"points.csv", tableText(pointsTable(report))}};
+  // Every table is built (and checked) before anything is written.
+  std::vector<std::pair<std::string, std::string>> files = {{"realizations.csv", tableText(realizationsTable(report))},
+                                                            {"points.csv", tableText(pointsTable(report))}};
+  if (report.contains("input_sensitivity")) files.push_back({"input_sensitivity.csv", tableText(sensitivityTable(report))});
+  if (report.contains("ul_under_inputs")) files.push_back({"ul_samples.csv", tableText(ulSamplesTable(report))});
   std::vector<fs::path> tmps;
   try {
     for (auto& [name, text] : files) {

@@ -29,11 +29,20 @@ Table realizationsTable(const nlohmann::json& report);
 //! NAME.t_ci.hi, NAME.bootstrap_ci.lo, NAME.bootstrap_ci.hi (and any further field of the summary).
 Table pointsTable(const nlohmann::json& report);
 
+//! report["input_sensitivity"] as rows: the group's values, output, factor (an input, or "seed" for
+//! the seed's share, whose total columns are empty), rows used / planned, first and total with their
+//! interval ends, why_not. No rows (and no header) when the report has no such key.
+Table sensitivityTable(const nlohmann::json& report);
+//! report["ul_under_inputs"] as rows, one per input sample: the group's values, run, each input,
+//! velocities, realizations, the sample's set (set.lo, set.hi; empty: open) and interpolated U_L.
+Table ulSamplesTable(const nlohmann::json& report);
+
 //! One CSV record (RFC 4180): fields joined by commas, a field quoted when it holds a comma, a
 //! double quote, CR or LF (or starts or ends with a space), quotes doubled; ends with "\n".
 std::string csvRecord(const std::vector<std::string>& fields);
 
-//! Writes dir/realizations.csv and dir/points.csv (each as .tmp, then renamed). Throws
+//! Writes dir/realizations.csv and dir/points.csv, and input_sensitivity.csv and ul_samples.csv when the
+//! report has those keys (each as .tmp, then renamed). Throws
 //! riser::IoError naming the file when it cannot be written, riser::SceneError (as above) when the
 //! report is malformed; in both cases no table is left half-written.
 void writeTables(const nlohmann::json& report, const std::filesystem::path& dir);

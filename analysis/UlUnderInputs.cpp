@@ -1,0 +1,260 @@
+// U_L under input uncertainty from a nested design (UlUnderInputs.hpp): one level crossing per
+// input sample at a simultaneous level, their union, and the regression of the interpolated
+// crossings on the inputs.
+#include "analysis/UlUnderInputs.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+
+#include <gsl/gsl_cdf.h>
+#include <gsl/gsl_multifit.h>
+
+#include "analysis/LevelCrossing.hpp"
+#include "analysis/MetricRegistry.hpp"
+#include "analysis/Study.hpp"
+
+namespace riser::analysis {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::optional<std::size_t> runOf(const IndexPoint& p) {
+  if (!p.sample.is_object() || !p.sample.contains("run") || !p.sample["run"].is_number_unsigned()) return std::nullopt;
+  return p.sample["run"].get<std::size_t>();
+}
+
+json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// Least squares of y on the standardized inputs (intercept first); fills the effects.
+void regress(UlUnderInputs& out, const std::vector<const UlSample*>& used) {
+  const std::size_t n = used.size(), d = out.inputs.size();
+  if (n < d + 3) {
+    out.effects_why_not = std::to_string(n) + " samples with an interpolated crossing; the regression on " +
+                          std::to_string(d) + " inputs needs at least " + std::to_string(d + 3);
+    return;
+  }
+  std::vector<double> mean(d, 0.0), sd(d, 0.0);
+  for (std::size_t k = 0; k < d; ++k) {
+    for (const auto* s : used) mean[k] += s->x[k] / n;
+    for (const auto* s : used) sd[k] += (s->x[k] - mean[k]) * (s->x[k] - mean[k]) / (n - 1);
+    sd[k] = std::sqrt(sd[k]);
+    if (!(sd[k] > 0)) {
+      out.effects_why_not = "input " + out.inputs[k] + " takes one value over the samples";
+      return;
+    }
+  }
+  gsl_matrix* X = gsl_matrix_alloc(n, d + 1);
+  gsl_vector* y = gsl_vector_alloc(n);
+  gsl_vector* c = gsl_vector_alloc(d + 1);
+  gsl_matrix* cov = gsl_matrix_alloc(d + 1, d + 1);
+  gsl_multifit_linear_workspace* w = gsl_multifit_linear_alloc(n, d + 1);
+  double ybar = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    gsl_matrix_set(X, i, 0, 1.0);
+    for (std::size_t k = 0; k < d; ++k) gsl_matrix_set(X, i, k + 1, (used[i]->x[k] - mean[k]) / sd[k]);
+    gsl_vector_set(y, i, *used[i]->interpolated);
+    ybar += *used[i]->interpolated / n;
+  }
+  double chisq = 0;
+  gsl_multifit_linear(X, y, c, cov, &chisq, w);
+  double tss = 0;
+  for (std::size_t i = 0; i < n; ++i) tss += (gsl_vector_get(y, i) - ybar) * (gsl_vector_get(y, i) - ybar);
+  out.df = n - d - 1;
+  out.r2 = tss > 0 ? 1.0 - chisq / tss : 0.0;
+  // gsl_multifit_linear's cov is (X'X)^-1 scaled by chisq / df.
+  const double t = gsl_cdf_tdist_Pinv(0.5 + out.confidence / 2, static_cast<double>(out.df));
+  for (std::size_t k = 0; k < d; ++k) {
+    UlEffect e;
+    e.input = out.inputs[k];
+    e.sd = sd[k];
+    e.per_sd = gsl_vector_get(c, k + 1);
+    e.se = std::sqrt(gsl_matrix_get(cov, k + 1, k + 1));
+    e.ci = {e.per_sd - t * e.se, e.per_sd + t * e.se};
+    out.effects.push_back(e);
+  }
+  gsl_multifit_linear_free(w);
+  gsl_matrix_free(cov);
+  gsl_vector_free(c);
+  gsl_vector_free(y);
+  gsl_matrix_free(X);
+}
+
+// The seed variance of log y per (sample, velocity), pooled into one variance model over the group:
+// one sample has too few velocities and seeds to fit its own.
+template <class Runs>
+VarianceModel pooledVariance(const Runs& runs, double floor) {
+  std::vector<double> u, s2, df;
+  for (const auto& [run, g] : runs) {
+    std::map<double, std::vector<double>> by;
+    for (std::size_t i = 0; i < g.u.size(); ++i) by[g.u[i]].push_back(std::log(std::max(g.y[i], floor)));
+    for (const auto& [uu, z] : by) {
+      if (z.size() < 2) continue;
+      double m = 0, v = 0;
+      for (double x : z) m += x / z.size();
+      for (double x : z) v += (x - m) * (x - m) / (z.size() - 1);
+      u.push_back(uu);
+      s2.push_back(v);
+      df.push_back(z.size() - 1.0);
+    }
+  }
+  return varianceModel(u, s2, df, true);
+}
+
+}  // namespace
+
+std::vector<std::string> uncertainInputKeys(const StudyIndex& index, const std::string& velocityKey) {
+  std::map<std::string, std::map<std::size_t, json>> byRun;  // key -> run -> value
+  std::set<std::string> varies;                              // within a run
+  for (const auto& p : index.points) {
+    auto run = runOf(p);
+    if (!run || !p.values.is_object()) continue;
+    for (auto v = p.values.begin(); v != p.values.end(); ++v) {
+      if (v.key() == velocityKey) continue;
+      auto [it, fresh] = byRun[v.key()].emplace(*run, v.value());
+      if (!fresh && it->second != v.value()) varies.insert(v.key());
+    }
+  }
+  std::vector<std::string> keys;
+  for (const auto& [key, runs] : byRun) {
+    if (varies.count(key)) continue;
+    std::set<std::string> distinct;
+    for (const auto& [run, v] : runs) distinct.insert(v.dump());
+    if (distinct.size() > 1) keys.push_back(key);
+  }
+  return keys;
+}
+
+std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyResult& r) {
+  const std::string& vkey = r.settings.velocity_key;
+  const std::vector<std::string> inputs = uncertainInputKeys(index, vkey);
+  if (inputs.empty() || !r.velocity_in_grid) return {};
+  const std::set<std::string> inputSet(inputs.begin(), inputs.end());
+  std::map<std::string, std::size_t> runOfPoint;
+  for (const auto& p : index.points)
+    if (auto run = runOf(p)) runOfPoint[p.point_id] = *run;
+
+  // (other grid values) -> run -> the developed realizations' velocities and order parameters.
+  struct Gathered {
+    std::vector<double> x, u, y;
+    std::set<double> velocities;
+  };
+  std::map<std::string, json> fixedOf;
+  std::map<std::string, std::map<std::size_t, Gathered>> groups;
+  for (const auto& p : r.points) {
+    auto it = runOfPoint.find(p.point_id);
+    if (it == runOfPoint.end() || !p.values.is_object()) continue;
+    json fixed = json::object();
+    std::vector<double> x(inputs.size(), std::nan(""));
+    for (auto v = p.values.begin(); v != p.values.end(); ++v) {
+      if (v.key() == vkey) continue;
+      if (inputSet.count(v.key())) {
+        const auto k = static_cast<std::size_t>(std::find(inputs.begin(), inputs.end(), v.key()) - inputs.begin());
+        if (v.value().is_number()) x[k] = v.value().get<double>();
+      } else {
+        fixed[v.key()] = v.value();
+      }
+    }
+    fixedOf[fixed.dump()] = fixed;
+    Gathered& g = groups[fixed.dump()][it->second];
+    g.x = x;
+    for (std::size_t i : p.members) {
+      const auto& inc = r.included[i];
+      if (!std::isfinite(inc.velocity)) continue;
+      g.u.push_back(inc.velocity);
+      g.y.push_back(orderParameter(inc.metrics, r.settings.unstable.metric));
+      g.velocities.insert(inc.velocity);
+    }
+  }
+
+  std::vector<UlUnderInputs> out;
+  for (const auto& [key, runs] : groups) {
+    UlUnderInputs q;
+    q.fixed = fixedOf[key];
+    q.inputs = inputs;
+    q.confidence = r.settings.confidence;
+    std::size_t n = 0;
+    for (const auto& [run, g] : runs)
+      if (g.velocities.size() >= 2) ++n;
+    if (n == 0) {
+      q.why_not = "no input sample has developed realizations at two or more velocities";
+      q.lo = -kInf;
+      q.hi = kInf;
+      out.push_back(std::move(q));
+      continue;
+    }
+    q.each_confidence = 1.0 - (1.0 - q.confidence) / static_cast<double>(n);
+    LevelOptions opt;
+    opt.level = r.settings.unstable.threshold;
+    opt.confidence = q.each_confidence;
+    opt.floor = r.settings.onset.floor;
+    opt.variance = pooledVariance(runs, opt.floor);
+    q.variance_prior_df = opt.variance->prior_df;
+    q.lo = kInf;
+    q.hi = -kInf;
+    for (const auto& [run, g] : runs) {
+      if (g.velocities.size() < 2) continue;
+      const LevelCrossing c = levelCrossing(g.u, g.y, opt);
+      UlSample s;
+      s.run = run;
+      s.x = g.x;
+      s.velocities = g.velocities.size();
+      s.realizations = g.u.size();
+      // A sample none of whose velocities is classified bounds nothing: its set is the whole line.
+      s.lo = c.lo;
+      s.hi = c.hi;
+      if (c.closed()) {
+        s.interpolated = c.interpolated;
+        ++q.closed;
+      }
+      q.lo = std::min(q.lo, s.lo);
+      q.hi = std::max(q.hi, s.hi);
+      q.samples.push_back(std::move(s));
+    }
+    std::vector<double> interp;
+    std::vector<const UlSample*> used;
+    for (const auto& s : q.samples)
+      if (s.interpolated) {
+        interp.push_back(*s.interpolated);
+        bool finite = true;
+        for (double v : s.x) finite = finite && std::isfinite(v);
+        if (finite) used.push_back(&s);
+      }
+    if (!interp.empty()) {
+      q.probabilities = {0.05, 0.25, 0.5, 0.75, 0.95};
+      for (double p : q.probabilities) q.quantiles.push_back(quantile(interp, p));
+    }
+    regress(q, used);
+    out.push_back(std::move(q));
+  }
+  return out;
+}
+
+json UlUnderInputs::toJson() const {
+  json j = {{"form", "nested"}, {"fixed", fixed}, {"inputs", inputs}, {"confidence", confidence},
+            {"each_confidence", each_confidence}, {"closed", closed}, {"variance_prior_df", variance_prior_df}, {"why_not", why_not}};
+  j["interval"] = json::array({finiteOrNull(lo), finiteOrNull(hi)});
+  j["interpolated_quantiles"] = {{"probabilities", probabilities}, {"values", quantiles}};
+  json ss = json::array();
+  for (const auto& s : samples) {
+    json x = json::object();
+    for (std::size_t k = 0; k < inputs.size(); ++k) x[inputs[k]] = finiteOrNull(s.x[k]);
+    ss.push_back({{"run", s.run}, {"inputs", x}, {"velocities", s.velocities}, {"realizations", s.realizations},
+                  {"set", json::array({finiteOrNull(s.lo), finiteOrNull(s.hi)})},
+                  {"interpolated", s.interpolated ? json(*s.interpolated) : json(nullptr)}});
+  }
+  j["samples"] = ss;
+  json eff = json::array();
+  for (const auto& e : effects)
+    eff.push_back({{"input", e.input}, {"sd", e.sd}, {"per_sd", e.per_sd}, {"se", e.se},
+                   {"ci", json::array({e.ci.lo, e.ci.hi})}});
+  j["effects"] = {{"per_sd", eff}, {"r2", r2}, {"df", df}, {"why_not", effects_why_not}};
+  return j;
+}
+
+}  // namespace riser::analysis

@@ -1,0 +1,159 @@
+// U_L under uncertain inputs from a nested design (analysis/UlUnderInputs.hpp): input samples
+// crossed with a velocity grid, a level crossing per sample at a simultaneous level, their union
+// as the interval, the regression of the interpolated crossings on the inputs.
+// Reference: a made-up riser whose median order parameter crosses L exactly at a known
+// U_L(x) = 5.2 + 0.3 x1 (x2 moves nothing): log y = log L + A tanh((U_L(x) - U) / w) + sigma z, a
+// step shape the estimator was not built from (it interpolates linearly in log y between grid
+// velocities), with a seed noise sigma of the size fig4 measured (sd of log y 0.02-0.07).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "analysis/Study.hpp"
+#include "analysis/UlUnderInputs.hpp"
+#include "core/util/Hash.hpp"
+#include "core/util/SampleDesign.hpp"
+
+using namespace riser::analysis;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kA = 0.6, kW = 0.15, kSigma = 0.05;
+const std::vector<double> kGrid = {4.75, 5.0, 5.25, 5.5, 5.75, 6.0};
+
+double trueUl(double x1) { return 5.2 + 0.3 * x1; }
+
+struct Made {
+  StudyIndex index;
+  StudyResult result;
+  std::vector<double> truth;  // U_L of each sample, by run
+};
+
+// n input samples (Monte Carlo design, seed `rep`) x the grid x `seeds` seeds.
+Made madeUp(std::size_t n, std::uint64_t rep, std::size_t seeds = 2) {
+  Made m;
+  m.result.velocity_in_grid = true;
+  namespace s = riser::sampling;
+  s::DesignSettings ds;
+  ds.kind = s::DesignKind::MonteCarlo;
+  ds.seed = rep;
+  const s::PointSet x = s::unitPoints(ds, 2, 0, n);
+  std::uint64_t counter = 0;
+  auto next = [&] { return riser::splitmix64(0xfeedULL * (rep + 1) + ++counter); };
+  for (std::size_t run = 0; run < n; ++run) m.truth.push_back(trueUl(x(run, 0)));
+  for (double u : kGrid)
+    for (std::size_t run = 0; run < n; ++run) {
+      IndexPoint ip;
+      ip.point_id = riser::hex16(riser::fnv1a64("p" + std::to_string(u) + "/" + std::to_string(run)));
+      ip.values = {{"gas.superficial_velocity", u}, {"particles.restitution", x(run, 0)}, {"particles.friction", x(run, 1)}};
+      ip.sample = {{"run", run}};
+      m.index.points.push_back(ip);
+      PointResult p;
+      p.point_id = ip.point_id;
+      p.values = ip.values;
+      p.velocity = u;
+      p.planned = seeds;
+      for (std::size_t k = 0; k < seeds; ++k) {
+        const double u1 = (next() >> 11) * 0x1.0p-53 + 0x1.0p-54, u2 = (next() >> 11) * 0x1.0p-53;
+        const double z = std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+        IncludedRealization inc;
+        inc.velocity = u;
+        inc.metrics.rms_excess_rel =
+            m.result.settings.unstable.threshold * std::exp(kA * std::tanh((m.truth[run] - u) / kW) + kSigma * z);
+        p.members.push_back(m.result.included.size());
+        m.result.included.push_back(inc);
+      }
+      m.result.points.push_back(p);
+    }
+  return m;
+}
+
+}  // namespace
+
+TEST(UlUnderInputs, TheInputsAreTheKeysConstantWithinASample) {
+  const Made m = madeUp(8, 1);
+  EXPECT_EQ(uncertainInputKeys(m.index, "gas.superficial_velocity"),
+            (std::vector<std::string>{"particles.friction", "particles.restitution"}));
+  Made none = m;
+  for (auto& p : none.index.points) p.sample = nullptr;
+  EXPECT_TRUE(ulUnderInputs(none.index, none.result).empty());
+}
+
+TEST(UlUnderInputs, EverySampleSetHoldsItsTrueUlAtOnceAndTheIntervalHoldsThemAll) {
+  // Coverage over R = 200 repeated designs of 16 samples: the probability that every sample's set
+  // holds its own U_L at once is >= 0.95 by the Bonferroni level, so at least 0.95 - 2 SE measured.
+  const int R = 200;
+  int all = 0, closed = 0, samples = 0, bounded = 0;
+  for (int rep = 0; rep < R; ++rep) {
+    const Made m = madeUp(16, rep);
+    const auto q = ulUnderInputs(m.index, m.result);
+    ASSERT_EQ(q.size(), 1u);
+    ASSERT_EQ(q[0].samples.size(), 16u);
+    EXPECT_NEAR(q[0].each_confidence, 1 - 0.05 / 16, 1e-12);
+    bool every = true;
+    double tmin = 1e9, tmax = -1e9;
+    for (const auto& s : q[0].samples) {
+      const double t = m.truth[s.run];
+      tmin = std::min(tmin, t);
+      tmax = std::max(tmax, t);
+      every = every && s.lo <= t && t <= s.hi;
+      closed += s.interpolated ? 1 : 0;
+      ++samples;
+    }
+    all += every;
+    if (every) EXPECT_TRUE(q[0].lo <= tmin && tmax <= q[0].hi);
+    // The interval is made of whole grid gaps (an end is open when some sample classified nothing).
+    if (std::isfinite(q[0].lo)) EXPECT_TRUE(std::find(kGrid.begin(), kGrid.end(), q[0].lo) != kGrid.end()) << q[0].lo;
+    if (std::isfinite(q[0].hi)) EXPECT_TRUE(std::find(kGrid.begin(), kGrid.end(), q[0].hi) != kGrid.end()) << q[0].hi;
+    bounded += std::isfinite(q[0].lo) && std::isfinite(q[0].hi);
+  }
+  const double rate = static_cast<double>(all) / R, se = std::sqrt(0.95 * 0.05 / R);
+  std::printf("simultaneous coverage %.3f over %d designs; closed sets %.3f; bounded intervals %.3f\n", rate, R,
+              static_cast<double>(closed) / samples, static_cast<double>(bounded) / R);
+  EXPECT_GE(rate, 0.95 - 2 * se);
+  EXPECT_GT(static_cast<double>(closed) / samples, 0.9);  // the grid brackets every U_L in [5.2, 5.5]
+}
+
+TEST(UlUnderInputs, TheRegressionFindsTheInputThatMovesUlAndNotTheOther) {
+  // R = 200 designs of 40 samples: x1 (0.3 m/s over its range, 0.087 m/s per sd) is resolved with
+  // the right sign; x2, which moves nothing, is called an effect at most at the nominal 5 % + 2 SE.
+  // A design whose pooled seed variance looks heterogeneous (its prior df estimated small) classifies
+  // few velocities, has too few closed sets for the regression and counts as not resolved.
+  const int R = 200;
+  int found = 0, falsePositive = 0, fitted = 0;
+  double sum = 0;
+  for (int rep = 0; rep < R; ++rep) {
+    const Made m = madeUp(40, 1000 + rep);
+    const auto q = ulUnderInputs(m.index, m.result);
+    ASSERT_EQ(q.size(), 1u);
+    if (q[0].effects.empty()) continue;
+    ASSERT_EQ(q[0].effects.size(), 2u);
+    ++fitted;
+    const auto& x1 = q[0].effects[1];  // inputs sorted: friction (x2), restitution (x1)
+    const auto& x2 = q[0].effects[0];
+    ASSERT_EQ(x1.input, "particles.restitution");
+    found += x1.ci.lo > 0;
+    falsePositive += x2.ci.lo > 0 || x2.ci.hi < 0;
+    sum += x1.per_sd;
+  }
+  ASSERT_GT(fitted, 0);
+  std::printf("fitted %d of %d; x1 resolved %.3f, mean effect %.4f m/s per sd (truth 0.3 sd(x1) = %.4f); "
+              "x2 false positives %.3f\n", fitted, R, static_cast<double>(found) / R, sum / fitted,
+              0.3 / std::sqrt(12.0), static_cast<double>(falsePositive) / fitted);
+  EXPECT_GE(static_cast<double>(found) / R, 0.85);
+  EXPECT_LE(static_cast<double>(falsePositive) / fitted, 0.05 + 2 * std::sqrt(0.05 * 0.95 / fitted));
+  EXPECT_NEAR(sum / fitted, 0.3 / std::sqrt(12.0), 0.02);  // interpolation across 0.25 m/s gaps biases it a little
+}
+
+TEST(UlUnderInputs, ReportJsonNamesTheFormTheIntervalAndEverySample) {
+  const Made m = madeUp(12, 7);
+  const auto q = ulUnderInputs(m.index, m.result);
+  ASSERT_EQ(q.size(), 1u);
+  const json j = q[0].toJson();
+  EXPECT_EQ(j["form"], "nested");
+  EXPECT_EQ(j["samples"].size(), 12u);
+  EXPECT_TRUE(j["samples"][0]["inputs"].contains("particles.friction"));
+  EXPECT_EQ(j["interval"].size(), 2u);
+  EXPECT_EQ(j["effects"]["per_sd"].size(), 2u);
+}
