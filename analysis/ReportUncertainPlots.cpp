@@ -67,14 +67,15 @@ void Plotter::sobolBars(std::size_t si) {
     z << estimateRow(static_cast<double>(s.inputs.size()), s.indices->seed_share);
   }
   std::ostringstream b;
-  b << "size 900,560\nset ylabel 'share of Var(Y) of one realization'\nset yrange [-0.1:1.05]\nset grid ytics\n"
+  // y autoscaled over the data and the lines at 0 and 1, so an estimate outside [0, 1] stays visible.
+  b << "size 900,560\nset ylabel 'share of Var(Y) of one realization'\nset offsets 0, 0, 0.05, 0.05\nset grid ytics\n"
        "set key top left\nset xrange [-0.6:"
     << s.inputs.size() + 0.6 << "]\nset xtics (";
   for (std::size_t i = 0; i < s.inputs.size(); ++i) b << "'" << s.inputs[i] << "' " << i << ", ";
   b << "'seed' " << s.inputs.size() << ") rotate by -20\n";
   b << "set title \"Sobol' indices of " << s.output << " (" << groupLabel(s.fixed) << "), " << s.rows_used
     << " rows\"\n";
-  b << "plot 0 with lines lc rgb 'gray' notitle, '" << first.string()
+  b << "plot 0 with lines lc rgb 'gray' notitle, 1 with lines dt 3 lc rgb 'gray' notitle, '" << first.string()
     << "' using 1:2:3:4 with yerrorbars pt 7 ps 1.4 lc rgb '#1f77b4' title 'first-order S_i', '" << total.string()
     << "' using 1:2:3:4 with yerrorbars pt 5 ps 1.4 lc rgb '#c0504d' title 'total S_Ti', '" << seed.string()
     << "' using 1:2:3:4 with yerrorbars pt 9 ps 1.6 lc rgb 'black' title 'seed share'";
@@ -109,7 +110,7 @@ void Plotter::inputScatter(std::size_t si) {
   std::ostringstream b;
   b << "size " << 380 * cols << "," << 340 * lines << "\nset multiplot layout " << lines << "," << cols
     << " title \"" << s.output << " against each input (" << groupLabel(s.fixed)
-    << "): the mean of a sample's seeds, its bar from the lowest to the highest seed\"\nset grid\nunset key\n";
+    << "); bars: the seeds' range\"\nset grid\nunset key\nset xtics rotate by -30\n";
   for (std::size_t k = 0; k < d; ++k)
     b << "set xlabel '" << s.inputs[k] << "'\nset ylabel '" << s.output << "'\nplot '" << dat.string() << "' using "
       << k + 1 << ":" << d + 1 << ":" << d + 2 << ":" << d + 3 << " with yerrorbars pt 7 ps 0.8 lc rgb '#1f77b4'\n";
