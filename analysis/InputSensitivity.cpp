@@ -25,6 +25,7 @@ json estimateJson(const Estimate& e) {
 }  // namespace
 
 std::vector<std::string> sensitivityOutputs(const AnalysisSettings& settings) {
+  if (settings.sensitivity_outputs) return *settings.sensitivity_outputs;
   std::vector<std::string> out = {std::string(orderParameterMetric(settings.unstable.metric).name)};
   for (const char* m : {"dispersion_index", "clusters_per_snapshot", "cluster_wall_share", "cluster_mean_area"})
     if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);

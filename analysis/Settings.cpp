@@ -69,7 +69,7 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
   const std::string a = "/analysis";
   checkKeys(analysis,
             {"velocity_key", "confidence", "significance", "cluster", "unstable", "bootstrap", "sequence_frames", "sequence_interval",
-             "exclude_mass_imbalance", "developed_check", "onset"},
+             "exclude_mass_imbalance", "developed_check", "onset", "sensitivity_outputs"},
             origin, a);
   if (analysis.contains("velocity_key")) {
     if (!analysis["velocity_key"].is_string()) bad(origin, a + "/velocity_key", "expected a string");
@@ -82,6 +82,27 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
   if (analysis.contains("exclude_mass_imbalance")) {
     if (!analysis["exclude_mass_imbalance"].is_boolean()) bad(origin, a + "/exclude_mass_imbalance", "expected a boolean");
     s.exclude_mass_imbalance = analysis["exclude_mass_imbalance"].get<bool>();
+  }
+  if (analysis.contains("sensitivity_outputs")) {
+    const json& v = analysis["sensitivity_outputs"];
+    const std::string p = a + "/sensitivity_outputs";
+    if (!v.is_array() || v.empty())
+      bad(origin, p, "expected a non-empty array of per-point metric names or \"unstable\", got " + v.dump());
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const std::string pi = p + "/" + std::to_string(i);
+      if (!v[i].is_string()) bad(origin, pi, "expected a string, got " + v[i].dump());
+      std::string name = v[i].get<std::string>();
+      if (name != "unstable" && !findMetric(name)) {
+        std::string valid;
+        for (const auto& d : metricTable()) valid += std::string(d.name) + ", ";
+        bad(origin, pi, "unknown output '" + name + "' (valid: " + valid + "unstable)");
+      }
+      for (const auto& n : names)
+        if (n == name) bad(origin, pi, "'" + name + "' is listed twice");
+      names.push_back(std::move(name));
+    }
+    s.sensitivity_outputs = std::move(names);
   }
   if (analysis.contains("cluster")) {
     const json& c = analysis["cluster"];
@@ -173,6 +194,7 @@ nlohmann::json AnalysisSettings::toJson() const {
   j["sequence_frames"] = sequence_frames;
   j["sequence_interval"] = sequence_interval;
   j["exclude_mass_imbalance"] = exclude_mass_imbalance;
+  if (sensitivity_outputs) j["sensitivity_outputs"] = *sensitivity_outputs;
   return j;
 }
 

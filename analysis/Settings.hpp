@@ -5,7 +5,9 @@
 //! and hashed for the metrics cache).
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -71,6 +73,10 @@ struct AnalysisSettings {
   int sequence_frames = 8;      // frames in the Fig. 3 style time sequence
   double sequence_interval = 0.1;  // [s] at least this apart (0: consecutive snapshots)
   bool exclude_mass_imbalance = true;
+  //! The outputs whose Sobol' indices a Saltelli study reports (docs/SENSITIVITY.md): per-point
+  //! metric names (MetricRegistry's table) or "unstable", in the given order. Unset: the default
+  //! list of sensitivityOutputs (analysis/InputSensitivity.hpp); toJson() has the key only when set.
+  std::optional<std::vector<std::string>> sensitivity_outputs;
   std::string cache_tag;  //!< "" for the main analysis; alternative analyses cache under their own tag
 
   nlohmann::json toJson() const;
