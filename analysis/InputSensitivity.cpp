@@ -24,6 +24,34 @@ json estimateJson(const Estimate& e) {
 
 }  // namespace
 
+DominantFactor dominantFactor(const SobolResult& r, const std::vector<std::string>& inputs) {
+  // The factors compared: each input by its total index, the seed by its share.
+  std::vector<std::pair<std::string, const Estimate*>> f;
+  for (std::size_t i = 0; i < inputs.size() && i < r.total.size(); ++i) f.push_back({inputs[i], &r.total[i]});
+  f.push_back({"seed", &r.seed_share});
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < f.size(); ++k)
+    if (f[k].second->value > f[best].second->value) best = k;
+  DominantFactor d;
+  d.factor = f[best].first;
+  const Estimate& b = *f[best].second;
+  d.resolved = b.ci.has_value();
+  std::string overlapping;
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    if (k == best) continue;
+    const Estimate& o = *f[k].second;
+    if (!b.ci || !o.ci || !(b.ci->lo > o.ci->hi)) {
+      d.resolved = false;
+      overlapping += (overlapping.empty() ? "" : ", ") + f[k].first;
+    }
+  }
+  const std::string what = d.factor == "seed" ? "the seed (intrinsic noise)" : d.factor;
+  if (!b.ci) d.reading = what + " has the largest share; no intervals (no bootstrap)";
+  else if (d.resolved) d.reading = what + " dominates: its interval's lower end lies above every other factor's upper end";
+  else d.reading = what + " has the largest share, but its interval overlaps those of " + overlapping + ": not resolved";
+  return d;
+}
+
 std::vector<std::string> sensitivityOutputs(const AnalysisSettings& settings) {
   if (settings.sensitivity_outputs) return *settings.sensitivity_outputs;
   std::vector<std::string> out = {std::string(orderParameterMetric(settings.unstable.metric).name)};
@@ -108,6 +136,7 @@ std::vector<InputSensitivity> inputSensitivity(const StudyIndex& index, const St
       } else {
         try {
           s.indices = sobolIndices(o, settings);
+          s.dominant = dominantFactor(*s.indices, inputs);
           s.distribution = outputDistribution(o);
         } catch (const std::invalid_argument& e) {
           s.why_not = e.what();
@@ -132,6 +161,8 @@ json InputSensitivity::toJson() const {
                     {"mean", estimateJson(x.mean)}, {"var_total", estimateJson(x.var_total)},
                     {"var_seed", estimateJson(x.var_seed)}, {"seeds", x.seeds}};
   }
+  if (dominant)
+    j["dominant"] = {{"factor", dominant->factor}, {"resolved", dominant->resolved}, {"reading", dominant->reading}};
   if (distribution)
     j["distribution"] = {{"n", distribution->n}, {"mean", distribution->mean}, {"sd", distribution->sd},
                          {"probabilities", distribution->probabilities}, {"quantiles", distribution->quantiles}};

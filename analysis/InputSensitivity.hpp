@@ -18,19 +18,30 @@ namespace riser::analysis {
 
 struct StudyResult;
 
+//! Which factor dominates an output's variance: the input with the largest total index, or the seed
+//! when its share is larger, and whether the intervals resolve it (its interval's lower end above
+//! every other factor's upper end: the total indices for inputs, the share for the seed).
+struct DominantFactor {
+  std::string factor;  //!< an input key, or "seed"
+  bool resolved = false;
+  std::string reading;  //!< one sentence for the report
+};
+DominantFactor dominantFactor(const SobolResult& r, const std::vector<std::string>& inputs);
+
 struct InputSensitivity {
   nlohmann::json fixed;             //!< the grid values that are not uncertain inputs
   std::string output;               //!< a per-point metric name, or "unstable" (the indicator y > L)
   std::vector<std::string> inputs;  //!< in the design's order
   std::size_t rows_planned = 0, rows_used = 0;
   std::optional<SobolResult> indices;  //!< none: `why_not`
+  std::optional<DominantFactor> dominant;  //!< with the indices
   std::optional<OutputDistribution> distribution;
   std::string why_not;
   nlohmann::json toJson() const;
 };
 
-//! The outputs the indices are computed for: the order parameter, the dispersion index, the
-//! unstable indicator and the cluster metrics.
+//! The outputs the indices are computed for: `analysis.sensitivity_outputs` when set, else the
+//! order parameter, the dispersion index, the cluster metrics and the unstable indicator.
 std::vector<std::string> sensitivityOutputs(const AnalysisSettings& settings);
 
 //! Empty when the index has no Saltelli points.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -332,7 +333,15 @@ std::vector<Block> inputSensitivitySection(const StudyResult& r) {
          "realization (so the S_i and the seed share add to at most 1 for an additive output), from the rows of the "
          "Saltelli design whose every run developed in every seed; " + num(100 * r.settings.confidence, 3) +
          " % bootstrap-t intervals over rows (docs/SENSITIVITY.md).");
-  auto est = [](const Estimate& e) { return num(e.value, 3) + (e.ci ? " " + ci(e.ci) : std::string()); };
+  // Indices are shares of one variance: three decimals for all, so 0.249 stands beside -0.016.
+  auto fix3 = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f", v);
+    return std::string(b);
+  };
+  auto est = [&](const Estimate& e) {
+    return fix3(e.value) + (e.ci ? " [" + fix3(e.ci->lo) + ", " + fix3(e.ci->hi) + "]" : std::string());
+  };
   std::vector<std::vector<std::string>> rows;
   for (const auto& s : r.input_sensitivity) {
     const std::string group = groupLabel(s.fixed), used = std::to_string(s.rows_used) + " / " + std::to_string(s.rows_planned);
@@ -342,7 +351,8 @@ std::vector<Block> inputSensitivitySection(const StudyResult& r) {
     }
     for (std::size_t i = 0; i < s.inputs.size(); ++i)
       rows.push_back({group, s.output, used, s.inputs[i], est(s.indices->first[i]), est(s.indices->total[i]), ""});
-    rows.push_back({group, s.output, used, "seed (intrinsic)", est(s.indices->seed_share), "", ""});
+    rows.push_back({group, s.output, used, "seed (intrinsic)", est(s.indices->seed_share), "",
+                    s.dominant ? s.dominant->reading : ""});
   }
   b.table({"group", "output", "rows used", "input", "first-order S_i", "total S_Ti", "note"}, rows);
   return b.out;

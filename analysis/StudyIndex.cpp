@@ -104,8 +104,10 @@ StudyIndex parseStudyIndex(const json& index, const std::string& origin) {
 }
 
 StudyIndex readStudyIndex(const std::string& path) {
-  // A regular file of at most 16 MiB (core/util/TextFile.hpp): never a device or FIFO read forever.
-  const std::string text = readTextFile(path, "study index");
+  // A regular file (core/util/TextFile.hpp): never a device or FIFO read forever. At most 1 GiB,
+  // not the 16 MiB of a spec or scene: the ensemble plans up to 10^6 realizations, and the index
+  // takes about 0.6 to 0.9 kB for each (16 MiB held only about 28000).
+  const std::string text = readTextFile(path, "study index", std::size_t{1} << 30);
   json index;
   try {
     index = json::parse(text);

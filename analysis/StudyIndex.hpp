@@ -36,7 +36,7 @@ struct StudyIndex {
 
 //! Parses index.json content; throws SceneError naming `origin` and the JSON path.
 StudyIndex parseStudyIndex(const nlohmann::json& index, const std::string& origin);
-//! Reads (a regular file of at most 16 MiB) and parses `path`; throws SceneError naming it.
+//! Reads (a regular file of at most 1 GiB) and parses `path`; throws SceneError naming it.
 StudyIndex readStudyIndex(const std::string& path);
 
 }  // namespace riser::analysis

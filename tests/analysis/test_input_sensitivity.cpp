@@ -121,3 +121,30 @@ TEST(InputSensitivity, AStudyWithoutSaltelliPointsHasNone) {
   for (auto& p : m.index.points) p.sample = nullptr;
   EXPECT_TRUE(inputSensitivity(m.index, m.result, SobolSettings{}).empty());
 }
+
+TEST(InputSensitivity, TheDominantFactorIsNamedOnlyWhenItsIntervalClearsTheOthers) {
+  const Made m = madeUp();
+  SobolSettings settings;
+  settings.resamples = 500;
+  const auto all = inputSensitivity(m.index, m.result, settings);
+  // At 5.5 m/s x1 carries 78 % of the variance, x2 5 %, the seed 18 %; at 6.5 x2 66 %, the seed 27 %.
+  const auto& a = find(all, 5.5, "rms_excess_relative");
+  ASSERT_TRUE(a.dominant);
+  EXPECT_EQ(a.dominant->factor, "particles.restitution");
+  EXPECT_TRUE(a.dominant->resolved) << a.dominant->reading;
+  const auto& b = find(all, 6.5, "rms_excess_relative");
+  ASSERT_TRUE(b.dominant);
+  EXPECT_EQ(b.dominant->factor, "particles.friction");
+  EXPECT_TRUE(b.dominant->resolved) << b.dominant->reading;
+  // The seed dominates with overlapping intervals: named, not resolved; apart: resolved.
+  SobolResult r;
+  r.total = {{0.2, Interval{0.1, 0.45}}, {0.05, Interval{0.0, 0.1}}};
+  r.seed_share = {0.6, Interval{0.4, 0.8}};
+  DominantFactor d = dominantFactor(r, {"x1", "x2"});
+  EXPECT_EQ(d.factor, "seed");
+  EXPECT_FALSE(d.resolved);
+  EXPECT_NE(d.reading.find("x1"), std::string::npos) << d.reading;
+  r.total[0].ci = Interval{0.1, 0.3};
+  d = dominantFactor(r, {"x1", "x2"});
+  EXPECT_TRUE(d.resolved) << d.reading;
+}

@@ -1,8 +1,7 @@
 // The Ishigami function through the real pipeline at a larger N (`slow`; the default suite's
 // test_uncertain_pipeline.cpp stops at N = 512): one study grown from 128 to 512 and 2048 rows
 // (20480 synthetic realizations at the end, about 700 MB in the temporary directory), analysed at
-// each N by `riser analyze`. Not larger: `riser analyze` reads an index.json of at most 16 MiB,
-// about 28000 realizations of this spec (4000 rows, 40000 realizations: 23.8 MB, refused).
+// each N by `riser analyze`. Not larger: 700 MB of files and 82 s are what a slow test may take.
 // Set-up and analytic indices: uncertain_pipeline_common.hpp.
 #include "uncertain_pipeline_common.hpp"
 

@@ -36,6 +36,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/common/Shell.hpp"
 #include "core/util/Hash.hpp"
 #include "sobol_common.hpp"
 #include "support_synthetic.hpp"
@@ -58,24 +59,9 @@ inline const std::array<Key, 3> kKeys = {{{"particles.restitution", 0.9, 0.98},
                                           {"particles.friction", 0.2, 0.4},
                                           {"walls.friction", 0.1, 0.5}}};
 
-struct Result {
-  int rc = -1;
-  std::string out;
-};
-
-//! Runs a shell command line, capturing stdout and stderr.
-inline Result sh(const std::string& cmd) {
-  Result r;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = ::pclose(p);
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  return r;
-}
-inline std::string q(const std::string& s) { return "'" + s + "'"; }
+using test_support::Result;
+using test_support::sh;
+using test_support::q;
 
 inline json readJson(const fs::path& p) {
   std::ifstream in(p);

@@ -18,27 +18,14 @@
 #include "core/scene/Scene.hpp"
 #include "core/util/Errors.hpp"
 #include "core/util/UserCache.hpp"
+#include "tests/common/Shell.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int rc = -1;
-  std::string out;
-};
-
-Result sh(const std::string& cmd) {
-  Result r;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  int st = ::pclose(p);
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  return r;
-}
+using test_support::Result;
+using test_support::sh;
 
 std::string q(const std::string& s) { return "'" + s + "'"; }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Helpers for the ensemble tests that drive the real `riser` executable (RISER_BIN) on tiny scenes.
 #include "tests/common/Datasets.hpp"
+#include "tests/common/Shell.hpp"
 #include "tests/common/Spawn.hpp"
 #include <hdf5.h>
 #include <signal.h>
@@ -39,25 +40,9 @@ struct Scratch {
   std::string path(const std::string& rel) const { return (dir / rel).string(); }
 };
 
-struct Result {
-  int rc = -1;
-  std::string out;  // stdout and stderr together
-};
-
-//! Runs a shell command line, capturing stdout+stderr.
-inline Result sh(const std::string& cmd) {
-  Result r;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  int st = ::pclose(p);
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  return r;
-}
-
-inline std::string q(const std::string& s) { return "'" + s + "'"; }
+using test_support::Result;
+using test_support::sh;
+using test_support::q;
 inline std::string riser() { return q(RISER_BIN); }
 
 //! A tiny study: the paper's riser on a 4 x 20 grid with a uniform gas, `t_end` seconds.
