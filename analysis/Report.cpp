@@ -39,13 +39,21 @@ ReportOutcome writeReport(const StudyResult& r, const FigureInputs& in, const st
   fs::create_directories(dir, ec);
   if (ec) throw IoError(dir.string() + ": cannot create: " + ec.message());
   Plotter pl(r, dir);
+  std::vector<std::string> notes = in.notes;
+  // A nested design's groups are its input samples: their U plots (three per sample) give way to
+  // the one plot of U_L per sample.
+  const bool perSample = !r.ul_under_inputs.empty();
+  if (perSample && !r.groups.empty())
+    notes.push_back("the " + std::to_string(r.groups.size()) +
+                    " groups are input samples of the uncertain inputs: their order-parameter and P(unstable) plots "
+                    "against U are not drawn; ul_samples shows U_L per sample");
   if (r.counts.included > 0) {
-    for (std::size_t gi = 0; gi < r.groups.size(); ++gi) {
+    for (std::size_t gi = 0; gi < r.groups.size() && !perSample; ++gi) {
       pl.orderVsU(gi, false);
       pl.orderVsU(gi, true);
       pl.unstableFraction(gi);
     }
-    pl.ucVsGroupKey();
+    if (!perSample) pl.ucVsGroupKey();
     pl.histograms();
     if (in.snapshots) pl.snapshots(*in.snapshots);
     if (in.sequence) pl.sequence(*in.sequence);
@@ -75,7 +83,7 @@ ReportOutcome writeReport(const StudyResult& r, const FigureInputs& in, const st
   j["plots"] = plots;
   for (const auto& e : extras)
     if (!e.json_key.empty()) j[e.json_key] = e.json;
-  j["plot_notes"] = in.notes;
+  j["plot_notes"] = notes;
   j["gnuplot"] = {{"available", pl.gnuplot().available()},
                   {"executable", pl.gnuplot().executable()},
                   {"terminal", pl.gnuplot().terminal()},
@@ -83,7 +91,7 @@ ReportOutcome writeReport(const StudyResult& r, const FigureInputs& in, const st
   writeText(dir / "report.json", j.dump(1) + "\n");
   writeTables(j, dir);  // realizations.csv and points.csv from the same document
 
-  const ReportDocument doc = reportDocument(r, pl.gnuplot(), pl.figures(), in.notes, extras);
+  const ReportDocument doc = reportDocument(r, pl.gnuplot(), pl.figures(), notes, extras);
   writeText(dir / "report.md", toMarkdown(doc));
   writeText(dir / "report.html", toHtml(doc));
   log << "analyze: report written to " << dir.string() << " (" << out.plots_made << " plots"

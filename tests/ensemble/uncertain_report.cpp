@@ -54,6 +54,11 @@ TEST(UncertainReport, ANestedDesignGivesUlPerInputSampleAndItsTable) {
   const std::string csv = slurp(dir + "/ul_samples.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5) << csv;
   EXPECT_NE(csv.find("particles.restitution"), std::string::npos) << csv;
+  // The groups are the input samples: no U plots per sample, a note saying so.
+  EXPECT_FALSE(fs::exists(dir + "/order_vs_u_g0.png"));
+  bool noted = false;
+  for (const auto& n : report["plot_notes"]) noted = noted || n.get<std::string>().find("input samples") != std::string::npos;
+  EXPECT_TRUE(noted) << report["plot_notes"].dump();
   const std::string md = slurp(dir + "/report.md");
   EXPECT_NE(md.find("Uncertain inputs: the critical velocity"), std::string::npos);
   EXPECT_NE(md.find("Form: nested"), std::string::npos);
