@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "analysis/MetricRegistry.hpp"
+#include "analysis/Regression.hpp"
 #include "analysis/Study.hpp"
 #include "core/util/SampleDesign.hpp"
 
@@ -50,6 +51,23 @@ DominantFactor dominantFactor(const SobolResult& r, const std::vector<std::strin
   else if (d.resolved) d.reading = what + " dominates: its interval's lower end lies above every other factor's upper end";
   else d.reading = what + " has the largest share, but its interval overlaps those of " + overlapping + ": not resolved";
   return d;
+}
+
+std::string linearDominant(const LinearEffects& e, const std::vector<std::string>& inputs) {
+  if (e.effects.empty()) return "";
+  // By |SRC|: the interval of the largest effect's magnitude against the others'.
+  auto lo = [](const LinearEffect& x) { return x.ci.lo > 0 ? x.ci.lo : (x.ci.hi < 0 ? -x.ci.hi : 0.0); };
+  auto hi = [](const LinearEffect& x) { return std::max(std::abs(x.ci.lo), std::abs(x.ci.hi)); };
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < e.effects.size(); ++k)
+    if (std::abs(e.effects[k].per_sd) > std::abs(e.effects[best].per_sd)) best = k;
+  std::string overlapping;
+  for (std::size_t k = 0; k < e.effects.size(); ++k)
+    if (k != best && !(lo(e.effects[best]) > hi(e.effects[k])))
+      overlapping += (overlapping.empty() ? "" : ", ") + inputs[k];
+  if (overlapping.empty())
+    return inputs[best] + " dominates the linear effects: its |effect| interval lies above every other input's";
+  return inputs[best] + " has the largest linear effect, but its |effect| interval overlaps those of " + overlapping;
 }
 
 std::vector<std::string> sensitivityOutputs(const AnalysisSettings& settings) {
@@ -130,6 +148,30 @@ std::vector<InputSensitivity> inputSensitivity(const StudyIndex& index, const St
         ++o.rows;
       }
       s.rows_used = o.rows;
+      // Linear effects over every run with all its seeds developed, in any row: the mean over the
+      // seeds against the run's inputs, Bonferroni over the inputs.
+      {
+        std::vector<std::vector<double>> xs;
+        std::vector<double> ys;
+        for (const auto& [run, pr] : byRun) {
+          if (pr->members.size() < seeds) continue;
+          std::vector<double> x;
+          bool finite = true;
+          for (const auto& k : inputs) {
+            const double v = pr->values.contains(k) && pr->values[k].is_number() ? pr->values[k].get<double>() : std::nan("");
+            finite = finite && std::isfinite(v);
+            x.push_back(v);
+          }
+          double m = 0;
+          for (std::size_t k = 0; k < seeds; ++k) {
+            const auto& inc = r.included[pr->members[k]];
+            m += (output == "unstable" ? (inc.unstable ? 1.0 : 0.0) : metricValue(inc.metrics, output)) / seeds;
+          }
+          if (finite && std::isfinite(m)) xs.push_back(x), ys.push_back(m);
+        }
+        s.linear = standardizedEffects(xs, ys, 1.0 - (1.0 - settings.confidence) / static_cast<double>(d));
+        s.linear_dominant = linearDominant(*s.linear, inputs);
+      }
       if (o.rows < 2 || seeds < 2) {
         s.why_not = std::to_string(o.rows) + " of " + std::to_string(rows) +
                     " rows have every run developed in every seed (at least 2 rows and 2 seeds needed)";
@@ -163,6 +205,16 @@ json InputSensitivity::toJson() const {
   }
   if (dominant)
     j["dominant"] = {{"factor", dominant->factor}, {"resolved", dominant->resolved}, {"reading", dominant->reading}};
+  if (linear) {
+    json eff = json::object();
+    for (std::size_t k = 0; k < linear->effects.size() && k < inputs.size(); ++k) {
+      const auto& e = linear->effects[k];
+      eff[inputs[k]] = {{"per_sd", e.per_sd}, {"ci", json::array({e.ci.lo, e.ci.hi})}, {"src", e.src},
+                        {"src_ci", json::array({e.src_ci.lo, e.src_ci.hi})}};
+    }
+    j["linear"] = {{"effects", eff}, {"r2", linear->r2}, {"n", linear->n}, {"df", linear->df},
+                   {"sd", linear->sd_y}, {"why_not", linear->why_not}, {"reading", linear_dominant}};
+  }
   if (distribution)
     j["distribution"] = {{"n", distribution->n}, {"mean", distribution->mean}, {"sd", distribution->sd},
                          {"probabilities", distribution->probabilities}, {"quantiles", distribution->quantiles}};

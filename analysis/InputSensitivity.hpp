@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/Regression.hpp"
 #include "analysis/SobolIndices.hpp"
 #include "analysis/Settings.hpp"
 #include "analysis/StudyIndex.hpp"
@@ -27,6 +28,9 @@ struct DominantFactor {
   std::string reading;  //!< one sentence for the report
 };
 DominantFactor dominantFactor(const SobolResult& r, const std::vector<std::string>& inputs);
+//! The reading of linear effects: the input with the largest |change per sd|, resolved when the
+//! lower end of its |effect| interval lies above every other input's upper end.
+std::string linearDominant(const LinearEffects& e, const std::vector<std::string>& inputs);
 
 struct InputSensitivity {
   nlohmann::json fixed;             //!< the grid values that are not uncertain inputs
@@ -35,6 +39,12 @@ struct InputSensitivity {
   std::size_t rows_planned = 0, rows_used = 0;
   std::optional<SobolResult> indices;  //!< none: `why_not`
   std::optional<DominantFactor> dominant;  //!< with the indices
+  //! The linear effects of the inputs on the mean over the seeds, over every run of the design with
+  //! all its seeds developed (N (d + 2) samples, not only the rows' differences), intervals at
+  //! 1 - alpha / d each: the standardized regression coefficients beside the indices, much tighter
+  //! at small N when the response is near linear (R^2 says how near).
+  std::optional<LinearEffects> linear;
+  std::string linear_dominant;  //!< which input's |effect| dominates, and whether resolved
   std::optional<OutputDistribution> distribution;
   std::string why_not;
   nlohmann::json toJson() const;

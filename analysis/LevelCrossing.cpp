@@ -128,16 +128,17 @@ VarianceModel varianceModel(const std::vector<double>& u, const std::vector<doub
     double d0 = cap;
     if (xu.size() > params) {
       double excess = rss / static_cast<double>(xu.size() - params) - triMean;
-      // Tested: an excess within two of its standard errors is sampling noise (the log of a chi^2
-      // with few degrees of freedom is heavy-tailed: its 4th cumulant is the tetragamma psi_3(nu/2)),
-      // not a spread of the true variances around the trend.
+      // Tested: the excess less two of its standard errors, the part that is not sampling noise
+      // (the log of a chi^2 with few degrees of freedom is heavy-tailed: its 4th cumulant is the
+      // pentagamma psi_3(nu/2)). Continuous: just beyond the noise the prior df fall from the cap
+      // smoothly instead of jumping to Smyth's estimate of the whole excess.
       if (excessTested && excess > 0) {
         double m4 = 0;
         for (std::size_t i = 0; i < xu.size(); ++i) {
           const double t1 = gsl_sf_psi_1(nu[i] / 2);
           m4 += (2 * t1 * t1 + gsl_sf_psi_n(3, nu[i] / 2)) / xu.size();
         }
-        if (excess < 2 * std::sqrt(m4 / static_cast<double>(xu.size() - params))) excess = 0;
+        excess -= 2 * std::sqrt(m4 / static_cast<double>(xu.size() - params));
       }
       if (excess > 0) d0 = std::min(cap, 2.0 * trigammaInverse(excess));
     }

@@ -61,10 +61,11 @@ struct VarianceModel {
 
 //! The variance model from per-velocity sample variances `s2` of log y with `df` degrees of freedom
 //! each (>= 1) at velocities `u` (entries may repeat a velocity: e.g. several input samples).
-//! `excessTested`: the prior degrees of freedom stay at their cap unless the log variances scatter
-//! around the trend by more than two standard errors beyond their chi^2 sampling (for a model pooled
-//! over many one-degree-of-freedom variances, whose untested excess is mostly noise); false: Smyth's
-//! estimate as it is (what a study's own level crossing uses).
+//! `excessTested`: Smyth's prior degrees of freedom from the excess scatter of the log variances
+//! around the trend less two of its standard errors (for a model pooled over many
+//! one-degree-of-freedom variances, whose untested excess is mostly noise): at the cap until the
+//! scatter exceeds the chi^2 sampling's by two SE, falling continuously beyond; false: Smyth's
+//! estimate of the whole excess (what a study's own level crossing uses).
 VarianceModel varianceModel(const std::vector<double>& u, const std::vector<double>& s2, const std::vector<double>& df,
                             bool excessTested = false);
 

@@ -355,6 +355,34 @@ std::vector<Block> inputSensitivitySection(const StudyResult& r) {
                     s.dominant ? s.dominant->reading : ""});
   }
   b.table({"group", "output", "rows used", "input", "first-order S_i", "total S_Ti", "note"}, rows);
+  // The linear effects beside them: every run, not only the rows' differences.
+  std::vector<std::vector<std::string>> lin;
+  std::vector<std::string> head = {"group", "output", "runs", "R^2"};
+  const auto& inputs = r.input_sensitivity.front().inputs;
+  for (const auto& k : inputs) head.push_back("SRC " + k);
+  head.push_back("reading");
+  for (const auto& s : r.input_sensitivity) {
+    if (!s.linear) continue;
+    std::vector<std::string> row = {groupLabel(s.fixed), s.output, std::to_string(s.linear->n)};
+    if (s.linear->effects.empty()) {
+      row.push_back("-");
+      for (std::size_t k = 0; k < inputs.size(); ++k) row.push_back("-");
+      row.push_back(s.linear->why_not);
+    } else {
+      row.push_back(fix3(s.linear->r2));
+      for (const auto& e : s.linear->effects)
+        row.push_back(fix3(e.src) + " [" + fix3(e.src_ci.lo) + ", " + fix3(e.src_ci.hi) + "]");
+      row.push_back(s.linear_dominant);
+    }
+    lin.push_back(row);
+  }
+  if (!lin.empty()) {
+    b.para("Linear effects: least squares of each run's mean over its seeds on the standardized inputs, over every "
+           "run of the design with all its seeds developed; SRC = the change of the output per sd of the input over "
+           "the sd of the output (for a linear response of independent inputs SRC^2 is the first-order index of the "
+           "mean response, and the SRC^2 add to R^2); intervals at 1 - alpha / d each (Bonferroni over the inputs).");
+    b.table(head, lin);
+  }
   return b.out;
 }
 

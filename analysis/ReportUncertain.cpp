@@ -31,26 +31,37 @@ std::vector<Block> ulUnderInputsSection(const StudyResult& r) {
     std::string quant = "-";
     if (q.quantiles.size() == 5)
       quant = num(q.quantiles[0], 4) + " / " + num(q.quantiles[2], 4) + " / " + num(q.quantiles[4], 4);
-    rows.push_back({groupLabel(q.fixed), std::to_string(q.samples.size()), std::to_string(q.closed),
-                    num(100 * q.each_confidence, 4) + " %",
+    rows.push_back({groupLabel(q.fixed), std::to_string(q.samples.size()) + " of " + std::to_string(q.samples_planned),
+                    std::to_string(q.closed), num(100 * q.each_confidence, 4) + " %",
                     q.why_not.empty() ? "[" + bound(q.lo) + ", " + bound(q.hi) + "]" : q.why_not, quant});
   }
-  out.push_back(TableBlock{{"group", "input samples", "closed sets", "each sample's level",
-                            "U_L interval [m/s] (inputs + estimation)", "interpolated U_L 5 / 50 / 95 % [m/s]"},
+  out.push_back(TableBlock{{"group", "input samples used", "closed sets", "each sample's level",
+                            "U_L interval [m/s] (inputs + estimation)", "interpolated U_L 5 / 50 / 95 % (closed sets) [m/s]"},
                            rows,
                            {}});
   for (const auto& q : r.ul_under_inputs) {
-    if (!q.effects_why_not.empty() || q.effects.empty()) {
-      if (!q.effects_why_not.empty()) para(groupLabel(q.fixed) + ": no effects: " + q.effects_why_not + ".");
+    const std::string g = groupLabel(q.fixed);
+    if (q.why_not.empty() && q.closed < q.samples.size())
+      out.push_back(Paragraph{g + ": " + std::to_string(q.samples.size() - q.closed) + " of " +
+                                  std::to_string(q.samples.size()) +
+                                  " samples have an open set (their U_L outside the grid, or a velocity not classified): "
+                                  "the interval is open on that side, and the quantiles and effects describe the closed "
+                                  "samples only (censored)",
+                              Paragraph::Style::Warning});
+    const auto& reg = q.regression;
+    if (reg.effects.empty()) {
+      if (!q.effects_why_not.empty()) para(g + ": no effects: " + q.effects_why_not + ".");
       continue;
     }
-    para(groupLabel(q.fixed) + ": least squares of the interpolated U_L on the standardized inputs, R^2 = " +
-         num(q.r2, 3) + ", residual df " + std::to_string(q.df) + "; " + num(100 * q.confidence, 3) +
-         " % t intervals. An input whose interval excludes 0 moves U_L.");
+    para(g + ": least squares of the interpolated U_L on the standardized inputs over " + std::to_string(reg.n) +
+         " closed samples, R^2 = " + num(reg.r2, 3) + ", residual df " + std::to_string(reg.df) + "; t intervals at " +
+         num(100 * q.effects_confidence, 4) + " % each (" + num(100 * q.confidence, 3) +
+         " % simultaneous over the inputs, Bonferroni). An input whose interval excludes 0 moves U_L.");
     std::vector<std::vector<std::string>> er;
-    for (const auto& e : q.effects) {
+    for (std::size_t k = 0; k < reg.effects.size(); ++k) {
+      const auto& e = reg.effects[k];
       const bool moves = e.ci.lo > 0 || e.ci.hi < 0;
-      er.push_back({e.input, num(e.sd, 3), num(e.per_sd, 3), "[" + num(e.ci.lo, 3) + ", " + num(e.ci.hi, 3) + "]",
+      er.push_back({q.inputs[k], num(e.sd, 3), num(e.per_sd, 3), "[" + num(e.ci.lo, 3) + ", " + num(e.ci.hi, 3) + "]",
                     moves ? (e.per_sd > 0 ? "raises U_L" : "lowers U_L") : "not resolved"});
     }
     out.push_back(TableBlock{{"input", "sample sd", "U_L change per sd [m/s]", "interval", "reading"}, er, {}});

@@ -17,10 +17,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A file-name tag from the group's values, e.g. "_5.5" for {U: 5.5}.
+// A file-name tag from the group's values, e.g. "_5.5" for {U: 5.5}: the value as JSON writes it
+// (the shortest form that reads back the same double, so distinct values give distinct names).
 std::string groupTag(const json& fixed, std::size_t index) {
-  if (fixed.is_object() && fixed.size() == 1 && fixed.begin()->is_number())
-    return "_" + num(fixed.begin()->get<double>(), 6);
+  if (fixed.is_object() && fixed.size() == 1 && fixed.begin()->is_number()) return "_" + fixed.begin()->dump();
   return "_g" + std::to_string(index);
 }
 

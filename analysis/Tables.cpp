@@ -338,8 +338,23 @@ void writeTables(const json& report, const fs::path& dir) {
   // Every table is built (and checked) before anything is written.
   std::vector<std::pair<std::string, std::string>> files = {{"realizations.csv", tableText(realizationsTable(report))},
                                                             {"points.csv", tableText(pointsTable(report))}};
-  if (report.contains("input_sensitivity")) files.push_back({"input_sensitivity.csv", tableText(sensitivityTable(report))});
-  if (report.contains("ul_under_inputs")) files.push_back({"ul_samples.csv", tableText(ulSamplesTable(report))});
+  // The uncertain-input tables: a JSON type error inside them is the report's malformation too.
+  auto guarded = [&](const char* key, Table (*build)(const json&)) {
+    try {
+      return tableText(build(report));
+    } catch (const json::exception& e) {
+      malformed(std::string("/") + key, std::string("the report's shape (") + e.what() + ")");
+    }
+  };
+  std::vector<std::string> stale;  // a table an earlier report wrote that this one has no data for
+  if (report.contains("input_sensitivity")) files.push_back({"input_sensitivity.csv", guarded("input_sensitivity", sensitivityTable)});
+  else stale.push_back("input_sensitivity.csv");
+  if (report.contains("ul_under_inputs")) files.push_back({"ul_samples.csv", guarded("ul_under_inputs", ulSamplesTable)});
+  else stale.push_back("ul_samples.csv");
+  for (const auto& f : stale) {
+    std::error_code ec;
+    fs::remove(dir / f, ec);
+  }
   std::vector<fs::path> tmps;
   try {
     for (auto& [name, text] : files) {

@@ -9,11 +9,9 @@
 #include <map>
 #include <set>
 
-#include <gsl/gsl_cdf.h>
-#include <gsl/gsl_multifit.h>
-
 #include "analysis/LevelCrossing.hpp"
 #include "analysis/MetricRegistry.hpp"
+#include "analysis/Regression.hpp"
 #include "analysis/Study.hpp"
 
 namespace riser::analysis {
@@ -31,60 +29,6 @@ std::optional<std::size_t> runOf(const IndexPoint& p) {
 
 json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-// Least squares of y on the standardized inputs (intercept first); fills the effects.
-void regress(UlUnderInputs& out, const std::vector<const UlSample*>& used) {
-  const std::size_t n = used.size(), d = out.inputs.size();
-  if (n < d + 3) {
-    out.effects_why_not = std::to_string(n) + " samples with an interpolated crossing; the regression on " +
-                          std::to_string(d) + " inputs needs at least " + std::to_string(d + 3);
-    return;
-  }
-  std::vector<double> mean(d, 0.0), sd(d, 0.0);
-  for (std::size_t k = 0; k < d; ++k) {
-    for (const auto* s : used) mean[k] += s->x[k] / n;
-    for (const auto* s : used) sd[k] += (s->x[k] - mean[k]) * (s->x[k] - mean[k]) / (n - 1);
-    sd[k] = std::sqrt(sd[k]);
-    if (!(sd[k] > 0)) {
-      out.effects_why_not = "input " + out.inputs[k] + " takes one value over the samples";
-      return;
-    }
-  }
-  gsl_matrix* X = gsl_matrix_alloc(n, d + 1);
-  gsl_vector* y = gsl_vector_alloc(n);
-  gsl_vector* c = gsl_vector_alloc(d + 1);
-  gsl_matrix* cov = gsl_matrix_alloc(d + 1, d + 1);
-  gsl_multifit_linear_workspace* w = gsl_multifit_linear_alloc(n, d + 1);
-  double ybar = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    gsl_matrix_set(X, i, 0, 1.0);
-    for (std::size_t k = 0; k < d; ++k) gsl_matrix_set(X, i, k + 1, (used[i]->x[k] - mean[k]) / sd[k]);
-    gsl_vector_set(y, i, *used[i]->interpolated);
-    ybar += *used[i]->interpolated / n;
-  }
-  double chisq = 0;
-  gsl_multifit_linear(X, y, c, cov, &chisq, w);
-  double tss = 0;
-  for (std::size_t i = 0; i < n; ++i) tss += (gsl_vector_get(y, i) - ybar) * (gsl_vector_get(y, i) - ybar);
-  out.df = n - d - 1;
-  out.r2 = tss > 0 ? 1.0 - chisq / tss : 0.0;
-  // gsl_multifit_linear's cov is (X'X)^-1 scaled by chisq / df.
-  const double t = gsl_cdf_tdist_Pinv(0.5 + out.confidence / 2, static_cast<double>(out.df));
-  for (std::size_t k = 0; k < d; ++k) {
-    UlEffect e;
-    e.input = out.inputs[k];
-    e.sd = sd[k];
-    e.per_sd = gsl_vector_get(c, k + 1);
-    e.se = std::sqrt(gsl_matrix_get(cov, k + 1, k + 1));
-    e.ci = {e.per_sd - t * e.se, e.per_sd + t * e.se};
-    out.effects.push_back(e);
-  }
-  gsl_multifit_linear_free(w);
-  gsl_matrix_free(cov);
-  gsl_vector_free(c);
-  gsl_vector_free(y);
-  gsl_matrix_free(X);
-}
-
 // The seed variance of log y per (sample, velocity), pooled into one variance model over the group:
 // one sample has too few velocities and seeds to fit its own.
 template <class Runs>
@@ -92,7 +36,8 @@ VarianceModel pooledVariance(const Runs& runs, double floor) {
   std::vector<double> u, s2, df;
   for (const auto& [run, g] : runs) {
     std::map<double, std::vector<double>> by;
-    for (std::size_t i = 0; i < g.u.size(); ++i) by[g.u[i]].push_back(std::log(std::max(g.y[i], floor)));
+    for (std::size_t i = 0; i < g.u.size(); ++i)
+      if (std::isfinite(g.u[i]) && std::isfinite(g.y[i])) by[g.u[i]].push_back(std::log(std::max(g.y[i], floor)));
     for (const auto& [uu, z] : by) {
       if (z.size() < 2) continue;
       double m = 0, v = 0;
@@ -134,6 +79,13 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
   const std::string& vkey = r.settings.velocity_key;
   const std::vector<std::string> inputs = uncertainInputKeys(index, vkey);
   if (inputs.empty() || !r.velocity_in_grid) return {};
+  // A nested design: the samples' points span two or more velocities (a Saltelli study at one
+  // velocity is not one).
+  std::set<double> planned;
+  for (const auto& p : index.points)
+    if (runOf(p) && p.values.is_object() && p.values.contains(vkey) && p.values[vkey].is_number())
+      planned.insert(p.values[vkey].get<double>());
+  if (planned.size() < 2) return {};
   const std::set<std::string> inputSet(inputs.begin(), inputs.end());
   std::map<std::string, std::size_t> runOfPoint;
   for (const auto& p : index.points)
@@ -178,11 +130,13 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
     q.fixed = fixedOf[key];
     q.inputs = inputs;
     q.confidence = r.settings.confidence;
+    q.samples_planned = runs.size();
     std::size_t n = 0;
     for (const auto& [run, g] : runs)
-      if (g.velocities.size() >= 2) ++n;
+      if (!g.u.empty()) ++n;
     if (n == 0) {
-      q.why_not = "no input sample has developed realizations at two or more velocities";
+      q.why_not = "no input sample has a developed realization";
+      q.effects_why_not = q.why_not;
       q.lo = -kInf;
       q.hi = kInf;
       out.push_back(std::move(q));
@@ -197,8 +151,10 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
     q.variance_prior_df = opt.variance->prior_df;
     q.lo = kInf;
     q.hi = -kInf;
+    // Every sample with a developed realization, even at one velocity (the pooled variance model
+    // lets one velocity be classified): it may bound the interval on one side.
     for (const auto& [run, g] : runs) {
-      if (g.velocities.size() < 2) continue;
+      if (g.u.empty()) continue;
       const LevelCrossing c = levelCrossing(g.u, g.y, opt);
       UlSample s;
       s.run = run;
@@ -216,20 +172,27 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
       q.hi = std::max(q.hi, s.hi);
       q.samples.push_back(std::move(s));
     }
+    // The closed samples only: an open sample's U_L lies outside the grid (censored), so with
+    // open samples the quantiles and slopes describe the closed ones and the report says so.
     std::vector<double> interp;
-    std::vector<const UlSample*> used;
+    std::vector<std::vector<double>> xs;
+    std::vector<double> ys;
     for (const auto& s : q.samples)
       if (s.interpolated) {
         interp.push_back(*s.interpolated);
         bool finite = true;
         for (double v : s.x) finite = finite && std::isfinite(v);
-        if (finite) used.push_back(&s);
+        if (finite) xs.push_back(s.x), ys.push_back(*s.interpolated);
       }
     if (!interp.empty()) {
       q.probabilities = {0.05, 0.25, 0.5, 0.75, 0.95};
       for (double p : q.probabilities) q.quantiles.push_back(quantile(interp, p));
     }
-    regress(q, used);
+    // Simultaneous over the d inputs (Bonferroni), so "moves U_L" errs for any input at most alpha.
+    const double effConf = 1.0 - (1.0 - q.confidence) / static_cast<double>(inputs.size());
+    q.regression = standardizedEffects(xs, ys, effConf);
+    q.effects_confidence = effConf;
+    q.effects_why_not = q.regression.why_not;
     out.push_back(std::move(q));
   }
   return out;
@@ -250,10 +213,14 @@ json UlUnderInputs::toJson() const {
   }
   j["samples"] = ss;
   json eff = json::array();
-  for (const auto& e : effects)
-    eff.push_back({{"input", e.input}, {"sd", e.sd}, {"per_sd", e.per_sd}, {"se", e.se},
-                   {"ci", json::array({e.ci.lo, e.ci.hi})}});
-  j["effects"] = {{"per_sd", eff}, {"r2", r2}, {"df", df}, {"why_not", effects_why_not}};
+  for (std::size_t k = 0; k < regression.effects.size(); ++k) {
+    const auto& e = regression.effects[k];
+    eff.push_back({{"input", inputs[k]}, {"sd", e.sd}, {"per_sd", e.per_sd}, {"se", e.se},
+                   {"ci", json::array({e.ci.lo, e.ci.hi})}, {"src", e.src}});
+  }
+  j["effects"] = {{"per_sd", eff}, {"r2", regression.r2}, {"df", regression.df}, {"n", regression.n},
+                  {"confidence", effects_confidence}, {"why_not", effects_why_not}};
+  j["samples_planned"] = samples_planned;
   return j;
 }
 

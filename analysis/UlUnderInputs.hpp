@@ -17,10 +17,12 @@
 //!  - the interval [min_s lo_s, max_s hi_s]: it holds U_L(x_s) of every sampled input with
 //!    probability >= 1 - alpha, so both the spread over the inputs (as far as the samples reach) and
 //!    each sample's estimation error; like each set, it is a union of whole grid gaps;
-//!  - the samples' interpolated crossings: their quantiles (descriptive: the interpolation inside a
-//!    grid gap is not an estimate with an interval), and their least-squares regression on the
-//!    inputs, each input in units of its sample sd: the effect of one sd of an input on U_L in m/s,
-//!    with t intervals (the residual holds the interpolation error and the seed noise), and R^2.
+//!  - the closed samples' interpolated crossings: their quantiles (descriptive: the interpolation
+//!    inside a grid gap is not an estimate with an interval), and their least-squares regression on
+//!    the inputs, each input in units of its sample sd: the effect of one sd of an input on U_L in
+//!    m/s, with t intervals simultaneous over the inputs (Bonferroni; the residual holds the
+//!    interpolation error and the seed noise), and R^2. Samples whose U_L is outside the grid
+//!    (open sets) are censored out of both, which the report states.
 //! Nested, not a joint design over (U, x) with a model: the order parameter falls steeply across
 //! the transition (fig4: 1.34 at 5 m/s, 0.61 at 5.25, 0.46 at 5.5), which no smooth monotone model
 //! in U fits, while the per-sample level crossing needs no model and is the study's own estimator.
@@ -30,6 +32,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/Regression.hpp"
 #include "analysis/Stats.hpp"
 #include "analysis/StudyIndex.hpp"
 
@@ -45,27 +48,21 @@ struct UlSample {
   std::optional<double> interpolated;
 };
 
-struct UlEffect {
-  std::string input;
-  double sd = 0;                  //!< the input's sample sd over the samples used
-  double per_sd = 0;              //!< m/s of U_L per sd of the input
-  double se = 0;
-  Interval ci{0, 0};
-};
-
 struct UlUnderInputs {
   nlohmann::json fixed;           //!< the grid values that are neither inputs nor the velocity
   std::vector<std::string> inputs;
   double confidence = 0.95;       //!< of the interval
   double each_confidence = 0.95;  //!< of each sample's set: 1 - (1 - confidence) / n
-  std::vector<UlSample> samples;  //!< every input sample with developed realizations, by run
+  std::size_t samples_planned = 0;  //!< input samples of the group in the index
+  std::vector<UlSample> samples;  //!< every input sample with a developed realization, by run
   std::size_t closed = 0;         //!< samples whose set is bounded on both sides
   double variance_prior_df = 0;   //!< of the seed-variance model pooled over the samples
   double lo = 0, hi = 0;          //!< the interval (+-inf: open on that side)
   std::vector<double> probabilities, quantiles;  //!< of the interpolated crossings
-  std::vector<UlEffect> effects;  //!< empty: `effects_why_not`
-  double r2 = 0;
-  std::size_t df = 0;             //!< residual degrees of freedom of the regression
+  //! The interpolated U_L of the closed samples on the standardized inputs; its intervals at
+  //! `effects_confidence` = 1 - alpha / d (Bonferroni over the inputs). Empty effects: `effects_why_not`.
+  LinearEffects regression;
+  double effects_confidence = 0.95;
   std::string why_not, effects_why_not;
   nlohmann::json toJson() const;
 };

@@ -148,3 +148,31 @@ TEST(InputSensitivity, TheDominantFactorIsNamedOnlyWhenItsIntervalClearsTheOther
   d = dominantFactor(r, {"x1", "x2"});
   EXPECT_TRUE(d.resolved) << d.reading;
 }
+
+TEST(InputSensitivity, LinearEffectsOverEveryRunRecoverTheStandardizedCoefficients) {
+  // The additive model's SRC of the mean over r = 2 seeds: c_i sd(x_i) / sd(mean), sd(x_i) =
+  // 1/sqrt(12), Var(mean) = (a^2 + b^2) / 12 + sigma^2 / 2. Every one of the N (d + 2) runs is used
+  // (the run that lost a seed at 6.5 is left out).
+  const Made m = madeUp();
+  SobolSettings settings;
+  settings.resamples = 0;
+  const auto all = inputSensitivity(m.index, m.result, settings);
+  for (double u : {5.5, 6.5}) {
+    SCOPED_TRACE(u);
+    const auto& s = find(all, u, "rms_excess_relative");
+    ASSERT_TRUE(s.linear);
+    ASSERT_EQ(s.linear->effects.size(), 2u) << s.linear->why_not;
+    EXPECT_EQ(s.linear->n, u > 6 ? kRows * 4 - 1 : kRows * 4);
+    const double a = u < 6 ? 4.0 : 1.0, b = u < 6 ? 1.0 : 3.0;
+    const double sdMean = std::sqrt((a * a + b * b) / 12 + kNoise * kNoise / 2);
+    const double truth[2] = {a / std::sqrt(12.0) / sdMean, b / std::sqrt(12.0) / sdMean};
+    for (int i = 0; i < 2; ++i) {
+      const auto& e = s.linear->effects[i];
+      EXPECT_LE(e.src_ci.lo, truth[i]);
+      EXPECT_GE(e.src_ci.hi, truth[i]);
+    }
+    EXPECT_NE(s.linear_dominant.find(u < 6 ? "particles.restitution dominates" : "particles.friction dominates"),
+              std::string::npos)
+        << s.linear_dominant;
+  }
+}

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "analysis/Study.hpp"
 #include "analysis/UlUnderInputs.hpp"
@@ -19,7 +20,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr double kA = 0.6, kW = 0.15, kSigma = 0.05;
+constexpr double kW = 0.15;
 const std::vector<double> kGrid = {4.75, 5.0, 5.25, 5.5, 5.75, 6.0};
 
 double trueUl(double x1) { return 5.2 + 0.3 * x1; }
@@ -30,8 +31,14 @@ struct Made {
   std::vector<double> truth;  // U_L of each sample, by run
 };
 
+// The step's amplitude in log y and the seed noise's sd of log y, which may depend on the inputs.
+struct Shape {
+  double amplitude = 0.6;
+  std::function<double(double x1, double x2)> sigma = [](double, double) { return 0.05; };
+};
+
 // n input samples (Monte Carlo design, seed `rep`) x the grid x `seeds` seeds.
-Made madeUp(std::size_t n, std::uint64_t rep, std::size_t seeds = 2) {
+Made madeUp(std::size_t n, std::uint64_t rep, std::size_t seeds = 2, const Shape& shape = {}) {
   Made m;
   m.result.velocity_in_grid = true;
   namespace s = riser::sampling;
@@ -60,7 +67,8 @@ Made madeUp(std::size_t n, std::uint64_t rep, std::size_t seeds = 2) {
         IncludedRealization inc;
         inc.velocity = u;
         inc.metrics.rms_excess_rel =
-            m.result.settings.unstable.threshold * std::exp(kA * std::tanh((m.truth[run] - u) / kW) + kSigma * z);
+            m.result.settings.unstable.threshold *
+            std::exp(shape.amplitude * std::tanh((m.truth[run] - u) / kW) + shape.sigma(x(run, 0), x(run, 1)) * z);
         p.members.push_back(m.result.included.size());
         m.result.included.push_back(inc);
       }
@@ -80,16 +88,20 @@ TEST(UlUnderInputs, TheInputsAreTheKeysConstantWithinASample) {
   EXPECT_TRUE(ulUnderInputs(none.index, none.result).empty());
 }
 
-TEST(UlUnderInputs, EverySampleSetHoldsItsTrueUlAtOnceAndTheIntervalHoldsThemAll) {
-  // Coverage over R = 200 repeated designs of 16 samples: the probability that every sample's set
-  // holds its own U_L at once is >= 0.95 by the Bonferroni level, so at least 0.95 - 2 SE measured.
-  const int R = 200;
+struct CoverageResult {
+  double simultaneous = 0, closed = 0, bounded = 0;
+};
+
+// The share of R designs of 16 samples in which every sample's set holds its own U_L at once.
+CoverageResult coverage(const Shape& shape, int R, std::uint64_t base) {
   int all = 0, closed = 0, samples = 0, bounded = 0;
   for (int rep = 0; rep < R; ++rep) {
-    const Made m = madeUp(16, rep);
+    const Made m = madeUp(16, base + rep, 2, shape);
     const auto q = ulUnderInputs(m.index, m.result);
-    ASSERT_EQ(q.size(), 1u);
-    ASSERT_EQ(q[0].samples.size(), 16u);
+    if (q.size() != 1 || q[0].samples.size() != 16) {
+      ADD_FAILURE() << "expected one group of 16 samples";
+      return {};
+    }
     EXPECT_NEAR(q[0].each_confidence, 1 - 0.05 / 16, 1e-12);
     bool every = true;
     double tmin = 1e9, tmax = -1e9;
@@ -108,16 +120,38 @@ TEST(UlUnderInputs, EverySampleSetHoldsItsTrueUlAtOnceAndTheIntervalHoldsThemAll
     if (std::isfinite(q[0].hi)) EXPECT_TRUE(std::find(kGrid.begin(), kGrid.end(), q[0].hi) != kGrid.end()) << q[0].hi;
     bounded += std::isfinite(q[0].lo) && std::isfinite(q[0].hi);
   }
-  const double rate = static_cast<double>(all) / R, se = std::sqrt(0.95 * 0.05 / R);
-  std::printf("simultaneous coverage %.3f over %d designs; closed sets %.3f; bounded intervals %.3f\n", rate, R,
-              static_cast<double>(closed) / samples, static_cast<double>(bounded) / R);
-  EXPECT_GE(rate, 0.95 - 2 * se);
-  EXPECT_GT(static_cast<double>(closed) / samples, 0.9);  // the grid brackets every U_L in [5.2, 5.5]
+  return {static_cast<double>(all) / R, static_cast<double>(closed) / samples, static_cast<double>(bounded) / R};
+}
+
+TEST(UlUnderInputs, EverySampleSetHoldsItsTrueUlAtOnceAndTheIntervalHoldsThemAll) {
+  // Coverage over R = 200 repeated designs of 16 samples: the probability that every sample's set
+  // holds its own U_L at once is >= 0.95 by the Bonferroni level, so at least 0.95 - 2 SE measured.
+  // Three shapes: fig4's noise on a clear step; a shallow step (amplitude 0.35) in twice the noise,
+  // where velocities next to U_L are often misclassified at the per-sample level 95 %; and a noise
+  // that depends on the input (sd 0.02 to 0.14 of log y across x1), which a pooled variance model
+  // must not hide. The sets are unions of whole grid gaps, so conservative: measured, a per-sample
+  // level of 95 % (no Bonferroni) still covered 0.955 to 1.000 here, which is why the level itself is
+  // checked (each_confidence) beside the coverage.
+  const int R = 200;
+  const double se = std::sqrt(0.95 * 0.05 / R);
+  Shape shallow;
+  shallow.amplitude = 0.35;
+  shallow.sigma = [](double, double) { return 0.1; };
+  Shape hetero;
+  hetero.sigma = [](double x1, double) { return 0.02 + 0.12 * x1; };
+  const std::pair<const char*, Shape> shapes[] = {{"clear", Shape{}}, {"shallow", shallow}, {"heteroscedastic", hetero}};
+  for (const auto& [name, shape] : shapes) {
+    const CoverageResult c = coverage(shape, R, 0);
+    std::printf("%s: simultaneous coverage %.3f over %d designs; closed sets %.3f; bounded intervals %.3f\n", name,
+                c.simultaneous, R, c.closed, c.bounded);
+    EXPECT_GE(c.simultaneous, 0.95 - 2 * se) << name;
+    if (std::string(name) == "clear") EXPECT_GT(c.closed, 0.9);  // the grid brackets every U_L in [5.2, 5.5]
+  }
 }
 
 TEST(UlUnderInputs, TheRegressionFindsTheInputThatMovesUlAndNotTheOther) {
   // R = 200 designs of 40 samples: x1 (0.3 m/s over its range, 0.087 m/s per sd) is resolved with
-  // the right sign; x2, which moves nothing, is called an effect at most at the nominal 5 % + 2 SE.
+  // the right sign; x2, which moves nothing, is called an effect at most at its nominal 2.5 % + 2 SE.
   // A design whose pooled seed variance looks heterogeneous (its prior df estimated small) classifies
   // few velocities, has too few closed sets for the regression and counts as not resolved.
   const int R = 200;
@@ -127,12 +161,13 @@ TEST(UlUnderInputs, TheRegressionFindsTheInputThatMovesUlAndNotTheOther) {
     const Made m = madeUp(40, 1000 + rep);
     const auto q = ulUnderInputs(m.index, m.result);
     ASSERT_EQ(q.size(), 1u);
-    if (q[0].effects.empty()) continue;
-    ASSERT_EQ(q[0].effects.size(), 2u);
+    const auto& eff = q[0].regression.effects;
+    if (eff.empty()) continue;
+    ASSERT_EQ(eff.size(), 2u);
     ++fitted;
-    const auto& x1 = q[0].effects[1];  // inputs sorted: friction (x2), restitution (x1)
-    const auto& x2 = q[0].effects[0];
-    ASSERT_EQ(x1.input, "particles.restitution");
+    const auto& x1 = eff[1];  // inputs sorted: friction (x2), restitution (x1)
+    const auto& x2 = eff[0];
+    ASSERT_EQ(q[0].inputs[1], "particles.restitution");
     found += x1.ci.lo > 0;
     falsePositive += x2.ci.lo > 0 || x2.ci.hi < 0;
     sum += x1.per_sd;
@@ -142,7 +177,8 @@ TEST(UlUnderInputs, TheRegressionFindsTheInputThatMovesUlAndNotTheOther) {
               "x2 false positives %.3f\n", fitted, R, static_cast<double>(found) / R, sum / fitted,
               0.3 / std::sqrt(12.0), static_cast<double>(falsePositive) / fitted);
   EXPECT_GE(static_cast<double>(found) / R, 0.85);
-  EXPECT_LE(static_cast<double>(falsePositive) / fitted, 0.05 + 2 * std::sqrt(0.05 * 0.95 / fitted));
+  // Each input's interval is at 1 - 0.05 / 2 (Bonferroni over the two inputs).
+  EXPECT_LE(static_cast<double>(falsePositive) / fitted, 0.025 + 2 * std::sqrt(0.025 * 0.975 / fitted));
   EXPECT_NEAR(sum / fitted, 0.3 / std::sqrt(12.0), 0.02);  // interpolation across 0.25 m/s gaps biases it a little
 }
 
@@ -156,4 +192,30 @@ TEST(UlUnderInputs, ReportJsonNamesTheFormTheIntervalAndEverySample) {
   EXPECT_TRUE(j["samples"][0]["inputs"].contains("particles.friction"));
   EXPECT_EQ(j["interval"].size(), 2u);
   EXPECT_EQ(j["effects"]["per_sd"].size(), 2u);
+}
+
+TEST(UlUnderInputs, ASampleAtOneVelocityStillCountsAndAOneVelocityStudyHasNone) {
+  // One velocity of one sample lost every seed but 5.0 m/s: the sample stays, bounding U_L below.
+  Made m = madeUp(8, 3);
+  for (auto& p : m.result.points)
+    if (p.values["particles.restitution"] == m.index.points[0].values["particles.restitution"] && p.velocity > 5.0)
+      p.members.clear();
+  const auto q = ulUnderInputs(m.index, m.result);
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_EQ(q[0].samples.size(), 8u);
+  EXPECT_EQ(q[0].samples_planned, 8u);
+  EXPECT_NEAR(q[0].each_confidence, 1 - 0.05 / 8, 1e-12);
+  for (const auto& s : q[0].samples)
+    if (s.velocities == 1) {
+      EXPECT_EQ(s.lo, 5.0);  // significantly above L at 5 m/s (pooled variance), no upper side
+      EXPECT_FALSE(std::isfinite(s.hi));
+    }
+  EXPECT_FALSE(std::isfinite(q[0].hi));
+  // A design at one velocity (a Saltelli study at U = 5.5) is not a nested design.
+  Made one = madeUp(8, 4);
+  std::vector<IndexPoint> kept;
+  for (const auto& p : one.index.points)
+    if (p.values["gas.superficial_velocity"] == 5.5) kept.push_back(p);
+  one.index.points = kept;
+  EXPECT_TRUE(ulUnderInputs(one.index, one.result).empty());
 }
