@@ -339,6 +339,14 @@ std::vector<Block> inputSensitivitySection(const StudyResult& r) {
     std::snprintf(b, sizeof b, "%.3f", v);
     return std::string(b);
   };
+  std::size_t fewest = 0;
+  for (const auto& s : r.input_sensitivity)
+    if (s.indices && (fewest == 0 || s.rows_used < fewest)) fewest = s.rows_used;
+  if (fewest > 0 && fewest < 64)
+    b.para("Only " + std::to_string(fewest) + " rows: below 64 rows the bootstrap-t intervals of the indices "
+           "undercover (measured on the Ishigami function: 0.6 to 0.95 at 8 rows, docs/SENSITIVITY.md \"Small N\"); "
+           "read them as rough, and the linear effects below as the sharper statement when R^2 is high.",
+           true);
   auto est = [&](const Estimate& e) {
     return fix3(e.value) + (e.ci ? " [" + fix3(e.ci->lo) + ", " + fix3(e.ci->hi) + "]" : std::string());
   };
