@@ -4,12 +4,14 @@
 #
 #   make -f Makefile.studies paper -j2          every paper study and its report
 #   make -f Makefile.studies fig4 -j2           one study (fig4, fig5, fig6, regime-map, convergence-uc)
+#   make -f Makefile.studies uncertain-riser -j2  beyond the paper, not in `paper`: the paper riser
+#                                               with five uncertain inputs (336 runs, about 9 core-hours)
 #   make -f Makefile.studies publish STUDY=...  analyse a study and copy its report to docs/results/
 
 PAPER_STUDIES = fig4_velocity fig5_wide fig6_restitution_friction regime_map convergence_uc
 DOCS_RESULTS ?= docs/results
 
-.PHONY: paper fig4 fig5 fig6 regime-map convergence-uc publish
+.PHONY: paper fig4 fig5 fig6 regime-map convergence-uc uncertain-riser publish
 
 # Analyse and copy one study's report (STUDY=studies/<name>.json).
 publish: | build-riser
@@ -30,5 +32,6 @@ $(eval $(call paper_study,fig5,fig5_wide))
 $(eval $(call paper_study,fig6,fig6_restitution_friction))
 $(eval $(call paper_study,regime-map,regime_map))
 $(eval $(call paper_study,convergence-uc,convergence_uc))
+$(eval $(call paper_study,uncertain-riser,uncertain_riser))
 
 paper: fig4 fig5 fig6 regime-map convergence-uc
