@@ -175,6 +175,8 @@ std::vector<InputSensitivity> inputSensitivity(const StudyIndex& index, const St
       if (o.rows < 2 || seeds < 2) {
         s.why_not = std::to_string(o.rows) + " of " + std::to_string(rows) +
                     " rows have every run developed in every seed (at least 2 rows and 2 seeds needed)";
+      } else if (std::all_of(o.y.begin(), o.y.end(), [&](double v) { return v == o.y.front(); })) {
+        s.why_not = "the output takes one value (" + std::to_string(o.y.front()) + ") in every realization used";
       } else {
         try {
           s.indices = sobolIndices(o, settings);

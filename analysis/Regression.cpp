@@ -12,6 +12,10 @@ LinearEffects standardizedEffects(const std::vector<std::vector<double>>& x, con
   LinearEffects out;
   const std::size_t n = y.size(), d = x.empty() ? 0 : x.front().size();
   out.n = n;
+  if (n == 0) {
+    out.why_not = "no observations";
+    return out;
+  }
   if (n < d + 3) {
     out.why_not = std::to_string(n) + " observations; a regression on " + std::to_string(d) +
                   " inputs needs at least " + std::to_string(d + 3);
