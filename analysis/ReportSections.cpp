@@ -363,6 +363,21 @@ std::vector<Block> inputSensitivitySection(const StudyResult& r) {
                     s.dominant ? s.dominant->reading : ""});
   }
   b.table({"group", "output", "rows used", "input", "first-order S_i", "total S_Ti", "note"}, rows);
+  // The output's distribution over the inputs and the seeds.
+  std::vector<std::vector<std::string>> dist;
+  for (const auto& s : r.input_sensitivity) {
+    if (!s.distribution || s.distribution->quantiles.size() != 5) continue;
+    const auto& d = *s.distribution;
+    const std::string mean = s.indices && s.indices->mean.ci ? num(d.mean, 4) + " " + ci(s.indices->mean.ci) : num(d.mean, 4);
+    dist.push_back({groupLabel(s.fixed), s.output, std::to_string(d.n), mean, num(d.sd, 3),
+                    num(d.quantiles[0], 4) + " / " + num(d.quantiles[2], 4) + " / " + num(d.quantiles[4], 4)});
+  }
+  if (!dist.empty()) {
+    b.para("The outputs under the input distribution and the seeds: the realizations of the design's A and B runs "
+           "(the A_B^(i) runs repeat their coordinates); the mean's interval is the bootstrap's over rows. The CDF of "
+           "the first output is a plot.");
+    b.table({"group", "output", "realizations", "mean", "sd", "5 / 50 / 95 %"}, dist);
+  }
   // The linear effects beside them: every run, not only the rows' differences.
   std::vector<std::vector<std::string>> lin;
   std::vector<std::string> head = {"group", "output", "runs", "R^2"};
