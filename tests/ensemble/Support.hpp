@@ -9,6 +9,8 @@
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
+#include <thread>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -130,6 +132,22 @@ inline std::size_t countFiles(const std::string& dir, const std::string& suffix)
     if (s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0) ++n;
   }
   return n;
+}
+
+//! Waits (at most 60 s) until `runsDir` holds at least `files` .h5 files, then SIGKILLs the runner
+//! `pid` outright and reaps it. True when it died of the signal. Its children die with it
+//! (PDEATHSIG); the short sleep lets them go.
+inline bool killRunnerAfter(pid_t pid, const std::string& runsDir, std::size_t files) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
+    if (countFiles(runsDir, ".h5") >= files) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(pid, SIGKILL);
+  int ws = 0;
+  ::waitpid(pid, &ws, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  return WIFSIGNALED(ws);
 }
 
 }  // namespace ens_test

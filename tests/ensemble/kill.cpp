@@ -18,18 +18,7 @@ TEST(Kill, KilledRunnerResumesToBitwiseEqualResults) {
   pid_t pid = spawn({RISER_BIN, "study", "run", spec, "--results", killed, "--jobs", "2"}, s.path("killed.log"));
   ASSERT_GT(pid, 0);
   // Wait until some (not all) realizations are done, then kill the runner outright.
-  auto t0 = std::chrono::steady_clock::now();
-  std::size_t done = 0;
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
-    done = countFiles(killed + "/k/runs", ".h5");
-    if (done >= 3) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  ::kill(pid, SIGKILL);
-  int ws = 0;
-  ::waitpid(pid, &ws, 0);
-  ASSERT_TRUE(WIFSIGNALED(ws));
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // children die with their parent (PDEATHSIG)
+  ASSERT_TRUE(killRunnerAfter(pid, killed + "/k/runs", 3));
 
   auto st = sh(riser() + " study status " + q(spec) + " --results " + q(killed));
   ASSERT_EQ(st.rc, 0) << st.out;

@@ -89,16 +89,7 @@ TEST(UncertainKill, SobolStudyKilledResumesBitwiseAndMoreSamplesRunOnlyTheNewOne
 
   pid_t pid = spawn({RISER_BIN, "study", "run", spec, "--results", killed, "--jobs", "2"}, s.path("killed.log"));
   ASSERT_GT(pid, 0);
-  auto t0 = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
-    if (countFiles(killed + "/u/runs", ".h5") >= 3) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  ::kill(pid, SIGKILL);
-  int ws = 0;
-  ::waitpid(pid, &ws, 0);
-  ASSERT_TRUE(WIFSIGNALED(ws));
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // children die with their parent (PDEATHSIG)
+  ASSERT_TRUE(killRunnerAfter(pid, killed + "/u/runs", 3));  // some, not all, realizations done
 
   json idx = json::parse(sh(riser() + " study status " + q(spec) + " --results " + q(killed) + " --json").out);
   const int n_done = idx["counts"]["done"], n_missing = idx["counts"]["missing"];
