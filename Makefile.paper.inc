@@ -13,13 +13,17 @@ DOCS_RESULTS ?= docs/results
 
 .PHONY: paper fig4 fig5 fig6 regime-map convergence-uc uncertain-riser publish
 
-# Analyse and copy one study's report (STUDY=studies/<name>.json).
+# Analyse and copy one study's report (STUDY=studies/<name>.json). A report.json over 1 MiB (a
+# study of many input samples) stays in the results folder: git keeps no large files, and the CSV
+# tables carry its per-point, per-realization and uncertain-input rows.
 publish: | build-riser
 	$(_study_check)
 	$(_study_riser) analyze $(STUDY) --results $(RESULTS)
 	@name=$$(basename $(STUDY) .json); src=$(RESULTS)/$$name/report; dst=$(DOCS_RESULTS)/$$name; \
-	  mkdir -p $$dst && rm -f $$dst/*.png && \
-	  cp $$src/report.md $$src/report.json $$src/*.csv $$dst/ && cp $$src/*.png $$dst/ 2>/dev/null; \
+	  mkdir -p $$dst && rm -f $$dst/*.png $$dst/report.json && \
+	  cp $$src/report.md $$src/*.csv $$dst/ && cp $$src/*.png $$dst/ 2>/dev/null; \
+	  if [ $$(stat -c %s $$src/report.json) -le 1048576 ]; then cp $$src/report.json $$dst/; \
+	  else echo "publish: report.json is over 1 MiB: kept in $$src only (the CSV tables beside the report hold its rows)"; fi; \
 	  echo "published: $$dst"
 
 define paper_study
