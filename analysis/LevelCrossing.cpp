@@ -147,25 +147,31 @@ VarianceModel varianceModel(const std::vector<double>& u, const std::vector<doub
   return vm;
 }
 
-LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<double>& y, const LevelOptions& opt) {
-  LevelCrossing c;
-  c.level = opt.level;
-  c.log_level = std::log(opt.level);
-  c.confidence = opt.confidence;
+std::vector<LevelPoint> logPoints(const std::vector<double>& u, const std::vector<double>& y, double floor) {
   std::map<double, std::vector<double>> by;
   for (std::size_t i = 0; i < u.size() && i < y.size(); ++i)
-    if (std::isfinite(u[i]) && std::isfinite(y[i])) by[u[i]].push_back(std::log(std::max(y[i], opt.floor)));
-  std::vector<double> s2;
+    if (std::isfinite(u[i]) && std::isfinite(y[i])) by[u[i]].push_back(std::log(std::max(y[i], floor)));
+  std::vector<LevelPoint> points;
   for (auto& [uu, z] : by) {
     LevelPoint p;
     p.u = uu;
     p.n = z.size();
     p.mean = gsl_stats_mean(z.data(), 1, z.size());
-    double v = z.size() > 1 ? gsl_stats_variance(z.data(), 1, z.size()) : 0.0;
-    p.sd = std::sqrt(v);
-    s2.push_back(v);
-    c.points.push_back(p);
+    p.var = z.size() > 1 ? gsl_stats_variance(z.data(), 1, z.size()) : 0.0;
+    p.sd = std::sqrt(p.var);
+    points.push_back(p);
   }
+  return points;
+}
+
+LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<double>& y, const LevelOptions& opt) {
+  LevelCrossing c;
+  c.level = opt.level;
+  c.log_level = std::log(opt.level);
+  c.confidence = opt.confidence;
+  c.points = logPoints(u, y, opt.floor);
+  std::vector<double> s2;  // the own sample variances, before var is moderated below
+  for (const auto& p : c.points) s2.push_back(p.var);
   if (c.points.empty()) return c;
 
   // The variance model: fitted here from the velocities' own sample variances, unless one fitted

@@ -94,6 +94,11 @@ struct LevelCrossing {
   bool closed() const;                 //!< both sides bounded
 };
 
+//! The sampled velocities of (u, y), ascending, each with the count, mean and sample variance (`var`,
+//! 0 for n < 2; `sd` its root) of z = log max(y, floor): the level crossing's first step, before
+//! the variances are moderated and the velocities classified.
+std::vector<LevelPoint> logPoints(const std::vector<double>& u, const std::vector<double>& y, double floor);
+
 //! `y` the order parameters of the developed realizations at velocities `u`.
 LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<double>& y, const LevelOptions& opt);
 

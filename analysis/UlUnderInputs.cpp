@@ -34,20 +34,13 @@ json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr);
 template <class Runs>
 VarianceModel pooledVariance(const Runs& runs, double floor) {
   std::vector<double> u, s2, df;
-  for (const auto& [run, g] : runs) {
-    std::map<double, std::vector<double>> by;
-    for (std::size_t i = 0; i < g.u.size(); ++i)
-      if (std::isfinite(g.u[i]) && std::isfinite(g.y[i])) by[g.u[i]].push_back(std::log(std::max(g.y[i], floor)));
-    for (const auto& [uu, z] : by) {
-      if (z.size() < 2) continue;
-      double m = 0, v = 0;
-      for (double x : z) m += x / z.size();
-      for (double x : z) v += (x - m) * (x - m) / (z.size() - 1);
-      u.push_back(uu);
-      s2.push_back(v);
-      df.push_back(z.size() - 1.0);
-    }
-  }
+  for (const auto& [run, g] : runs)
+    for (const auto& p : logPoints(g.u, g.y, floor))
+      if (p.n >= 2) {
+        u.push_back(p.u);
+        s2.push_back(p.var);
+        df.push_back(p.n - 1.0);
+      }
   return varianceModel(u, s2, df, true);
 }
 
