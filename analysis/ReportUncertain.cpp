@@ -41,6 +41,12 @@ std::vector<Block> ulUnderInputsSection(const StudyResult& r) {
                            {}});
   for (const auto& q : r.ul_under_inputs) {
     const std::string g = groupLabel(q.fixed);
+    if (q.samples_waiting > 0)
+      out.push_back(Paragraph{g + ": " + std::to_string(q.samples_waiting) + " of " + std::to_string(q.samples_planned) +
+                                  " input samples have realizations still to run and are left out: the sets, the "
+                                  "interval, the quantiles and the effects are over the complete samples (the design's "
+                                  "order decides which ran first, not their outcome)",
+                              Paragraph::Style::Warning});
     if (q.why_not.empty() && q.closed < q.samples.size())
       out.push_back(Paragraph{g + ": " + std::to_string(q.samples.size() - q.closed) + " of " +
                                   std::to_string(q.samples.size()) +

@@ -83,6 +83,14 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
   std::map<std::string, std::size_t> runOfPoint;
   for (const auto& p : index.points)
     if (auto run = runOf(p)) runOfPoint[p.point_id] = *run;
+  // Samples with a realization still to run (missing or running): their crossing would change when
+  // it lands, so they wait. Which samples ran first is the design's order, not their outcome, so
+  // the complete ones are an outcome-blind subset. A failed or undeveloped realization is an outcome
+  // and does not make a sample wait.
+  std::set<std::size_t> waitingRuns;
+  for (const auto& e : index.realizations)
+    if (e.status != "done" && e.status != "failed")
+      if (auto it = runOfPoint.find(e.point_id); it != runOfPoint.end()) waitingRuns.insert(it->second);
 
   // (other grid values) -> run -> the developed realizations' velocities and order parameters.
   struct Gathered {
@@ -124,11 +132,15 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
     q.inputs = inputs;
     q.confidence = r.settings.confidence;
     q.samples_planned = runs.size();
+    auto waiting = [&](std::size_t run) { return waitingRuns.count(run) > 0; };
     std::size_t n = 0;
-    for (const auto& [run, g] : runs)
-      if (!g.u.empty()) ++n;
+    for (const auto& [run, g] : runs) {
+      if (waiting(run)) ++q.samples_waiting;
+      else if (!g.u.empty()) ++n;
+    }
     if (n == 0) {
-      q.why_not = "no input sample has a developed realization";
+      q.why_not = q.samples_waiting ? "no input sample has all its realizations run"
+                                    : "no input sample has a developed realization";
       q.effects_why_not = q.why_not;
       q.lo = -kInf;
       q.hi = kInf;
@@ -144,10 +156,11 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
     q.variance_prior_df = opt.variance->prior_df;
     q.lo = kInf;
     q.hi = -kInf;
-    // Every sample with a developed realization, even at one velocity (the pooled variance model
-    // lets one velocity be classified): it may bound the interval on one side.
+    // Every complete sample with a developed realization, even at one velocity (the pooled variance
+    // model lets one velocity be classified): it may bound the interval on one side. The waiting
+    // samples' variances still inform the pooled model above: the seed noise is not an outcome.
     for (const auto& [run, g] : runs) {
-      if (g.u.empty()) continue;
+      if (g.u.empty() || waiting(run)) continue;
       const LevelCrossing c = levelCrossing(g.u, g.y, opt);
       UlSample s;
       s.run = run;
@@ -214,6 +227,7 @@ json UlUnderInputs::toJson() const {
   j["effects"] = {{"per_sd", eff}, {"r2", regression.r2}, {"df", regression.df}, {"n", regression.n},
                   {"confidence", effects_confidence}, {"why_not", effects_why_not}};
   j["samples_planned"] = samples_planned;
+  j["samples_waiting"] = samples_waiting;
   return j;
 }
 

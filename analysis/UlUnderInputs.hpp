@@ -22,7 +22,9 @@
 //!    the inputs, each input in units of its sample sd: the effect of one sd of an input on U_L in
 //!    m/s, with t intervals simultaneous over the inputs (Bonferroni; the residual holds the
 //!    interpolation error and the seed noise), and R^2. Samples whose U_L is outside the grid
-//!    (open sets) are censored out of both, which the report states.
+//!    (open sets) are censored out of both, which the report states;
+//!  - a study still running: a sample with a realization not yet run waits (left out of all the
+//!    above, counted); the complete samples are the design's first ones, an outcome-blind subset.
 //! Nested, not a joint design over (U, x) with a model: the order parameter falls steeply across
 //! the transition (fig4: 1.34 at 5 m/s, 0.61 at 5.25, 0.46 at 5.5), which no smooth monotone model
 //! in U fits, while the per-sample level crossing needs no model and is the study's own estimator.
@@ -54,7 +56,10 @@ struct UlUnderInputs {
   double confidence = 0.95;       //!< of the interval
   double each_confidence = 0.95;  //!< of each sample's set: 1 - (1 - confidence) / n
   std::size_t samples_planned = 0;  //!< input samples of the group in the index
-  std::vector<UlSample> samples;  //!< every input sample with a developed realization, by run
+  //! Samples with a realization not yet run (missing or running): left out of the sets, the
+  //! interval, the quantiles and the effects until it lands.
+  std::size_t samples_waiting = 0;
+  std::vector<UlSample> samples;  //!< every complete input sample with a developed realization, by run
   std::size_t closed = 0;         //!< samples whose set is bounded on both sides
   double variance_prior_df = 0;   //!< of the seed-variance model pooled over the samples
   double lo = 0, hi = 0;          //!< the interval (+-inf: open on that side)

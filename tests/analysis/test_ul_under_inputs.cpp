@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <functional>
+#include <map>
 
 #include "analysis/Study.hpp"
 #include "analysis/UlUnderInputs.hpp"
@@ -218,4 +219,40 @@ TEST(UlUnderInputs, ASampleAtOneVelocityStillCountsAndAOneVelocityStudyHasNone) 
     if (p.values["gas.superficial_velocity"] == 5.5) kept.push_back(p);
   one.index.points = kept;
   EXPECT_TRUE(ulUnderInputs(one.index, one.result).empty());
+}
+
+TEST(UlUnderInputs, ASampleWithRealizationsStillToRunWaitsAndAFailedOneDoesNot) {
+  // A study still running: samples 0-2 have run only at U >= 5.5 (their lower velocities are
+  // missing or running), sample 3 lost its 4.75 m/s seeds to failures.
+  Made m = madeUp(10, 5);
+  std::map<std::string, std::size_t> runOf;
+  for (const auto& p : m.index.points) runOf[p.point_id] = p.sample["run"].get<std::size_t>();
+  for (auto& p : m.result.points) {
+    const std::size_t run = runOf[p.point_id];
+    const bool notRun = run < 3 && p.velocity < 5.5, failed = run == 3 && p.velocity == 4.75;
+    if (notRun || failed) p.members.clear();
+    for (int k = 0; k < 2; ++k) {
+      IndexEntry e;
+      e.point_id = p.point_id;
+      e.seed_index = k;
+      e.status = notRun ? (k == 0 ? "missing" : "running") : failed ? "failed" : "done";
+      m.index.realizations.push_back(e);
+    }
+  }
+  const auto q = ulUnderInputs(m.index, m.result);
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_EQ(q[0].samples_planned, 10u);
+  EXPECT_EQ(q[0].samples_waiting, 3u);
+  ASSERT_EQ(q[0].samples.size(), 7u);
+  for (const auto& s : q[0].samples) EXPECT_GE(s.run, 3u);
+  EXPECT_NEAR(q[0].each_confidence, 1 - 0.05 / 7, 1e-12);
+  // The waiting samples, above the transition at every velocity they ran, would open the interval
+  // below; left out, it is closed and holds every complete sample's truth.
+  EXPECT_TRUE(std::isfinite(q[0].lo));
+  EXPECT_TRUE(std::isfinite(q[0].hi));
+  for (const auto& s : q[0].samples) {
+    EXPECT_LE(s.lo, m.truth[s.run]);
+    EXPECT_GE(s.hi, m.truth[s.run]);
+  }
+  EXPECT_EQ(q[0].toJson()["samples_waiting"], 3u);
 }
