@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 
 #include "core/util/Errors.hpp"
 
@@ -27,11 +28,16 @@ std::string ciUc(const CriticalVelocity& c) {
          (c.ci_hi ? num(*c.ci_hi) : std::string("above range")) + "]";
 }
 std::string valuesLabel(const json& v) {
+  auto shortOf = [](const std::string& k) {
+    auto p = k.rfind('.');
+    return p == std::string::npos ? k : k.substr(p + 1);
+  };
+  std::map<std::string, int> uses;  // a short name two keys share (particles.friction, walls.friction) stays whole
+  for (auto it = v.begin(); it != v.end(); ++it) ++uses[shortOf(it.key())];
   std::string s;
   for (auto it = v.begin(); it != v.end(); ++it) {
-    std::string k = it.key();
-    auto p = k.rfind('.');
-    std::string shortKey = p == std::string::npos ? k : k.substr(p + 1);
+    const std::string& k = it.key();
+    std::string shortKey = uses[shortOf(k)] > 1 ? k : shortOf(k);
     if (shortKey == "superficial_velocity") shortKey = "U";
     s += (s.empty() ? "" : ", ") + shortKey + "=" + (it->is_number() ? num(it->get<double>()) : it->dump());
   }

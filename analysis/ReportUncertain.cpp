@@ -47,13 +47,19 @@ std::vector<Block> ulUnderInputsSection(const StudyResult& r) {
                                   "interval, the quantiles and the effects are over the complete samples (the design's "
                                   "order decides which ran first, not their outcome)",
                               Paragraph::Style::Warning});
-    if (q.why_not.empty() && q.closed < q.samples.size())
+    if (q.why_not.empty() && q.closed < q.samples.size()) {
+      std::size_t lacking = 0;  // open because a velocity of the grid has no developed realization
+      for (const auto& s : q.samples) lacking += !s.interpolated && s.velocities < s.velocities_planned;
       out.push_back(Paragraph{g + ": " + std::to_string(q.samples.size() - q.closed) + " of " +
                                   std::to_string(q.samples.size()) +
-                                  " samples have an open set (their U_L outside the grid, or a velocity not classified): "
-                                  "the interval is open on that side, and the quantiles and effects describe the closed "
-                                  "samples only (censored)",
+                                  " samples have an open set (their U_L outside the grid, or a velocity not classified" +
+                                  (lacking ? "; " + std::to_string(lacking) +
+                                                 " of them have no developed realization at some velocity of their grid"
+                                           : std::string()) +
+                                  "): the interval is open on that side, and the quantiles and effects describe the "
+                                  "closed samples only (censored)",
                               Paragraph::Style::Warning});
+    }
     const auto& reg = q.regression;
     if (reg.effects.empty()) {
       if (!q.effects_why_not.empty()) para(g + ": no effects: " + q.effects_why_not + ".");

@@ -311,7 +311,8 @@ Table ulSamplesTable(const json& report) {
   t.header = keys;
   t.header.push_back("run");
   t.header.insert(t.header.end(), inputs.begin(), inputs.end());
-  for (const char* c : {"velocities", "realizations", "set.lo", "set.hi", "interpolated"}) t.header.push_back(c);
+  for (const char* c : {"velocities", "velocities_planned", "realizations", "set.lo", "set.hi", "interpolated"})
+    t.header.push_back(c);
   for (std::size_t i = 0; i < all.size(); ++i) {
     const json& e = all[i];
     if (!e.contains("samples") || !e["samples"].is_array())
@@ -323,6 +324,7 @@ Table ulSamplesTable(const json& report) {
       const json x = s.value("inputs", json::object());
       for (const auto& k : inputs) r.push_back(x.contains(k) ? cellText(x[k]) : "");
       r.push_back(cellText(s.value("velocities", json(nullptr))));
+      r.push_back(cellText(s.value("velocities_planned", json(nullptr))));
       r.push_back(cellText(s.value("realizations", json(nullptr))));
       const json set = s.value("set", json::array({nullptr, nullptr}));
       r.push_back(set.is_array() && set.size() == 2 ? cellText(set[0]) : "");

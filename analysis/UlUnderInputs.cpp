@@ -96,6 +96,7 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
   struct Gathered {
     std::vector<double> x, u, y;
     std::set<double> velocities;
+    std::size_t points = 0;  // the sample's velocities in the design
   };
   std::map<std::string, json> fixedOf;
   std::map<std::string, std::map<std::size_t, Gathered>> groups;
@@ -116,6 +117,7 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
     fixedOf[fixed.dump()] = fixed;
     Gathered& g = groups[fixed.dump()][it->second];
     g.x = x;
+    ++g.points;
     for (std::size_t i : p.members) {
       const auto& inc = r.included[i];
       if (!std::isfinite(inc.velocity)) continue;
@@ -166,6 +168,7 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
       s.run = run;
       s.x = g.x;
       s.velocities = g.velocities.size();
+      s.velocities_planned = g.points;
       s.realizations = g.u.size();
       // A sample none of whose velocities is classified bounds nothing: its set is the whole line.
       s.lo = c.lo;
@@ -213,7 +216,7 @@ json UlUnderInputs::toJson() const {
   for (const auto& s : samples) {
     json x = json::object();
     for (std::size_t k = 0; k < inputs.size(); ++k) x[inputs[k]] = finiteOrNull(s.x[k]);
-    ss.push_back({{"run", s.run}, {"inputs", x}, {"velocities", s.velocities}, {"realizations", s.realizations},
+    ss.push_back({{"run", s.run}, {"inputs", x}, {"velocities", s.velocities}, {"velocities_planned", s.velocities_planned}, {"realizations", s.realizations},
                   {"set", json::array({finiteOrNull(s.lo), finiteOrNull(s.hi)})},
                   {"interpolated", s.interpolated ? json(*s.interpolated) : json(nullptr)}});
   }

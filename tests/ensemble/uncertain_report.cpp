@@ -49,7 +49,10 @@ TEST(UncertainReport, ANestedDesignGivesUlPerInputSampleAndItsTable) {
   EXPECT_EQ(q0["inputs"], json::array({"particles.restitution"}));
   EXPECT_EQ(q0["samples"].size(), 4u);
   EXPECT_NEAR(q0["each_confidence"].get<double>(), 1 - 0.05 / 4, 1e-12);
-  for (const auto& smp : q0["samples"]) EXPECT_EQ(smp["velocities"], 2);
+  for (const auto& smp : q0["samples"]) {
+    EXPECT_EQ(smp["velocities"], 2);
+    EXPECT_EQ(smp["velocities_planned"], 2);
+  }
   // One CSV row per input sample, its restitution a column.
   const std::string csv = slurp(dir + "/ul_samples.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5) << csv;
