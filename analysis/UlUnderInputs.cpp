@@ -83,14 +83,13 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
   std::map<std::string, std::size_t> runOfPoint;
   for (const auto& p : index.points)
     if (auto run = runOf(p)) runOfPoint[p.point_id] = *run;
-  // Samples with a realization still to run (missing or running): their crossing would change when
-  // it lands, so they wait. Which samples ran first is the design's order, not their outcome, so
-  // the complete ones are an outcome-blind subset. A failed or undeveloped realization is an outcome
-  // and does not make a sample wait.
+  // Samples with a realization still to run (the study's not_done: missing or running): their
+  // crossing would change when it lands, so they wait. Which samples ran first is the design's
+  // order, not their outcome, so the complete ones are an outcome-blind subset. A failed or
+  // undeveloped realization is an outcome and does not make a sample wait.
   std::set<std::size_t> waitingRuns;
-  for (const auto& e : index.realizations)
-    if (e.status != "done" && e.status != "failed")
-      if (auto it = runOfPoint.find(e.point_id); it != runOfPoint.end()) waitingRuns.insert(it->second);
+  for (const auto& e : r.not_done)
+    if (auto it = runOfPoint.find(e.point_id); it != runOfPoint.end()) waitingRuns.insert(it->second);
 
   // (other grid values) -> run -> the developed realizations' velocities and order parameters.
   struct Gathered {
@@ -216,7 +215,8 @@ json UlUnderInputs::toJson() const {
   for (const auto& s : samples) {
     json x = json::object();
     for (std::size_t k = 0; k < inputs.size(); ++k) x[inputs[k]] = finiteOrNull(s.x[k]);
-    ss.push_back({{"run", s.run}, {"inputs", x}, {"velocities", s.velocities}, {"velocities_planned", s.velocities_planned}, {"realizations", s.realizations},
+    ss.push_back({{"run", s.run}, {"inputs", x}, {"velocities", s.velocities},
+                  {"velocities_planned", s.velocities_planned}, {"realizations", s.realizations},
                   {"set", json::array({finiteOrNull(s.lo), finiteOrNull(s.hi)})},
                   {"interpolated", s.interpolated ? json(*s.interpolated) : json(nullptr)}});
   }

@@ -45,8 +45,9 @@ struct StudyResult;
 struct UlSample {
   std::size_t run = 0;            //!< the input sample's index in the design
   std::vector<double> x;          //!< its inputs, in UlUnderInputs::inputs order
-  std::size_t velocities = 0, realizations = 0;  //!< with a developed realization; developed ones
-  std::size_t velocities_planned = 0;             //!< the sample's velocities in the design
+  std::size_t velocities = 0;          //!< velocities with a developed realization
+  std::size_t realizations = 0;        //!< developed realizations
+  std::size_t velocities_planned = 0;  //!< the sample's velocities in the design
   double lo = 0, hi = 0;          //!< the set at the simultaneous level (+-inf: open)
   std::optional<double> interpolated;
 };

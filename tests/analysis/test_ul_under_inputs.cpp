@@ -231,12 +231,13 @@ TEST(UlUnderInputs, ASampleWithRealizationsStillToRunWaitsAndAFailedOneDoesNot) 
     const std::size_t run = runOf[p.point_id];
     const bool notRun = run < 3 && p.velocity < 5.5, failed = run == 3 && p.velocity == 4.75;
     if (notRun || failed) p.members.clear();
-    for (int k = 0; k < 2; ++k) {
+    for (int k = 0; k < 2; ++k) {  // as analyzeStudy sorts the index's entries
       IndexEntry e;
       e.point_id = p.point_id;
       e.seed_index = k;
       e.status = notRun ? (k == 0 ? "missing" : "running") : failed ? "failed" : "done";
-      m.index.realizations.push_back(e);
+      if (notRun) m.result.not_done.push_back(e);
+      if (failed) m.result.failed.push_back(e);
     }
   }
   const auto q = ulUnderInputs(m.index, m.result);

@@ -2,8 +2,6 @@
 // counted, and every dataset equals an uninterrupted study's bitwise.
 #include <gtest/gtest.h>
 
-#include <chrono>
-#include <thread>
 
 #include "Support.hpp"
 
