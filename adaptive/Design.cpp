@@ -364,15 +364,27 @@ CriticalVelocity estimate(const std::vector<Outcome>& so_far, ensemble::Threshol
     if (o.kind == Outcome::Kind::Developed) distinct.push_back(o.u);
   std::sort(distinct.begin(), distinct.end());
   distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  // U_L counts every run that ended: developed with its y, dense above the level, the other
+  // undeveloped ones aside (unresolved); U_50 sees the developed and the dense.
+  std::vector<double> lu, ly;
+  std::vector<int> ls;
+  std::vector<analysis::Outcome> lo;
   for (const auto& o : so_far) {
-    if (o.kind != Outcome::Kind::Developed) continue;
+    if (o.kind == Outcome::Kind::Pending || o.kind == Outcome::Kind::Failed) continue;
+    const int st = static_cast<int>(std::lower_bound(distinct.begin(), distinct.end(), o.u) - distinct.begin());
+    const analysis::Outcome k = o.kind == Outcome::Kind::Developed ? analysis::Outcome::Developed
+                                : o.dense                          ? analysis::Outcome::Dense
+                                                                   : analysis::Outcome::Unresolved;
+    lu.push_back(o.u), ly.push_back(o.kind == Outcome::Kind::Developed ? o.y : std::nan("")), ls.push_back(st);
+    lo.push_back(k);
+    if (k == analysis::Outcome::Unresolved) continue;
     u.push_back(o.u);
     y.push_back(o.y);
-    unstable.push_back(o.unstable ? 1 : 0);
-    stratum.push_back(static_cast<int>(std::lower_bound(distinct.begin(), distinct.end(), o.u) - distinct.begin()));
+    unstable.push_back(o.unstable || k == analysis::Outcome::Dense ? 1 : 0);
+    stratum.push_back(st);
   }
   return estimator == ensemble::ThresholdEstimand::Logistic ? analysis::logisticCriticalVelocity(u, unstable, stratum, opt)
-                                 : analysis::levelCriticalVelocity(u, y, stratum, opt);
+                                 : analysis::levelCriticalVelocity(lu, ly, ls, opt, lo);
 }
 
 }  // namespace riser::adaptive

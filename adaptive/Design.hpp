@@ -42,6 +42,9 @@ struct Outcome {
   double y = 0;             //!< the order parameter (Developed)
   bool unstable = false;    //!< y above the unstable threshold (Developed)
   bool choking = false;     //!< Undeveloped because most of the solids fell out of the bottom
+  //! Undeveloped on the dense branch (choking or accumulating at its end): counted above the level
+  //! by U_L (analysis::Outcome::Dense); an undeveloped run that is not is unresolved.
+  bool dense = false;
   double core_seconds = 0;  //!< recorded wall time of the realization (Developed, Undeveloped, Failed)
   std::string cause;        //!< why not developed, or the failure
 };

@@ -98,6 +98,7 @@ Analysed analyse(const StudySpec& spec, const Plan& plan, const StudyDir& dir,
           o.unstable = inc.unstable;
           o.cause = inc.developed.text();
           o.choking = inc.developed.has(analysis::DevelopedFailure::Choking);
+          o.dense = inc.outcome == analysis::Outcome::Dense;
         }
       for (const auto& ex : r.excluded)
         if (ex.entry.id == rz.id) o.cause = ex.reason;

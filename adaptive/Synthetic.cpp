@@ -44,6 +44,7 @@ Outcome SyntheticRiser::draw(double u, int seed_index, std::uint64_t replicate) 
   if (u < u_choke) {
     o.kind = Outcome::Kind::Undeveloped;
     o.choking = true;
+    o.dense = true;
     o.cause = "choking";
     return o;
   }

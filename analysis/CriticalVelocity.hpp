@@ -124,11 +124,14 @@ struct UcOptions {
   double floor = 0.02;           //!< order parameters below it are clamped before the log
   double prior_df = 2.0;
   std::uint64_t seed = 1996;
+  std::size_t magnitude_min_seeds = 5;  //!< U_L: LevelOptions::magnitude_min_seeds
 };
 
-//! `stratum[i]` groups realizations of one grid point.
+//! `stratum[i]` groups realizations of one grid point; `outcome` each realization's (empty: all
+//! developed).
 CriticalVelocity levelCriticalVelocity(const std::vector<double>& u, const std::vector<double>& y,
-                                       const std::vector<int>& stratum, const UcOptions& opt);
+                                       const std::vector<int>& stratum, const UcOptions& opt,
+                                       const std::vector<Outcome>& outcome = {});
 CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::vector<double>& y,
                                        const std::vector<int>& stratum, const UcOptions& opt);
 CriticalVelocity logisticCriticalVelocity(const std::vector<double>& u, const std::vector<int>& unstable,

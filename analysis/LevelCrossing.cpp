@@ -54,9 +54,45 @@ const char* levelClassName(LevelClass c) {
   return "ambiguous";
 }
 
+const char* outcomeName(Outcome o) {
+  switch (o) {
+    case Outcome::Developed: return "developed";
+    case Outcome::Dense: return "dense";
+    case Outcome::Unresolved: return "unresolved";
+    case Outcome::Failed: return "failed";
+  }
+  return "failed";
+}
+
+std::optional<Outcome> outcomeFromString(const std::string& name) {
+  for (Outcome o : {Outcome::Developed, Outcome::Dense, Outcome::Unresolved, Outcome::Failed})
+    if (name == outcomeName(o)) return o;
+  return std::nullopt;
+}
+
+const char* levelRuleName(LevelRule r) {
+  switch (r) {
+    case LevelRule::None: return "none";
+    case LevelRule::Sign: return "sign";
+    case LevelRule::Magnitude: return "magnitude";
+  }
+  return "none";
+}
+
+double signTestP(std::size_t k, std::size_t n) {
+  if (k == 0) return 1.0;
+  if (k > n) return 0.0;
+  return gsl_cdf_binomial_Q(static_cast<unsigned>(k - 1), 0.5, static_cast<unsigned>(n));
+}
+
 double VarianceModel::var(double u) const { return std::exp(c0 + c1 * (u - u0)); }
 
 bool LevelCrossing::closed() const { return std::isfinite(lo) && std::isfinite(hi); }
+bool LevelCrossing::magnitudeClosed() const { return std::isfinite(mag_lo) && std::isfinite(mag_hi); }
+bool LevelCrossing::unresolvedMatter() const {
+  auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
+  return !(same(lo_if_above, lo) && same(hi_if_above, hi) && same(lo_if_below, lo) && same(hi_if_below, hi));
+}
 
 std::vector<double> antitonic(const std::vector<double>& x, const std::vector<double>& w) {
   // Pool adjacent violators of a non-increasing sequence: blocks of (weighted mean, weight, size).
@@ -164,7 +200,11 @@ std::vector<LevelPoint> logPoints(const std::vector<double>& u, const std::vecto
   return points;
 }
 
-LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<double>& y, const LevelOptions& opt) {
+namespace {
+
+//! The magnitude set of the developed realizations (u, y): today's estimator for log-symmetric
+//! seeds, its classes in mag_cls and its set in [mag_lo, mag_hi].
+LevelCrossing magnitudeCrossing(const std::vector<double>& u, const std::vector<double>& y, const LevelOptions& opt) {
   LevelCrossing c;
   c.level = opt.level;
   c.log_level = std::log(opt.level);
@@ -210,33 +250,20 @@ LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<doub
     double q = gsl_cdf_tdist_Qinv(c.alpha_each, p.df);
     p.lower = p.mean - q * p.se;
     p.upper = p.mean + q * p.se;
-    if (p.lower > c.log_level) p.cls = LevelClass::Above;
-    else if (p.upper < c.log_level) p.cls = LevelClass::Below;
+    if (p.lower > c.log_level) p.mag_cls = LevelClass::Above;
+    else if (p.upper < c.log_level) p.mag_cls = LevelClass::Below;
   }
 
   // The set by test inversion: above the highest velocity significantly above L, up to the lowest
   // velocity beyond it significantly below L.
   for (const auto& p : c.points)
-    if (p.cls == LevelClass::Above) c.lo = p.u;
+    if (p.mag_cls == LevelClass::Above) c.mag_lo = p.u;
   for (const auto& p : c.points)
-    if (p.cls == LevelClass::Below && p.u > c.lo) {
-      c.hi = p.u;
+    if (p.mag_cls == LevelClass::Below && p.u > c.mag_lo) {
+      c.mag_hi = p.u;
       break;
     }
-  for (const auto& p : c.points) {
-    if (p.cls == LevelClass::Below && p.u < c.lo) {
-      c.violations.push_back("U = " + num(p.u) + " m/s is significantly below the level although U = " + num(c.lo) +
-                             " m/s above it is significantly above: the median is not monotone in U there (a second "
-                             "crossing, or a level step); the set holds the highest crossing");
-      c.notes.push_back(c.violations.back());
-    }
-    if (p.tested && p.cls == LevelClass::Ambiguous)
-      c.notes.push_back("U = " + num(p.u) + " m/s: class ambiguous (its " + std::to_string(p.n) +
-                        " realization" + (p.n == 1 ? "" : "s") + " put the median within its bound of the level)");
-    if (!p.tested) c.notes.push_back("U = " + num(p.u) + " m/s: one realization and no variance model: not classified");
-  }
-
-  // The antitonic fit of the means (weights n / var), interpolated at log L inside a closed set.
+  // The antitonic fit of the means (weights n / var).
   std::vector<double> means, weights;
   for (const auto& p : c.points) {
     means.push_back(p.mean);
@@ -244,17 +271,226 @@ LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<doub
   }
   std::vector<double> fit = antitonic(means, weights);
   for (std::size_t j = 0; j < c.points.size(); ++j) c.points[j].fitted = fit[j];
-  if (c.closed()) {
-    for (std::size_t j = 1; j < c.points.size(); ++j) {
-      const auto &a = c.points[j - 1], &b = c.points[j];
-      if (a.fitted > c.log_level && b.fitted <= c.log_level) {
-        double t = (a.fitted - c.log_level) / (a.fitted - b.fitted);
-        c.interpolated = std::clamp(a.u + t * (b.u - a.u), c.lo, c.hi);
+  return c;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string pText(double p) { return p < 0.001 ? std::string("< 0.001") : num(p); }
+
+//! The two fixed sequences on counts with `extraAbove` / `extraBelow` added per velocity (the
+//! unresolved realizations counted on one side); records classes and sides when `record`.
+struct Sequences {
+  double lo = -kInf, hi = kInf;
+  SetSide lo_side, hi_side;
+};
+Sequences sequences(LevelCrossing& c, const std::vector<std::size_t>& extraAbove, const std::vector<std::size_t>& extraBelow,
+                    std::size_t minSeeds, bool record) {
+  Sequences s;
+  const double logL = c.log_level;
+  auto counts = [&](std::size_t j, std::size_t& a, std::size_t& b) {
+    a = c.points[j].above + extraAbove[j];
+    b = c.points[j].below + extraBelow[j];
+  };
+  // The magnitude test at one velocity at each sequence's level: the moderated t bound of the mean
+  // of log y (only where its assumption was checked: magnitude_allowed).
+  auto magnitude = [&](const LevelPoint& p, bool above) {
+    if (!p.magnitude_allowed || extraAbove[&p - c.points.data()] || extraBelow[&p - c.points.data()]) return false;
+    const double q = gsl_cdf_tdist_Qinv(c.alpha_side, p.df);
+    return above ? p.mean - q * p.se > logL : p.mean + q * p.se < logL;
+  };
+  // The fewest runs at which the sign test can reject at alpha / 2: 0.5^n <= alpha / 2.
+  std::size_t signMin = 1;
+  while (std::pow(0.5, static_cast<double>(signMin)) > c.alpha_side && signMin < 64) ++signMin;
+  auto run = [&](bool up) {
+    SetSide side;
+    std::string stop;
+    const std::size_t n = c.points.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t j = up ? k : n - 1 - k;
+      LevelPoint& p = c.points[j];
+      std::size_t a, b;
+      counts(j, a, b);
+      // Tested only where a rejection is possible: enough counted runs for the sign test to reach
+      // alpha / 2, or the magnitude test's seeds. A velocity that cannot reject is skipped rather
+      // than ending the sequence (its seeds are independent of the others', so the first tested
+      // velocity past U_L still errs with probability at most alpha / 2); a lone seed never decides.
+      const bool signCan = a + b >= std::max(minSeeds, signMin);
+      const bool magCan = p.n >= std::max<std::size_t>(minSeeds, 2) && p.dense == 0 && p.unresolved == 0 &&
+                          !extraAbove[j] && !extraBelow[j];
+      if (!signCan && !magCan) continue;
+      const double pv = up ? signTestP(a, a + b) : signTestP(b, a + b);
+      const bool sign = pv <= c.alpha_side, mag = !sign && magnitude(p, up);
+      if (!sign && !mag) {
+        if (record) p.sequence_tested = true;
+        stop = "stopped at U = " + num(p.u) + " m/s (" + std::to_string(up ? a : b) + " of " + std::to_string(a + b) +
+               (up ? " above" : " below") + " L, sign-test p = " + pText(pv) +
+               (p.magnitude_allowed ? "; the magnitude test does not reject either" : "") + ")";
         break;
       }
+      side.u = p.u;
+      if (record) p.sequence_tested = true;
+      side.rule = sign ? LevelRule::Sign : LevelRule::Magnitude;
+      side.text = sign ? "sign test at " + num(p.u) + " m/s: " + std::to_string(up ? a : b) + " of " +
+                             std::to_string(a + b) + (up ? " above" : " below") + " L (p = " + pText(pv) + ")"
+                       : "magnitude test at " + num(p.u) + " m/s: its " + std::to_string(p.n) +
+                             " developed seeds all " + (up ? "above" : "below") + " L, the median's bound at " +
+                             num(c.alpha_side) + " clears L (valid for log-symmetric scatter)";
+      if (record) {
+        p.cls = up ? LevelClass::Above : LevelClass::Below;
+        p.rule = side.rule;
+      }
     }
-    if (!c.interpolated) c.interpolated = 0.5 * (c.lo + c.hi);  // the fit stays on one side: the set's middle
+    if (std::isnan(side.u)) {
+      side.text = std::string(up ? "open below" : "open above") + ": the sequence " +
+                  (up ? "up from the lowest" : "down from the highest") + " velocity " +
+                  (stop.empty() ? "found no velocity with enough counted realizations to reject (" + std::to_string(std::max(minSeeds, signMin)) +
+                                      " for the sign test, or " + std::to_string(std::max<std::size_t>(minSeeds, 2)) +
+                                      " developed ones for the magnitude test)"
+                                : stop);
+    } else if (!stop.empty()) {
+      side.text += "; then " + stop;
+    }
+    return side;
+  };
+  s.lo_side = run(true);
+  s.hi_side = run(false);
+  if (!std::isnan(s.lo_side.u)) s.lo = s.lo_side.u;
+  if (!std::isnan(s.hi_side.u)) s.hi = s.hi_side.u;
+  return s;
+}
+
+}  // namespace
+
+LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<double>& y, const LevelOptions& opt) {
+  return levelCrossing(u, y, std::vector<Outcome>(u.size(), Outcome::Developed), opt);
+}
+
+LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<double>& y,
+                            const std::vector<Outcome>& outcome, const LevelOptions& opt) {
+  const double logL = std::log(opt.level);
+  // Per velocity: the developed realizations for the magnitude set, the counts for the headline.
+  struct Tally {
+    std::size_t above = 0, below = 0, dense = 0, unresolved = 0;
+    std::vector<double> logs;  // counted: developed log max(y, floor); dense at max(log y, just above log L)
+  };
+  std::map<double, Tally> by;
+  std::vector<double> du, dy;
+  for (std::size_t i = 0; i < u.size() && i < y.size(); ++i) {
+    if (!std::isfinite(u[i])) continue;
+    const Outcome o = i < outcome.size() ? outcome[i] : Outcome::Developed;
+    if (o == Outcome::Failed) continue;
+    if (o == Outcome::Developed && !std::isfinite(y[i])) continue;  // no order parameter: nothing to count
+    Tally& t = by[u[i]];
+    switch (o) {
+      case Outcome::Developed:
+        du.push_back(u[i]), dy.push_back(y[i]);
+        (y[i] > opt.level ? t.above : t.below)++;
+        t.logs.push_back(std::log(std::max(y[i], opt.floor)));
+        break;
+      case Outcome::Dense: {
+        ++t.dense, ++t.above;
+        // Above L whatever its window measured: for the median, at its own y when that is above L.
+        const double z = std::isfinite(y[i]) && y[i] > opt.level ? std::log(y[i]) : logL + 1e-9;
+        t.logs.push_back(z);
+        break;
+      }
+      case Outcome::Unresolved: ++t.unresolved; break;
+      case Outcome::Failed: break;
+    }
   }
+  LevelCrossing m = magnitudeCrossing(du, dy, opt);
+  LevelCrossing c = m;
+  c.points.clear();
+  for (auto& [uu, t] : by) {
+    LevelPoint p;
+    auto it = std::find_if(m.points.begin(), m.points.end(), [&](const LevelPoint& q) { return q.u == uu; });
+    if (it != m.points.end()) p = *it;
+    p.u = uu;
+    p.lower = it != m.points.end() ? p.lower : -kInf;
+    p.upper = it != m.points.end() ? p.upper : kInf;
+    p.above = t.above, p.below = t.below, p.dense = t.dense, p.unresolved = t.unresolved;
+    p.p_above = signTestP(p.above, p.counted());
+    p.p_below = signTestP(p.below, p.counted());
+    if (!t.logs.empty()) p.median_log = median(t.logs);
+    p.magnitude_allowed = p.tested && p.n >= std::max<std::size_t>(opt.magnitude_min_seeds, 2) && p.dense == 0 &&
+                          p.unresolved == 0 && (p.above == 0 || p.below == 0);
+    c.dense += p.dense, c.unresolved += p.unresolved;
+    c.points.push_back(p);
+  }
+  c.alpha_side = (1.0 - opt.confidence) / 2.0;
+  c.magnitude_min_seeds = std::max<std::size_t>(opt.magnitude_min_seeds, 1);
+  c.interpolated.reset();
+  c.notes.clear();
+  c.violations.clear();
+  c.lo = -kInf, c.hi = kInf;
+  if (c.points.empty()) return c;
+
+  const std::size_t k = c.points.size();
+  const std::vector<std::size_t> none(k, 0);
+  std::vector<std::size_t> unres(k);
+  for (std::size_t j = 0; j < k; ++j) unres[j] = c.points[j].unresolved;
+  Sequences s = sequences(c, none, none, c.magnitude_min_seeds, true);
+  c.lo = s.lo, c.hi = s.hi, c.lo_side = s.lo_side, c.hi_side = s.hi_side;
+  if (c.lo >= c.hi) {
+    c.violations.push_back("the sequence up from the lowest velocity reached U = " + num(c.lo) +
+                           " m/s, the sequence down from the highest U = " + num(c.hi) +
+                           " m/s: the median is not monotone in U there, or one test erred; the set is their hull");
+    c.notes.push_back(c.violations.back());
+    std::swap(c.lo, c.hi);
+  }
+  Sequences sa = sequences(c, unres, none, c.magnitude_min_seeds, false);
+  Sequences sb = sequences(c, none, unres, c.magnitude_min_seeds, false);
+  c.lo_if_above = std::min(sa.lo, sa.hi), c.hi_if_above = std::max(sa.lo, sa.hi);
+  c.lo_if_below = std::min(sb.lo, sb.hi), c.hi_if_below = std::max(sb.lo, sb.hi);
+  if (c.unresolved) {
+    std::string where;
+    for (const auto& p : c.points)
+      if (p.unresolved) where += (where.empty() ? "" : ", ") + std::to_string(p.unresolved) + " at " + num(p.u);
+    auto setText = [](double a, double b) {
+      return "[" + (std::isfinite(a) ? num(a) : std::string("below range")) + ", " +
+             (std::isfinite(b) ? num(b) : std::string("above range")) + "]";
+    };
+    c.notes.push_back(std::to_string(c.unresolved) + " unresolved realization" + (c.unresolved == 1 ? "" : "s") +
+                      " (" + where + " m/s) not counted: " +
+                      (c.unresolvedMatter() ? "counted above L the set would be " + setText(c.lo_if_above, c.hi_if_above) +
+                                                  ", below L " + setText(c.lo_if_below, c.hi_if_below)
+                                            : std::string("counted on either side they leave the set as it is")));
+  }
+
+  // The point: the antitonic fit of the per-velocity medians (weights: counted realizations).
+  std::vector<std::size_t> idx;
+  std::vector<double> med, w;
+  for (std::size_t j = 0; j < k; ++j)
+    if (c.points[j].counted()) idx.push_back(j), med.push_back(c.points[j].median_log), w.push_back(c.points[j].counted());
+  std::vector<double> fit = antitonic(med, w);
+  for (std::size_t i = 0; i < idx.size(); ++i) c.points[idx[i]].median_fitted = fit[i];
+  auto at = [&](double za, double zb, double ua, double ub) { return ua + (za - logL) / (za - zb) * (ub - ua); };
+  for (std::size_t i = 1; i < idx.size(); ++i)
+    if (fit[i - 1] > logL && fit[i] <= logL) {
+      c.interpolated = at(fit[i - 1], fit[i], c.points[idx[i - 1]].u, c.points[idx[i]].u);
+      break;
+    }
+  if (c.interpolated) c.outside_set = *c.interpolated < c.lo || *c.interpolated > c.hi;
+  // The raw medians' crossings, first to last (more than one: not monotone in U).
+  std::vector<double> crossings;
+  for (std::size_t i = 1; i < idx.size(); ++i) {
+    const bool a = med[i - 1] > logL, b = med[i] > logL;
+    if (a != b) crossings.push_back(at(med[i - 1], med[i], c.points[idx[i - 1]].u, c.points[idx[i]].u));
+  }
+  if (!crossings.empty()) c.crossing_first = crossings.front(), c.crossing_last = crossings.back();
+  if (crossings.size() > 1)
+    c.notes.push_back("the per-velocity medians cross the level " + std::to_string(crossings.size()) +
+                      " times, first at " + num(crossings.front()) + " and last at " + num(crossings.back()) +
+                      " m/s: not monotone in U on this design");
+  for (const auto& p : c.points)
+    if (p.sequence_tested && p.cls == LevelClass::Ambiguous && p.u > c.lo && p.u < c.hi)
+      c.notes.push_back("U = " + num(p.u) + " m/s: " + std::to_string(p.above) + " of " + std::to_string(p.counted()) +
+                        " above L, inside the set");
   return c;
 }
 
@@ -263,6 +499,18 @@ json toJson(const LevelCrossing& c) {
   for (const auto& p : c.points)
     pts.push_back({{"u", p.u},
                    {"n", p.n},
+                   {"dense", p.dense},
+                   {"unresolved", p.unresolved},
+                   {"above", p.above},
+                   {"below", p.below},
+                   {"p_above", p.p_above},
+                   {"p_below", p.p_below},
+                   {"median_log", p.median_log},
+                   {"median_fitted_log", p.median_fitted},
+                   {"sequence_tested", p.sequence_tested},
+                   {"magnitude_allowed", p.magnitude_allowed},
+                   {"class", levelClassName(p.cls)},
+                   {"rule", levelRuleName(p.rule)},
                    {"mean_log", p.mean},
                    {"sd_log", p.sd},
                    {"moderated_var", p.var},
@@ -271,16 +519,33 @@ json toJson(const LevelCrossing& c) {
                    {"lower", side(p.lower)},
                    {"upper", side(p.upper)},
                    {"fitted_log", p.fitted},
-                   {"median", std::exp(p.mean)},
-                   {"class", p.tested ? levelClassName(p.cls) : "untested"}});
-  return {{"estimand", "U_L: the velocity at which the median over seeds of the order parameter crosses the level"},
+                   {"median", std::exp(p.counted() ? p.median_log : p.mean)},
+                   {"magnitude_class", p.tested ? levelClassName(p.mag_cls) : "untested"}});
+  auto sideJson = [](const SetSide& s) {
+    return json{{"u", std::isnan(s.u) ? json(nullptr) : json(s.u)}, {"rule", levelRuleName(s.rule)}, {"text", s.text}};
+  };
+  auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+  return {{"estimand", "U_L: the velocity at which P(y > L) = 1/2, where the median over seeds of the order parameter "
+                       "crosses the level"},
+          {"method", "sign tests in two fixed sequences (alpha / 2 each); the magnitude test where checked"},
           {"level", c.level},
           {"log_level", c.log_level},
           {"confidence", c.confidence},
+          {"alpha_side", c.alpha_side},
+          {"magnitude_min_seeds", c.magnitude_min_seeds},
+          {"set", json::array({side(c.lo), side(c.hi)})},
+          {"set_lower", sideJson(c.lo_side)},
+          {"set_upper", sideJson(c.hi_side)},
+          {"interpolated", opt(c.interpolated)},
+          {"interpolated_outside_set", c.outside_set},
+          {"crossing_range", json::array({opt(c.crossing_first), opt(c.crossing_last)})},
+          {"dense", c.dense},
+          {"unresolved", c.unresolved},
+          {"set_if_unresolved_above", json::array({side(c.lo_if_above), side(c.hi_if_above)})},
+          {"set_if_unresolved_below", json::array({side(c.lo_if_below), side(c.hi_if_below)})},
+          {"magnitude_set", json::array({side(c.mag_lo), side(c.mag_hi)})},
           {"alpha_each", c.alpha_each},
           {"tested_velocities", c.tested},
-          {"set", json::array({side(c.lo), side(c.hi)})},
-          {"interpolated", c.interpolated ? json(*c.interpolated) : json(nullptr)},
           {"variance_model",
            {{"log_var", "c0 + c1 (U - u0)"},
             {"c0", c.variance.c0},
@@ -290,6 +555,22 @@ json toJson(const LevelCrossing& c) {
             {"velocities", c.variance.velocities}}},
           {"points", pts},
           {"notes", c.notes}};
+}
+
+LevelPointTable levelPointTable(const LevelCrossing& c) {
+  LevelPointTable t;
+  t.head = {"U [m/s]", "counted (dense)", "unresolved", "above / below L", "p above", "p below", "median",
+            "class (rule)", "magnitude class"};
+  for (const auto& p : c.points) {
+    std::string cls = p.sequence_tested ? levelClassName(p.cls) : "not tested";
+    if (p.rule != LevelRule::None) cls += std::string(" (") + levelRuleName(p.rule) + ")";
+    t.rows.push_back({num(p.u), std::to_string(p.counted()) + " (" + std::to_string(p.dense) + ")",
+                      std::to_string(p.unresolved), std::to_string(p.above) + " / " + std::to_string(p.below),
+                      p.counted() ? pText(p.p_above) : "-", p.counted() ? pText(p.p_below) : "-",
+                      p.counted() ? num(std::exp(p.median_log)) : "-", cls,
+                      p.tested ? levelClassName(p.mag_cls) : "untested"});
+  }
+  return t;
 }
 
 }  // namespace riser::analysis

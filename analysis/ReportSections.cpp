@@ -75,17 +75,13 @@ std::vector<Block> levelClassBlocks(const StudyResult& r) {
   for (const auto& g : r.groups) {
     const auto& lc = g.uc[kUcLevel].crossing;
     if (!lc) continue;
-    std::vector<std::vector<std::string>> cr;
-    for (const auto& p : lc->points) {
-      auto bound = [&](double z) { return std::isfinite(z) ? num(std::exp(z)) : std::string("open"); };
-      cr.push_back({num(p.u), std::to_string(p.n), num(std::exp(p.mean)), num(p.sd), num(p.df),
-                    "[" + bound(p.lower) + ", " + bound(p.upper) + "]",
-                    p.tested ? levelClassName(p.cls) : "untested"});
-    }
+    const auto t = levelPointTable(*lc);
     b.para("Classes against the level " + num(r.settings.unstable.threshold) + " (" + groupLabel(g.fixed) +
-         "): per velocity the median order parameter (exp of the mean log), the sd of log y, the moderated "
-         "variance's degrees of freedom and the one-sided bounds at " + num(lc->alpha_each, 3) + " each.");
-    b.table({"U [m/s]", "n", "median", "sd log y", "df", "bounds", "class"}, cr);
+           "): per velocity the counted realizations (developed and dense), the unresolved ones counted aside, "
+           "how many lie above and below the level, the exact sign tests' p-values (each sequence tests at " +
+           num(lc->alpha_side, 3) + "), the median, the class the sequences gave with the rule that gave it, and "
+           "the magnitude set's class (log-symmetric seeds, bounds at " + num(lc->alpha_each, 3) + " each).");
+    b.table(t.head, t.rows);
   }
   for (const auto& g : r.groups)
     for (const auto& n : g.notes) b.para("Note (" + groupLabel(g.fixed) + "): " + n, true);
@@ -159,8 +155,10 @@ std::vector<Block> criticalVelocitySection(const StudyResult& r) {
   } else {
     b.para("Order parameter: " + metricLabel(r.settings.unstable.metric) + " (`" + r.settings.unstable.metric +
          "`); a realization is unstable when it exceeds " + num(r.settings.unstable.threshold) +
-         ". Only developed realizations enter (" + std::to_string(c.included - c.undeveloped) + " of " +
-         std::to_string(c.included) + ").");
+         ". Every run is an outcome (" + std::to_string(c.included - c.undeveloped) + " of " +
+         std::to_string(c.included) + " developed): U_L counts a run still choking or accumulating at its end as "
+         "above the level (dense) and gives the set the unresolved ones could move it to; U_50 counts the dense "
+         "runs as unstable; the onset description fits the developed ones.");
     std::vector<std::vector<std::string>> rows;
     std::vector<bool> bad;
     for (const auto& g : r.groups)

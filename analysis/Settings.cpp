@@ -126,7 +126,7 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
   if (analysis.contains("unstable")) {
     const json& u = analysis["unstable"];
     const std::string p = a + "/unstable";
-    checkKeys(u, {"metric", "threshold"}, origin, p);
+    checkKeys(u, {"metric", "threshold", "magnitude_min_seeds"}, origin, p);
     if (u.contains("metric")) {
       if (!u["metric"].is_string()) bad(origin, p + "/metric", "expected a string");
       s.unstable.metric = u["metric"].get<std::string>();
@@ -135,6 +135,8 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
             "unknown metric '" + s.unstable.metric + "' (valid: " + orderParameterNames() + ")");
     }
     s.unstable.threshold = getNumber(u, "threshold", s.unstable.threshold, 0.0, inf, origin, p);
+    s.unstable.magnitude_min_seeds = static_cast<std::size_t>(
+        getInt(u, "magnitude_min_seeds", static_cast<long long>(s.unstable.magnitude_min_seeds), 1, 1000000, origin, p));
   }
   if (analysis.contains("developed_check")) {
     const json& d = analysis["developed_check"];
@@ -181,6 +183,9 @@ nlohmann::json AnalysisSettings::toJson() const {
                   {"central_band", cluster.central_band},
                   {"v_index_min", cluster.v_index_min}};
   j["unstable"] = {{"metric", unstable.metric}, {"threshold", unstable.threshold}};
+  // Only when not the default: the settings hash keys the metrics cache, which this does not change.
+  if (unstable.magnitude_min_seeds != UnstableRule{}.magnitude_min_seeds)
+    j["unstable"]["magnitude_min_seeds"] = unstable.magnitude_min_seeds;
   j["developed_check"] = {{"min_particles_per_cell", check.min_particles_per_cell},
                           {"stationarity_z", check.stationarity_z},
                           {"max_relative_drift", check.max_relative_drift},

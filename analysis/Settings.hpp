@@ -40,6 +40,11 @@ struct ClusterSettings {
 struct UnstableRule {
   std::string metric = "rms_excess_relative";  // an order parameter of MetricRegistry.hpp, by its settings spelling
   double threshold = 0.6;                      // a realization is unstable when metric > threshold
+  //! U_L's headline set: a velocity is tested in the sign-test sequences from this many counted
+  //! realizations, and the magnitude test may decide there from this many developed ones, all on one
+  //! side of the level (docs/ANALYSIS.md, "Critical velocity"). 5: a straddle-free 5 has a
+  //! distribution-free chance of at most 1/32 under the other side's median.
+  std::size_t magnitude_min_seeds = 5;
 };
 
 //! When a realization counts as developed (docs/ANALYSIS.md, "Developed-state check"). A realization

@@ -69,11 +69,29 @@ json summaryJson(const Summary& s) {
 
 }  // namespace
 
+Outcome outcomeOf(const DevelopedVerdict& v) {
+  if (v.passed()) return Outcome::Developed;
+  if (v.has(DevelopedFailure::Choking) || v.has(DevelopedFailure::Accumulating)) return Outcome::Dense;
+  return Outcome::Unresolved;
+}
+
 std::vector<CriticalVelocity> criticalVelocities(const std::vector<double>& u, const std::vector<double>& y,
                                                  const std::vector<int>& stratum, const AnalysisSettings& settings,
-                                                 const UnstableRule& rule, std::size_t gi) {
-  std::vector<int> unstable;
-  for (double v : y) unstable.push_back(v > rule.threshold ? 1 : 0);
+                                                 const UnstableRule& rule, std::size_t gi,
+                                                 const std::vector<Outcome>& outcome) {
+  // U_50 and the onset description see the counted realizations: developed ones with their y, dense
+  // ones as unstable (the onset, a fit of log y, sees only the developed).
+  std::vector<double> lu, dv, dy;
+  std::vector<int> unstable, ls, ds;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    const Outcome o = i < outcome.size() ? outcome[i] : Outcome::Developed;
+    if (o == Outcome::Developed || o == Outcome::Dense) {
+      lu.push_back(u[i]);
+      unstable.push_back(o == Outcome::Dense || y[i] > rule.threshold ? 1 : 0);
+      ls.push_back(stratum[i]);
+    }
+    if (o == Outcome::Developed) dv.push_back(u[i]), dy.push_back(y[i]), ds.push_back(stratum[i]);
+  }
   UcOptions opt;
   opt.confidence = settings.confidence;
   opt.significance = settings.significance;
@@ -81,9 +99,10 @@ std::vector<CriticalVelocity> criticalVelocities(const std::vector<double>& u, c
   opt.floor = settings.onset.floor;
   opt.prior_df = settings.onset.prior_df;
   opt.seed = settings.bootstrap_seed + 7919 * (gi + 1);
+  opt.magnitude_min_seeds = settings.unstable.magnitude_min_seeds;
   // The headline first: U_L, then U_50, then the onset description (kUcLevel, kUcLogistic, kUcOnset).
-  return {levelCriticalVelocity(u, y, stratum, opt), logisticCriticalVelocity(u, unstable, stratum, opt),
-          onsetCriticalVelocity(u, y, stratum, opt)};
+  return {levelCriticalVelocity(u, y, stratum, opt, outcome), logisticCriticalVelocity(lu, unstable, ls, opt),
+          onsetCriticalVelocity(dv, dy, ds, opt)};
 }
 
 std::vector<CriticalVelocity> groupCriticalVelocities(const StudyResult& r, const GroupResult& g,
@@ -91,15 +110,19 @@ std::vector<CriticalVelocity> groupCriticalVelocities(const StudyResult& r, cons
                                                       std::size_t gi) {
   std::vector<double> u, y;
   std::vector<int> stratum;
+  std::vector<Outcome> outcome;
+  // Every run is an outcome: the developed members and the undeveloped ones (dense or unresolved).
   for (std::size_t pi : g.points)
-    for (std::size_t i : r.points[pi].members) {  // developed realizations only
-      const auto& inc = r.included[i];
-      if (!std::isfinite(inc.velocity)) continue;
-      u.push_back(inc.velocity);
-      y.push_back(orderParameter(inc.metrics, rule.metric));
-      stratum.push_back(static_cast<int>(pi));
-    }
-  return criticalVelocities(u, y, stratum, settings, rule, gi);
+    for (const auto* set : {&r.points[pi].members, &r.points[pi].undeveloped})
+      for (std::size_t i : *set) {
+        const auto& inc = r.included[i];
+        if (!std::isfinite(inc.velocity)) continue;
+        u.push_back(inc.velocity);
+        y.push_back(orderParameter(inc.metrics, rule.metric));
+        stratum.push_back(static_cast<int>(pi));
+        outcome.push_back(inc.outcome);
+      }
+  return criticalVelocities(u, y, stratum, settings, rule, gi, outcome);
 }
 
 namespace {
@@ -120,8 +143,9 @@ std::vector<std::string> disagreement(const std::vector<CriticalVelocity>& uc) {
       if (!ra || !rb) continue;
       if (ra->hi < rb->lo || rb->hi < ra->lo)
         notes.push_back("the " + toString(uc[a].method) + " range " + rangeText(*ra) + " and the " + toString(uc[b].method) + " range " +
-                        rangeText(*rb) + " do not overlap: the two answer different questions (where the median "
-                        "order parameter crosses the level, and where half the realizations exceed it); read both");
+                        rangeText(*rb) + " do not overlap: both estimate U_L, the velocity where P(order parameter > level) = 1/2, so "
+                        "one estimator's assumption has failed on this design (the headline set assumes only a "
+                        "monotone median; U_50 a logistic P in U)");
     }
   return notes;
 }
@@ -208,6 +232,8 @@ StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, c
                                                                : r.points[pointIndex[e.point_id]].velocity;
       inc.unstable = orderParameter(inc.metrics, settings.unstable.metric) > settings.unstable.threshold;
       inc.developed = developedVerdict(inc.metrics, settings.check);
+      inc.outcome = outcomeOf(inc.developed);
+      inc.t_end = inc.metrics.t_last;
       if (inc.from_cache) ++r.counts.from_cache;
       auto& pt = r.points[pointIndex[e.point_id]];
       (inc.developed ? pt.members : pt.undeveloped).push_back(r.included.size());
@@ -330,6 +356,8 @@ json StudyResult::toJson() const {
     e["unstable"] = i.unstable;
     e["developed"] = i.developed.passed();
     e["developed_reason"] = i.developed.text();
+    e["outcome"] = outcomeName(i.outcome);
+    e["t_end"] = i.t_end;
     e["order_parameter"] = orderParameter(i.metrics, settings.unstable.metric);
     e["metrics_from_cache"] = i.from_cache;
     e["metrics"] = i.metrics.toJson();

@@ -29,7 +29,15 @@ struct IncludedRealization {
   double velocity = 0.0;  //!< values[velocity_key], NaN when the key is not in the values
   bool unstable = false;
   DevelopedVerdict developed;  //!< the developed-state check (docs/ANALYSIS.md): true when it passed
+  //! What the run is for the threshold (docs/ANALYSIS.md, "Outcomes"): developed; dense when still
+  //! choking or accumulating at its end; unresolved otherwise.
+  Outcome outcome = Outcome::Developed;
+  double t_end = 0.0;  //!< [s] the simulated end of the run (its last snapshot)
 };
+
+//! The outcome of a run with verdict `v`: developed, dense (choking or accumulating at the end of the
+//! run: the dense branch), else unresolved.
+Outcome outcomeOf(const DevelopedVerdict& v);
 
 struct ExcludedRealization {
   IndexEntry entry;
@@ -111,7 +119,8 @@ StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, c
 //! `gi` the group's index (it seeds what is random).
 std::vector<CriticalVelocity> criticalVelocities(const std::vector<double>& u, const std::vector<double>& y,
                                                  const std::vector<int>& stratum, const AnalysisSettings& settings,
-                                                 const UnstableRule& rule, std::size_t gi);
+                                                 const UnstableRule& rule, std::size_t gi,
+                                                 const std::vector<Outcome>& outcome = {});
 
 //! The three critical-velocity results of group `g` (index `gi`) of `r` from its developed
 //! realizations, their order parameters read under `rule`.

@@ -208,7 +208,7 @@ std::string csvRecord(const std::vector<std::string>& fields) {
 
 Table realizationsTable(const json& report) {
   return buildTable(report, "realizations", {"id", "point_id", "seed_index", "seed"},
-                    {"velocity", "order_parameter", "unstable", "developed", "developed_reason"},
+                    {"velocity", "order_parameter", "unstable", "developed", "developed_reason", "outcome", "t_end"},
                     [](const json& metrics, Leaves& out) { flatten(metrics, "", true, out); });
 }
 

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "analysis/Study.hpp"
@@ -119,6 +120,13 @@ std::vector<TableRealization> readRealizationsTable(const fs::path& csv, const s
   };
   const std::size_t cSeed = col("seed"), cU = col("velocity"), cY = col("order_parameter"), cDev = col("developed"),
                     cPoint = col("point_id");
+  // Written since outcomes exist (docs/TABLES.md); an older table has neither.
+  auto optCol = [&](const std::string& name) -> std::optional<std::size_t> {
+    for (std::size_t i = 0; i < h.size(); ++i)
+      if (h[i] == name) return i;
+    return std::nullopt;
+  };
+  const auto cOutcome = optCol("outcome"), cTend = optCol("t_end");
   if (cU <= cSeed) throw SceneError(origin + ":1: 'velocity' must follow 'seed' (the grid values lie between them)");
   std::vector<TableRealization> out;
   for (std::size_t r = 1; r < rows.size(); ++r) {
@@ -138,9 +146,23 @@ std::vector<TableRealization> readRealizationsTable(const fs::path& csv, const s
     t.developed = row[cDev] == "true";
     if (row[cDev] != "true" && row[cDev] != "false")
       throw SceneError(where + ": column 'developed': expected true or false, got '" + row[cDev] + "'");
+    if (cOutcome) {
+      auto o = outcomeFromString(row[*cOutcome]);
+      if (!o)
+        throw SceneError(where + ": column 'outcome': expected developed, dense, unresolved or failed, got '" +
+                         row[*cOutcome] + "'");
+      t.outcome = *o;
+      if ((t.outcome == Outcome::Developed) != t.developed)
+        throw SceneError(where + ": column 'outcome' is '" + row[*cOutcome] + "' but 'developed' is " + row[cDev]);
+    } else {
+      t.outcome = t.developed ? Outcome::Developed : Outcome::Failed;
+    }
+    if (cTend && !row[*cTend].empty()) t.t_end = number(row[*cTend], where + ": column 't_end'");
     if (row[cU].empty()) continue;  // the velocity is not a grid key of this study
     t.u = number(row[cU], where + ": column 'velocity'");
     if (t.developed) t.y = number(row[cY], where + ": column 'order_parameter'");
+    else if (!row[cY].empty()) t.y = number(row[cY], where + ": column 'order_parameter'");
+    else t.y = std::nan("");
     out.push_back(std::move(t));
   }
   if (out.empty())
@@ -155,6 +177,7 @@ std::vector<TableGroup> thresholdsFromTable(const std::vector<TableRealization>&
   struct Data {
     std::vector<double> u, y;
     std::vector<int> stratum;
+    std::vector<Outcome> outcome;
     std::map<std::string, int> points;
   };
   std::vector<Data> data;
@@ -162,23 +185,30 @@ std::vector<TableGroup> thresholdsFromTable(const std::vector<TableRealization>&
     const std::string key = r.fixed.dump();
     if (!at.count(key)) {
       at[key] = groups.size();
-      groups.push_back({r.fixed, 0, 0, {}});
+      TableGroup g;
+      g.fixed = r.fixed;
+      groups.push_back(std::move(g));
       data.emplace_back();
     }
     auto gi = at[key];
     if (!r.developed) {
       ++groups[gi].undeveloped;
-      continue;
+      if (r.outcome == Outcome::Dense) ++groups[gi].dense;
+      if (r.outcome == Outcome::Unresolved) ++groups[gi].unresolved;
+      if (r.outcome == Outcome::Failed) continue;
+    } else {
+      ++groups[gi].developed;
     }
-    ++groups[gi].developed;
     auto& d = data[gi];
     auto [it, fresh] = d.points.emplace(r.point_id, static_cast<int>(d.points.size()));
     d.u.push_back(r.u);
     d.y.push_back(r.y);
     d.stratum.push_back(it->second);
+    d.outcome.push_back(r.outcome);
   }
   for (std::size_t gi = 0; gi < groups.size(); ++gi)
-    groups[gi].uc = criticalVelocities(data[gi].u, data[gi].y, data[gi].stratum, s, s.unstable, gi);
+    groups[gi].uc =
+        criticalVelocities(data[gi].u, data[gi].y, data[gi].stratum, s, s.unstable, gi, data[gi].outcome);
   return groups;
 }
 
@@ -191,22 +221,36 @@ void writeThresholdReport(const std::vector<TableGroup>& groups, const AnalysisS
             {"groups", json::array()}};
   std::ostringstream m;
   m << "# Critical velocity from " << source << "\n\n"
-    << "Recomputed from the table's developed realizations (`riser threshold`, docs/ANALYSIS.md). Order parameter "
+    << "Recomputed from the table's realizations (`riser threshold`, docs/ANALYSIS.md). Order parameter "
     << "`" << s.unstable.metric << "`, level L = " << num(s.unstable.threshold) << ", " << num(100 * s.confidence)
-    << " % sets and intervals.\n\n"
-    << "- **U_L**: where the median order parameter crosses L; the set is a union of whole grid gaps, the point "
-       "inside it interpolated.\n"
-    << "- **U_50**: where P(order parameter > L) = 1/2 (Firth logistic; a bracket of the grid under separation).\n"
+    << " % sets and intervals. Every run is an outcome: developed (its order parameter), dense (still choking or "
+       "accumulating at its end: above L), unresolved (counted aside), failed (left out); a table without the "
+       "`outcome` column counts its developed rows only.\n\n"
+    << "- **U_L**: where P(order parameter > L) = 1/2, the median's crossing of L. Its set: exact sign tests in two "
+       "fixed sequences, valid for any distribution of the seeds; whole grid gaps; the point is the antitonic "
+       "median fit's crossing.\n"
+    << "- **U_50**: a second estimator of the same number (Firth logistic of P(y > L); a bracket of the grid under "
+       "separation): where the two disagree, one's assumption has failed.\n"
     << "- **onset**: the breakpoint of a broken-stick fit on this design: descriptive, no interval.\n\n"
-    << "| group | developed (not) | U_L set [m/s] | U_L interpolated | U_50 [m/s] | U_50 range | onset breakpoint "
-       "(residual df) |\n|---|---|---|---|---|---|---|\n";
+    << "| group | developed (dense, unresolved, other) | U_L set [m/s] | U_L interpolated | magnitude set [m/s] | "
+       "U_50 [m/s] | U_50 range | onset breakpoint (residual df) |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& g : groups) {
-    json gj = {{"fixed", g.fixed}, {"developed", g.developed}, {"undeveloped", g.undeveloped}, {"critical_velocity", json::array()}};
+    json gj = {{"fixed", g.fixed},          {"developed", g.developed},   {"undeveloped", g.undeveloped},
+               {"dense", g.dense},          {"unresolved", g.unresolved}, {"critical_velocity", json::array()}};
     for (const auto& c : g.uc) gj["critical_velocity"].push_back(c.toJson());
     j["groups"].push_back(gj);
     const auto &lv = g.uc[kUcLevel], &lg = g.uc[kUcLogistic], &on = g.uc[kUcOnset];
-    m << "| " << label(g.fixed) << " | " << g.developed << " (" << g.undeveloped << ") | " << rangeText(lv) << " | "
-      << (lv.estimate ? num(*lv.estimate) : "-") << " | " << (lg.supported && lg.estimate ? num(*lg.estimate) : "-")
+    std::string magSet = "-";
+    if (lv.crossing) {
+      auto sideText = [](double v, const char* open) { return std::isfinite(v) ? num(v) : std::string(open); };
+      magSet = "[" + sideText(lv.crossing->mag_lo, "below range") + ", " + sideText(lv.crossing->mag_hi, "above range") + "]";
+    }
+    m << "| " << label(g.fixed) << " | " << g.developed << " (" << g.dense << ", " << g.unresolved << ", "
+      << g.undeveloped - g.dense - g.unresolved << ") | " << rangeText(lv) << " | "
+      << (lv.crossing && lv.crossing->interpolated
+              ? num(*lv.crossing->interpolated) + (lv.crossing->outside_set ? " (outside the set)" : "")
+              : std::string("-"))
+      << " | " << magSet << " | " << (lg.supported && lg.estimate ? num(*lg.estimate) : "-")
       << " | " << rangeText(lg) << " | "
       << (on.breakpoint ? num(*on.breakpoint) + " (" + on.fit["residual_df"].dump() + ")" : "-") << " |\n";
   }
@@ -233,14 +277,19 @@ void writeThresholdReport(const std::vector<TableGroup>& groups, const AnalysisS
   for (const auto& g : groups) {
     m << "## " << label(g.fixed) << "\n\n";
     for (const auto& c : g.uc) m << "- " << toString(c.method) << ": " << c.decision << "\n";
-    m << "\n| U [m/s] | n | median | sd log y | df | bounds | class |\n|---|---|---|---|---|---|---|\n";
-    if (const auto& lc = g.uc[kUcLevel].crossing)
-      for (const auto& p : lc->points) {
-        auto bound = [&](double z) { return std::isfinite(z) ? num(std::exp(z)) : std::string("open"); };
-        m << "| " << num(p.u) << " | " << p.n << " | " << num(std::exp(p.mean)) << " | " << num(p.sd, 3) << " | "
-          << num(p.df, 3) << " | [" << bound(p.lower) << ", " << bound(p.upper) << "] | "
-          << (p.tested ? levelClassName(p.cls) : "untested") << " |\n";
+    if (const auto& lc = g.uc[kUcLevel].crossing) {
+      const auto t = levelPointTable(*lc);
+      m << "\n|";
+      for (const auto& c : t.head) m << " " << c << " |";
+      m << "\n|";
+      for (std::size_t i = 0; i < t.head.size(); ++i) m << "---|";
+      m << "\n";
+      for (const auto& r : t.rows) {
+        m << "|";
+        for (const auto& c : r) m << " " << c << " |";
+        m << "\n";
       }
+    }
     m << "\n";
   }
   std::error_code ec;

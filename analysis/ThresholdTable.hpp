@@ -21,6 +21,10 @@ struct TableRealization {
   std::string point_id;
   double u = 0, y = 0;
   bool developed = false;
+  //! The `outcome` column; a table without it (written before outcomes existed) reads as then: a
+  //! developed row counts, any other is left out (Failed).
+  Outcome outcome = Outcome::Failed;
+  double t_end = 0;  //!< the `t_end` column (0 when absent)
 };
 
 //! Reads realizations.csv (RFC 4180). The grid values are the columns between `seed` and
@@ -31,6 +35,7 @@ std::vector<TableRealization> readRealizationsTable(const std::filesystem::path&
 struct TableGroup {
   nlohmann::json fixed;
   std::size_t developed = 0, undeveloped = 0;
+  std::size_t dense = 0, unresolved = 0;  //!< of the undeveloped
   std::vector<CriticalVelocity> uc;  //!< kUcLevel, kUcLogistic, kUcOnset (Study.hpp)
 };
 

@@ -14,52 +14,69 @@ namespace riser::analysis {
 using nlohmann::json;
 using uc_detail::finiteOrNull;
 using uc_detail::fmt;
-using uc_detail::designNote;
 using uc_detail::kInf;
 
+namespace {
+
+std::string setText(double lo, double hi) {
+  return "[" + (std::isfinite(lo) ? fmt("%g", lo) : std::string("below range")) + ", " +
+         (std::isfinite(hi) ? fmt("%g", hi) : std::string("above range")) + "]";
+}
+
+}  // namespace
+
 CriticalVelocity levelCriticalVelocity(const std::vector<double>& u, const std::vector<double>& y,
-                                       const std::vector<int>& stratum, const UcOptions& opt) {
+                                       const std::vector<int>& stratum, const UcOptions& opt,
+                                       const std::vector<Outcome>& outcome) {
   CriticalVelocity r;
   r.method = UcMethod::Level;
-  r.ci_method = "test inversion (union of grid gaps)";
-  LevelCrossing c = levelCrossing(u, y, {opt.level, opt.confidence, opt.floor});
+  r.ci_method = "sign tests in two fixed sequences (whole grid gaps)";
+  LevelOptions lo;
+  lo.level = opt.level, lo.confidence = opt.confidence, lo.floor = opt.floor;
+  lo.magnitude_min_seeds = opt.magnitude_min_seeds;
+  LevelCrossing c = outcome.empty() ? levelCrossing(u, y, lo) : levelCrossing(u, y, outcome, lo);
   r.fit = toJson(c);
   r.crossing = c;
   const std::string lv = fmt("%g", opt.level);
-  const std::string each = "one-sided bounds at " + fmt("%.3g", c.alpha_each) + " each, Bonferroni over " +
-                           std::to_string(c.tested) + " velocities";
-  std::vector<std::string> ambiguous;
-  for (const auto& p : c.points)
-    if (p.tested && p.cls == LevelClass::Ambiguous) ambiguous.push_back(fmt("%g", p.u));
-  std::string amb;
-  if (!ambiguous.empty()) {
-    amb = "; class ambiguous at U = ";
-    for (std::size_t i = 0; i < ambiguous.size(); ++i) amb += (i ? ", " : "") + ambiguous[i];
-    amb += " m/s";
-  }
-  if (c.tested == 0 || (!std::isfinite(c.lo) && !std::isfinite(c.hi))) {
-    r.decision = c.tested == 0 ? "no crossing located: no velocity has a variance estimate (every point has one seed)"
-                               : "no crossing located: no velocity's median order parameter is significantly above or "
-                                 "below the level " + lv + " (" + each + ")" + amb;
-    return r;
-  }
-  r.supported = true;
-  if (std::isfinite(c.lo)) r.ci_lo = c.lo;
-  if (std::isfinite(c.hi)) r.ci_hi = c.hi;
-  if (c.closed()) {
-    r.estimate = c.interpolated;
-    r.decision = "U_L between " + fmt("%g", c.lo) + " and " + fmt("%g", c.hi) + " m/s (whole grid gaps; " +
-                 fmt("%.4g", *c.interpolated) + " m/s interpolated): the median order parameter is above " + lv +
-                 " at " + fmt("%g", c.lo) + " m/s and below it at " + fmt("%g", c.hi) + " m/s (" + each + ")" + amb;
-  } else if (std::isfinite(c.hi)) {
-    r.decision = "U_L at or below " + fmt("%g", c.hi) + " m/s, possibly below the sampled range: no velocity's median is "
-                 "significantly above " + lv + " (" + each + ")" + amb;
+  const std::string rules = "lower side: " + c.lo_side.text + "; upper side: " + c.hi_side.text;
+  std::string point;
+  if (c.interpolated)
+    point = fmt("%.4g", *c.interpolated) + " m/s interpolated" + (c.outside_set ? ", outside the set" : "");
+  if (c.crossing_first && c.crossing_last && *c.crossing_first != *c.crossing_last)
+    point += std::string(point.empty() ? "" : "; ") + "the medians cross from " + fmt("%.4g", *c.crossing_first) +
+             " to " + fmt("%.4g", *c.crossing_last) + " m/s";
+  const std::string mag = "; the magnitude set (log-symmetric seeds) is " + setText(c.mag_lo, c.mag_hi);
+  if (!std::isfinite(c.lo) && !std::isfinite(c.hi)) {
+    r.decision = "no crossing located: neither sequence of sign tests rejects at " + fmt("%.3g", c.alpha_side) + " (" +
+                 rules + ")" + (point.empty() ? "" : "; " + point) + mag;
   } else {
-    r.decision = "U_L at or above " + fmt("%g", c.lo) + " m/s, possibly above the sampled range: no velocity above it is "
-                 "significantly below " + lv + " (" + each + ")" + amb;
+    r.supported = true;
+    if (std::isfinite(c.lo)) r.ci_lo = c.lo;
+    if (std::isfinite(c.hi)) r.ci_hi = c.hi;
+    if (c.closed()) {
+      if (c.interpolated) r.estimate = c.interpolated;
+      r.decision = "U_L between " + fmt("%g", c.lo) + " and " + fmt("%g", c.hi) + " m/s (whole grid gaps" +
+                   (point.empty() ? "" : "; " + point) + "): " + rules;
+    } else if (std::isfinite(c.hi)) {
+      r.decision = "U_L at or below " + fmt("%g", c.hi) + " m/s, possibly below the sampled range (" + rules + ")" +
+                   (point.empty() ? "" : "; " + point);
+    } else {
+      r.decision = "U_L at or above " + fmt("%g", c.lo) + " m/s, possibly above the sampled range (" + rules + ")" +
+                   (point.empty() ? "" : "; " + point);
+    }
+    r.decision += mag;
   }
-  for (const auto& n : c.violations) r.decision += "; " + n;
-  r.validity = designNote(stratum, "level", 2);
+  for (const auto& n : c.notes) r.decision += "; " + n;
+  // What the coverage rests on: a monotone median, and log-symmetric seeds only where the magnitude
+  // test closed a side.
+  std::string v = "valid for any distribution of the seeds under a median monotone in U (exact sign tests)";
+  for (const SetSide* s : {&c.lo_side, &c.hi_side})
+    if (s->rule == LevelRule::Magnitude)
+      v = "one side closed by the magnitude test at " + fmt("%g", s->u) +
+          " m/s: valid if the seeds there scatter log-symmetrically (checked: no straddle of L, " +
+          std::to_string(c.magnitude_min_seeds) + " or more seeds)";
+  if (c.unresolved) v += "; " + std::to_string(c.unresolved) + " unresolved realizations counted aside";
+  r.validity = v;
   return r;
 }
 

@@ -34,13 +34,17 @@ json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr);
 template <class Runs>
 VarianceModel pooledVariance(const Runs& runs, double floor) {
   std::vector<double> u, s2, df;
-  for (const auto& [run, g] : runs)
-    for (const auto& p : logPoints(g.u, g.y, floor))
+  for (const auto& [run, g] : runs) {
+    std::vector<double> du, dy;  // the developed realizations: the seed noise of the order parameter
+    for (std::size_t i = 0; i < g.u.size(); ++i)
+      if (g.outcome[i] == Outcome::Developed) du.push_back(g.u[i]), dy.push_back(g.y[i]);
+    for (const auto& p : logPoints(du, dy, floor))
       if (p.n >= 2) {
         u.push_back(p.u);
         s2.push_back(p.var);
         df.push_back(p.n - 1.0);
       }
+  }
   return varianceModel(u, s2, df, true);
 }
 
@@ -94,6 +98,7 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
   // (other grid values) -> run -> the developed realizations' velocities and order parameters.
   struct Gathered {
     std::vector<double> x, u, y;
+    std::vector<Outcome> outcome;
     std::set<double> velocities;
     std::size_t points = 0;  // the sample's velocities in the design
   };
@@ -117,13 +122,16 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
     Gathered& g = groups[fixed.dump()][it->second];
     g.x = x;
     ++g.points;
-    for (std::size_t i : p.members) {
-      const auto& inc = r.included[i];
-      if (!std::isfinite(inc.velocity)) continue;
-      g.u.push_back(inc.velocity);
-      g.y.push_back(orderParameter(inc.metrics, r.settings.unstable.metric));
-      g.velocities.insert(inc.velocity);
-    }
+    // Every run is an outcome: developed, dense (above L) or unresolved (counted aside).
+    for (const auto* set : {&p.members, &p.undeveloped})
+      for (std::size_t i : *set) {
+        const auto& inc = r.included[i];
+        if (!std::isfinite(inc.velocity)) continue;
+        g.u.push_back(inc.velocity);
+        g.y.push_back(orderParameter(inc.metrics, r.settings.unstable.metric));
+        g.outcome.push_back(inc.outcome);
+        g.velocities.insert(inc.velocity);
+      }
   }
 
   std::vector<UlUnderInputs> out;
@@ -153,6 +161,7 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
     opt.level = r.settings.unstable.threshold;
     opt.confidence = q.each_confidence;
     opt.floor = r.settings.onset.floor;
+    opt.magnitude_min_seeds = r.settings.unstable.magnitude_min_seeds;
     opt.variance = pooledVariance(runs, opt.floor);
     q.variance_prior_df = opt.variance->prior_df;
     q.lo = kInf;
@@ -162,7 +171,7 @@ std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyRes
     // samples' variances still inform the pooled model above: the seed noise is not an outcome.
     for (const auto& [run, g] : runs) {
       if (g.u.empty() || waiting(run)) continue;
-      const LevelCrossing c = levelCrossing(g.u, g.y, opt);
+      const LevelCrossing c = levelCrossing(g.u, g.y, g.outcome, opt);
       UlSample s;
       s.run = run;
       s.x = g.x;

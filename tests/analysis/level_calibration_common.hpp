@@ -255,10 +255,12 @@ struct LevelTally {
   void add(const CriticalVelocity& r, double ul, const Truth& t, Noise noise,
            const std::function<bool(double)>& excluded) {
     ++replicates;
+    // The magnitude set (the moderated t bounds at alpha / k): these tables calibrate it; the
+    // headline sign-test set is calibrated in median_calibration_common.hpp.
     const LevelCrossing& c = *r.crossing;
-    const double lo = c.lo, hi = c.hi;
-    if (!r.supported) ++none;
-    else if (c.closed()) ++closed, widths.push_back(hi - lo);
+    const double lo = c.mag_lo, hi = c.mag_hi;
+    if (!std::isfinite(lo) && !std::isfinite(hi)) ++none;
+    else if (c.magnitudeClosed()) ++closed, widths.push_back(hi - lo);
     else if (!std::isfinite(lo)) ++openLo;
     else ++openHi;
     const bool cov = lo <= ul && ul <= hi;
@@ -285,8 +287,8 @@ struct LevelTally {
       it->lowerMiss += p.lower > it->truthLog ? 1 : 0;
       it->upperMiss += p.upper < it->truthLog ? 1 : 0;
       const double m = t.m(p.u);
-      it->wrongAbove += (p.cls == LevelClass::Above && !(m > kLevel)) ? 1 : 0;
-      it->wrongBelow += (p.cls == LevelClass::Below && !(m < kLevel)) ? 1 : 0;
+      it->wrongAbove += (p.mag_cls == LevelClass::Above && !(m > kLevel)) ? 1 : 0;
+      it->wrongBelow += (p.mag_cls == LevelClass::Below && !(m < kLevel)) ? 1 : 0;
       if (!cov && ((lo > ul && p.u == lo) || (hi < ul && p.u == hi))) ++it->causedMiss;
     }
   }
@@ -386,7 +388,8 @@ inline double coverageBound(const Cell& c, double nominal = 0.95) { return nomin
 struct NoiseFree {
   std::size_t design = 0, truth = 0;
   double ul = 0;
-  double lo = -kInf, hi = kInf;
+  double lo = -kInf, hi = kInf;  // the magnitude set
+  double headLo = -kInf, headHi = kInf;  // the headline (sign-test) set
   std::optional<double> interpolated, breakpoint, bracketLo, bracketHi, u50Estimate;
   bool logisticSupported = false;
   int misclassified = 0, ambiguous = 0, untested = 0;
@@ -403,7 +406,8 @@ inline NoiseFree noiseFree(std::size_t di, std::size_t ti) {
   Data x = simulate(d, t, Noise::None, r.ul, rng);
   const UcOptions opt;
   CriticalVelocity lv = riser::analysis::levelCriticalVelocity(x.u, x.y, x.stratum, opt);
-  r.lo = lv.crossing->lo, r.hi = lv.crossing->hi;
+  r.lo = lv.crossing->mag_lo, r.hi = lv.crossing->mag_hi;
+  r.headLo = lv.crossing->lo, r.headHi = lv.crossing->hi;
   r.interpolated = lv.crossing->interpolated;
   for (const auto& p : lv.crossing->points) {
     if (!p.tested) {
@@ -411,9 +415,9 @@ inline NoiseFree noiseFree(std::size_t di, std::size_t ti) {
       continue;
     }
     const double m = t.m(p.u);
-    if (p.cls == LevelClass::Ambiguous) ++r.ambiguous;
-    if ((p.cls == LevelClass::Above && !(m > kLevel)) || (p.cls == LevelClass::Below && !(m < kLevel)) ||
-        (p.cls == LevelClass::Ambiguous && m != kLevel))
+    if (p.mag_cls == LevelClass::Ambiguous) ++r.ambiguous;
+    if ((p.mag_cls == LevelClass::Above && !(m > kLevel)) || (p.mag_cls == LevelClass::Below && !(m < kLevel)) ||
+        (p.mag_cls == LevelClass::Ambiguous && m != kLevel))
       ++r.misclassified;
   }
   CriticalVelocity on = riser::analysis::onsetCriticalVelocity(x.u, x.y, x.stratum, opt);

@@ -109,6 +109,8 @@ TEST(LevelCalibration, NoiseFreeSetsFromEveryDesignContainTheTruth) {
       EXPECT_EQ(r.misclassified, 0);
       EXPECT_TRUE(r.contains()) << lcal::setText(r.lo, r.hi) << " against U_L = " << r.ul;
       EXPECT_TRUE(std::isfinite(r.lo) && std::isfinite(r.hi)) << "every design samples both sides";
+      // The headline (sign tests) holds it too, closed or not.
+      EXPECT_TRUE(r.headLo <= r.ul && r.ul <= r.headHi) << lcal::setText(r.headLo, r.headHi);
       ASSERT_TRUE(r.interpolated.has_value());
       EXPECT_GE(*r.interpolated, r.lo);
       EXPECT_LE(*r.interpolated, r.hi);
