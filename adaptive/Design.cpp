@@ -206,7 +206,8 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
       std::vector<double> edges = {lo};
       std::vector<std::pair<std::size_t, double>> ambiguous;
       for (const auto& p : est->crossing->points)
-        if (p.u > lo && p.u < hi) edges.push_back(p.u), ambiguous.emplace_back(p.n, p.u);
+        // A velocity with only unresolved runs (counted on neither side) splits no gap.
+        if (p.u > lo && p.u < hi && p.counted() > 0) edges.push_back(p.u), ambiguous.emplace_back(p.counted(), p.u);
       edges.push_back(hi);
       std::vector<std::pair<double, double>> gaps;
       for (std::size_t i = 0; i + 1 < edges.size(); ++i) gaps.emplace_back(edges[i], edges[i + 1]);

@@ -121,13 +121,14 @@ TEST(AdaptiveDecide, RefineSplitsTheBracketAndReplicatesOnceItIsAsNarrowAsTheLat
 }
 
 TEST(AdaptiveDecide, TheLevelSetIsBisectedAroundItsAmbiguousVelocities) {
-  // U_L set [5, 5.5] with 5.25 ambiguous (its median on the level, as in fig4): the new velocities
-  // go into the set's gaps on either side of it, and a slot left over gives 5.25 more seeds.
+  // U_L set [5, 5.5] with 5.25 ambiguous (5 of its 6 seeds above the level: the sign test does not
+  // reject, as in fig4): the new velocities go into the set's gaps on either side of it, and a slot
+  // left over gives 5.25 more seeds. Six seeds a velocity: the sign tests' fewest at 2.5 %.
   std::vector<Outcome> o;
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 6; ++k) {
     o.push_back(developed(5.0, k, true));
     o.back().y = 1.3 + 0.05 * k;
-    o.push_back(developed(5.25, k, k != 1));
+    o.push_back(developed(5.25, k, 0.57 + 0.035 * k > 0.6));
     o.back().y = 0.57 + 0.035 * k;
     o.push_back(developed(5.5, k, false));
     o.back().y = 0.45 + 0.01 * k;
@@ -152,10 +153,11 @@ TEST(AdaptiveDecide, TheLevelSetIsBisectedAroundItsAmbiguousVelocities) {
 }
 
 TEST(AdaptiveDecide, AGapSiteThatNeverDevelopsIsSteppedOver) {
-  // The set [5, 5.5]; its midpoint 5.25 ran twice and was still filling at the end of both runs (not
-  // choking): repeating it gives no class, so the design takes the next lattice site up the gap.
+  // The set [5, 5.5]; its midpoint 5.25 ran twice and neither run became stationary (unresolved:
+  // counted on neither side): repeating it gives no class, so the design takes the next lattice site
+  // up the gap.
   std::vector<Outcome> o;
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 6; ++k) {
     o.push_back(developed(5.0, k, true));
     o.back().y = 1.3 + 0.05 * k;
     o.push_back(developed(5.5, k, false));
@@ -166,7 +168,7 @@ TEST(AdaptiveDecide, AGapSiteThatNeverDevelopsIsSteppedOver) {
     f.u = 5.25;
     f.seed_index = k;
     f.kind = Outcome::Kind::Undeveloped;
-    f.cause = "accumulating";
+    f.cause = "not stationary";
     f.core_seconds = 60;
     o.push_back(f);
   }

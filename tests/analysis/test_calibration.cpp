@@ -67,12 +67,18 @@ TEST(Calibration, FastTableOfBothMethods) {
                             c.logistic.tally.rate(c.logistic.tally.supported), cal::falsePositiveBound(R), false});
         if (assertCoverage)
           for (const cal::Cell* m : {&c.level, &c.logistic}) {
-            // One-sided binomial test of coverage >= 0.95: the SE at the bound itself.
-            const int n = m->tally.supported;
+            // One-sided binomial test of coverage >= 0.95: the SE at the bound itself. U_L's set is
+            // the whole line where it locates nothing (4 seeds: the sign tests need 6), so its
+            // coverage is over every replicate; U_50's over the supported ones.
+            const bool level = m == &c.level;
+            const int n = level ? m->tally.replicates : m->tally.supported;
             const double se = n ? std::sqrt(0.95 * 0.05 / n) : 0.0;
+            const double cov =
+                level ? static_cast<double>(m->tally.covered + m->tally.replicates - m->tally.supported) / n
+                      : (n ? m->tally.coverage() : 0.0);
             checks.push_back({m->method + " coverage (" + cell + ", " + std::to_string(n) +
-                                  " supported; bound 0.95 - 2 SE at 0.95)",
-                              n ? m->tally.coverage() : 0.0, 0.95 - 2 * se, true});
+                                  (level ? " replicates" : " supported") + "; bound 0.95 - 2 SE at 0.95)",
+                              cov, 0.95 - 2 * se, true});
           }
       }
   std::printf("\nCalibration on the onset-shaped truths (fast: %d replicates per cell, %d where asserted)\n\n%s\n%s\n",
@@ -290,10 +296,14 @@ json writeStudy(const fs::path& dir, const cal::Truth& truth, int rep, std::map<
 TEST(Calibration, WholePipelineFromRealizationFiles) {
   auto t0 = std::chrono::steady_clock::now();
   const cal::Truth& truth = cal::truths()[0];  // U_c = 5.5: U_L = U_50 = 5.10
-  json analysis = {{"bootstrap", {{"resamples", 100}, {"seed", 11}}}};
+  // 4 seeds a velocity: below the sign test's 6, so the headline's sides come from the magnitude
+  // test where its check holds (4 developed seeds on one side of L), through the spec's key.
+  json analysis = {{"bootstrap", {{"resamples", 100}, {"seed", 11}}},
+                   {"unstable", {{"magnitude_min_seeds", 4}}}};
   json developed = {{"t_discard", 0.2}, {"z_min", 0.4}, {"z_max", 1.8}};
   AnalysisSettings settings = parseSettings(analysis, developed, "calibration");
   ASSERT_EQ(settings.unstable.metric, "rms_excess_relative");
+  ASSERT_EQ(settings.unstable.magnitude_min_seeds, 4u);
   cal::Tally level, logistic;
   const double target = cal::logisticTruth(truth);
   std::vector<double> logRatio;  // log(recovered / drawn y) per realization

@@ -240,21 +240,31 @@ TEST(Report, SyntheticStudyEndToEnd) {
     EXPECT_NEAR(p["unstable_fraction"].get<double>(), unstable / 4.0, 1e-15);
   }
   // The synthetic transition sits at U = 6 with rel. RMS ~ amplitude, the threshold 0.5 crossed
-  // between 5 and 6: the U_L set (a union of whole grid gaps) holds it, the point is interpolated.
+  // between 5 and 6. With 4 seeds a velocity the headline's sign tests decide nothing (they need 6),
+  // so U_L is not located and the report says so; the magnitude set (log-symmetric seeds) holds the
+  // crossing, and the point is interpolated from the medians.
   ASSERT_EQ(j["groups"].size(), 1u);
   const auto& level = j["groups"][0]["critical_velocity"][0];
   EXPECT_EQ(level["method"], "level");
-  EXPECT_TRUE(level["supported"].get<bool>()) << level["decision"];
-  ASSERT_TRUE(level["ci"][0].is_number() && level["ci"][1].is_number()) << level;
-  // The crossing lies in (5, 6); a velocity beside it may be ambiguous at 4 seeds, so the set may
-  // run one gap further, never past the sampled velocities.
-  EXPECT_LE(level["ci"][0].get<double>(), 5.0) << level["decision"];
-  EXPECT_GE(level["ci"][1].get<double>(), 6.0) << level["decision"];
-  EXPECT_GE(level["ci"][0].get<double>(), 4.0) << level["decision"];
-  EXPECT_LE(level["ci"][1].get<double>(), 7.0) << level["decision"];
-  ASSERT_TRUE(level["estimate"].is_number());
-  EXPECT_GE(level["estimate"].get<double>(), level["ci"][0].get<double>());
-  EXPECT_LE(level["estimate"].get<double>(), level["ci"][1].get<double>());
+  EXPECT_FALSE(level["supported"].get<bool>()) << level["decision"];
+  EXPECT_NE(level["decision"].get<std::string>().find("no crossing located"), std::string::npos) << level["decision"];
+  const auto& mag = level["fit"]["magnitude_set"];
+  ASSERT_TRUE(mag[0].is_number() && mag[1].is_number()) << level;
+  // A velocity beside the crossing may be ambiguous at 4 seeds, so the set may run one gap further,
+  // never past the sampled velocities.
+  EXPECT_LE(mag[0].get<double>(), 5.0) << level["decision"];
+  EXPECT_GE(mag[1].get<double>(), 6.0) << level["decision"];
+  EXPECT_GE(mag[0].get<double>(), 4.0) << level["decision"];
+  EXPECT_LE(mag[1].get<double>(), 7.0) << level["decision"];
+  ASSERT_TRUE(level["fit"]["interpolated"].is_number()) << level;
+  EXPECT_GE(level["fit"]["interpolated"].get<double>(), 5.0);
+  EXPECT_LE(level["fit"]["interpolated"].get<double>(), 6.0);
+  // Every realization carries its outcome and simulated end.
+  for (const auto& r : j["realizations"]) {
+    ASSERT_TRUE(r.contains("outcome")) << r["id"];
+    EXPECT_EQ(r["outcome"] == "developed", r["developed"].get<bool>()) << r["id"];
+    EXPECT_GT(r["t_end"].get<double>(), 0.0) << r["id"];
+  }
   // The onset is descriptive: a breakpoint, no interval, no claim.
   const auto& onset = j["groups"][0]["critical_velocity"][2];
   EXPECT_EQ(onset["method"], "onset");

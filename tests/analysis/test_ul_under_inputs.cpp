@@ -38,8 +38,10 @@ struct Shape {
   std::function<double(double x1, double x2)> sigma = [](double, double) { return 0.05; };
 };
 
-// n input samples (Monte Carlo design, seed `rep`) x the grid x `seeds` seeds.
-Made madeUp(std::size_t n, std::uint64_t rep, std::size_t seeds = 2, const Shape& shape = {}) {
+// n input samples (Monte Carlo design, seed `rep`) x the grid x `seeds` seeds. 12 by default: each
+// sample's set is a pair of sign-test sequences at alpha / (2 n) (Bonferroni over the samples), which
+// 10-11 seeds on one side of L reach for n = 16-40; 2 seeds, as in uncertain_riser, decide nothing.
+Made madeUp(std::size_t n, std::uint64_t rep, std::size_t seeds = 12, const Shape& shape = {}) {
   Made m;
   m.result.velocity_in_grid = true;
   namespace s = riser::sampling;
@@ -97,7 +99,7 @@ struct CoverageResult {
 CoverageResult coverage(const Shape& shape, int R, std::uint64_t base) {
   int all = 0, closed = 0, samples = 0, bounded = 0;
   for (int rep = 0; rep < R; ++rep) {
-    const Made m = madeUp(16, base + rep, 2, shape);
+    const Made m = madeUp(16, base + rep, 12, shape);
     const auto q = ulUnderInputs(m.index, m.result);
     if (q.size() != 1 || q[0].samples.size() != 16) {
       ADD_FAILURE() << "expected one group of 16 samples";
