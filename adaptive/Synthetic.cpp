@@ -127,9 +127,12 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
+//! A U_L set that located nothing is the whole line (it holds the truth); a U_50 that is not
+//! supported makes no claim and covers nothing.
 bool covers(const CriticalVelocity& c, double truth) {
   auto r = c.range();
-  return r && r->lo <= truth && truth <= r->hi;
+  if (!r) return c.method == analysis::UcMethod::Level;
+  return r->lo <= truth && truth <= r->hi;
 }
 
 }  // namespace

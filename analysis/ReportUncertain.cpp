@@ -21,11 +21,15 @@ std::vector<Block> ulUnderInputsSection(const StudyResult& r) {
        "(docs/ANALYSIS.md, \"Critical velocity\") of that sample's realizations alone, its set at the simultaneous "
        "level 1 - alpha / n (Bonferroni over the n samples). The interval is the union of the samples' sets: it holds "
        "the U_L of every sampled input at once with probability >= " + num(100 * r.settings.confidence, 3) +
-       " %, so it carries both the spread over the inputs and each sample's estimation error, and like every set it "
-       "is made of whole grid gaps. Not a joint design with a model in (U, x): the order parameter falls steeply "
+       " %: it covers the sampled inputs' own U_L values, not a quantile range of U_L over the input distribution; "
+       "it carries both the spread over the inputs and each sample's estimation error, and like every set it "
+       "is made of whole grid gaps. Each sample's set follows the study's rules: sign tests at alpha / (2 n) per side, "
+       "so a sample needs about 10 seeds on one side of the level at a velocity to close a side there (2 seeds a "
+       "velocity close nothing). Not a joint design with a model in (U, x): the order parameter falls steeply "
        "across the transition, which no smooth monotone model in U fits, while the per-sample crossing needs no "
-       "model. The interpolated crossings inside the sets are descriptive; their regression on the inputs (each "
-       "input in units of its sample sd) says which inputs move U_L.");
+       "model. The interpolated crossings are descriptive; their regression on the inputs (each input in units of "
+       "its sample sd) gives effects on the interpolant (the antitonic median fit's crossing), not on a measured "
+       "quantity.");
   std::vector<std::vector<std::string>> rows;
   for (const auto& q : r.ul_under_inputs) {
     std::string quant = "-";
@@ -68,15 +72,18 @@ std::vector<Block> ulUnderInputsSection(const StudyResult& r) {
     para(g + ": least squares of the interpolated U_L on the standardized inputs over " + std::to_string(reg.n) +
          " closed samples, R^2 = " + num(reg.r2, 3) + ", residual df " + std::to_string(reg.df) + "; t intervals at " +
          num(100 * q.effects_confidence, 4) + " % each (" + num(100 * q.confidence, 3) +
-         " % simultaneous over the inputs, Bonferroni). An input whose interval excludes 0 moves U_L.");
+         " % simultaneous over the inputs, Bonferroni). These are effects on the interpolated crossing: an input "
+         "whose interval excludes 0 moves the interpolant, and U_L with it as far as the interpolation between the "
+         "grid's velocities holds.");
     std::vector<std::vector<std::string>> er;
     for (std::size_t k = 0; k < reg.effects.size(); ++k) {
       const auto& e = reg.effects[k];
       const bool moves = e.ci.lo > 0 || e.ci.hi < 0;
       er.push_back({q.inputs[k], num(e.sd, 3), num(e.per_sd, 3), "[" + num(e.ci.lo, 3) + ", " + num(e.ci.hi, 3) + "]",
-                    moves ? (e.per_sd > 0 ? "raises U_L" : "lowers U_L") : "not resolved"});
+                    moves ? (e.per_sd > 0 ? "raises the interpolant" : "lowers the interpolant") : "not resolved"});
     }
-    out.push_back(TableBlock{{"input", "sample sd", "U_L change per sd [m/s]", "interval", "reading"}, er, {}});
+    out.push_back(
+        TableBlock{{"input", "sample sd", "interpolated U_L change per sd [m/s]", "interval", "reading"}, er, {}});
   }
   return out;
 }

@@ -22,10 +22,15 @@ int main(int argc, char** argv) {
     int grid_u, grid_seeds;
     double width;  // 0: the grid's median width
   };
-  const Row rows[] = {{"level", 2, 4, Shape::Kinked, true, 8, 8, 0},        {"level", 2, 4, Shape::Kinked, true, 19, 3, 0.25},
-                      {"level", 2, 4, Shape::Saturating, true, 8, 8, 0},    {"level", 2, 4, Shape::Saturating, true, 19, 3, 0.25},
-                      {"level", 2, 4, Shape::Smooth, true, 8, 8, 0},        {"level", 2, 4, Shape::Smooth, true, 19, 3, 0.25},
-                      {"level", 2, 4, Shape::Kinked, false, 8, 8, 0},       {"level", 2, 4, Shape::Kinked, false, 19, 3, 0.25},
+  // U_L rows: six seeds per new velocity (the sign tests of the headline set need 6 on one side of
+  // the level at 2.5 %), one velocity a batch, three initial velocities; the fine grid has 6 seeds
+  // a velocity for the same reason (3 decide nothing). The 2-seed rows are the design before the sign
+  // tests, kept for comparison. U_50 rows as before.
+  const Row rows[] = {{"level", 6, 6, Shape::Kinked, true, 8, 8, 0},        {"level", 6, 6, Shape::Kinked, true, 19, 6, 0.25},
+                      {"level", 6, 6, Shape::Saturating, true, 8, 8, 0},    {"level", 6, 6, Shape::Saturating, true, 19, 6, 0.25},
+                      {"level", 6, 6, Shape::Smooth, true, 8, 8, 0},        {"level", 6, 6, Shape::Smooth, true, 19, 6, 0.25},
+                      {"level", 6, 6, Shape::Kinked, false, 8, 8, 0},       {"level", 6, 6, Shape::Kinked, false, 19, 6, 0.25},
+                      {"level", 2, 4, Shape::Kinked, true, 8, 8, 0},
                       {"logistic", 2, 4, Shape::Saturating, true, 8, 8, 0}, {"logistic", 1, 2, Shape::Saturating, true, 8, 8, 0}};
   const char* names[] = {"kinked", "saturating", "smooth convex"};
   std::printf("| estimator | seeds/new U | batch | shape | noise | grid | target width | grid core-h | grid width | grid "
@@ -41,7 +46,7 @@ int main(int argc, char** argv) {
     d.resolution = 0.05;
     d.budget_core_hours = 10.0;
     d.batch = r.batch;
-    d.initial_velocities = 4;
+    d.initial_velocities = r.seeds >= 6 ? 3 : 4;
     adaptive::SyntheticRiser truth;
     truth.shape = r.shape;
     truth.real_noise = r.real_noise;

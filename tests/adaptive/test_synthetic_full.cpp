@@ -3,9 +3,9 @@
 // saturating like the real order parameter, smooth convex without a kink) and two noise sizes
 // (fig4's and a heavier one). Two comparisons (docs/ADAPTIVE.md, "Benchmark"): against the 8 x 8 grid
 // with the adaptive target set to the grid's median width, and against a 0.25 m/s grid (19
-// velocities x 3 seeds) for a 0.25 m/s target. Asserted: the U_L set covers the truth at
+// velocities x 6 seeds) for a 0.25 m/s target. Asserted: the U_L set covers the truth at
 // >= 0.95 - 2 SE for both designs; at fig4's noise the adaptive design spends at least 1.5x fewer
-// core-hours for a set no wider than the grid's (measured 1.8-4.2x).
+// core-hours for a set no wider than the grid's (measured 1.7-2.3x with the sign-test set).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,10 +27,10 @@ TEST(AdaptiveSyntheticFull, CoverageAndCostOnEveryShape) {
   for (const auto& [shape, name] : shapes)
     for (bool real : {true, false})
       for (int fine = 0; fine < 2; ++fine) {
-        auto c = fine ? syn::benchmarkCase(R, shape, real, 19, 3, 0.25) : syn::benchmarkCase(R, shape, real);
+        auto c = fine ? syn::benchmarkCase(R, shape, real, 19, 6, 0.25) : syn::benchmarkCase(R, shape, real);
         char row[512];
         std::snprintf(row, sizeof row, "| %s | %s | %s | %s | %.3f | %.3g | %.4f | %.3f | %.3g | %.4f | %.3f | %.2f |\n",
-                      name, real ? "fig4's" : "heavy", fine ? "19 x 3" : "8 x 8",
+                      name, real ? "fig4's" : "heavy", fine ? "19 x 6" : "8 x 8",
                       fine ? "0.25" : "grid's median", c.grid_core_hours, c.grid_width, c.grid_coverage,
                       c.adaptive_core_hours, c.adaptive_width, c.adaptive_coverage, c.adaptive_reached, c.cost_ratio);
         table += row;

@@ -63,7 +63,7 @@ TEST(MedianCalibration, HeadlineCoversOnEveryCell) {
         EXPECT_EQ(c.headline.closed, 0) << what;
       }
       if (mcal::designs()[di].key == "0.1 grid x60") {
-        // Where the seeds suffice it still closes (issue 34's acceptance).
+        // Where the seeds suffice it still closes: closed in >= 80 % of tables, mean width <= 0.6 m/s.
         EXPECT_GE(c.headline.closedShare(), 0.80) << what;
         EXPECT_LE(c.headline.meanWidth(), 0.6) << what;
         checks += 2;
