@@ -1,16 +1,18 @@
 #pragma once
 //! The critical superficial velocity from replicated realizations (docs/ANALYSIS.md, "Critical
-//! velocity"). Two estimands, each a property of the physics and the run protocol, the same on
-//! every design:
-//!  (a) level: U_L, where the median order parameter crosses the declared level L
-//!      (analysis/LevelCrossing.hpp): a confidence set that is a union of whole grid gaps, and an
-//!      interpolated point inside it; the headline;
-//!  (b) logistic: U_50, where P(order parameter > L | U) = 1/2, by Firth-penalised logistic regression
-//!      (Firth 1993); the test of slope 0 compares the full model's penalised likelihood with its
-//!      maximum at slope 0 (Heinze and Schemper 2002); a profile penalised-likelihood interval; under
-//!      complete or quasi-complete separation no point estimate, only the bracket the grid gives.
-//! And one description: (c) onset, the breakpoint of a broken-stick fit of log y on this design,
-//! with its residual df and tau^2; no interval and no claim (its limit moves with the design).
+//! velocity"). One estimand, U_L: the velocity at which P(y > L | U) = 1/2, where the median order
+//! parameter over seeds crosses the declared level L, a property of the physics and the run protocol,
+//! the same on every design. Its estimators:
+//!  (a) level: the headline set of exact sign tests in two fixed sequences (analysis/LevelCrossing.hpp),
+//!      valid for any distribution of the seeds, with the magnitude set (log-symmetric seeds) and the
+//!      interpolated median crossing beside it;
+//!  (b) logistic: U_50, the same number under a logistic P(y > L | U), by Firth-penalised logistic
+//!      regression (Firth 1993); the test of slope 0 compares the full model's penalised likelihood
+//!      with its maximum at slope 0 (Heinze and Schemper 2002); a profile penalised-likelihood
+//!      interval; under complete or quasi-complete separation no point estimate, only the bracket.
+//! Where (a) and (b) disagree, one's assumption has failed. And one description: (c) onset, the
+//! breakpoint of a broken-stick fit of log y on this design, with its residual df and tau^2; no
+//! interval and no claim (its limit moves with the design).
 #include <cstdint>
 #include <optional>
 #include <string>

@@ -85,6 +85,12 @@ double signTestP(std::size_t k, std::size_t n) {
   return gsl_cdf_binomial_Q(static_cast<unsigned>(k - 1), 0.5, static_cast<unsigned>(n));
 }
 
+std::size_t signTestMinRuns(double alpha) {
+  std::size_t n = 1;
+  while (std::pow(0.5, static_cast<double>(n)) > alpha && n < 64) ++n;
+  return n;
+}
+
 double VarianceModel::var(double u) const { return std::exp(c0 + c1 * (u - u0)); }
 
 bool LevelCrossing::closed() const { return std::isfinite(lo) && std::isfinite(hi); }
@@ -303,9 +309,7 @@ Sequences sequences(LevelCrossing& c, const std::vector<std::size_t>& extraAbove
     const double q = gsl_cdf_tdist_Qinv(c.alpha_side, p.df);
     return above ? p.mean - q * p.se > logL : p.mean + q * p.se < logL;
   };
-  // The fewest runs at which the sign test can reject at alpha / 2: 0.5^n <= alpha / 2.
-  std::size_t signMin = 1;
-  while (std::pow(0.5, static_cast<double>(signMin)) > c.alpha_side && signMin < 64) ++signMin;
+  const std::size_t signMin = signTestMinRuns(c.alpha_side);
   auto run = [&](bool up) {
     SetSide side;
     std::string stop;

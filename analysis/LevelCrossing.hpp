@@ -183,6 +183,8 @@ LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<doub
 
 //! The exact one-sided sign-test p-value P(X >= k), X ~ Binomial(n, 1/2).
 double signTestP(std::size_t k, std::size_t n);
+//! The fewest runs at which a sign test can reject at level `alpha` (all on one side): 0.5^n <= alpha.
+std::size_t signTestMinRuns(double alpha);
 
 //! Antitonic (non-increasing) weighted least squares fit by pool-adjacent-violators.
 std::vector<double> antitonic(const std::vector<double>& x, const std::vector<double>& w);

@@ -2,6 +2,7 @@
 // the method's decision, set and validity.
 #include "analysis/CriticalVelocity.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -46,9 +47,18 @@ CriticalVelocity levelCriticalVelocity(const std::vector<double>& u, const std::
     point += std::string(point.empty() ? "" : "; ") + "the medians cross from " + fmt("%.4g", *c.crossing_first) +
              " to " + fmt("%.4g", *c.crossing_last) + " m/s";
   const std::string mag = "; the magnitude set (log-symmetric seeds) is " + setText(c.mag_lo, c.mag_hi);
+  bool anyTested = false;
+  for (const auto& p : c.points) anyTested = anyTested || p.sequence_tested;
   if (!std::isfinite(c.lo) && !std::isfinite(c.hi)) {
-    r.decision = "no crossing located: neither sequence of sign tests rejects at " + fmt("%.3g", c.alpha_side) + " (" +
-                 rules + ")" + (point.empty() ? "" : "; " + point) + mag;
+    // No velocity had the runs to be tested at all: say that in one clause, not twice.
+    r.decision = anyTested ? "no crossing located: neither sequence of sign tests rejects at " +
+                                 fmt("%.3g", c.alpha_side) + " (" + rules + ")"
+                           : "no crossing located: no velocity has the runs to decide a side (" +
+                                 std::to_string(signTestMinRuns(c.alpha_side)) + " on one side of " + lv +
+                                 " for a sign test at " + fmt("%.3g", c.alpha_side) + ", or " +
+                                 std::to_string(std::max<std::size_t>(c.magnitude_min_seeds, 2)) +
+                                 " developed for the magnitude test)";
+    r.decision += (point.empty() ? "" : "; " + point) + mag;
   } else {
     r.supported = true;
     if (std::isfinite(c.lo)) r.ci_lo = c.lo;

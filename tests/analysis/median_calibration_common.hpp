@@ -21,11 +21,15 @@
 //                  fig4), and any run ends unresolved with probability 0.05 whatever its branch.
 //   t3           : log y = log m(U) + 0.08 t_3, m the saturating curve with its step at 5.18: heavy
 //                  tails, symmetric (the median is m).
+//   edge-mixture : the mixture with its logistic centred at 5.222 m/s, so that P(y > L) = 0.45 at the
+//                  design point 5.25 just past U_L: two seeds there are both dense one time in five,
+//                  the case a magnitude test on few seeds gets wrong (it sizes magnitude_min_seeds).
 //   real-dense   : log y = log m(U) + sd_real(U) N(0, 1) (the fig4-sized noise of
 //                  level_calibration_common.hpp) on the saturating curve, and runs with y > 1 end
 //                  Dense with probability 0.6: the magnitude set's exclusion at the committed rate.
 // Designs: the committed ones (the demo, fig4 as run, the adaptive study as run), one with lone
-// seeds beside U*, and a 0.1 m/s grid 4.9-5.7 plus 6 and 7 m/s at 6, 20, 50 and 60 seeds.
+// seeds beside U*, one with two seeds at 5.25 between 6-seed velocities, and a 0.1 m/s grid 4.9-5.7
+// plus 6 and 7 m/s at 6, 20, 50 and 60 seeds.
 #include <gsl/gsl_cdf.h>
 
 #include <algorithm>
@@ -117,6 +121,9 @@ inline const std::vector<Truth>& truths() {
       {"mixture-dense", "the mixture; dense-branch runs end not developed w.p. 0.6, any run unresolved w.p. 0.05",
        [](double u) { return mixtureP(u, 5.2, 0.12); },
        [](double u, const Rng& r, double) { return mixtureDraw(u, r, 5.2, 0.12, 0.6, 0.05); }},
+      {"edge-mixture", "the mixture centred at 5.222: P(y > L) = 0.45 at 5.25 m/s, just past U_L",
+       [](double u) { return mixtureP(u, 5.222, 0.12); },
+       [](double u, const Rng& r, double) { return mixtureDraw(u, r, 5.222, 0.12, 0.0, 0.0); }},
       {"t3", "log y = log m(U) + 0.08 t_3, m saturating with its step at 5.18",
        [](double u) {
          return gsl_cdf_tdist_P((std::log(saturating(u, 5.18)) - std::log(kLevel)) / 0.08, 3.0);
@@ -170,6 +177,7 @@ inline const std::vector<Design>& designs() {
        {4.5, 4.9, 5.1, 5.15, 5.2, 5.25, 5.3, 5.35, 5.4, 5.45, 5.65, 6.0, 7.5, 9.0},
        {2, 2, 4, 6, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2}},
       {"lone beside U*", {4.8, 5.0, 5.4, 5.6, 6.0, 7.0}, {6, 1, 1, 6, 6, 6}},
+      {"two beside U*", {4.75, 5.0, 5.25, 5.5, 6.0}, {6, 6, 2, 6, 6}},
       uniform("0.1 grid x6", grid01(), 6),
       uniform("0.1 grid x20", grid01(), 20),
       uniform("0.1 grid x50", grid01(), 50),

@@ -70,5 +70,5 @@ TEST(MedianCalibration, HeadlineCoversOnEveryCell) {
       }
     }
   std::printf("\nU_L headline and magnitude sets, R = %d\n\n%s\n", kReplicates, table.c_str());
-  EXPECT_EQ(checks, static_cast<int>(mcal::designs().size() * mcal::truths().size()) + 2 * 5);
+  EXPECT_EQ(checks, static_cast<int>((mcal::designs().size() + 2) * mcal::truths().size()));
 }
