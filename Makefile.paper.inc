@@ -20,8 +20,8 @@ publish: | build-riser
 	$(_study_check)
 	$(_study_riser) analyze $(STUDY) --results $(RESULTS)
 	@name=$$(basename $(STUDY) .json); src=$(RESULTS)/$$name/report; dst=$(DOCS_RESULTS)/$$name; \
-	  mkdir -p $$dst && rm -f $$dst/*.png $$dst/report.json && \
-	  cp $$src/report.md $$src/*.csv $$dst/ && cp $$src/*.png $$dst/ 2>/dev/null; \
+	  mkdir -p $$dst && rm -f $$dst/*.png $$dst/report.json $$dst/report.html && \
+	  cp $$src/report.md $$src/report.html $$src/*.csv $$dst/ && cp $$src/*.png $$dst/ 2>/dev/null; \
 	  if [ $$(stat -c %s $$src/report.json) -le 1048576 ]; then cp $$src/report.json $$dst/; \
 	  else echo "publish: report.json is over 1 MiB: kept in $$src only (the CSV tables beside the report hold its rows)"; fi; \
 	  echo "published: $$dst"
