@@ -222,6 +222,9 @@ TEST(AdaptiveDecide, TwiceFailedVelocitiesGetNoMoreSeeds) {
   AdaptiveDesign d1 = design();
   d1.batch = 1;  // the midpoint 5.5 is the only candidate, and it failed twice
   Decision d = decide(d1, 1, o, &b, 2);
+  // The decision adds a velocity (here the widest gap's, outside the bracket, since its only site
+  // failed twice) or stops; never 5.5 again. An empty decision would pass the loop unchecked.
+  ASSERT_TRUE(!d.add.empty() || d.stop) << d.why;
   for (double u : us(d)) EXPECT_NE(u, 5.5);
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// Calibration of the level crossing U_L (analysis/LevelCrossing.hpp, levelCriticalVelocity) and of
+// Calibration of U_L's magnitude set (analysis/LevelCrossing.hpp: the log-mean method, U_L's headline
+// before the sign tests; the headline is calibrated in median_calibration_common.hpp) and of
 // the logistic U_50 (logisticCriticalVelocity) against truths neither was built from. Shared by
 // test_level_calibration.cpp (default suite, R = 200 on a subset of cells) and
 // test_level_calibration_full.cpp (label `slow`, R = 400 on every cell, the Markdown tables of

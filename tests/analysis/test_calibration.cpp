@@ -83,6 +83,14 @@ TEST(Calibration, FastTableOfBothMethods) {
       }
   std::printf("\nCalibration on the onset-shaped truths (fast: %d replicates per cell, %d where asserted)\n\n%s\n%s\n",
               kFewReplicates, kAssertReplicates, table.c_str(), cal::tableLegend().c_str());
+  // The cells that carry an assertion, counted from the truth table itself: a false-positive check
+  // per truth crossing below the range, two coverage checks per kinked truth at 5.5, at 4 and 8
+  // seeds on each design. An empty list would pass silently.
+  std::size_t expected = 0;
+  for (const auto& t : cal::truths()) expected += (!t.inRange ? 1 : 0) + (t.kink && t.uc == 5.5 ? 2 : 0);
+  expected *= 2 * cal::designs().size();
+  ASSERT_GT(expected, 0u);
+  ASSERT_EQ(checks.size(), expected);
   for (const auto& c : checks) {
     std::printf("check: %s = %.3f, %s %.3f\n", c.what.c_str(), c.value, c.lower ? "needs >=" : "needs <=", c.bound);
     if (c.lower) EXPECT_GE(c.value, c.bound) << c.what;

@@ -28,15 +28,16 @@ int sh(const std::string& cmd) {
 TEST(EndToEnd, TinyStudyPlanRunAnalyze) {
   const std::string bin = RISER_BIN;
   synth::TempDir tmp;
-  if (sh(bin + " study --help > /dev/null 2>&1") != 0 || sh(bin + " analyze --help > /dev/null 2>&1") != 0)
-    GTEST_SKIP() << bin << " does not support `study` / `analyze` yet";
+  // The program is built with the tests: a missing sub-command or a failing plan is a failure.
+  ASSERT_EQ(sh(bin + " study --help > /dev/null 2>&1"), 0) << bin << " study --help";
+  ASSERT_EQ(sh(bin + " analyze --help > /dev/null 2>&1"), 0) << bin << " analyze --help";
   fs::path spec = fs::path(RISER_SOURCE_DIR) / "studies" / "tiny.json";
   ASSERT_TRUE(fs::exists(spec)) << spec;
   std::string res = (tmp.path / "results").string();
   std::string log = (tmp.path / "log.txt").string();
   if (sh(bin + " study plan " + spec.string() + " --results " + res + " > " + log + " 2>&1") != 0) {
     std::ifstream in(log);
-    GTEST_SKIP() << "`riser study plan` failed (ensemble/core not ready?): " << std::string(std::istreambuf_iterator<char>(in), {});
+    FAIL() << "`riser study plan` failed: " << std::string(std::istreambuf_iterator<char>(in), {});
   }
   int runRc = sh(bin + " study run " + spec.string() + " --results " + res + " -j 1 -q >> " + log + " 2>&1");
   ASSERT_EQ(sh(bin + " analyze " + spec.string() + " --results " + res + " --quiet >> " + log + " 2>&1"), 0)

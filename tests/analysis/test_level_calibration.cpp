@@ -139,6 +139,9 @@ TEST(LevelCalibration, CoverageAtTheRealNoise) {
     }
   std::printf("\nU_L at the real noise (R = %d)\n\n%s\nU_50 (logistic)\n\n%s\n", kReplicates, lt.str().c_str(),
               gt.str().c_str());
+  // Every design has >= 2 seeds a velocity: every (design, truth) cell is claimed and checked. An
+  // empty list would pass silently.
+  ASSERT_EQ(checks.size(), lcal::designs().size() * lcal::truths().size());
   for (const auto& c : checks) {
     std::printf("check: %s = %.3f, needs >= %.3f\n", c.what.c_str(), c.value, c.bound);
     EXPECT_GE(c.value, c.bound) << c.what;

@@ -103,7 +103,25 @@ bool required() {
   return r && std::string(r) == "1";
 }
 
+//! Why the comparisons cannot run here ("" when they can): fingerprints being written, or none
+//! recorded for this platform.
+std::string unavailable(const json& store, const std::string& key) {
+  if (std::getenv("RISER_GOLDEN_WRITE")) return "writing fingerprints: nothing to compare";
+  if (!store.contains(key)) return notRecorded(key);
+  return "";
+}
+
 }  // namespace
+
+// The one guard of the comparisons: skip when they cannot run, but fail instead when CI requires
+// the fingerprints (RISER_GOLDEN_REQUIRED=1) and they are missing. A macro because GTEST_SKIP and
+// FAIL return from the test body.
+#define RISER_GOLDEN_GUARD(store, key)                                                          \
+  if (const std::string why_ = unavailable(store, key); !why_.empty()) {                        \
+    if (required() && !std::getenv("RISER_GOLDEN_WRITE"))                                       \
+      FAIL() << why_ << "; RISER_GOLDEN_REQUIRED=1 makes this a failure";                       \
+    GTEST_SKIP() << why_;                                                                       \
+  }
 
 TEST(Golden, EveryDatasetOfTheReferenceRunsIsUnchanged) {
   riser::test::TempDir dir;
@@ -122,10 +140,7 @@ TEST(Golden, EveryDatasetOfTheReferenceRunsIsUnchanged) {
     std::ofstream(kStore) << store.dump(1) << "\n";
     GTEST_SKIP() << "wrote the fingerprints of " << key << " to " << kStore;
   }
-  if (!store.contains(key)) {
-    if (required()) FAIL() << notRecorded(key) << "; RISER_GOLDEN_REQUIRED=1 makes this a failure";
-    GTEST_SKIP() << notRecorded(key);
-  }
+  RISER_GOLDEN_GUARD(store, key)
   const json& want = store[key];
   for (const Case& c : kCases) {
     ASSERT_TRUE(want.contains(c.name)) << c.name << " not recorded for " << key;
@@ -143,11 +158,7 @@ TEST(Golden, EveryDatasetOfTheReferenceRunsIsUnchanged) {
 TEST(Golden, ResumedFromACheckpointGivesTheUninterruptedFingerprints) {
   const json store = readStore();
   const std::string key = platform();
-  if (std::getenv("RISER_GOLDEN_WRITE")) GTEST_SKIP() << "writing fingerprints: nothing to compare";
-  if (!store.contains(key)) {
-    if (required()) FAIL() << notRecorded(key) << "; RISER_GOLDEN_REQUIRED=1 makes this a failure";
-    GTEST_SKIP() << notRecorded(key);
-  }
+  RISER_GOLDEN_GUARD(store, key)
   riser::test::TempDir dir;
   const std::string half = dir.file("half.h5"), ckpt = dir.file("half.ckpt"), out = dir.file("resumed.h5");
   std::string err;
@@ -171,11 +182,7 @@ TEST(Golden, ResumedFromACheckpointGivesTheUninterruptedFingerprints) {
 TEST(Golden, EveryThreadCountGivesTheSerialFingerprints) {
   const json store = readStore();
   const std::string key = platform();
-  if (std::getenv("RISER_GOLDEN_WRITE")) GTEST_SKIP() << "writing fingerprints: nothing to compare";
-  if (!store.contains(key)) {
-    if (required()) FAIL() << notRecorded(key) << "; RISER_GOLDEN_REQUIRED=1 makes this a failure";
-    GTEST_SKIP() << notRecorded(key);
-  }
+  RISER_GOLDEN_GUARD(store, key)
   const json& want = store[key];
   riser::test::TempDir dir;
   for (int threads : {2, 3, 4})

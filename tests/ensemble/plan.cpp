@@ -273,7 +273,7 @@ TEST(Plan, ShippedStudiesAllExpand) {
       {"demo.json", 8},      {"tiny.json", 4},          {"fig4_velocity.json", 78},  {"fig5_wide.json", 8},
       {"fig6_restitution_friction.json", 60}, {"regime_map.json", 84}, {"convergence_uc.json", 40},
       {"nin50_sweep.json", 8},
-      {"adaptive_threshold.json", 4}};  // an adaptive spec expands to both ends of its u_range x seeds.count
+      {"adaptive_threshold.json", 12}};  // an adaptive spec expands to both ends of its u_range x seeds.count
   std::size_t seen = 0;
   for (auto& e : fs::directory_iterator(RISER_SOURCE_DIR "/studies")) {
     if (e.path().extension() != ".json") continue;
