@@ -7,6 +7,7 @@
 #include <optional>
 #include <sstream>
 
+#include "analysis/ReportDoc.hpp"
 #include "analysis/Study.hpp"
 #include "core/util/Errors.hpp"
 #include "core/util/TextFile.hpp"
@@ -277,20 +278,14 @@ void writeThresholdReport(const std::vector<TableGroup>& groups, const AnalysisS
   for (const auto& g : groups) {
     m << "## " << label(g.fixed) << "\n\n";
     for (const auto& c : g.uc) m << "- " << toString(c.method) << ": " << c.decision << "\n";
-    if (const auto& lc = g.uc[kUcLevel].crossing) {
-      const auto t = levelPointTable(*lc);
-      m << "\n|";
-      for (const auto& c : t.head) m << " " << c << " |";
-      m << "\n|";
-      for (std::size_t i = 0; i < t.head.size(); ++i) m << "---|";
+    const auto& lc = g.uc[kUcLevel].crossing;
+    // toMarkdown ends its table with the blank line that closes the group.
+    if (lc) {
+      LevelPointTable t = levelPointTable(*lc);
+      m << "\n" << toMarkdown({"", {TableBlock{std::move(t.head), std::move(t.rows), {}}}});
+    } else {
       m << "\n";
-      for (const auto& r : t.rows) {
-        m << "|";
-        for (const auto& c : r) m << " " << c << " |";
-        m << "\n";
-      }
     }
-    m << "\n";
   }
   std::error_code ec;
   fs::create_directories(dir, ec);
