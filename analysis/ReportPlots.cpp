@@ -53,6 +53,11 @@ std::string Plotter::ucBands(const GroupResult& g) const {
   for (std::size_t m = 0; m < g.uc.size() && m < 2; ++m) {
     const auto& c = g.uc[m];
     auto rg = c.range();
+    // U_L located nowhere (too few runs a velocity for the sign tests): its interpolated median
+    // crossing alone, thin and dashed, so the reader sees the point without a set.
+    if (!rg && c.method == UcMethod::Level && c.crossing && c.crossing->interpolated)
+      b << "set arrow " << obj++ << " from " << num(*c.crossing->interpolated, 8) << ", graph 0 to "
+        << num(*c.crossing->interpolated, 8) << ", graph 1 nohead lc rgb '" << line[m] << "' lw 1 dt 4\n";
     if (!rg) continue;
     b << "set object " << obj++ << " rect from " << (std::isfinite(rg->lo) ? num(rg->lo, 8) : "graph 0") << (std::isfinite(rg->lo) ? ", graph 0" : "")
       << " to " << (std::isfinite(rg->hi) ? num(rg->hi, 8) : "graph 1") << ", graph 1 fc rgb '" << fill[m]
@@ -69,6 +74,10 @@ std::string Plotter::ucLegend(const GroupResult& g) const {
   const std::string conf = num(100 * r_.settings.confidence, 3) + "%";
   for (std::size_t m = 0; m < g.uc.size() && m < 2; ++m) {
     const auto& c = g.uc[m];
+    if (!c.supported && c.method == UcMethod::Level && c.crossing && c.crossing->interpolated) {
+      b << ", NaN with lines lc rgb '#1f4e9e' lw 1 dt 4 title 'U_L interpolated (no set located: too few runs a velocity)'";
+      continue;
+    }
     if (!c.supported) continue;
     b << ", NaN with lines lc rgb '" << (m ? "#c0504d" : "#1f4e9e") << "' lw 2" << (m ? " dt 2" : "") << " title '"
       << (c.method == UcMethod::Level ? "U_L" : "U_50") << (c.bracket_lo ? " (band: bracket)"
@@ -134,7 +143,7 @@ void Plotter::orderVsU(std::size_t gi, bool raw) {
   if (!raw) b << ucBands(g);
   b << "plot '" << dev.string() << "' using 1:2 with points pt 7 ps 0.6 lc rgb '#777777' title 'developed realizations'";
   if (anyUndeveloped)
-    b << ", \\\n     '" << und.string() << "' using 1:2 with points pt 6 ps 0.8 lc rgb '#bbbbbb' title 'not developed (not used)'";
+    b << ", \\\n     '" << und.string() << "' using 1:2 with points pt 6 ps 0.8 lc rgb '#bbbbbb' title 'not developed (dense: above L; unresolved: aside)'";
   b << ", \\\n     '" << pts.string() << "' using 1:2:3:4 with yerrorbars pt 5 ps 1.1 lc rgb 'black' title 'mean, " << conf
     << " t-interval'";
   if (raw) {
@@ -155,9 +164,10 @@ void Plotter::orderVsU(std::size_t gi, bool raw) {
                 "), with each realization's Poisson floor 1/sqrt(N) of its mean simulated particles per cell: where the "
                 "two meet, the RMS is sampling noise of the simulated particles."
           : metricLabel(metric) + " against U (" + groupLabel(g.fixed) + "): developed realizations (grey), not developed "
-                "ones (open, not used), means with " + conf + " Student-t intervals, the level L, U_L with its set (a "
-                "union of grid gaps) and U_50 with its interval or bracket where located, and the broken-stick fit "
-                "of this design (descriptive).",
+                "ones (open: dense ones count above L, unresolved ones are counted aside), means of the developed with " +
+                conf + " Student-t intervals, the level L, U_L with its sign-test set (a union of grid gaps; where no "
+                "set is located, its interpolated median crossing alone, dashed) and U_50 with its interval or bracket "
+                "where located, and the broken-stick fit of this design (descriptive).",
       b.str());
 }
 
