@@ -9,6 +9,7 @@
 
 #include "analysis/Study.hpp"
 #include "core/util/Errors.hpp"
+#include "core/util/JsonText.hpp"
 #include "core/util/TextFile.hpp"
 
 namespace riser::analysis {
@@ -18,12 +19,8 @@ namespace fs = std::filesystem;
 
 json readJsonFile(const fs::path& p, const std::string& what) {
   // A regular file of at most 16 MiB (core/util/TextFile.hpp): never a device or FIFO read forever.
-  std::string text = readTextFile(p.string(), what);
-  try {
-    return json::parse(text);
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999 (hardening finding)
-    throw SceneError(p.string() + ": not valid JSON: " + e.what());
-  }
+  // Malformed text, 1e999 (hardening finding) and a key given twice are refused naming the file.
+  return parseUserJson<json>(readTextFile(p.string(), what), p.string());
 }
 
 namespace {

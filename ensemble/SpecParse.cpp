@@ -263,19 +263,8 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
 StudySpec loadSpec(const std::string& path) {
   // A regular file of at most 16 MiB: /dev/zero, a FIFO or a huge file is refused (exit 2).
   std::string text = readTextFile(path, "study spec");
-  ordered_json doc;
-  try {
-    doc = ordered_json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    std::string what = e.what();
-    auto p = what.find("parse error");
-    throw SceneError(path + ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)));
-  } catch (const nlohmann::json::out_of_range& e) {  // a number literal beyond double range, e.g. 1e999
-    std::string what = e.what();
-    auto p = what.find("number overflow");
-    throw SceneError(path + ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)) +
-                     "; expected a finite number");
-  }
+  // Malformed text, an out-of-range number and a key given twice are refused naming the file (exit 2).
+  ordered_json doc = parseUserJson<ordered_json>(text, path);
   fs::path dir = fs::path(path).parent_path();
   return parseSpec(doc, path, dir.empty() ? "." : dir.string());
 }

@@ -477,18 +477,7 @@ Scene parseScene(const json& doc) {
 }
 
 json parseJsonText(const std::string& text, const std::string& origin) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    std::string what = e.what();
-    auto p = what.find("parse error");
-    throw SceneError(origin + ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)));
-  } catch (const json::out_of_range& e) {  // a number literal beyond double range, e.g. 1e999 (fuzz finding)
-    std::string what = e.what();
-    auto p = what.find("number overflow");
-    throw SceneError(origin + ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)) +
-                     "; expected a finite number");
-  }
+  return parseUserJson<json>(text, origin);
 }
 
 json readJsonFile(const std::string& path) {

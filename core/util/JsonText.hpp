@@ -4,9 +4,14 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
+#include <set>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "core/util/Errors.hpp"
 
 namespace riser {
 
@@ -46,6 +51,68 @@ bool jsonInteger(const Json& v, long long& out) {
   if (!std::isfinite(x) || std::floor(x) != x || std::fabs(x) >= 9.2e18) return false;
   out = static_cast<long long>(x);
   return true;
+}
+
+//! User JSON (a scene, a study spec) parsed into `Json` (json or ordered_json). Refused with a
+//! SceneError naming `origin`: malformed text, a number beyond double range, and a key given twice in
+//! one object (RFC 8259 leaves that to the reader; taking the last value silently ran 504 realizations
+//! of a spec that said `"count": 2, "count": 3`). The duplicate is named by its JSON pointer.
+template <class Json>
+Json parseUserJson(const std::string& text, const std::string& origin) {
+  struct Frame {
+    bool object;
+    std::string name;        // this container's key or index in its parent ("" for the root)
+    std::set<std::string> keys;
+    std::size_t count = 0;   // elements so far, when an array
+  };
+  std::vector<Frame> stack;
+  std::string lastKey;
+  std::optional<std::string> duplicate;
+  auto pointer = [&](const std::string& leaf) {
+    std::string p;
+    for (const auto& f : stack)
+      if (!f.name.empty()) p += "/" + f.name;
+    return p + "/" + leaf;
+  };
+  auto child = [&]() {
+    if (stack.empty()) return std::string();
+    return stack.back().object ? lastKey : std::to_string(stack.back().count++);
+  };
+  using E = typename Json::parse_event_t;
+  typename Json::parser_callback_t cb = [&](int, E ev, Json& parsed) {
+    switch (ev) {
+      case E::object_start: stack.push_back({true, child(), {}, 0}); break;
+      case E::array_start: stack.push_back({false, child(), {}, 0}); break;
+      case E::object_end:
+      case E::array_end:
+        if (!stack.empty()) stack.pop_back();
+        break;
+      case E::key:
+        lastKey = parsed.template get<std::string>();
+        if (!stack.empty() && !stack.back().keys.insert(lastKey).second && !duplicate) duplicate = pointer(lastKey);
+        break;
+      case E::value:
+        if (!stack.empty() && !stack.back().object) ++stack.back().count;
+        break;
+    }
+    return true;
+  };
+  Json doc;
+  try {
+    doc = Json::parse(text, cb);
+  } catch (const typename Json::parse_error& e) {
+    std::string what = e.what();
+    auto p = what.find("parse error");
+    throw SceneError(origin + ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)));
+  } catch (const typename Json::out_of_range& e) {  // a number literal beyond double range, e.g. 1e999 (fuzz finding)
+    std::string what = e.what();
+    auto p = what.find("number overflow");
+    throw SceneError(origin + ": malformed JSON: " + (p == std::string::npos ? what : what.substr(p)) +
+                     "; expected a finite number");
+  }
+  if (duplicate)
+    throw SceneError(origin, *duplicate, "the key is given twice in its object (expected each key once)");
+  return doc;
 }
 
 //! Seconds as M:SS, or H:MM:SS from an hour; "?" when negative or not finite.

@@ -34,6 +34,12 @@ const BadSpec kBadSpecs[] = {
     {"truncated file", R"({"name": "a", "scene": "paper", "grid": {"gas.superficial_velocity": [4.0, 5)",
      "malformed JSON: parse error"},
     {"empty file", "", "malformed JSON"},
+    // A key given twice: the last value would win silently (2 then 3 seeds ran 504 realizations).
+    {"duplicated key", R"({"name": "a", "scene": "paper", "seeds": {"count": 2, "count": 3}})",
+     "/seeds/count: the key is given twice in its object"},
+    {"duplicated key in an array's object",
+     R"({"name": "a", "scene": "paper", "points": [{"gas.superficial_velocity": 5}, {"x": 1, "x": 2}]})",
+     "/points/1/x: the key is given twice in its object"},
     {"top level not an object", R"(["a", "paper"])", "/: expected a JSON object at the top level, got an array"},
     {"misspelled top-level key", R"({"name": "a", "scene": "paper", "seedz": {"count": 2}})",
      "/seedz: unknown key (did you mean 'seeds'?)"},
@@ -155,6 +161,8 @@ struct BadScene {
 
 const BadScene kBadScenes[] = {
     {"empty file", "", "", "malformed JSON: parse error at line 1, column 1"},
+    {"duplicated key", "{\"gas\": {\"superficial_velocity\": 5, \"superficial_velocity\": 9}}", "",
+     "/gas/superficial_velocity: the key is given twice in its object"},
     {"NaN literal", "{\"numerics\": {\"dt\": NaN}}", "", "malformed JSON: parse error at line 1, column 21: syntax error while parsing value - invalid literal"},
     {"Infinity literal", "{\"run\": {\"t_end\": Infinity}}", "", "malformed JSON: parse error at line 1"},
     {"-Infinity via --set", nullptr, "--set run.t_end=-Infinity", "/run/t_end: expected a number, got \"-Infinity\""},
