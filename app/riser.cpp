@@ -47,7 +47,8 @@ int cmdRun(int argc, char** argv) {
   bool quiet = false;
   int threads = 1;
   app.add_option("scene", scene, "scene JSON file or built-in name (paper, box, particle)");
-  app.add_option("--seed", seed, "random seed (a realization is a pure function of scene and seed)");
+  auto* seedOpt = app.add_option("--seed", seed,
+                                 "random seed, required with SCENE (a realization is a pure function of scene and seed)");
   app.add_option("--out", out, "output file, must end in .h5 (written as .part, renamed when complete)")->required();
   app.add_option("--set", sets, "override a scene key: key.path=value (repeatable)");
   app.add_option("--checkpoint", checkpoint, "checkpoint file (default OUT.h5.ckpt); given: also written at the end");
@@ -72,6 +73,9 @@ int cmdRun(int argc, char** argv) {
     res = riser::resumeRun(resume, sets, opt);
   } else {
     if (scene.empty()) throw riser::SceneError("riser run: a SCENE (file or built-in name) is required");
+    // No silent default: a run without its seed could not be told from another.
+    if (seedOpt->count() == 0)
+      throw riser::SceneError("riser run: --seed N is required (a realization is a pure function of scene and seed)");
     riser::Scene s = riser::loadScene(scene, sets);
     auto skipped = riser::decideActiveTerms(s).skipped();
     if (!quiet && !skipped.empty()) {

@@ -188,6 +188,17 @@ const BadScene kBadScenes[] = {
 };
 }  // namespace
 
+TEST(BadInput, RunWithoutASeedIsExit2AndWritesNothing) {
+  // The seed is half of what a realization is a function of: no silent default.
+  Scratch s("hard-seed");
+  const std::string out = s.path("r.h5");
+  auto r = sh(riser() + " run paper --quiet --out " + q(out) + " --set run.t_end=0.01");
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("--seed N is required"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out + ".part"));
+}
+
 TEST(BadInput, ScenesExit2NamingThePathAndLeaveResultsUntouched) {
   Scratch s("hard-scene");
   std::string outDir = s.path("out");
