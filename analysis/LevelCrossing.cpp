@@ -304,8 +304,9 @@ Sequences sequences(LevelCrossing& c, const std::vector<std::size_t>& extraAbove
   };
   // The magnitude test at one velocity at each sequence's level: the moderated t bound of the mean
   // of log y (only where its assumption was checked: magnitude_allowed).
+  // (Extra counts are unresolved runs, and a velocity with any is never magnitude_allowed.)
   auto magnitude = [&](const LevelPoint& p, bool above) {
-    if (!p.magnitude_allowed || extraAbove[&p - c.points.data()] || extraBelow[&p - c.points.data()]) return false;
+    if (!p.magnitude_allowed) return false;
     const double q = gsl_cdf_tdist_Qinv(c.alpha_side, p.df);
     return above ? p.mean - q * p.se > logL : p.mean + q * p.se < logL;
   };
@@ -324,8 +325,7 @@ Sequences sequences(LevelCrossing& c, const std::vector<std::size_t>& extraAbove
       // than ending the sequence (its seeds are independent of the others', so the first tested
       // velocity past U_L still errs with probability at most alpha / 2); a lone seed never decides.
       const bool signCan = a + b >= std::max(minSeeds, signMin);
-      const bool magCan = p.n >= std::max<std::size_t>(minSeeds, 2) && p.dense == 0 && p.unresolved == 0 &&
-                          !extraAbove[j] && !extraBelow[j];
+      const bool magCan = p.n >= std::max<std::size_t>(minSeeds, 2) && p.dense == 0 && p.unresolved == 0;
       if (!signCan && !magCan) continue;
       const double pv = up ? signTestP(a, a + b) : signTestP(b, a + b);
       const bool sign = pv <= c.alpha_side, mag = !sign && magnitude(p, up);
