@@ -220,10 +220,21 @@ StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, c
       fs::create_directories(cache.parent_path());
       IncludedRealization inc;
       inc.entry = e;
-      inc.metrics = cachedMetrics(file.string(), cache.string(), settings, &inc.from_cache);
-      if (inc.metrics.scene_hash != e.scene_hash)
+      // A continued run is checked on the study's window length ending at its own end.
+      // The index gives that window's start for the study's own t_discard; an alternative window
+      // (the sensitivity analyses) moves by the same shift.
+      AnalysisSettings own = settings;
+      if (e.t_discard) {
+        const double base = index.developed.is_object() && index.developed.contains("t_discard") &&
+                                    index.developed["t_discard"].is_number()
+                                ? index.developed["t_discard"].get<double>()
+                                : settings.developed.t_discard;
+        own.developed.t_discard = settings.developed.t_discard + (*e.t_discard - base);
+      }
+      inc.metrics = cachedMetrics(file.string(), cache.string(), e.t_discard ? own : settings, &inc.from_cache);
+      if (inc.metrics.scene_hash != e.fileHash())
         throw RealizationRejected(file.string() + ": scene_hash " + inc.metrics.scene_hash + " differs from the index's " +
-                                  e.scene_hash + " (a foreign or stale file)");
+                                  e.fileHash() + " (a foreign or stale file)");
       if (e.seed != 0 && inc.metrics.seed != e.seed)
         throw RealizationRejected(file.string() + ": seed " + std::to_string(inc.metrics.seed) +
                                   " differs from the index's " + std::to_string(e.seed));

@@ -52,6 +52,12 @@ std::vector<IndexEntry> parseRealizations(const json& index, const std::string& 
     }
     e.values = r.value("values", json::object());
     if (!e.values.is_object()) bad(origin, p + "/values", "expected an object");
+    if (r.contains("t_discard")) {
+      if (!r["t_discard"].is_number() || !(r["t_discard"].get<double>() >= 0))
+        bad(origin, p + "/t_discard", "expected a number >= 0 [s]");
+      e.t_discard = r["t_discard"].get<double>();
+    }
+    e.result_hash = str(r, "result_hash", origin, p, false);
     static const std::vector<std::string> statuses = {"done", "failed", "missing", "running"};
     if (std::find(statuses.begin(), statuses.end(), e.status) == statuses.end())
       bad(origin, p + "/status", "unknown status '" + e.status + "' (valid: done, failed, missing, running)");
@@ -66,6 +72,8 @@ json IndexEntry::toJson() const {
   json j = {{"id", id}, {"point_id", point_id}, {"seed_index", seed_index}, {"seed", seed},
             {"values", values}, {"scene_hash", scene_hash}, {"path", path}, {"status", status}};
   if (!error.empty()) j["error"] = error;
+  if (t_discard) j["t_discard"] = *t_discard;
+  if (!result_hash.empty()) j["result_hash"] = result_hash;
   return j;
 }
 

@@ -15,6 +15,11 @@ struct IndexEntry {
   int seed_index = 0;
   long long seed = 0;
   nlohmann::json values;
+  //! A continued realization (docs/STUDY_LAYOUT.md): the start of its developed window, which
+  //! keeps the study's length ending at the run's end, and the scene hash its file carries.
+  std::optional<double> t_discard;
+  std::string result_hash;  //!< "" = scene_hash
+  const std::string& fileHash() const { return result_hash.empty() ? scene_hash : result_hash; }
   //! The entry as report.json lists it (`error` only when set).
   nlohmann::json toJson() const;
 };

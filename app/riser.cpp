@@ -11,6 +11,7 @@
 #include "adaptive/Driver.hpp"
 #include "app/bench.hpp"
 #include "app/cli.hpp"
+#include "app/extend.hpp"
 #include "core/run/Runner.hpp"
 #include "core/scene/Scene.hpp"
 #include "core/util/Errors.hpp"
@@ -41,7 +42,7 @@ using riser::app::cliExit;
 
 int cmdRun(int argc, char** argv) {
   CLI::App app{"Run one realization of a scene and write its HDF5 output", "riser run"};
-  std::string scene, out, checkpoint, resume;
+  std::string scene, out, checkpoint, resume, extend;
   std::uint64_t seed = 1;
   std::vector<std::string> sets;
   bool quiet = false;
@@ -53,6 +54,8 @@ int cmdRun(int argc, char** argv) {
   app.add_option("--set", sets, "override a scene key: key.path=value (repeatable)");
   app.add_option("--checkpoint", checkpoint, "checkpoint file (default OUT.h5.ckpt); given: also written at the end");
   app.add_option("--resume", resume, "continue from this checkpoint instead of starting from SCENE");
+  app.add_option("--extend", extend,
+                 "continuation rule (runs/<id>.extend.json, written by `riser study`): continue while not developed");
   app.add_flag("--quiet", quiet, "no progress line, no summary");
   app.add_option("--threads", threads, "threads of the step (default 1); results are bitwise the same for any count")
       ->check(CLI::Range(1, 1024));
@@ -70,6 +73,7 @@ int cmdRun(int argc, char** argv) {
   riser::RunResult res;
   if (!resume.empty()) {
     if (!scene.empty()) throw riser::SceneError("riser run: give either SCENE or --resume, not both");
+    if (!extend.empty()) throw riser::SceneError("riser run: --extend starts from SCENE, not from --resume");
     res = riser::resumeRun(resume, sets, opt);
   } else {
     if (scene.empty()) throw riser::SceneError("riser run: a SCENE (file or built-in name) is required");
@@ -82,6 +86,10 @@ int cmdRun(int argc, char** argv) {
       std::fprintf(stderr, "skipping:");
       for (auto& k : skipped) std::fprintf(stderr, " [%s]", k.c_str());
       std::fprintf(stderr, "\n");
+    }
+    if (!extend.empty()) {
+      if (!checkpoint.empty()) throw riser::SceneError("riser run: --extend keeps its own checkpoints; drop --checkpoint");
+      return riser::app::runExtended(s, seed, extend, opt);
     }
     res = riser::runScene(s, seed, opt);
   }

@@ -15,7 +15,9 @@
 #include <sstream>
 
 #include "core/io/H5.hpp"
+#include "core/scene/Scene.hpp"
 #include "core/util/Errors.hpp"
+#include "core/util/JsonText.hpp"
 
 namespace riser::ensemble {
 
@@ -131,6 +133,33 @@ std::string checkResultFile(const std::string& path, const std::string& scene_ha
   return "";
 }
 
+json extensionRecord(const Extension& ext) { return ext.enabled() ? ext.toJson() : json(); }
+
+std::string checkResultFile(const std::string& path, const Point& point, const Extension& ext, std::uint64_t seed,
+                            double* t_end) {
+  double t = ext.t_end;
+  std::string hash = point.scene_hash;
+  try {
+    h5::quietErrors();
+    auto f = h5::File::openRead(path);
+    if (f.hasAttribute("/", "scene") && !f.hasAttribute("/", "kind")) {
+      json sc = parseJsonText(f.readStringAttribute("/", "scene"), path + "@scene");
+      t = sc.at("run").at("t_end").get<double>();
+    }
+  } catch (const std::exception&) {
+    return checkResultFile(path, hash, seed);  // names what is wrong with the file
+  }
+  if (t != ext.t_end) {
+    if (!ext.enabled() || t < ext.t_end || t > ext.cap)
+      return path + ": ends at run.t_end = " + json(t).dump() + " s, expected " + json(ext.t_end).dump() +
+             (ext.enabled() ? " to " + json(ext.cap).dump() : "") + " s (a foreign or stale file)";
+    hash = sceneHash(sceneRunTo(point.scene, t));
+  }
+  std::string problem = checkResultFile(path, hash, seed);
+  if (problem.empty() && t_end) *t_end = t;
+  return problem;
+}
+
 RealizationState scanOne(const Plan& plan, const Realization& r, const StudyDir& dir) {
   RealizationState st;
   json rec = readJsonOrNull(dir.record(r.id));
@@ -153,7 +182,10 @@ RealizationState scanOne(const Plan& plan, const Realization& r, const StudyDir&
       else if (recorded != static_cast<std::int64_t>(sb.st_size))
         st.rejected = h5 + ": " + std::to_string(static_cast<long long>(sb.st_size)) + " bytes, not the " +
                       std::to_string(recorded) + " verified at completion (truncated or replaced)";
-      else st.rejected = checkResultFile(h5, pt.scene_hash, r.seed);
+      else st.rejected = checkResultFile(h5, pt, plan.extension(pt), r.seed, &st.t_end);
+      // Done under another continuation rule (or none, before continuations): not final under
+      // this one. Missing, not rejected: launch() hands the file to the child, which continues it.
+      if (st.rejected.empty() && rec.value("extension", json()) != extensionRecord(plan.extension(pt))) return st;
       if (st.rejected.empty()) {
         st.status = Status::Done;
         st.wall_time = rec.value("wall_time", -1.0);
@@ -228,6 +260,16 @@ json indexJson(const Plan& plan, const std::vector<RealizationState>& states) {
     if (states[i].status == Status::Failed) j["error"] = states[i].error;
     if (!states[i].rejected.empty()) j["rejected"] = states[i].rejected;
     if (states[i].wall_time >= 0) j["wall_time"] = states[i].wall_time;
+    if (states[i].status == Status::Done && states[i].t_end > 0) {
+      // A continued result: its end, the window the analysis checks (the study's length, ending
+      // there) and the hash its file carries (docs/STUDY_LAYOUT.md).
+      const Extension ext = plan.extension(p);
+      j["t_end"] = states[i].t_end;
+      if (states[i].t_end != ext.t_end) {
+        j["t_discard"] = ext.windowStart(states[i].t_end);
+        j["result_hash"] = sceneHash(sceneRunTo(p.scene, states[i].t_end));
+      }
+    }
     reals.push_back(j);
   }
   idx["counts"] = counts;

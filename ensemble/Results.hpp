@@ -20,6 +20,7 @@ struct RealizationState {
   std::string error;       //!< when failed
   double wall_time = -1;   //!< [s] when done or failed
   int attempts = 0;        //!< runs started so far (from the record)
+  double t_end = -1;       //!< [s] when done: the simulated end of the result (> run.t_end when continued)
   //! When the record says done but runs/<id>.h5 is not this realization's complete result
   //! (garbage, truncated, another study's file, a checkpoint): why, naming the file. The
   //! realization then counts as missing; a rerun moves the file aside to runs/<id>.h5.rejected
@@ -37,6 +38,10 @@ struct StudyDir {
   std::string log(const std::string& id) const { return runs() + "/" + id + ".log"; }
   std::string sceneFile(const std::string& id) const { return runs() + "/" + id + ".scene.json"; }
   std::string index() const { return root + "/index.json"; }
+  //! A continuation's working files (docs/STUDY_LAYOUT.md): the result so far, its end checkpoint,
+  //! and the rule the child follows. runs/<id>.h5 appears only when the realization is final.
+  std::string segment(const std::string& id) const { return runs() + "/" + id + ".seg.h5"; }
+  std::string extendFile(const std::string& id) const { return runs() + "/" + id + ".extend.json"; }
 };
 
 //! "" when `path` is a complete `riser run` result of this scene hash and seed: an HDF5 file whose
@@ -44,6 +49,13 @@ struct StudyDir {
 //! checkpoint. Otherwise what is wrong, starting with the path. What the runner checks before it
 //! records a realization as done, and what scanOne checks before it believes that record.
 std::string checkResultFile(const std::string& path, const std::string& scene_hash, std::uint64_t seed);
+//! The record's `extension` (docs/STUDY_LAYOUT.md): the rule's JSON, null when it never continues.
+nlohmann::json extensionRecord(const Extension& ext);
+//! The same for a point whose realizations may be continued: the file may also end after
+//! run.t_end, up to the extension's cap, with the hash of sceneRunTo(point scene, its end).
+//! `t_end` (when given) receives the file's end.
+std::string checkResultFile(const std::string& path, const Point& point, const Extension& ext, std::uint64_t seed,
+                            double* t_end = nullptr);
 
 //! Status from the files: done only if the record says done with exit 0 for this scene hash and
 //! seed, the HDF5 file has the size verified at completion and passes checkResultFile (else

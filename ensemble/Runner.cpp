@@ -59,12 +59,18 @@ std::string describeWait(int ws) {
   return "wait status " + std::to_string(ws);
 }
 
-// Checks the renamed result: returns "" when it is the complete file of this scene and seed.
-std::string verifyResult(const std::string& path, const std::string& scene_hash, std::uint64_t seed) {
+// Checks the renamed result: returns "" when it is the complete file of this scene and seed
+// (continued or not, within the point's extension), with its end in `t_end`.
+std::string verifyResult(const std::string& path, const Point& p, const Extension& ext, std::uint64_t seed,
+                         double* t_end) {
   struct stat sb{};
   if (::stat(path.c_str(), &sb) != 0) return "exited 0 but " + path + " does not exist";
-  return checkResultFile(path, scene_hash, seed);
+  return checkResultFile(path, p, ext, seed, t_end);
 }
+
+// The continuation's working files beside runs/<id>.seg.h5 (app/extend.cpp writes them).
+constexpr const char* kSegmentFiles[] = {".seg.h5", ".seg.h5.part", ".seg.h5.failed", ".seg.h5.ckpt",
+                                         ".seg.h5.ckpt.next", ".seg.h5.ckpt.next.tmp", ".seg.xmf", ".extend.json"};
 
 }  // namespace
 
@@ -88,15 +94,37 @@ Launch launch(const Plan& plan, std::size_t index, const StudyDir& dir, const st
                    r.id.c_str());
     }
   }
+  const Extension ext = plan.extension(p);
+  if (ext.enabled()) {
+    // A complete result of this point that is not final under this rule (run before continuations,
+    // or under another cap, or a child killed after its last rename): the child's starting point,
+    // so that nothing already simulated runs again (docs/ENSEMBLE.md, "Continuation").
+    struct stat sb{};
+    if (::stat(dir.h5(r.id).c_str(), &sb) == 0 && checkResultFile(dir.h5(r.id), p, ext, r.seed).empty()) {
+      if (std::rename(dir.h5(r.id).c_str(), dir.segment(r.id).c_str()) != 0)
+        throw IoError(dir.h5(r.id) + ": cannot move to " + dir.segment(r.id) + ": " + std::strerror(errno));
+    }
+  } else {
+    for (const char* f : kSegmentFiles) removeIfExists(dir.runs() + "/" + r.id + f);
+  }
   // Never count a stale or partial file: the child rewrites all of these.
-  for (const char* ext : {".h5", ".h5.part", ".h5.failed"}) removeIfExists(dir.runs() + "/" + r.id + ext);
+  for (const char* e : {".h5", ".h5.part", ".h5.failed"}) removeIfExists(dir.runs() + "/" + r.id + e);
   writeJsonAtomic(dir.sceneFile(r.id), p.scene);
+  if (ext.enabled()) {
+    json rule = ext.toJson();
+    rule["developed"] = {{"t_discard", plan.developed.t_discard},
+                         {"z_min", plan.developed.z_min},
+                         {"z_max", plan.developed.z_max}};
+    rule["analysis"] = plan.spec.analysis;
+    writeJsonAtomic(dir.extendFile(r.id), rule);
+  }
 
   json old = readJsonOrNull(dir.record(r.id));
   int attempt = (old.is_object() ? old.value("attempt", 0) : 0) + 1;
   std::string seed = std::to_string(r.seed);
   std::vector<std::string> args = {exe, "run", dir.sceneFile(r.id), "--seed", seed, "--out", dir.h5(r.id), "--quiet"};
   if (threads > 1) args.insert(args.end(), {"--threads", std::to_string(threads)});
+  if (ext.enabled()) args.insert(args.end(), {"--extend", dir.extendFile(r.id)});
 
   l.record = {{"id", r.id},
               {"study", plan.spec.name},
@@ -112,6 +140,7 @@ Launch launch(const Plan& plan, std::size_t index, const StudyDir& dir, const st
               {"attempt", attempt},
               {"command", args},
               {"status", "running"}};
+  if (ext.enabled()) l.record["extension"] = extensionRecord(ext);
   if (!p.derived.empty()) l.record["derived"] = p.derived;
   l.record.update(extra);
   if (old.is_object() && old.value("status", "") == "failed") l.record["previous_error"] = old.value("error", "");
@@ -168,8 +197,9 @@ RealizationState finish(const Plan& plan, Launch& l, int ws, const StudyDir& dir
   rec.erase("pid");
 
   std::string error;
+  double t_end = -1;
   if (WIFEXITED(ws) && WEXITSTATUS(ws) == 0) {
-    error = verifyResult(dir.h5(r.id), p.scene_hash, r.seed);
+    error = verifyResult(dir.h5(r.id), p, plan.extension(p), r.seed, &t_end);
   } else {
     std::string tail = logTail(dir.log(r.id));
     error = "riser run: " + describeWait(ws) + (tail.empty() ? "" : ": " + tail);
@@ -182,7 +212,9 @@ RealizationState finish(const Plan& plan, Launch& l, int ws, const StudyDir& dir
     ::stat(dir.h5(r.id).c_str(), &sb);
     rec["status"] = "done";
     rec["h5_size"] = static_cast<std::int64_t>(sb.st_size);
+    rec["t_end"] = t_end;
     st.status = Status::Done;
+    st.t_end = t_end;
   } else {
     rec["status"] = "failed";
     rec["error"] = error;
@@ -194,6 +226,7 @@ RealizationState finish(const Plan& plan, Launch& l, int ws, const StudyDir& dir
   }
   writeJsonAtomic(dir.record(r.id), rec);
   removeIfExists(dir.sceneFile(r.id));
+  removeIfExists(dir.extendFile(r.id));
   return st;
 }
 

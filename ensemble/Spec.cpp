@@ -77,6 +77,45 @@ const Realization* Plan::find(const std::string& id) const {
   return nullptr;
 }
 
+Extension Plan::extension(const Point& p) const {
+  Extension e;
+  e.t_end = p.scene.at("run").at("t_end").get<double>();
+  e.t_discard = developed.t_discard;
+  e.cap = developed.extend_to >= 0 ? developed.extend_to : kDefaultExtendFactor * e.t_end;
+  e.step = developed.extend_step > 0 ? developed.extend_step : e.t_end - e.t_discard;
+  return e;
+}
+
+double Extension::next(double t) const {
+  const double k = std::floor((t - t_end) / step + 0.5) + 1;
+  const double to = std::round((t_end + k * step) * 1e9) / 1e9;
+  return to < cap - 1e-9 ? to : cap;
+}
+
+double Extension::windowStart(double t_run_end) const {
+  return std::round((t_discard + (t_run_end - t_end)) * 1e9) / 1e9;
+}
+
+json Extension::toJson() const {
+  return {{"t_end", t_end}, {"extend_to", cap}, {"extend_step", step}, {"t_discard", t_discard}};
+}
+
+Extension Extension::fromJson(const json& j, const std::string& origin) {
+  Extension e;
+  auto num = [&](const char* key) {
+    if (!j.is_object() || !j.contains(key) || !j[key].is_number())
+      throw SceneError(origin + ": /" + key + ": expected a number [s]");
+    return j[key].get<double>();
+  };
+  e.t_end = num("t_end");
+  e.cap = num("extend_to");
+  e.step = num("extend_step");
+  e.t_discard = num("t_discard");
+  if (!(e.t_end > 0) || e.cap < e.t_end || !(e.step > 0) || !(e.t_discard >= 0) || e.t_discard >= e.t_end)
+    throw SceneError(origin + ": expected 0 <= t_discard < t_end <= extend_to and extend_step > 0, got " + j.dump());
+  return e;
+}
+
 namespace {
 
 // Maps a parseScene message ("scene: /a/b: expected ...") to the spec path that set /a/b.
@@ -182,6 +221,9 @@ Plan expand(const StudySpec& s) {
     if (s.developed.t_discard >= t_end)
       throw SceneError(s.origin + ": /developed/t_discard: expected less than run.t_end (" + json(t_end).dump() +
                        " s at point " + describeValues(p.values) + "), got " + json(s.developed.t_discard).dump());
+    if (s.developed.extend_to >= 0 && s.developed.extend_to < t_end)
+      throw SceneError(s.origin + ": /developed/extend_to: expected at least run.t_end (" + json(t_end).dump() +
+                       " s at point " + describeValues(p.values) + "), got " + json(s.developed.extend_to).dump());
     if (s.developed_z_max_given && s.developed.z_max > h)
       throw SceneError(s.origin + ": /developed/z_max: expected at most geometry.height (" + json(h).dump() +
                        " m at point " + describeValues(p.values) + "), got " + json(s.developed.z_max).dump());

@@ -29,6 +29,36 @@ struct Developed {
   double t_discard = 0.0;  // [s]
   double z_min = 0.0;      // [m]
   double z_max = 0.0;      // [m]; 0 in the spec means "the channel height"
+  //! [s] a realization not developed at run.t_end is continued up to this end (docs/ENSEMBLE.md,
+  //! "Continuation"); < 0: the default, kDefaultExtendFactor x run.t_end; = run.t_end: never.
+  double extend_to = -1.0;
+  //! [s] the continuation's step, each re-checked on its own window; < 0: the window's length.
+  double extend_step = -1.0;
+};
+
+//! The default cap of a continuation, a multiple of the protocol's run.t_end. Two: the committed
+//! adaptive design's 5 s runs left 8 of 34 undeveloped (3 of 4 at 5.1 m/s), the 10 s protocol of
+//! fig4 1 of 6 at 5.0 m/s; twice the length is one to three fresh windows more, at most the cost
+//! of the undeveloped share again (docs/ENSEMBLE.md, "Continuation").
+inline constexpr double kDefaultExtendFactor = 2.0;
+
+//! How one point's realizations are continued: to `t_end` first, then while the developed check
+//! of the window [windowStart(T), T] fails, to min(T + step, cap). The window keeps the study's
+//! length, so each check sees the protocol's sample size at the new end.
+struct Extension {
+  double t_end = 0;      //!< [s] the point's run.t_end (the protocol's end)
+  double cap = 0;        //!< [s] the last end; == t_end: no continuation
+  double step = 0;       //!< [s]
+  double t_discard = 0;  //!< [s] the study's window start at t_end
+  bool enabled() const { return cap > t_end; }
+  //! The window's start for a run ending at T (rounded to the nanosecond, as next() is).
+  double windowStart(double t_run_end) const;
+  //! The next end after T on the grid t_end + k step (rounded to the nanosecond, so 0.2 + 0.1 is
+  //! written 0.3), or the cap.
+  double next(double t) const;
+  //! The record's and runs/<id>.extend.json's form (docs/STUDY_LAYOUT.md).
+  nlohmann::json toJson() const;
+  static Extension fromJson(const nlohmann::json& j, const std::string& origin);
 };
 
 //! One key -> value assignment, dotted scene key (`gas.superficial_velocity`).
@@ -142,6 +172,8 @@ struct Plan {
   std::vector<Realization> realizations;
   Developed developed;  //!< with z_max filled in
   const Realization* find(const std::string& id) const;
+  //! The continuation of one point's realizations.
+  Extension extension(const Point& p) const;
 };
 
 //! The one rule for a study's name, which names its directory under the results root: a non-empty

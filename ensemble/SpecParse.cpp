@@ -170,7 +170,7 @@ void parseSeeds(const Ctx& c, const ordered_json& seeds, StudySpec& s) {
 // developed region
 void parseDeveloped(const Ctx& c, const ordered_json& dv, StudySpec& s) {
   requireObject(c, "/developed", dv);
-  checkKeys(c, "/developed", dv, {"t_discard", "z_min", "z_max"});
+  checkKeys(c, "/developed", dv, {"t_discard", "z_min", "z_max", "extend_to", "extend_step"});
   if (dv.contains("t_discard")) s.developed.t_discard = readNumber(c, "/developed/t_discard", dv["t_discard"], 0.0, "a number >= 0 [s]");
   if (dv.contains("z_min")) s.developed.z_min = readNumber(c, "/developed/z_min", dv["z_min"], 0.0, "a number >= 0 [m]");
   if (dv.contains("z_max")) {
@@ -179,6 +179,13 @@ void parseDeveloped(const Ctx& c, const ordered_json& dv, StudySpec& s) {
       c.fail("/developed/z_max", "expected a number > /developed/z_min (" + std::to_string(s.developed.z_min) +
                                      "), got " + dumpForMessage(toJson(dv["z_max"])));
     s.developed_z_max_given = true;
+  }
+  if (dv.contains("extend_to"))
+    s.developed.extend_to = readNumber(c, "/developed/extend_to", dv["extend_to"], 0.0, "a number >= run.t_end [s]");
+  if (dv.contains("extend_step")) {
+    s.developed.extend_step = readNumber(c, "/developed/extend_step", dv["extend_step"], 0.0, "a number > 0 [s]");
+    if (!(s.developed.extend_step > 0))
+      c.fail("/developed/extend_step", "expected a number > 0 [s], got " + dumpForMessage(toJson(dv["extend_step"])));
   }
 }
 

@@ -508,4 +508,14 @@ Scene loadScene(const std::string& fileOrName, const std::vector<std::string>& o
 #include "core/util/Hash.hpp"
 namespace riser {
 std::string sceneHash(const nlohmann::json& resolved) { return hex16(fnv1a64(resolved.dump())); }
+
+// json(double).dump() keeps a decimal point (10.0, not 10), so the value parses back as the
+// same double, never as an integer: the resumed scene dumps, and hashes, as sceneRunTo's.
+std::string runToOverride(double t_end) { return "run.t_end=" + json(t_end).dump(); }
+
+json sceneRunTo(const json& resolved, double t_end) {
+  json doc = resolved;
+  applyOverride(doc, runToOverride(t_end));
+  return resolveScene(doc, "scene");
+}
 }  // namespace riser

@@ -190,4 +190,10 @@ namespace riser {
 //! Hash of a resolved scene document: hex16(fnv1a64(doc.dump())). nlohmann::json keeps object
 //! keys sorted, so equal documents hash equally whatever their key order in the file.
 std::string sceneHash(const nlohmann::json& resolved);
+//! The `--set` assignment that moves a scene's end to `t_end` (how a continuation resumes), spelt
+//! so that the resumed scene is exactly sceneRunTo(resolved, t_end).
+std::string runToOverride(double t_end);
+//! A resolved scene with run.t_end = `t_end`: the scene of a realization continued to that end.
+//! Its sceneHash is the one a continued result carries (ensemble/Results.cpp checks it).
+nlohmann::json sceneRunTo(const nlohmann::json& resolved, double t_end);
 }  // namespace riser

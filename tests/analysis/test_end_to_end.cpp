@@ -70,10 +70,12 @@ TEST(EndToEnd, TinyStudyPlanRunAnalyze) {
     double height = f.readDoubleAttribute("/fields", "height");
     auto dims = f.shape("/fields/solid_fraction");
     int nz = static_cast<int>(dims[1]), ny = static_cast<int>(dims[2]);
+    // A continued realization is checked on the study's window length ending at its own end.
+    const double from = r.value("t_discard", t0);
     double sum = 0, n = 0, ss = 0;
     for (int pass = 0; pass < 2; ++pass)
       for (std::size_t t = 0; t < frames.size(); ++t) {
-        if (times[t] + 1e-12 < t0) continue;
+        if (times[t] + 1e-12 < from) continue;
         for (int iz = 0; iz < nz; ++iz) {
           double z = (iz + 0.5) * height / nz;
           if (z < z0 || z > z1) continue;

@@ -78,7 +78,8 @@ inline json spec(std::size_t rows, const json& outputs = json::array({"mean_c"})
           {"scene", "paper"},
           {"uncertain", {{"inputs", inputs}, {"design", "saltelli"}, {"base", "sobol"}, {"samples", rows}, {"seed", 7}}},
           {"seeds", {{"count", kSeeds}, {"root", 2024}}},
-          {"developed", {{"t_discard", 0.0}, {"z_min", 0.0}, {"z_max", 2.0}}},
+          // extend_to = the paper scene's run.t_end (10 s): the synthetic files are final as written.
+          {"developed", {{"t_discard", 0.0}, {"z_min", 0.0}, {"z_max", 2.0}, {"extend_to", 10.0}}},
           {"analysis", {{"sensitivity_outputs", outputs}, {"bootstrap", {{"resamples", 50}}}}}};
 }
 

@@ -59,7 +59,9 @@ inline json tinySpec(const std::string& name, double t_end, std::vector<double> 
             {"output.field_interval", 0.01}}},
           {"grid", {{"gas.superficial_velocity", u}}},
           {"seeds", {{"count", seeds}, {"root", root}}},
-          {"developed", {{"t_discard", 0.0}, {"z_min", 0.0}, {"z_max", 2.0}}}};
+          // No continuation (extend_to = t_end): the tiny riser never develops, and continuation.cpp
+          // tests continuing on its own specs.
+          {"developed", {{"t_discard", 0.0}, {"z_min", 0.0}, {"z_max", 2.0}, {"extend_to", t_end}}}};
 }
 
 inline std::string writeSpec(const Scratch& s, const std::string& file, const json& spec) {
