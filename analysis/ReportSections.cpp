@@ -156,7 +156,11 @@ std::vector<Block> criticalVelocitySection(const StudyResult& r) {
     b.para("Order parameter: " + metricLabel(r.settings.unstable.metric) + " (`" + r.settings.unstable.metric +
          "`); a realization is unstable when it exceeds " + num(r.settings.unstable.threshold) +
          ". Every run is an outcome (" + std::to_string(c.included - c.undeveloped) + " of " +
-         std::to_string(c.included) + " developed): U_L counts a run still choking or accumulating at its end as "
+         std::to_string(c.included) + " developed" +
+         (c.continued ? "; " + std::to_string(c.continued) + " not developed at run.t_end were continued, " +
+                            num(c.continued_seconds) + " simulated seconds more in all"
+                      : std::string()) +
+         "): U_L counts a run still choking or accumulating at its end as "
          "above the level (dense) and gives the set the unresolved ones could move it to; U_50 counts the dense "
          "runs as unstable; the onset description fits the developed ones.");
     std::vector<std::vector<std::string>> rows;

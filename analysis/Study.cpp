@@ -230,6 +230,10 @@ StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, c
                                 ? index.developed["t_discard"].get<double>()
                                 : settings.developed.t_discard;
         own.developed.t_discard = settings.developed.t_discard + (*e.t_discard - base);
+        if (*e.t_discard > base) {
+          ++r.counts.continued;
+          r.counts.continued_seconds += *e.t_discard - base;
+        }
       }
       inc.metrics = cachedMetrics(file.string(), cache.string(), e.t_discard ? own : settings, &inc.from_cache);
       if (inc.metrics.scene_hash != e.fileHash())
@@ -347,7 +351,8 @@ json StudyResult::toJson() const {
   j["counts"] = {{"planned", counts.planned},   {"done", counts.done},         {"failed", counts.failed},
                  {"missing", counts.missing},   {"running", counts.running},   {"excluded", counts.excluded},
                  {"included", counts.included}, {"metrics_from_cache", counts.from_cache},
-                 {"not_developed", counts.undeveloped}};
+                 {"not_developed", counts.undeveloped}, {"continued", counts.continued},
+                 {"continued_seconds", counts.continued_seconds}};
   j["warnings"] = warnings;
   j["order_parameter"] = settings.unstable.metric;
   if (!input_sensitivity.empty()) {

@@ -82,6 +82,10 @@ struct GroupResult {
 struct StudyCounts {
   std::size_t planned = 0, done = 0, failed = 0, missing = 0, running = 0, excluded = 0, included = 0,
               from_cache = 0, undeveloped = 0;
+  //! Runs continued past run.t_end (docs/ENSEMBLE.md, "Continuation") and the simulated seconds
+  //! their continuations added.
+  std::size_t continued = 0;
+  double continued_seconds = 0;
 };
 
 struct StudyResult {

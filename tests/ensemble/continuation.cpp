@@ -81,6 +81,8 @@ TEST(Continuation, UndevelopedRunsAreContinuedToTheCapBitwiseAsOneRun) {
     if (e["outcome"] == "dense") ++dense;
   }
   EXPECT_EQ(dense, 2) << rep["realizations"].dump(1);
+  EXPECT_EQ(rep["counts"]["continued"], 2);
+  EXPECT_NEAR(rep["counts"]["continued_seconds"].get<double>(), 2 * 0.25, 1e-9);
   // A second run finds everything final and runs nothing.
   auto again = sh(riser() + " study run " + q(spec) + " --results " + q(s.path("res")) + " --jobs 2");
   ASSERT_EQ(again.rc, 0) << again.out;
