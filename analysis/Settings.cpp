@@ -58,7 +58,8 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
   AnalysisSettings s;
   const double inf = std::numeric_limits<double>::infinity();
   if (!developed.is_null()) {
-    checkKeys(developed, {"t_discard", "z_min", "z_max"}, origin, "/developed");
+    // extend_to / extend_step: the ensemble's continuation rule (docs/ENSEMBLE.md), not the region.
+    checkKeys(developed, {"t_discard", "z_min", "z_max", "extend_to", "extend_step"}, origin, "/developed");
     s.developed.given = true;
     s.developed.t_discard = getNumber(developed, "t_discard", 0.0, 0.0, inf, origin, "/developed");
     s.developed.z_min = getNumber(developed, "z_min", 0.0, 0.0, inf, origin, "/developed");

@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "analysis/Settings.hpp"
+
 namespace riser::app {
 
 int studyMain(int argc, char** argv, const ensemble::AdaptiveCommands& adaptive) {
@@ -45,15 +47,20 @@ int studyMain(int argc, char** argv, const ensemble::AdaptiveCommands& adaptive)
   slurm->add_option("--jobs,-j", o.slurm_jobs,
                     "adaptive designs: realizations the design's job runs at once (default: the design's batch)")
       ->check(CLI::PositiveNumber);
-  auto* schema = app.add_subcommand("schema", "print a JSON Schema ('scene')");
-  schema->add_option("what", o.what, "scene")->required();
+  auto* schema = app.add_subcommand("schema", "print a JSON Schema ('scene' or 'study')");
+  schema->add_option("what", o.what, "scene or study")->required();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return cliExit(app, e);
   }
   for (auto* c : {plan, run, status, makefile, exec, slurm, schema})
-    if (*c) return ensemble::studyCommand(c->get_name(), o, adaptive);
+    if (*c)
+      return ensemble::studyCommand(c->get_name(), o, adaptive, [](const ensemble::StudySpec& spec) {
+        // The analysis's own parser, as `riser analyze` and every continuation apply it: a typo
+        // in the block is found here, before the runs, not after them.
+        analysis::parseSettings(spec.analysis, nlohmann::json(nullptr), spec.origin);
+      });
   return 2;
 }
 

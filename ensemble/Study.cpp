@@ -212,8 +212,14 @@ int cmdExec(const Options& o) {
   return 0;
 }
 
+#include "StudySchema.inc"
+
 int cmdSchema(const Options& o) {
-  if (o.what != "scene") throw SceneError("schema: expected 'scene', got '" + o.what + "'");
+  if (o.what == "study") {
+    std::cout << kStudySchema;
+    return 0;
+  }
+  if (o.what != "scene") throw SceneError("schema: expected 'scene' or 'study', got '" + o.what + "'");
   std::cout << sceneSchema().dump(2) << "\n";
   return 0;
 }
@@ -279,7 +285,8 @@ int adaptiveCommand(const StudySpec& spec, const Options& o, const AdaptiveComma
 
 }  // namespace
 
-int studyCommand(const std::string& cmd, const StudyOptions& o, const AdaptiveCommands& adaptive) {
+int studyCommand(const std::string& cmd, const StudyOptions& o, const AdaptiveCommands& adaptive,
+                 const AnalysisCheck& checkAnalysis) {
   try {
     // Jobs times threads beyond the cores only slows every realization down (results are the same).
     const unsigned cores = std::thread::hardware_concurrency();
@@ -288,6 +295,7 @@ int studyCommand(const std::string& cmd, const StudyOptions& o, const AdaptiveCo
                    o.jobs, o.threads, static_cast<long>(o.jobs) * o.threads, cores);
     if (cmd == "schema") return cmdSchema(o);
     StudySpec spec = loadSpec(o.spec);
+    if (checkAnalysis) checkAnalysis(spec);
     if (spec.design.enabled) return adaptiveCommand(spec, o, adaptive, cmd);
     if (cmd == "plan") return cmdPlan(o);
     if (cmd == "run") return cmdRun(o);

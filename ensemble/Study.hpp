@@ -33,10 +33,16 @@ struct StudyOptions {
   bool as_json = false;
 };
 
+//! Checks a spec's `analysis` block in full before anything is planned or run (throws SceneError
+//! naming the JSON path); supplied by the program, since the analysis owns that block's format and
+//! every continuation applies it (docs/ENSEMBLE.md, "Continuation").
+using AnalysisCheck = std::function<void(const StudySpec&)>;
+
 //! One study command: plan, run, status, makefile, exec, slurm or schema.
 //! Exit status: 0 ok (for run/exec: every realization asked for is done), 1 some realization
 //! failed or a runtime fault, 2 bad input (spec, scene, command line); bad input runs nothing.
 //! Adaptive specs: plan, run and status go to `adaptive`; makefile and slurm write a driver job.
-int studyCommand(const std::string& cmd, const StudyOptions& o, const AdaptiveCommands& adaptive = {});
+int studyCommand(const std::string& cmd, const StudyOptions& o, const AdaptiveCommands& adaptive = {},
+                 const AnalysisCheck& checkAnalysis = {});
 
 }  // namespace riser::ensemble
