@@ -7,7 +7,10 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -104,6 +107,41 @@ bool Gnuplot::run(const std::string& scriptPath, const std::string& logPath, std
     return false;
   }
   return true;
+}
+
+std::string logTics(char axis, double lo, double hi, bool base2) {
+  std::vector<double> at;
+  if (lo > 0 && hi > lo) {
+    if (base2) {
+      for (double v = std::exp2(std::floor(std::log2(lo))); v <= hi * 1.0000001; v *= 2)
+        if (v >= lo * 0.9999999) at.push_back(v);
+    } else {
+      const double decades = std::log10(hi / lo);
+      const std::vector<double> mant = decades > 4 ? std::vector<double>{1} : decades > 2 ? std::vector<double>{1, 3}
+                                                                                          : std::vector<double>{1, 2, 3, 5};
+      for (int k = static_cast<int>(std::floor(std::log10(lo))); k <= static_cast<int>(std::ceil(std::log10(hi))); ++k)
+        for (double m : mant) {
+          const double v = m * std::pow(10.0, k);
+          if (v >= lo * 0.9999999 && v <= hi * 1.0000001) at.push_back(v);
+        }
+    }
+  }
+  if (at.size() < 3 && lo > 0 && hi > lo && !base2) {
+    // A narrow range: its ends and middle (geometric), at two significant digits.
+    auto two = [](double v) { return std::stod(([&] { char b[32]; std::snprintf(b, sizeof b, "%.2g", v); return std::string(b); })()); };
+    for (double v : {lo * std::pow(hi / lo, 0.1), std::sqrt(lo * hi), hi * std::pow(lo / hi, 0.1)}) at.push_back(two(v));
+    std::sort(at.begin(), at.end());
+    at.erase(std::unique(at.begin(), at.end()), at.end());
+  }
+  std::ostringstream o;
+  o << "set " << axis << "tics (";
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", at[i]);
+    o << (i ? ", " : "") << "\"" << buf << "\" " << buf;
+  }
+  o << ")\n";
+  return o.str();
 }
 
 }  // namespace riser::analysis

@@ -6,6 +6,12 @@
 
 namespace riser::analysis {
 
+//! `set <axis>tics (...)` for a log axis over [lo, hi]: labelled ticks at 1, 2, 3, 5 x 10^k (1 and
+//! 3 over more than two decades, 1 over more than four), so that the values between the decades
+//! can be read; gnuplot's own log ticks label only the powers of ten, which a range inside one
+//! decade may not hold. `base2`: powers of two instead (cluster sizes).
+std::string logTics(char axis, double lo, double hi, bool base2 = false);
+
 class Gnuplot {
  public:
   //! Locates gnuplot and probes its terminals. Never throws; `available()` tells.

@@ -135,7 +135,12 @@ void Plotter::orderVsU(std::size_t gi, bool raw) {
   b << "size 960,640\n";
   const double pad = 0.04 * std::max(umax - umin, 1.0);
   b << "set xrange [" << umin - pad << ":" << umax + pad << "]\n";
-  b << "set logscale y\nset yrange [" << std::max(ymin, 1e-3) / 1.6 << ":" << ymax * 1.6 << "]\n";
+  const double ylo = std::max(ymin, 1e-3) / 1.6, yhi = ymax * 1.6;
+  b << "set logscale y\nset yrange [" << ylo << ":" << yhi << "]\n" << logTics('y', ylo, yhi);
+  // The level, labelled with its value where it is drawn (not only in the legend).
+  if (!raw && metric == r_.settings.unstable.metric && thr > ylo && thr < yhi)
+    b << "set label 'L = " << num(thr, 3) << "' at graph 0.01, first " << num(thr * 1.08, 8)
+      << " left tc rgb '#c0504d' front\n";
   b << "set xlabel 'superficial gas velocity U [m/s]'\nset ylabel '" << metricLabel(metric)
     << " (log scale)'\nset grid\nset key outside bottom center horizontal maxrows 3\n";
   b << "set title \"" << (raw ? "Raw relative RMS of c and its sampling floor" : "Order parameter") << ", developed region ("
@@ -201,7 +206,8 @@ void Plotter::ucVsGroupKey() {
   std::ostringstream b;
   const bool logx = xmin > 0 && xmax > 4 * xmin;  // fluxes over a decade: equal ratios, equal steps
   b << "size 900,560\nset xlabel '" << key << "'\nset ylabel 'critical velocity [m/s]'\nset grid\n"
-    << (logx ? "set logscale x\nset xrange [" + num(xmin / 1.4, 4) + ":" + num(xmax * 1.4, 4) + "]\n"
+    << (logx ? "set logscale x\nset xrange [" + num(xmin / 1.4, 4) + ":" + num(xmax * 1.4, 4) + "]\n" +
+                   logTics('x', xmin / 1.4, xmax * 1.4)
              : std::string("set offsets graph 0.06, graph 0.06, 0, 0\n"))
     << "set key outside bottom center horizontal\nset offsets " << (logx ? "0, 0" : "graph 0.06, graph 0.06")
     << ", graph 0.06, graph 0.06\n"
@@ -273,7 +279,8 @@ void Plotter::histograms() {
     return b.str();
   };
   std::ostringstream b;
-  b << "size 900,600\nset logscale x 2\nset xlabel 'cluster size [cells] (bins [2^k, 2^{k+1}))'\n"
+  b << "size 900,600\nset logscale x 2\nset xrange [1:" << std::exp2(kSizeBins) << "]\n"
+    << logTics('x', 1, std::exp2(kSizeBins), true) << "set xlabel 'cluster size [cells] (bins [2^k, 2^{k+1}))'\n"
     << "set ylabel 'clusters per snapshot'\nset grid\nset key top right\n"
     << "set title 'Cluster size distribution, pooled over seeds (error bars: standard error over realizations)'\n"
     << plotList(sz);

@@ -174,6 +174,26 @@ TEST(Report, SyntheticStudyEndToEnd) {
     EXPECT_GE(images, 7);  // order_vs_u, rms_vs_u, unstable_fraction, 2 histograms, snapshots, sequence
     for (const char* f : {"order_vs_u.png", "rms_vs_u.png", "cluster_sizes.png", "snapshots.png", "sequence.png"})
       EXPECT_TRUE(fs::exists(rep / f)) << f;
+    // Every script gnuplot ran: both axes labelled, and every log axis with labelled ticks between
+    // the decades (gnuplot's own label only the powers of ten, which a plot may not span).
+    int scripts = 0;
+    for (const auto& e : fs::directory_iterator(rep / "plot-data")) {
+      if (e.path().extension() != ".gp") continue;
+      ++scripts;
+      std::ifstream gin(e.path());
+      std::string gp((std::istreambuf_iterator<char>(gin)), {});
+      EXPECT_NE(gp.find("set xlabel '"), std::string::npos) << e.path() << ": no x label";
+      EXPECT_NE(gp.find("set ylabel '"), std::string::npos) << e.path() << ": no y label";
+      for (const char* axis : {"x", "y"})
+        if (gp.find(std::string("set logscale ") + axis) != std::string::npos) {
+          const auto at = gp.find(std::string("set ") + axis + "tics (\"");
+          EXPECT_NE(at, std::string::npos) << e.path() << ": log " << axis << " axis without labelled ticks";
+        }
+    }
+    EXPECT_GE(scripts, 7);
+    std::ifstream oin(rep / "plot-data" / "order_vs_u.gp");
+    std::string order((std::istreambuf_iterator<char>(oin)), {});
+    EXPECT_NE(order.find("set label 'L = "), std::string::npos) << "the level is not labelled with its value";
   } else {
     EXPECT_NE(html.find("No plots: gnuplot"), std::string::npos);
   }
