@@ -160,6 +160,7 @@ StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, c
   r.program_version = index.program_version;
   r.grid_keys = index.grid_keys;
   r.velocity_in_grid = std::find(r.grid_keys.begin(), r.grid_keys.end(), settings.velocity_key) != r.grid_keys.end();
+  for (const auto& w : index.warnings) r.warnings.push_back("spec: " + w);
   if (!settings.developed.given)
     r.warnings.push_back("no developed region in index.json or the spec: all snapshots and heights were used");
 

@@ -108,6 +108,13 @@ StudyIndex parseStudyIndex(const json& index, const std::string& origin) {
   }
   s.analysis = index.value("analysis", json(nullptr));
   s.developed = index.value("developed", json(nullptr));
+  if (index.contains("warnings")) {
+    if (!index["warnings"].is_array()) bad(origin, "/warnings", "expected an array of strings");
+    for (std::size_t i = 0; i < index["warnings"].size(); ++i) {
+      if (!index["warnings"][i].is_string()) bad(origin, "/warnings/" + std::to_string(i), "expected a string");
+      s.warnings.push_back(index["warnings"][i].get<std::string>());
+    }
+  }
   return s;
 }
 

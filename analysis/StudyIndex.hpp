@@ -37,6 +37,7 @@ struct StudyIndex {
   std::vector<IndexPoint> points;         //!< in index order
   std::vector<IndexEntry> realizations;   //!< in index order
   nlohmann::json analysis, developed;     //!< the index's blocks as they are; null when absent
+  std::vector<std::string> warnings;      //!< the spec's (a truncation it did not state), for the report
 };
 
 //! Parses index.json content; throws SceneError naming `origin` and the JSON path.

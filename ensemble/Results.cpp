@@ -236,6 +236,7 @@ json indexJson(const Plan& plan, const std::vector<RealizationState>& states) {
                       {"z_min", plan.developed.z_min},
                       {"z_max", plan.developed.z_max}};
   idx["analysis"] = plan.spec.analysis;
+  if (!plan.spec.warnings.empty()) idx["warnings"] = plan.spec.warnings;
   idx["grid_keys"] = plan.grid_keys;
   idx["seeds"] = {{"count", plan.spec.seed_count}, {"root", plan.spec.seed_root}};
   idx["updated"] = isoNow();

@@ -146,6 +146,10 @@ struct StudySpec {
   UncertainInputs uncertain;  //!< `uncertain`; its samples are `points`, described by `point_samples`
   //! Per explicit point drawn by `uncertain`: {"run", and for Saltelli "row", "block", "input"}; empty otherwise.
   std::vector<nlohmann::json> point_samples;
+  //! What the spec leaves to a default the reader should know of (a distribution truncated to its
+  //! key's valid range without a `range`): printed by every `riser study` command, in index.json
+  //! and in the report.
+  std::vector<std::string> warnings;
 };
 
 struct Point {

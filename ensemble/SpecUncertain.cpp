@@ -3,6 +3,7 @@
 // make, the pool, MPI, Slurm, kill and resume) treats them as any point.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "core/scene/Scene.hpp"
@@ -57,8 +58,14 @@ double readParameter(const Ctx& c, const std::string& path, const ordered_json& 
   return v.get<double>();
 }
 
+// The share of a normal (in log for the lognormal) distribution's mass outside [lo, hi].
+double massOutside(double mu, double sd, double lo, double hi) {
+  auto cdf = [&](double x) { return 0.5 * std::erfc(-(x - mu) / (sd * std::sqrt(2.0))); };
+  return (std::isfinite(lo) ? cdf(lo) : 0.0) + (std::isfinite(hi) ? 1.0 - cdf(hi) : 0.0);
+}
+
 InputDistribution parseInput(const Ctx& c, const std::string& path, const std::string& key, const ordered_json& v,
-                             const json& leaf) {
+                             const json& leaf, std::vector<std::string>& warnings) {
   requireObject(c, path, v);
   if (!leaf.is_number())
     c.fail(path, "'" + key + "' is not a number (" + expectedOf(leaf, false) + "); only numeric scene keys can be uncertain");
@@ -85,7 +92,20 @@ InputDistribution parseInput(const Ctx& c, const std::string& path, const std::s
     // value the key takes, and an unbounded end of the key stays unbounded.
     double lo = valid->lo, hi = valid->hi;
     if (logn) lo = std::max(lo, 0.0);
-    if (v.contains("range")) std::tie(lo, hi) = readRange(c, path + "/range", v["range"], *valid);
+    if (v.contains("range")) {
+      std::tie(lo, hi) = readRange(c, path + "/range", v["range"], *valid);
+    } else {
+      // Truncated by the key's own range, which the spec did not ask for: said, with how much.
+      const double out = logn ? massOutside(mu, sd, lo > 0 ? std::log(lo) : -HUGE_VAL, std::log(hi))
+                              : massOutside(mu, sd, lo, hi);
+      if (out > 1e-6) {
+        char share[32];
+        std::snprintf(share, sizeof share, "%.3g", 100 * out);
+        warnings.push_back(path + ": the " + k + " distribution has " + share + " % of its mass outside what '" +
+                           key + "' takes (" + valid->description + ") and is truncated to it; give " + path +
+                           "/range to state the truncation");
+      }
+    }
     try {
       d = logn ? sampling::logNormalInput(mu, sd, lo, hi) : sampling::normalInput(mu, sd, lo, hi);
       sampling::validate(d);
@@ -140,7 +160,7 @@ void parseUncertain(const Ctx& c, const ordered_json& block, StudySpec& s) {
       if (k == it.key()) c.fail(path, "'" + it.key() + "' is also a grid key; use one or the other");
     for (auto& [k, v] : s.set)
       if (k == it.key()) c.fail(path, "'" + it.key() + "' is also set in /set; use one or the other");
-    u.inputs.push_back({it.key(), parseInput(c, path, it.key(), it.value(), leaf)});
+    u.inputs.push_back({it.key(), parseInput(c, path, it.key(), it.value(), leaf, s.warnings)});
     leaves.push_back(leaf);
   }
   const std::size_t d = u.inputs.size();

@@ -296,6 +296,8 @@ int studyCommand(const std::string& cmd, const StudyOptions& o, const AdaptiveCo
     if (cmd == "schema") return cmdSchema(o);
     StudySpec spec = loadSpec(o.spec);
     if (checkAnalysis) checkAnalysis(spec);
+    if (!(o.quiet && cmd == "exec"))
+      for (const auto& w : spec.warnings) std::fprintf(stderr, "riser study: warning: %s\n", w.c_str());
     if (spec.design.enabled) return adaptiveCommand(spec, o, adaptive, cmd);
     if (cmd == "plan") return cmdPlan(o);
     if (cmd == "run") return cmdRun(o);

@@ -38,3 +38,36 @@ TEST(SpecChecks, StudySchemaIsTheCommittedOne) {
   EXPECT_EQ(sa.str(), sb.str());
   EXPECT_NO_THROW((void)json::parse(sa.str()));
 }
+
+// A normal input the spec does not bound is truncated to its key's valid range (e_p in [0, 1]):
+// said by plan with the share of mass cut, carried in index.json; a stated range is not warned.
+TEST(SpecChecks, UnstatedTruncationIsWarned) {
+  Scratch s("spec-trunc");
+  json spec = {{"name", "tr"},
+               {"scene", "paper"},
+               {"set", {{"run.t_end", 0.05}}},
+               {"grid", {{"gas.superficial_velocity", {5.5}}}},
+               {"uncertain",
+                {{"inputs", {{"particles.restitution", {{"distribution", "normal"}, {"mean", 0.95}, {"sd", 0.05}}}}},
+                 {"design", "sobol"},
+                 {"samples", 4},
+                 {"seed", 3}}},
+               {"seeds", {{"count", 1}, {"root", 5}}}};
+  std::string path = writeSpec(s, "tr.json", spec);
+  auto r = sh(riser() + " study plan " + q(path) + " --results " + q(s.path("res")));
+  ASSERT_EQ(r.rc, 0) << r.out;
+  // P(e > 1) for N(0.95, 0.05) is 1 - Phi(1) = 15.9 %.
+  EXPECT_NE(r.out.find("warning: /uncertain/inputs/particles.restitution: the normal distribution has 15.9 % of its mass"),
+            std::string::npos)
+      << r.out;
+  ASSERT_EQ(sh(riser() + " study makefile " + q(path) + " --results " + q(s.path("res")) + " > /dev/null 2>&1").rc, 0);
+  json idx = readJson(s.path("res/tr/index.json"));
+  ASSERT_TRUE(idx.contains("warnings")) << idx.dump(1).substr(0, 400);
+  EXPECT_NE(idx["warnings"][0].get<std::string>().find("truncated"), std::string::npos);
+
+  spec["uncertain"]["inputs"]["particles.restitution"]["range"] = {0.85, 1.0};
+  writeSpec(s, "tr.json", spec);
+  auto stated = sh(riser() + " study plan " + q(path) + " --results " + q(s.path("res2")));
+  ASSERT_EQ(stated.rc, 0) << stated.out;
+  EXPECT_EQ(stated.out.find("warning"), std::string::npos) << stated.out;
+}
