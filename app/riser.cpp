@@ -123,7 +123,16 @@ int cmdValidate(int argc, char** argv) {
   }
   riser::Scene s = riser::loadScene(scene, sets);
   std::cout << s.resolved.dump(2) << "\n";
-  std::fprintf(stderr, "%s: valid; alpha = %.6g, %lld steps\n", scene.c_str(), s.alpha(), s.stepCount());
+  // alpha: how many real particles one simulated particle stands for, from the scene's own rule.
+  const char* rule = s.kind == riser::SceneKind::Riser ? "a riser: Eq. 16, Q_p = alpha m N_IN / (W dt)"
+                     : s.kind == riser::SceneKind::Box ? "a box: phi = alpha N V_p / (W L)"
+                                                       : "a single particle";
+  std::fprintf(stderr,
+               "%s: valid (%s); alpha = %.6g real particles per simulated particle, %lld steps of %g s.
+"
+               "The resolved document above lists every section; a scene reads only those of its kind.
+",
+               scene.c_str(), rule, s.alpha(), s.stepCount(), s.numerics.dt);
   return 0;
 }
 
