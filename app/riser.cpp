@@ -128,10 +128,8 @@ int cmdValidate(int argc, char** argv) {
                      : s.kind == riser::SceneKind::Box ? "a box: phi = alpha N V_p / (W L)"
                                                        : "a single particle";
   std::fprintf(stderr,
-               "%s: valid (%s); alpha = %.6g real particles per simulated particle, %lld steps of %g s.
-"
-               "The resolved document above lists every section; a scene reads only those of its kind.
-",
+               "%s: valid (%s); alpha = %.6g real particles per simulated particle, %lld steps of %g s.\n"
+               "The resolved document above lists every section; a scene reads only those of its kind.\n",
                scene.c_str(), rule, s.alpha(), s.stepCount(), s.numerics.dt);
   return 0;
 }

@@ -10,7 +10,7 @@
 #include "core/particles/Weighting.hpp"
 #include "core/physics/CvodeIntegrator.hpp"
 #include "core/physics/Integrators.hpp"
-#include "core/physics/WallContact.hpp"
+#include "core/physics/WallBounce.hpp"
 #include "core/util/Clones.hpp"
 #include "core/util/ThreadPool.hpp"
 
@@ -144,6 +144,7 @@ RISER_AVX2_CLONES void moveKernel(MoveTask& cx) {
   ParticleStore& p = *t.p;
   const std::size_t n = p.size();
   const double dt = k.dt, m = k.m, ylo = 0.5 * k.d, yhi = k.W - 0.5 * k.d, L = k.L;
+  const physics::Walls walls{ylo, yhi, k.wall};
   const double invDy = 1.0 / k.dy, invDz = 1.0 / k.dz;
   const int ny = k.ny, nz = k.nz;
   double* __restrict py = p.y.data();
@@ -174,38 +175,11 @@ RISER_AVX2_CLONES void moveKernel(MoveTask& cx) {
     if constexpr (M & kWalls) {
       if (y1 < ylo || y1 > yhi) [[unlikely]] {
         const WallInputs in = wallInputs();
-        const Vec3 v = in.v, w = in.w, a = in.a, aw = in.aw;
-        // The path crosses a wall: find the contact time on the constant-acceleration path,
-        // apply the impulse there (Eq. 11-15 with M = m), continue for the rest of the step.
-        double yc = py[i], zc = pz[i], trem = dt;
-        Vec3 vc = v, wc = w;
-        for (int bounce = 0; bounce < 16; ++bounce) {
-          double yb = (y1 < ylo) ? ylo : yhi;
-          double tc = crossingTime(yc, vc.y, a.y, yb, trem);
-          if (tc < 0.0) tc = trem;  // grazing round-off: treat as contact at the end
-          zc += vc.z * tc + 0.5 * a.z * tc * tc;
-          vc = vc + tc * a;
-          if constexpr (M & kSpin) wc = wc + tc * aw;
-          yc = yb;
-          trem -= tc;
-          Vec3 nrm{0.0, yb == ylo ? -1.0 : 1.0, 0.0};
-          physics::Impulse J = physics::impulse(k.wall, nrm, Vec3{-vc.x, -vc.y, -vc.z}, wc);
-          if (J.normal.y != 0.0) {
-            ++wallHits;
-            vc = vc + (1.0 / m) * J.total();
-            if constexpr (M & kSpin) wc = wc + physics::spinChange(k.wall, nrm, J);
-          }
-          y1 = yc + vc.y * trem + 0.5 * a.y * trem * trem;
-          z1 = zc + vc.z * trem + 0.5 * a.z * trem * trem;
-          v1 = vc + trem * a;
-          if constexpr (M & kSpin) w1 = wc + trem * aw;
-          if (y1 >= ylo && y1 <= yhi) break;
-          if (trem <= 0.0 || bounce == 15) {  // resting contact: stay on the wall
-            y1 = std::clamp(y1, ylo, yhi);
-            if ((yb == ylo && v1.y < 0) || (yb == yhi && v1.y > 0)) v1.y = 0.0;
-            break;
-          }
-        }
+        const physics::Landing out = physics::wallBounce<(M & kSpin) != 0>(
+            walls, physics::Flight{py[i], pz[i], in.v, in.w, in.a, in.aw}, dt, y1);
+        wallHits += out.hits;
+        y1 = out.y, z1 = out.z, v1 = out.v;
+        if constexpr (M & kSpin) w1 = out.w;
       }
     } else {
       y1 -= k.W * std::floor(y1 / k.W);  // periodic box
