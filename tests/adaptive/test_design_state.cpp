@@ -38,15 +38,15 @@ fs::path scratch(const std::string& name) {
 TEST(DesignState, TheCommittedStateIsReadAndWrittenBackByteForByte) {
   const DesignState s = readDesignState((kStudy / "design.json").string());
   EXPECT_EQ(s.study, "adaptive_threshold");
-  ASSERT_EQ(s.batches.size(), 8u);
+  ASSERT_EQ(s.batches.size(), 6u);
   EXPECT_EQ(s.batches[0].phase, Phase::Initial);
   EXPECT_EQ(s.batches[1].phase, Phase::Refine);
   ASSERT_TRUE(s.stopped);
   EXPECT_EQ(s.stopped->reason, StopReason::IntervalWidth);
   ASSERT_TRUE(s.batches[1].after && s.batches[1].after->uc);
   EXPECT_EQ(s.batches[1].after->uc->kind, riser::analysis::RangeKind::Set);
-  EXPECT_FALSE(s.batches[1].after->uc->lo);  // open below after the first refinement
-  EXPECT_EQ(s.batches[1].after->uc->text(), "U_L set [below, 6] m/s");
+  ASSERT_TRUE(s.batches[1].after->uc->lo);  // 6 dense runs at 4.5 m/s close the lower side at once
+  EXPECT_EQ(s.batches[1].after->uc->text(), "U_L 5.26 set [4.5, 5.65] m/s");
   const fs::path out = scratch("design.json");
   writeDesignState(out.string(), s);
   EXPECT_EQ(slurp(out), slurp(kStudy / "design.json"));
@@ -61,7 +61,7 @@ TEST(DesignState, TheReportSectionIsTheOneTheCommittedReportShows) {
   const std::string md = riser::analysis::toMarkdown({"", x.blocks});
   EXPECT_NE(slurp(kStudy / "report.md").find(md), std::string::npos) << md;
   ASSERT_EQ(x.charts.size(), 1u);
-  EXPECT_EQ(x.charts[0].rows.size(), 8u);
+  EXPECT_EQ(x.charts[0].rows.size(), 6u);
 }
 
 TEST(DesignState, ADecidedBatchWithoutResultsAndNoStopRoundTrips) {

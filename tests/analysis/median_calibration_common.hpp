@@ -27,7 +27,7 @@
 //   real-dense   : log y = log m(U) + sd_real(U) N(0, 1) (the fig4-sized noise of
 //                  level_calibration_common.hpp) on the saturating curve, and runs with y > 1 end
 //                  Dense with probability 0.6: the magnitude set's exclusion at the committed rate.
-// Designs: the committed ones (the demo, fig4 as run, the adaptive study as run), one with lone
+// Designs: the committed ones (the demo, fig4 as run, the adaptive study's 2-seed run and its 6-seed rerun), one with lone
 // seeds beside U*, one with two seeds at 5.25 between 6-seed velocities, and a 0.1 m/s grid 4.9-5.7
 // plus 6 and 7 m/s at 6, 20, 50 and 60 seeds.
 #include <gsl/gsl_cdf.h>
@@ -173,7 +173,7 @@ inline const std::vector<Design>& designs() {
       uniform("demo 4x2", {5, 5.5, 6, 7}, 2),
       // fig4 as run, its lowest velocities included: 4, 4.5 and 4.75 m/s choke in the real study.
       uniform("fig4 13x6", {4.0, 4.5, 4.75, 5, 5.25, 5.5, 5.75, 6, 6.25, 6.5, 7, 8, 10}, 6),
-      {"adaptive as run",
+      {"adaptive 2-seed run",
        {4.5, 4.9, 5.1, 5.15, 5.2, 5.25, 5.3, 5.35, 5.4, 5.45, 5.65, 6.0, 7.5, 9.0},
        {2, 2, 4, 6, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2}},
       {"lone beside U*", {4.8, 5.0, 5.4, 5.6, 6.0, 7.0}, {6, 1, 1, 6, 6, 6}},
@@ -182,6 +182,9 @@ inline const std::vector<Design>& designs() {
       uniform("0.1 grid x20", grid01(), 20),
       uniform("0.1 grid x50", grid01(), 50),
       uniform("0.1 grid x60", grid01(), 60),
+      // The adaptive study as rerun with its 6-seed spec and continuation (docs/results/adaptive_threshold);
+      // last, so that the cells above keep their draws.
+      uniform("adaptive 6-seed run", {4.5, 5.1, 5.15, 5.25, 5.4, 5.65, 6.75, 9.0}, 6),
   };
   return d;
 }
