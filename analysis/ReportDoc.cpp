@@ -27,6 +27,27 @@ std::string htmlEscape(const std::string& s) {
   return o;
 }
 
+namespace {
+// Report text as HTML: escaped, and Markdown's inline code (`x`) as <code>x</code>, so that the
+// page shows what report.md renders to, not the backticks. An unpaired backtick stays as it is.
+std::string htmlText(const std::string& s) {
+  const std::string e = htmlEscape(s);
+  std::string o;
+  std::size_t i = 0;
+  while (i < e.size()) {
+    const std::size_t a = e.find('`', i);
+    const std::size_t b = a == std::string::npos ? a : e.find('`', a + 1);
+    if (b == std::string::npos) {
+      o += e.substr(i);
+      break;
+    }
+    o += e.substr(i, a - i) + "<code>" + e.substr(a + 1, b - a - 1) + "</code>";
+    i = b + 1;
+  }
+  return o;
+}
+}  // namespace
+
 std::string toMarkdown(const ReportDocument& doc) {
   std::ostringstream md;
   for (const auto& block : doc.blocks)
@@ -62,24 +83,24 @@ std::string toMarkdown(const ReportDocument& doc) {
 std::string toHtml(const ReportDocument& doc) {
   std::ostringstream html;
   html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << htmlEscape(doc.title)
-       << "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;}table{border-collapse:collapse;"
+       << "</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;}code{background:#f2f2f2;padding:0 0.2em;}table{border-collapse:collapse;"
           "margin:1em 0;}td,th{border:1px solid #bbb;padding:3px 7px;font-size:90%;}th{background:#eee;}img{max-width:100%;}"
           ".no{color:#a00;}</style></head><body>\n";
   for (const auto& block : doc.blocks)
     std::visit(Visit{[&](const Heading& h) {
-                       html << "<h" << h.level << ">" << htmlEscape(h.text) << "</h" << h.level << ">\n";
+                       html << "<h" << h.level << ">" << htmlText(h.text) << "</h" << h.level << ">\n";
                      },
                      [&](const Paragraph& p) {
                        html << "<p" << (p.style == Paragraph::Style::Plain ? "" : " class=\"no\"") << ">"
-                            << htmlEscape(p.text) << "</p>\n";
+                            << htmlText(p.text) << "</p>\n";
                      },
                      [&](const TableBlock& t) {
                        html << "<table><tr>";
-                       for (const auto& h : t.head) html << "<th>" << htmlEscape(h) << "</th>";
+                       for (const auto& h : t.head) html << "<th>" << htmlText(h) << "</th>";
                        html << "</tr>\n";
                        for (std::size_t k = 0; k < t.rows.size(); ++k) {
                          html << "<tr" << (k < t.bad.size() && t.bad[k] ? " class=\"no\"" : "") << ">";
-                         for (const auto& c : t.rows[k]) html << "<td>" << htmlEscape(c) << "</td>";
+                         for (const auto& c : t.rows[k]) html << "<td>" << htmlText(c) << "</td>";
                          html << "</tr>\n";
                        }
                        html << "</table>\n";
@@ -87,13 +108,13 @@ std::string toHtml(const ReportDocument& doc) {
                      [&](const Figure& f) {
                        if (f.made)
                          html << "<figure><img src=\"" << f.file << "\" alt=\"" << f.file << "\"><figcaption>"
-                              << htmlEscape(f.caption) << "</figcaption></figure>\n";
+                              << htmlText(f.caption) << "</figcaption></figure>\n";
                        else
                          html << "<p class=\"no\">Plot " << f.file << " not produced: " << htmlEscape(f.error) << "</p>\n";
                      },
                      [&](const BulletList& l) {
                        html << "<ul>\n";
-                       for (const auto& i : l.items) html << "<li>" << htmlEscape(i) << "</li>\n";
+                       for (const auto& i : l.items) html << "<li>" << htmlText(i) << "</li>\n";
                        html << "</ul>\n";
                      }},
                block);

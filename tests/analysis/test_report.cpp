@@ -169,6 +169,9 @@ TEST(Report, SyntheticStudyEndToEnd) {
     EXPECT_EQ(std::string(sig + 1, 3), "PNG") << p;
     ++images;
   }
+  // Inline code is rendered, never shown as literal backticks (report.md has them: `rms_excess_relative`).
+  EXPECT_EQ(html.find('`'), std::string::npos) << html.substr(html.find('`') == std::string::npos ? 0 : html.find('`') - 80, 160);
+  EXPECT_NE(html.find("<code>"), std::string::npos);
   json j = readJson(rep / "report.json");
   if (j["gnuplot"]["available"].get<bool>()) {
     EXPECT_GE(images, 7);  // order_vs_u, rms_vs_u, unstable_fraction, 2 histograms, snapshots, sequence
