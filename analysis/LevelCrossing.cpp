@@ -1,5 +1,7 @@
 #include "analysis/LevelCrossing.hpp"
 
+#include "analysis/ReportFormat.hpp"
+
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_fit.h>
 #include <gsl/gsl_sf_psi.h>
@@ -21,11 +23,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // needs a finite value. 1e-30 on the log scale of y is far below any real scatter (1e-4 and up).
 constexpr double kTinyVar = 1e-30;
 
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
 
 //! The inverse of the trigamma function (Smyth 2004's Newton iteration, as limma's trigammaInverse).
 double trigammaInverse(double y) {
@@ -455,14 +452,10 @@ LevelCrossing levelCrossing(const std::vector<double>& u, const std::vector<doub
     std::string where;
     for (const auto& p : c.points)
       if (p.unresolved) where += (where.empty() ? "" : ", ") + std::to_string(p.unresolved) + " at " + num(p.u);
-    auto setText = [](double a, double b) {
-      return "[" + (std::isfinite(a) ? num(a) : std::string("below range")) + ", " +
-             (std::isfinite(b) ? num(b) : std::string("above range")) + "]";
-    };
     c.notes.push_back(std::to_string(c.unresolved) + " unresolved realization" + (c.unresolved == 1 ? "" : "s") +
                       " (" + where + " m/s) not counted: " +
-                      (c.unresolvedMatter() ? "counted above L the set would be " + setText(c.lo_if_above, c.hi_if_above) +
-                                                  ", below L " + setText(c.lo_if_below, c.hi_if_below)
+                      (c.unresolvedMatter() ? "counted above L the set would be " + rangeText(c.lo_if_above, c.hi_if_above) +
+                                                  ", below L " + rangeText(c.lo_if_below, c.hi_if_below)
                                             : std::string("counted on either side they leave the set as it is")));
   }
 

@@ -27,9 +27,6 @@ std::string htmlEscape(const std::string& s) {
   return o;
 }
 
-namespace {
-// Report text as HTML: escaped, and Markdown's inline code (`x`) as <code>x</code>, so that the
-// page shows what report.md renders to, not the backticks. An unpaired backtick stays as it is.
 std::string htmlText(const std::string& s) {
   const std::string e = htmlEscape(s);
   std::string o;
@@ -46,7 +43,6 @@ std::string htmlText(const std::string& s) {
   }
   return o;
 }
-}  // namespace
 
 std::string toMarkdown(const ReportDocument& doc) {
   std::ostringstream md;

@@ -52,5 +52,8 @@ std::string toMarkdown(const ReportDocument& doc);
 //! A standalone HTML page with the same content.
 std::string toHtml(const ReportDocument& doc);
 std::string htmlEscape(const std::string& s);
+//! Report text as HTML: escaped, and Markdown's inline code (`x`) as <code>x</code>, so that the page
+//! shows what report.md renders to, not the backticks. An unpaired backtick stays as it is.
+std::string htmlText(const std::string& s);
 
 }  // namespace riser::analysis

@@ -18,14 +18,28 @@ std::string num(double v, int sig) {
   std::snprintf(b, sizeof b, "%.*g", sig, v);
   return b;
 }
+// Built by appending: GCC 12 warns (-Wrestrict, a false positive) on "[" + std::string&&.
+std::string rangeText(double lo, double hi, int sig) {
+  std::string s = "[";
+  s += std::isfinite(lo) ? num(lo, sig) : "below range";
+  s += ", ";
+  s += std::isfinite(hi) ? num(hi, sig) : "above range";
+  s += "]";
+  return s;
+}
 std::string ci(const std::optional<Interval>& i) {
-  return i ? "[" + num(i->lo) + ", " + num(i->hi) + "]" : "n/a";
+  if (!i) return "n/a";
+  std::string s = "[";
+  s += num(i->lo);
+  s += ", ";
+  s += num(i->hi);
+  s += "]";
+  return s;
 }
 std::string ciUc(const CriticalVelocity& c) {
   if (!c.supported) return "n/a";
-  if (c.bracket_lo && c.bracket_hi) return "bracket [" + num(*c.bracket_lo) + ", " + num(*c.bracket_hi) + "]";
-  return "[" + (c.ci_lo ? num(*c.ci_lo) : std::string("below range")) + ", " +
-         (c.ci_hi ? num(*c.ci_hi) : std::string("above range")) + "]";
+  if (c.bracket_lo && c.bracket_hi) return "bracket " + rangeText(*c.bracket_lo, *c.bracket_hi);
+  return rangeText(c.ci_lo ? *c.ci_lo : -HUGE_VAL, c.ci_hi ? *c.ci_hi : HUGE_VAL);
 }
 std::string valuesLabel(const json& v) {
   auto shortOf = [](const std::string& k) {

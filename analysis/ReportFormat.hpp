@@ -14,6 +14,9 @@ namespace riser::analysis {
 
 //! `sig` significant digits; "n/a" when not finite.
 std::string num(double v, int sig = 4);
+//! "[lo, hi]" with `sig` digits, an open side (not finite) named "below range" / "above range": the
+//! one spelling of a U_L set, an interval or an effect's bounds in every report and message.
+std::string rangeText(double lo, double hi, int sig = 4);
 //! "[lo, hi]", or "n/a".
 std::string ci(const std::optional<Interval>& i);
 //! A critical velocity's interval, set or bracket with its open sides named.

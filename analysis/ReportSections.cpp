@@ -95,8 +95,14 @@ std::vector<Block> differenceBlocks(const StudyResult& r) {
     b.heading("Critical velocity: differences between groups");
     std::vector<std::vector<std::string>> dr;
     for (const auto& d : r.differences) {
-      auto side = [&](double v) { return std::isfinite(v) ? num(v) : std::string("open"); };
-      std::string rs = d.range ? "[" + side(d.range->lo) + ", " + side(d.range->hi) + "]" : "n/a";
+      std::string rs = "n/a";
+      if (d.range) {  // appended: GCC 12's -Wrestrict misfires on "[" + std::string&&
+        rs = "[";
+        rs += std::isfinite(d.range->lo) ? num(d.range->lo) : "open";
+        rs += ", ";
+        rs += std::isfinite(d.range->hi) ? num(d.range->hi) : "open";
+        rs += "]";
+      }
       dr.push_back({groupLabel(d.group) + " minus " + groupLabel(d.reference), toString(d.method),
                     d.difference ? num(*d.difference) : "n/a", rs, d.note});
     }

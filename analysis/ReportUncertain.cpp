@@ -6,12 +6,6 @@
 
 namespace riser::analysis {
 
-namespace {
-
-std::string bound(double v) { return std::isfinite(v) ? num(v, 4) : (v < 0 ? "below range" : "above range"); }
-
-}  // namespace
-
 std::vector<Block> ulUnderInputsSection(const StudyResult& r) {
   std::vector<Block> out;
   if (r.ul_under_inputs.empty()) return out;
@@ -37,7 +31,7 @@ std::vector<Block> ulUnderInputsSection(const StudyResult& r) {
       quant = num(q.quantiles[0], 4) + " / " + num(q.quantiles[2], 4) + " / " + num(q.quantiles[4], 4);
     rows.push_back({groupLabel(q.fixed), std::to_string(q.samples.size()) + " of " + std::to_string(q.samples_planned),
                     std::to_string(q.closed), num(100 * q.each_confidence, 4) + " %",
-                    q.why_not.empty() ? "[" + bound(q.lo) + ", " + bound(q.hi) + "]" : q.why_not, quant});
+                    q.why_not.empty() ? rangeText(q.lo, q.hi) : q.why_not, quant});
   }
   out.push_back(TableBlock{{"group", "input samples used", "closed sets", "each sample's level",
                             "U_L interval [m/s] (inputs + estimation)", "interpolated U_L 5 / 50 / 95 % (closed sets) [m/s]"},
@@ -79,7 +73,7 @@ std::vector<Block> ulUnderInputsSection(const StudyResult& r) {
     for (std::size_t k = 0; k < reg.effects.size(); ++k) {
       const auto& e = reg.effects[k];
       const bool moves = e.ci.lo > 0 || e.ci.hi < 0;
-      er.push_back({q.inputs[k], num(e.sd, 3), num(e.per_sd, 3), "[" + num(e.ci.lo, 3) + ", " + num(e.ci.hi, 3) + "]",
+      er.push_back({q.inputs[k], num(e.sd, 3), num(e.per_sd, 3), rangeText(e.ci.lo, e.ci.hi, 3),
                     moves ? (e.per_sd > 0 ? "raises the interpolant" : "lowers the interpolant") : "not resolved"});
     }
     out.push_back(

@@ -20,7 +20,11 @@ namespace {
 // A file-name tag from the group's values, e.g. "_5.5" for {U: 5.5}: the value as JSON writes it
 // (the shortest form that reads back the same double, so distinct values give distinct names).
 std::string groupTag(const json& fixed, std::size_t index) {
-  if (fixed.is_object() && fixed.size() == 1 && fixed.begin()->is_number()) return "_" + fixed.begin()->dump();
+  if (fixed.is_object() && fixed.size() == 1 && fixed.begin()->is_number()) {
+    std::string tag = "_";  // appended: GCC 12's -Wrestrict misfires on "_" + std::string&&
+    tag += fixed.begin()->dump();
+    return tag;
+  }
   return "_g" + std::to_string(index);
 }
 

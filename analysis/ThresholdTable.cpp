@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "analysis/ReportDoc.hpp"
+#include "analysis/ReportFormat.hpp"
 #include "analysis/Study.hpp"
 #include "core/util/Errors.hpp"
 #include "core/util/TextFile.hpp"
@@ -64,12 +65,6 @@ double number(const std::string& s, const std::string& where) {
   return v;
 }
 
-std::string num(double v, int sig = 4) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*g", sig, v);
-  return b;
-}
-
 std::string label(const json& fixed) {
   if (fixed.empty()) return "all points";
   std::string s;
@@ -78,17 +73,8 @@ std::string label(const json& fixed) {
 }
 
 std::string rangeText(const CriticalVelocity& c) {
-  if (c.method == UcMethod::Onset) return "none";
-  if (!c.supported) return "none";
-  if (c.bracket_lo && c.bracket_hi) return "bracket [" + num(*c.bracket_lo) + ", " + num(*c.bracket_hi) + "]";
-  std::string lo = c.ci_lo ? num(*c.ci_lo) : std::string("below range");
-  std::string hi = c.ci_hi ? num(*c.ci_hi) : std::string("above range");
-  std::string out = "[";
-  out += lo;
-  out += ", ";
-  out += hi;
-  out += "]";
-  return out;
+  if (c.method == UcMethod::Onset || !c.supported) return "none";
+  return ciUc(c);
 }
 
 void writeWhole(const fs::path& path, const std::string& text) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "analysis/LevelCrossing.hpp"
+#include "analysis/ReportFormat.hpp"
 #include "analysis/UcDetail.hpp"
 
 namespace riser::analysis {
@@ -19,10 +20,6 @@ using uc_detail::kInf;
 
 namespace {
 
-std::string setText(double lo, double hi) {
-  return "[" + (std::isfinite(lo) ? fmt("%g", lo) : std::string("below range")) + ", " +
-         (std::isfinite(hi) ? fmt("%g", hi) : std::string("above range")) + "]";
-}
 
 }  // namespace
 
@@ -46,7 +43,7 @@ CriticalVelocity levelCriticalVelocity(const std::vector<double>& u, const std::
   if (c.crossing_first && c.crossing_last && *c.crossing_first != *c.crossing_last)
     point += std::string(point.empty() ? "" : "; ") + "the medians cross from " + fmt("%.4g", *c.crossing_first) +
              " to " + fmt("%.4g", *c.crossing_last) + " m/s";
-  const std::string mag = "; the magnitude set (log-symmetric seeds) is " + setText(c.mag_lo, c.mag_hi);
+  const std::string mag = "; the magnitude set (log-symmetric seeds) is " + rangeText(c.mag_lo, c.mag_hi);
   bool anyTested = false;
   for (const auto& p : c.points) anyTested = anyTested || p.sequence_tested;
   if (!std::isfinite(c.lo) && !std::isfinite(c.hi)) {

@@ -32,7 +32,12 @@ namespace speccheck {
 namespace {
 
 std::string rangeText(double lo, double hi) {
-  return "[" + dumpForMessage(json(lo)) + ", " + dumpForMessage(json(hi)) + "]";
+  std::string s = "[";  // appended: GCC 12's -Wrestrict misfires on "[" + std::string&&
+  s += dumpForMessage(json(lo));
+  s += ", ";
+  s += dumpForMessage(json(hi));
+  s += "]";
+  return s;
 }
 
 // [lo, hi] of `range` (finite, lo < hi), inside the key's valid range.

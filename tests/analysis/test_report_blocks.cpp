@@ -136,7 +136,7 @@ TEST(ReportBlocks, MarkdownAndHtmlSayTheSameThings) {
   std::size_t cells = 0;
   auto both = [&](const std::string& text) {
     EXPECT_NE(md.find(text), std::string::npos) << "markdown lacks: " << text;
-    EXPECT_NE(html.find(htmlEscape(text)), std::string::npos) << "HTML lacks: " << text;
+    EXPECT_NE(html.find(htmlText(text)), std::string::npos) << "HTML lacks: " << text;
   };
   for (const auto& b : d.blocks) {
     if (const auto* h = std::get_if<Heading>(&b)) both(h->text);

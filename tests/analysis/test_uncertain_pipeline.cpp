@@ -51,8 +51,16 @@ TEST(UncertainPipeline, BadSensitivityOutputIsBadInputForAnalyze) {
   const fs::path specPath = tmp.path / "ishigami.json", results = tmp.path / "results";
   std::ofstream(specPath) << spec(8, {"mean_c", "holdup"}).dump(1);
   const std::string args = " " + q(specPath.string()) + " --results " + q(results.string());
-  auto planned = sh(q(bin) + " study makefile" + args);  // the ensemble passes the analysis block through
-  ASSERT_EQ(planned.rc, 0) << planned.out;
+  // `riser study` checks the analysis block with the analysis's parser before anything runs.
+  auto planned = sh(q(bin) + " study makefile" + args);
+  EXPECT_EQ(planned.rc, 2) << planned.out;
+  EXPECT_NE(planned.out.find("ishigami.json: /analysis/sensitivity_outputs/1: unknown output 'holdup'"), std::string::npos)
+      << planned.out;
+  EXPECT_FALSE(fs::exists(results / "ishigami")) << "bad input writes nothing";
+  // A study planned with a good block and analysed under a spec edited afterwards: analyze refuses too.
+  std::ofstream(specPath) << spec(8, {"mean_c"}).dump(1);
+  ASSERT_EQ(sh(q(bin) + " study makefile" + args).rc, 0);
+  std::ofstream(specPath) << spec(8, {"mean_c", "holdup"}).dump(1);
   auto analyzed = sh("RISER_GNUPLOT=/nonexistent " + q(bin) + " analyze" + args + " --quiet");
   EXPECT_EQ(analyzed.rc, 2) << analyzed.out;
   EXPECT_NE(analyzed.out.find("ishigami.json: /analysis/sensitivity_outputs/1: unknown output 'holdup'"), std::string::npos)

@@ -36,7 +36,9 @@ TEST(SpecChecks, StudySchemaIsTheCommittedOne) {
   sb << b.rdbuf();
   EXPECT_FALSE(sb.str().empty());
   EXPECT_EQ(sa.str(), sb.str());
-  EXPECT_NO_THROW((void)json::parse(sa.str()));
+  json parsed;
+  EXPECT_NO_THROW(parsed = json::parse(sa.str()));
+  EXPECT_TRUE(parsed.is_object());
 }
 
 // A normal input the spec does not bound is truncated to its key's valid range (e_p in [0, 1]):
