@@ -57,11 +57,19 @@ inline Problem ishigami(double seedShare = 0.2, double a = 7, double b = 0.1) {
 }
 
 // Sobol' g function (Saltelli & Sobol' 1995): f = prod_k (|4 x_k - 2| + a_k) / (1 + a_k),
+//! "S3", "ST3|f": appended, since GCC 12's -Wrestrict misfires on "S" + std::string&&.
+inline std::string indexName(const char* prefix, std::size_t k, const char* tail = "") {
+  std::string s = prefix;
+  s += std::to_string(k);
+  s += tail;
+  return s;
+}
+
 // x_k ~ U(0, 1). V_k = 1 / (3 (1 + a_k)^2), Var f = prod (1 + V_k) - 1,
 // V_Tk = V_k prod_{j != k} (1 + V_j).
 inline Problem gFunction(double seedShare = 0.2, std::vector<double> a = {0, 1, 4.5, 9, 99, 99}) {
   Problem p;
-  p.name = "g";
+  p.name = "Sobol g";
   const std::size_t d = a.size();
   p.inputs.assign(d, uniformInput(0, 1));
   p.f = [a](const double* x) {
@@ -118,17 +126,17 @@ inline std::vector<Stat> statsOf(const Problem& p) {
   std::vector<Stat> s;
   const double VY = p.varTotal(), Vf = p.var_f;
   for (std::size_t i = 0; i < p.d(); ++i)
-    s.push_back({"S" + std::to_string(i + 1), p.v_first[i] / VY,
+    s.push_back({indexName("S", i + 1), p.v_first[i] / VY,
                  [](const SobolResult& r, std::size_t k) -> const Estimate& { return r.first[k]; }, i});
   for (std::size_t i = 0; i < p.d(); ++i)
-    s.push_back({"ST" + std::to_string(i + 1), p.v_total[i] / VY,
+    s.push_back({indexName("ST", i + 1), p.v_total[i] / VY,
                  [](const SobolResult& r, std::size_t k) -> const Estimate& { return r.total[k]; }, i});
   s.push_back({"seed", p.var_seed / VY, [](const SobolResult& r, std::size_t) -> const Estimate& { return r.seed_share; }, 0});
   for (std::size_t i = 0; i < p.d(); ++i)
-    s.push_back({"S" + std::to_string(i + 1) + "|f", p.v_first[i] / Vf,
+    s.push_back({indexName("S", i + 1, "|f"), p.v_first[i] / Vf,
                  [](const SobolResult& r, std::size_t k) -> const Estimate& { return r.first_mean[k]; }, i});
   for (std::size_t i = 0; i < p.d(); ++i)
-    s.push_back({"ST" + std::to_string(i + 1) + "|f", p.v_total[i] / Vf,
+    s.push_back({indexName("ST", i + 1, "|f"), p.v_total[i] / Vf,
                  [](const SobolResult& r, std::size_t k) -> const Estimate& { return r.total_mean[k]; }, i});
   return s;
 }

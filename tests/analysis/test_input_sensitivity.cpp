@@ -41,7 +41,11 @@ Made madeUp() {
     for (std::size_t run = 0; run < x.count; ++run) {
       const auto role = s::saltelliRole(d, run);
       IndexPoint ip;
-      ip.point_id = riser::hex16(riser::fnv1a64("p" + std::to_string(u) + "/" + std::to_string(run)));
+      std::string key = "p";  // appended: GCC 12's -Wrestrict misfires on "p" + std::string&&
+      key += std::to_string(u);
+      key += "/";
+      key += std::to_string(run);
+      ip.point_id = riser::hex16(riser::fnv1a64(key));
       ip.values = {{"gas.superficial_velocity", u}, {"particles.restitution", x(run, 0)}, {"particles.friction", x(run, 1)}};
       ip.sample = {{"run", run}, {"row", role.row}, {"block", role.isA() ? "A" : role.isB() ? "B" : "AB"}};
       if (!role.isA() && !role.isB()) ip.sample["input"] = role.input() == 0 ? "particles.restitution" : "particles.friction";

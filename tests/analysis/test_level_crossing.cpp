@@ -30,7 +30,11 @@ struct Data {
   }
 };
 
-LevelOptions at06() { return {0.6, 0.95, 0.02}; }
+LevelOptions at06() {
+  LevelOptions o;
+  o.level = 0.6, o.confidence = 0.95, o.floor = 0.02;
+  return o;
+}
 
 }  // namespace
 
@@ -359,7 +363,9 @@ TEST(LevelCrossingOnFig4, SubsetsOfTheSameRunsAgree) {
   expectCommonPoint(sets);
   // On 4 velocities the set is never narrower than the gap that holds the crossing.
   for (const auto& [name, i] : sets)
-    if (name.rfind("{", 0) == 0) EXPECT_GE(i.hi - i.lo, 0.5 - 1e-9) << name;
+    if (name.rfind("{", 0) == 0) {
+      EXPECT_GE(i.hi - i.lo, 0.5 - 1e-9) << name;
+    }
 }
 
 TEST(LevelCrossingOnFig4, CommittedStudiesOfThePaperRiserAgree) {

@@ -434,8 +434,9 @@ TEST(SobolIndices, CoverageOfTheBootstrapIntervals) {
           << p.name << " " << c.stats[q].name << " truth " << c.stats[q].truth << " bias " << c.bias[q];
       // The noisy Ishigami function's indices and seed share (relative to Var(Y)) are held to
       // 0.95 - 2 SE each, the acceptance level for the method (docs/SENSITIVITY.md).
-      if (p.name == "Ishigami" && c.stats[q].name.find('|') == std::string::npos)
+      if (p.name == "Ishigami" && c.stats[q].name.find('|') == std::string::npos) {
         EXPECT_GE(c.share(q), 0.95 - 2 * se) << c.stats[q].name;
+      }
       if (c.stats[q].name.find('|') == std::string::npos) sum += c.share(q), ++m;  // the Var(Y) ones
     }
     std::printf("%s mean coverage %.3f\n", p.name.c_str(), sum / m);

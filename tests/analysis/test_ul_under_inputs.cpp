@@ -117,10 +117,16 @@ CoverageResult coverage(const Shape& shape, int R, std::uint64_t base) {
       ++samples;
     }
     all += every;
-    if (every) EXPECT_TRUE(q[0].lo <= tmin && tmax <= q[0].hi);
+    if (every) {
+      EXPECT_TRUE(q[0].lo <= tmin && tmax <= q[0].hi);
+    }
     // The interval is made of whole grid gaps (an end is open when some sample classified nothing).
-    if (std::isfinite(q[0].lo)) EXPECT_TRUE(std::find(kGrid.begin(), kGrid.end(), q[0].lo) != kGrid.end()) << q[0].lo;
-    if (std::isfinite(q[0].hi)) EXPECT_TRUE(std::find(kGrid.begin(), kGrid.end(), q[0].hi) != kGrid.end()) << q[0].hi;
+    if (std::isfinite(q[0].lo)) {
+      EXPECT_TRUE(std::find(kGrid.begin(), kGrid.end(), q[0].lo) != kGrid.end()) << q[0].lo;
+    }
+    if (std::isfinite(q[0].hi)) {
+      EXPECT_TRUE(std::find(kGrid.begin(), kGrid.end(), q[0].hi) != kGrid.end()) << q[0].hi;
+    }
     bounded += std::isfinite(q[0].lo) && std::isfinite(q[0].hi);
   }
   return {static_cast<double>(all) / R, static_cast<double>(closed) / samples, static_cast<double>(bounded) / R};
@@ -148,7 +154,9 @@ TEST(UlUnderInputs, EverySampleSetHoldsItsTrueUlAtOnceAndTheIntervalHoldsThemAll
     std::printf("%s: simultaneous coverage %.3f over %d designs; closed sets %.3f; bounded intervals %.3f\n", name,
                 c.simultaneous, R, c.closed, c.bounded);
     EXPECT_GE(c.simultaneous, 0.95 - 2 * se) << name;
-    if (std::string(name) == "clear") EXPECT_GT(c.closed, 0.9);  // the grid brackets every U_L in [5.2, 5.5]
+    if (std::string(name) == "clear") {
+      EXPECT_GT(c.closed, 0.9); // the grid brackets every U_L in [5.2, 5.5]
+    }
   }
 }
 
