@@ -86,15 +86,18 @@ Extension Plan::extension(const Point& p) const {
   return e;
 }
 
+namespace {
+// Continuation ends and window starts on the nanosecond, so 0.2 + 0.1 is written 0.3.
+double toNanosecond(double t) { return std::round(t * 1e9) / 1e9; }
+}  // namespace
+
 double Extension::next(double t) const {
   const double k = std::floor((t - t_end) / step + 0.5) + 1;
-  const double to = std::round((t_end + k * step) * 1e9) / 1e9;
+  const double to = toNanosecond(t_end + k * step);
   return to < cap - 1e-9 ? to : cap;
 }
 
-double Extension::windowStart(double t_run_end) const {
-  return std::round((t_discard + (t_run_end - t_end)) * 1e9) / 1e9;
-}
+double Extension::windowStart(double t_run_end) const { return toNanosecond(t_discard + (t_run_end - t_end)); }
 
 json Extension::toJson() const {
   return {{"t_end", t_end}, {"extend_to", cap}, {"extend_step", step}, {"t_discard", t_discard}};
