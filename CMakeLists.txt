@@ -35,6 +35,7 @@ find_package(MPI COMPONENTS CXX)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(layout)
 add_subdirectory(ensemble)
 add_subdirectory(analysis)
 add_subdirectory(adaptive)

@@ -71,12 +71,10 @@ Analysed analyse(const StudySpec& spec, const Plan& plan, const StudyDir& dir,
                  const std::vector<RealizationState>& states) {
   Analysed a;
   ensemble::writeIndex(plan, dir, states);
-  json index = ensemble::indexJson(plan, states);
+  const layout::StudyIndex index = ensemble::studyIndex(plan, states);
   analysis::AnalysisSettings settings = analysis::studySettings(index, dir.index(), spec.raw, spec.origin);
   std::ostream quiet(nullptr);
-  analysis::StudyResult r = analysis::analyzeStudy(
-      dir.root, analysis::parseStudyIndex(index, (std::filesystem::path(dir.root) / "index.json").string()), settings,
-      quiet, false);
+  analysis::StudyResult r = analysis::analyzeStudy(dir.root, index, settings, quiet, false);
   for (std::size_t i = 0; i < plan.realizations.size(); ++i) {
     const auto& rz = plan.realizations[i];
     Outcome o;
@@ -288,10 +286,7 @@ int designPlan(const StudySpec& spec, const std::string& results, bool as_json) 
   }
   Plan plan = ensemble::expandAt(spec, points);
   if (as_json) {
-    json j = ensemble::indexJson(plan, std::vector<RealizationState>(plan.realizations.size()));
-    j.erase("counts");
-    j.erase("updated");
-    for (auto& r : j["realizations"]) r.erase("status");
+    const json j = layout::planJson(ensemble::studyIndex(plan, std::vector<RealizationState>(plan.realizations.size())));
     std::printf("%s\n", j.dump(1).c_str());
     return 0;
   }

@@ -55,15 +55,15 @@ std::string ucLine(const GroupResult& g, const CriticalVelocity& c) {
 }
 
 
-AnalysisSettings studySettings(const json& index, const std::string& index_origin, const json& spec,
+AnalysisSettings studySettings(const layout::StudyIndex& index, const std::string& index_origin, const json& spec,
                                const std::string& spec_origin) {
   std::string aOrigin = index_origin, dOrigin = index_origin;
-  json analysis = index.value("analysis", json(nullptr));
+  json analysis = index.analysis;
   if (spec.contains("analysis")) {
     analysis = spec["analysis"];
     aOrigin = spec_origin;
   }
-  json developed = index.value("developed", json(nullptr));
+  json developed = index.developed;
   if (developed.is_null()) {
     developed = spec.value("developed", json(nullptr));
     dOrigin = spec_origin;
@@ -78,7 +78,7 @@ int thresholdCommand(const std::string& specPath, const std::string& tablePath, 
   try {
     json spec = readJsonFile(specPath, "study spec");
     if (!spec.is_object()) throw SceneError(specPath + ": expected a JSON object");
-    AnalysisSettings a = studySettings(json::object(), specPath, spec, specPath);
+    AnalysisSettings a = studySettings(layout::StudyIndex{}, specPath, spec, specPath);
     auto rows = readRealizationsTable(tablePath, a.velocity_key);
     auto groups = thresholdsFromTable(rows, a);
     fs::path dir = outDir.empty() ? fs::path(tablePath).parent_path() : fs::path(outDir);

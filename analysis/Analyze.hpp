@@ -17,7 +17,7 @@ namespace riser::analysis {
 //! The settings a study is analysed with: the developed region from the index (what the ensemble
 //! resolved; `spec_developed` when the index has none), the `analysis` block from the spec when it
 //! has one (it changes no realization, so an edited block takes effect at once), else the index's.
-AnalysisSettings studySettings(const nlohmann::json& index, const std::string& index_origin,
+AnalysisSettings studySettings(const layout::StudyIndex& index, const std::string& index_origin,
                                const nlohmann::json& spec, const std::string& spec_origin);
 
 //! A JSON document from a regular file; riser::SceneError naming the file when it is not JSON.

@@ -79,28 +79,20 @@ std::vector<std::string> sensitivityOutputs(const AnalysisSettings& settings) {
   return out;
 }
 
-std::vector<InputSensitivity> inputSensitivity(const StudyIndex& index, const StudyResult& r,
+std::vector<InputSensitivity> inputSensitivity(const layout::StudyIndex& index, const StudyResult& r,
                                                const SobolSettings& settings) {
-  // The design's shape from the points' places: the inputs (in A_B^(i) order) and the rows.
-  std::map<std::string, const json*> sampleOf;
-  std::map<std::size_t, std::string> inputOfBlock;
-  std::size_t rows = 0, maxRun = 0;
-  bool any = false;
+  // The design's shape from the index (layout/StudyIndex.hpp): the inputs in A_B^(i) order, the
+  // rows from the points' roles.
+  const std::vector<std::string>& inputs = index.uncertain_inputs;
+  const std::size_t d = inputs.size();
+  std::map<std::string, const layout::DesignSample*> sampleOf;
+  std::size_t rows = 0;
   for (const auto& p : index.points) {
-    if (!p.sample.is_object() || !p.sample.contains("block")) continue;
-    any = true;
-    sampleOf[p.point_id] = &p.sample;
-    rows = std::max(rows, p.sample.value("row", std::size_t{0}) + 1);
-    maxRun = std::max(maxRun, p.sample.value("run", std::size_t{0}));
+    if (!p.sample || !p.sample->saltelli) continue;
+    sampleOf[p.point_id] = &*p.sample;
+    rows = std::max(rows, p.sample->saltelli->row + 1);
   }
-  if (!any) return {};
-  const std::size_t perRow = (maxRun + 1) / rows;  // d + 2
-  if (perRow < 3 || perRow * rows != maxRun + 1) return {};
-  const std::size_t d = perRow - 2;
-  for (const auto& [id, s] : sampleOf)
-    if ((*s)["block"] == "AB") inputOfBlock[(*s)["run"].get<std::size_t>() % perRow] = (*s)["input"].get<std::string>();
-  std::vector<std::string> inputs;
-  for (std::size_t i = 0; i < d; ++i) inputs.push_back(inputOfBlock.count(2 + i) ? inputOfBlock[2 + i] : "?");
+  if (sampleOf.empty() || d == 0) return {};
   const std::set<std::string> inputKeys(inputs.begin(), inputs.end());
 
   // Points by (other grid values, run).
@@ -114,7 +106,7 @@ std::vector<InputSensitivity> inputSensitivity(const StudyIndex& index, const St
     for (auto v = p.values.begin(); v != p.values.end(); ++v)
       if (!inputKeys.count(v.key())) fixed[v.key()] = v.value();
     fixedOf[fixed.dump()] = fixed;
-    runs[fixed.dump()][(*it->second)["run"].get<std::size_t>()] = &p;
+    runs[fixed.dump()][it->second->run] = &p;
     seeds = std::max(seeds, p.planned);
   }
 
@@ -132,8 +124,8 @@ std::vector<InputSensitivity> inputSensitivity(const StudyIndex& index, const St
       for (std::size_t j = 0; j < rows; ++j) {
         std::vector<double> row;
         bool complete = true;
-        for (std::size_t b = 0; b < perRow && complete; ++b) {
-          auto it = byRun.find(j * perRow + b);
+        for (std::size_t b = 0; b < sampling::blockAB(d) && complete; ++b) {
+          auto it = byRun.find(sampling::saltelliRun(d, {.row = j, .block = b}));
           if (it == byRun.end() || it->second->members.size() < seeds) {
             complete = false;
             break;

@@ -13,7 +13,7 @@
 #include "analysis/Regression.hpp"
 #include "analysis/SobolIndices.hpp"
 #include "analysis/Settings.hpp"
-#include "analysis/StudyIndex.hpp"
+#include "layout/StudyIndex.hpp"
 
 namespace riser::analysis {
 
@@ -55,7 +55,7 @@ struct InputSensitivity {
 std::vector<std::string> sensitivityOutputs(const AnalysisSettings& settings);
 
 //! Empty when the index has no Saltelli points.
-std::vector<InputSensitivity> inputSensitivity(const StudyIndex& index, const StudyResult& r,
+std::vector<InputSensitivity> inputSensitivity(const layout::StudyIndex& index, const StudyResult& r,
                                                const SobolSettings& settings);
 
 }  // namespace riser::analysis

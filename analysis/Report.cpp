@@ -22,6 +22,7 @@ ReportDocument reportDocument(const StudyResult& r, const Gnuplot& gp, const std
   add(criticalVelocitySection(r));
   add(developedSection(r));
   add(pointsSection(r));
+  add(riserProfilesSection(r));
   add(clusterDynamicsSection(r));
   add(inputSensitivitySection(r));
   add(ulUnderInputsSection(r));
@@ -55,6 +56,7 @@ ReportOutcome writeReport(const StudyResult& r, const FigureInputs& in, const st
     }
     if (!perSample) pl.ucVsGroupKey();
     pl.histograms();
+    if (!perSample) pl.profiles();
     if (in.snapshots) pl.snapshots(*in.snapshots);
     if (in.sequence) pl.sequence(*in.sequence);
     if (in.closeup) pl.closeUp(*in.closeup);
@@ -89,7 +91,7 @@ ReportOutcome writeReport(const StudyResult& r, const FigureInputs& in, const st
                   {"terminal", pl.gnuplot().terminal()},
                   {"why_not", pl.gnuplot().why()}};
   writeText(dir / "report.json", j.dump(1) + "\n");
-  writeTables(j, dir);  // realizations.csv and points.csv from the same document
+  writeTables(r, dir);  // the tables from the same walks as report.json
 
   const ReportDocument doc = reportDocument(r, pl.gnuplot(), pl.figures(), notes, extras);
   writeText(dir / "report.md", toMarkdown(doc));

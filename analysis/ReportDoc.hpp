@@ -42,6 +42,19 @@ struct BulletList {
 
 using Block = std::variant<Heading, Paragraph, TableBlock, Figure, BulletList>;
 
+//! Builds one section's blocks.
+struct Blocks {
+  std::vector<Block> out;
+  void heading(const std::string& t) { out.push_back(Heading{t, 2}); }
+  void para(const std::string& t, bool warn = false) {
+    out.push_back(Paragraph{t, warn ? Paragraph::Style::Warning : Paragraph::Style::Plain});
+  }
+  void table(const std::vector<std::string>& head, const std::vector<std::vector<std::string>>& rows,
+             const std::vector<bool>& bad = {}) {
+    out.push_back(TableBlock{head, rows, bad});
+  }
+};
+
 struct ReportDocument {
   std::string title;  //!< the HTML <title> and the level-1 heading
   std::vector<Block> blocks;

@@ -38,6 +38,8 @@ class Plotter {
   void unstableFraction(std::size_t gi);
   //! Cluster size and position histograms per grid point.
   void histograms();
+  //! The riser profiles per group (ReportProfiles.cpp): axial against height, lateral against y/W.
+  void profiles();
   void snapshots(const SnapshotData& s);
   void sequence(const SequenceData& s);
   void closeUp(const CloseUpData& c);

@@ -13,19 +13,6 @@ namespace riser::analysis {
 
 namespace {
 
-//! Builds one section's blocks.
-struct Blocks {
-  std::vector<Block> out;
-  void heading(const std::string& t) { out.push_back(Heading{t, 2}); }
-  void para(const std::string& t, bool warn = false) {
-    out.push_back(Paragraph{t, warn ? Paragraph::Style::Warning : Paragraph::Style::Plain});
-  }
-  void table(const std::vector<std::string>& head, const std::vector<std::vector<std::string>>& rows,
-             const std::vector<bool>& bad = {}) {
-    out.push_back(TableBlock{head, rows, bad});
-  }
-};
-
 const Summary& find(const PointResult& p, const std::string& n) {
   for (const auto& m : p.metrics)
     if (m.name == n) return m.s;
@@ -425,12 +412,12 @@ std::vector<Block> exclusionsSection(const StudyResult& r) {
     return b.out;
   }
   std::vector<std::vector<std::string>> rows;
-  auto row = [&](const IndexEntry& e, const std::string& status, const std::string& reason) {
+  auto row = [&](const layout::IndexRealization& e, const std::string& status, const std::string& reason) {
     rows.push_back({e.id, valuesLabel(e.values), std::to_string(e.seed_index), status, reason});
   };
   for (const auto& e : r.excluded) row(e.entry, "excluded", e.reason);
   for (const auto& e : r.failed) row(e, "failed", e.error);
-  for (const auto& e : r.not_done) row(e, e.status, "");
+  for (const auto& e : r.not_done) row(e, layout::statusName(e.status), "");
   b.table({"id", "point", "seed index", "status", "reason"}, rows);
   return b.out;
 }

@@ -54,7 +54,7 @@ json toJson(const std::vector<SensitivityVariant>& variants) {
 }
 
 std::vector<SensitivityVariant> sensitivityVariants(const StudyResult& r, const std::string& studyDir,
-                                                    const StudyIndex& index, const AnalysisSettings& base,
+                                                    const layout::StudyIndex& index, const AnalysisSettings& base,
                                                     std::ostream& log) {
   struct Variant {
     std::string name, description;

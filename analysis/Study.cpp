@@ -20,6 +20,32 @@ namespace fs = std::filesystem;
 
 namespace {
 
+//! A realization's index fields as report.json lists them (docs/ANALYSIS.md), into `row`: identity,
+//! then the path and hashes; `error` only when set. Not the index's own spelling (layout::toJson),
+//! which also carries the runner's wall time and rejections.
+void entryFields(const layout::IndexRealization& e, TableRow& row) {
+  row.add("id", e.id, Column::Identity);
+  row.add("point_id", e.point_id, Column::Identity);
+  row.add("seed_index", e.seed_index, Column::Identity);
+  row.add("seed", e.seed, Column::Identity);
+  row.add("scene_hash", e.scene_hash);
+  row.add("path", e.path);
+  row.add("status", layout::statusName(e.status));
+  if (!e.error.empty()) row.add("error", e.error);
+  if (e.t_discard) row.add("t_discard", *e.t_discard);
+  if (!e.result_hash.empty()) row.add("result_hash", e.result_hash);
+  row.values = e.values;
+}
+
+//! The entry alone (excluded, failed and not-done lists): its fields and values, no metrics.
+json entryJson(const layout::IndexRealization& e) {
+  TableRow row;
+  entryFields(e, row);
+  json j = row.toJson();
+  j.erase("metrics");
+  return j;
+}
+
 //! Progress of a long loop: one updating line on a terminal; off a terminal (a log file) a
 //! newline-terminated line at most every 10 s and at the end.
 class ProgressLine {
@@ -62,9 +88,10 @@ json intervalJson(const std::optional<Interval>& i) {
   return json::array({optNum(i->lo), optNum(i->hi)});
 }
 
-json summaryJson(const Summary& s) {
-  return {{"n", s.n}, {"mean", optNum(s.mean)}, {"sd", optNum(s.sd)}, {"se", optNum(s.se)},
-          {"t_ci", intervalJson(s.t_ci)}, {"bootstrap_ci", intervalJson(s.boot_ci)}};
+//! A summary's fields in column order (points.csv: NAME.n, NAME.mean, ...).
+std::vector<std::pair<std::string, json>> summaryFields(const Summary& s) {
+  return {{"n", s.n},          {"mean", optNum(s.mean)},           {"sd", optNum(s.sd)},
+          {"se", optNum(s.se)}, {"t_ci", intervalJson(s.t_ci)}, {"bootstrap_ci", intervalJson(s.boot_ci)}};
 }
 
 }  // namespace
@@ -152,7 +179,7 @@ std::vector<std::string> disagreement(const std::vector<CriticalVelocity>& uc) {
 
 }  // namespace
 
-StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, const AnalysisSettings& settings,
+StudyResult analyzeStudy(const std::string& studyDir, const layout::StudyIndex& index, const AnalysisSettings& settings,
                          std::ostream& log, bool withSensitivity) {
   StudyResult r;
   r.settings = settings;
@@ -198,13 +225,13 @@ StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, c
   std::size_t k = 0;
   for (const auto& e : entries) {
     ++k;
-    if (e.status == "failed") {
+    if (e.status == layout::RunStatus::Failed) {
       ++r.counts.failed;
       r.failed.push_back(e);
       continue;
     }
-    if (e.status != "done") {
-      if (e.status == "running") ++r.counts.running;
+    if (e.status != layout::RunStatus::Done) {
+      if (e.status == layout::RunStatus::Running) ++r.counts.running;
       else ++r.counts.missing;
       r.not_done.push_back(e);
       continue;
@@ -240,7 +267,7 @@ StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, c
       if (inc.metrics.scene_hash != e.fileHash())
         throw RealizationRejected(file.string() + ": scene_hash " + inc.metrics.scene_hash + " differs from the index's " +
                                   e.fileHash() + " (a foreign or stale file)");
-      if (e.seed != 0 && inc.metrics.seed != e.seed)
+      if (e.seed != 0 && static_cast<std::uint64_t>(inc.metrics.seed) != e.seed)
         throw RealizationRejected(file.string() + ": seed " + std::to_string(inc.metrics.seed) +
                                   " differs from the index's " + std::to_string(e.seed));
       auto it = e.values.find(settings.velocity_key);
@@ -334,11 +361,69 @@ StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, c
     if (withSensitivity) r.sensitivity = sensitivityVariants(r, studyDir, index, settings, log);
     r.differences = ucDifferences(r.groups);
   }
+  // The riser profiles re-read the fields of the developed runs: the main analysis only.
+  if (withSensitivity) addProfiles(r, studyDir, settings.confidence);
   SobolSettings sobol;
   sobol.confidence = settings.confidence;
   r.input_sensitivity = inputSensitivity(index, r, sobol);
   r.ul_under_inputs = ulUnderInputs(index, r);
   return r;
+}
+
+TableRow includedRow(const IncludedRealization& i, const AnalysisSettings& settings) {
+  TableRow row;
+  entryFields(i.entry, row);
+  row.add("velocity", optNum(i.velocity), Column::Leading);
+  row.add("order_parameter", orderParameter(i.metrics, settings.unstable.metric), Column::Leading);
+  row.add("unstable", i.unstable, Column::Leading);
+  row.add("developed", i.developed.passed(), Column::Leading);
+  row.add("developed_reason", i.developed.text(), Column::Leading);
+  row.add("outcome", outcomeName(i.outcome), Column::Leading);
+  row.add("t_end", i.t_end, Column::Leading);
+  row.add("metrics_from_cache", i.from_cache);
+  row.metrics_json = i.metrics.toJson();
+  flattenMetrics(row.metrics_json, "", row.metrics);
+  return row;
+}
+
+TableRow pointRow(const PointResult& p, const std::vector<IncludedRealization>& included) {
+  TableRow row;
+  row.add("point_id", p.point_id, Column::Identity);
+  row.add("velocity", optNum(p.velocity), Column::Leading);
+  row.add("n", p.members.size(), Column::Leading);
+  row.add("planned", p.planned, Column::Leading);
+  row.add("unstable_fraction", p.unstable_fraction, Column::Leading);
+  row.add("not_developed", p.undeveloped.size());
+  row.values = p.values.is_null() ? json::object() : p.values;
+  json ids = json::array();
+  for (std::size_t i : p.members) ids.push_back(included[i].entry.id);
+  row.add("realizations", ids);
+  json edges = json::array();
+  for (int b = 0; b < kSizeBins; ++b) edges.push_back(1LL << b);
+  row.add("cluster_size_histogram", {{"bin_lower_cells", edges},
+                                     {"per_snapshot_mean", p.size_mean},
+                                     {"per_snapshot_se", p.size_se},
+                                     {"total", p.size_total}});
+  json pe = json::array();
+  for (int b = 0; b < kPositionBins; ++b) pe.push_back(static_cast<double>(b) / kPositionBins);
+  row.add("cluster_position_histogram", {{"bin_lower_y_over_w", pe},
+                                         {"per_snapshot_mean", p.position_mean},
+                                         {"per_snapshot_se", p.position_se},
+                                         {"total", p.position_total}});
+  row.add("representative", p.representative ? json(included[*p.representative].entry.id) : json(nullptr));
+  if (p.profiles) row.add("profiles", p.profiles->toJson());
+  // The metrics by name (report.json's object order), each summary's fields in their column order.
+  std::map<std::string, const Summary*> byName;
+  for (const auto& m : p.metrics) byName.emplace(m.name, &m.s);
+  for (const auto& [name, s] : byName) {
+    json summary = json::object();
+    for (auto& [k, v] : summaryFields(*s)) {
+      flattenMetrics(json{{k, v}}, name, row.metrics);
+      summary[k] = v;
+    }
+    row.metrics_json[name] = summary;
+  }
+  return row;
 }
 
 json StudyResult::toJson() const {
@@ -367,62 +452,22 @@ json StudyResult::toJson() const {
     j["ul_under_inputs"] = s;
   }
   json inc = json::array();
-  for (const auto& i : included) {
-    json e = i.entry.toJson();
-    e["velocity"] = optNum(i.velocity);
-    e["unstable"] = i.unstable;
-    e["developed"] = i.developed.passed();
-    e["developed_reason"] = i.developed.text();
-    e["outcome"] = outcomeName(i.outcome);
-    e["t_end"] = i.t_end;
-    e["order_parameter"] = orderParameter(i.metrics, settings.unstable.metric);
-    e["metrics_from_cache"] = i.from_cache;
-    e["metrics"] = i.metrics.toJson();
-    inc.push_back(e);
-  }
+  for (const auto& i : included) inc.push_back(includedRow(i, settings).toJson());
   j["realizations"] = inc;
   json exc = json::array();
   for (const auto& e : excluded) {
-    json x = e.entry.toJson();
+    json x = entryJson(e.entry);
     x["reason"] = e.reason;
     exc.push_back(x);
   }
   j["excluded"] = exc;
   json fl = json::array(), nd = json::array();
-  for (const auto& e : failed) fl.push_back(e.toJson());
-  for (const auto& e : not_done) nd.push_back(e.toJson());
+  for (const auto& e : failed) fl.push_back(entryJson(e));
+  for (const auto& e : not_done) nd.push_back(entryJson(e));
   j["failed"] = fl;
   j["not_done"] = nd;
   json pts = json::array();
-  for (const auto& p : points) {
-    json pj = {{"point_id", p.point_id},
-               {"values", p.values},
-               {"velocity", optNum(p.velocity)},
-               {"planned", p.planned},
-               {"n", p.members.size()},
-               {"not_developed", p.undeveloped.size()},
-               {"unstable_fraction", p.unstable_fraction}};
-    json ids = json::array();
-    for (std::size_t i : p.members) ids.push_back(included[i].entry.id);
-    pj["realizations"] = ids;
-    json ms = json::object();
-    for (const auto& m : p.metrics) ms[m.name] = summaryJson(m.s);
-    pj["metrics"] = ms;
-    json edges = json::array();
-    for (int b = 0; b < kSizeBins; ++b) edges.push_back(1LL << b);
-    pj["cluster_size_histogram"] = {{"bin_lower_cells", edges},
-                                    {"per_snapshot_mean", p.size_mean},
-                                    {"per_snapshot_se", p.size_se},
-                                    {"total", p.size_total}};
-    json pe = json::array();
-    for (int b = 0; b < kPositionBins; ++b) pe.push_back(static_cast<double>(b) / kPositionBins);
-    pj["cluster_position_histogram"] = {{"bin_lower_y_over_w", pe},
-                                        {"per_snapshot_mean", p.position_mean},
-                                        {"per_snapshot_se", p.position_se},
-                                        {"total", p.position_total}};
-    pj["representative"] = p.representative ? json(included[*p.representative].entry.id) : json(nullptr);
-    pts.push_back(pj);
-  }
+  for (const auto& p : points) pts.push_back(pointRow(p, included).toJson());
   j["points"] = pts;
   json gs = json::array();
   for (const auto& g : groups) {

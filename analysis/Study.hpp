@@ -13,17 +13,19 @@
 #include "analysis/InputSensitivity.hpp"
 #include "analysis/DevelopedVerdict.hpp"
 #include "analysis/MetricRegistry.hpp"
+#include "analysis/Profiles.hpp"
 #include "analysis/Metrics.hpp"
 #include "analysis/Sensitivity.hpp"
 #include "analysis/Settings.hpp"
 #include "analysis/Stats.hpp"
-#include "analysis/StudyIndex.hpp"
+#include "analysis/Tables.hpp"
+#include "layout/StudyIndex.hpp"
 #include "analysis/UlUnderInputs.hpp"
 
 namespace riser::analysis {
 
 struct IncludedRealization {
-  IndexEntry entry;
+  layout::IndexRealization entry;
   RealizationMetrics metrics;
   bool from_cache = false;
   double velocity = 0.0;  //!< values[velocity_key], NaN when the key is not in the values
@@ -40,7 +42,7 @@ struct IncludedRealization {
 Outcome outcomeOf(const DevelopedVerdict& v);
 
 struct ExcludedRealization {
-  IndexEntry entry;
+  layout::IndexRealization entry;
   std::string reason;
 };
 
@@ -64,6 +66,7 @@ struct PointResult {
   std::vector<double> size_mean, size_se, position_mean, position_se;
   std::vector<long long> size_total, position_total;
   std::optional<std::size_t> representative;  //!< lowest seed_index among members
+  std::optional<PointProfiles> profiles;       //!< riser profiles of the developed members (main analysis)
 };
 
 //! Positions of the methods in GroupResult::uc.
@@ -96,7 +99,7 @@ struct StudyResult {
   StudyCounts counts;
   std::vector<IncludedRealization> included;
   std::vector<ExcludedRealization> excluded;
-  std::vector<IndexEntry> failed, not_done;  //!< failed runs; missing or still running
+  std::vector<layout::IndexRealization> failed, not_done;  //!< failed runs; missing or still running
   std::vector<PointResult> points;
   std::vector<GroupResult> groups;
   std::vector<std::string> warnings;
@@ -113,9 +116,14 @@ struct StudyResult {
   nlohmann::json toJson() const;
 };
 
+//! The walks of one included realization and of one grid point, which report.json (toJson) and the
+//! CSV tables (Tables.hpp) both follow: one spelling of every field.
+TableRow includedRow(const IncludedRealization& i, const AnalysisSettings& settings);
+TableRow pointRow(const PointResult& p, const std::vector<IncludedRealization>& included);
+
 //! The whole study analysis; `studyDir` is results/<name>, `index` its parsed index.json. Progress
 //! lines go to `log`. `withSensitivity` false skips the alternative analyses (they re-read the files).
-StudyResult analyzeStudy(const std::string& studyDir, const StudyIndex& index, const AnalysisSettings& settings,
+StudyResult analyzeStudy(const std::string& studyDir, const layout::StudyIndex& index, const AnalysisSettings& settings,
                          std::ostream& log, bool withSensitivity = true);
 
 //! The three critical-velocity results (kUcLevel, kUcLogistic, kUcOnset) of one group's developed
@@ -139,7 +147,7 @@ std::vector<UcDifference> ucDifferences(const std::vector<GroupResult>& groups);
 //! The alternative analyses of `r` (Sensitivity.cpp): other thresholds and the raw parameter refit
 //! the groups; a later window or the upper region re-read the files under their own cache tag.
 std::vector<SensitivityVariant> sensitivityVariants(const StudyResult& r, const std::string& studyDir,
-                                                    const StudyIndex& index, const AnalysisSettings& base,
+                                                    const layout::StudyIndex& index, const AnalysisSettings& base,
                                                     std::ostream& log);
 
 }  // namespace riser::analysis

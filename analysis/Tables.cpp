@@ -1,6 +1,7 @@
 #include "analysis/Tables.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <system_error>
 #include <utility>
 
+#include "analysis/Study.hpp"
 #include "core/util/Errors.hpp"
 
 namespace riser::analysis {
@@ -19,10 +21,6 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
-
-[[noreturn]] void malformed(const std::string& pointer, const std::string& expected) {
-  throw SceneError("report.json: " + pointer + ": expected " + expected);
-}
 
 bool isScalar(const json& v) { return v.is_primitive(); }  // null, boolean, number, string
 
@@ -35,29 +33,6 @@ std::string cellText(const json& v) {
   return v.dump();
 }
 
-//! Leaves of a nested metrics object as (dotted path, value), in document order. Objects add
-//! ".key", arrays ".index"; an entry whose key ends in "_ci" (an interval [lo, hi] or null) always
-//! gives the two leaves KEY.lo and KEY.hi. With numbersOnly, string leaves are left out.
-void flatten(const json& v, const std::string& path, bool numbersOnly, std::vector<std::pair<std::string, json>>& out) {
-  auto join = [&](const std::string& k) { return path.empty() ? k : path + "." + k; };
-  if (v.is_object()) {
-    for (auto it = v.begin(); it != v.end(); ++it) {
-      const std::string& k = it.key();
-      if (k.size() > 3 && k.compare(k.size() - 3, 3, "_ci") == 0 &&
-          (it->is_null() || (it->is_array() && it->size() == 2))) {
-        out.emplace_back(join(k) + ".lo", it->is_null() ? json(nullptr) : (*it)[0]);
-        out.emplace_back(join(k) + ".hi", it->is_null() ? json(nullptr) : (*it)[1]);
-        continue;
-      }
-      flatten(*it, join(k), numbersOnly, out);
-    }
-  } else if (v.is_array()) {
-    for (std::size_t i = 0; i < v.size(); ++i) flatten(v[i], join(std::to_string(i)), numbersOnly, out);
-  } else if (!(numbersOnly && v.is_string())) {
-    out.emplace_back(path, v);
-  }
-}
-
 //! One group of columns: source keys in first-appearance order over all rows.
 struct Group {
   std::vector<std::string> keys;
@@ -67,72 +42,36 @@ struct Group {
   }
 };
 
-//! A row's cells by (group, key).
+//! A row's cells by (group, key). Groups: 0 identity, 1 grid values, 2 leading, 3 other, 4 metrics.
 using RowCells = std::map<std::pair<int, std::string>, std::string>;
 
-//! Builds a table from rows of the report (an array of objects at `pointer`).
-//! Groups: 0 the fixed identity columns, 1 the grid values, 2 the other scalar fields, 3 the
-//! flattened metrics. Column names: fields (groups 0 and 2) as named; a grid value by its key, or
-//! "values.KEY" when a field has that name; a metric by its dotted path, or "metrics.PATH" when
-//! an earlier column has that name.
-using Leaves = std::vector<std::pair<std::string, json>>;
-using Flattener = std::function<void(const json& metrics, Leaves& out)>;
+int groupOf(Column c) { return c == Column::Identity ? 0 : c == Column::Leading ? 2 : 3; }
 
-Table buildTable(const json& report, const std::string& member, const std::vector<std::string>& fixed,
-                 const std::vector<std::string>& preferred, const Flattener& metricLeaves) {
-  if (!report.is_object()) malformed("/", "an object (the report)");
-  if (!report.contains(member) || !report[member].is_array()) malformed("/" + member, "an array");
-  const json& rows = report[member];
-
-  Group groups[4];
-  for (auto& f : fixed) groups[0].add(f);
-  if (report.contains("grid_keys") && report["grid_keys"].is_array())
-    for (auto& k : report["grid_keys"])
-      if (k.is_string()) groups[1].add(k.get<std::string>());
-  std::set<std::string> skipped(fixed.begin(), fixed.end());
-  skipped.insert({"values", "metrics"});
-
+Table buildTable(const std::vector<TableRow>& rows, const std::vector<std::string>& grid_keys, const TableRow& shape) {
+  Group groups[5];
+  for (const auto& f : shape.fields)
+    if (f.column == Column::Identity) groups[0].add(f.name);
+  for (const auto& k : grid_keys) groups[1].add(k);
   std::vector<RowCells> cells(rows.size());
-  std::set<std::string> others;  // group 2 beyond `preferred`, sorted
+  std::set<std::string> others;  // group 3, sorted
   for (std::size_t r = 0; r < rows.size(); ++r) {
-    const std::string at = "/" + member + "/" + std::to_string(r);
-    const json& row = rows[r];
-    if (!row.is_object()) malformed(at, "an object");
-    for (auto& f : fixed)
-      if (row.contains(f)) {
-        if (!isScalar(row[f])) malformed(at + "/" + f, "a string or a number");
-        cells[r][{0, f}] = cellText(row[f]);
-      }
-    if (row.contains("values")) {
-      if (!row["values"].is_object()) malformed(at + "/values", "an object (grid key -> value)");
-      for (auto it = row["values"].begin(); it != row["values"].end(); ++it) {
-        groups[1].add(it.key());
-        cells[r][{1, it.key()}] = cellText(*it);
-      }
+    for (const auto& f : rows[r].fields) {
+      if (!isScalar(f.value)) continue;
+      const int g = groupOf(f.column);
+      if (g == 3) others.insert(f.name);
+      else groups[g].add(f.name);
+      cells[r][{g, f.name}] = cellText(f.value);
     }
-    for (auto it = row.begin(); it != row.end(); ++it) {
-      if (skipped.count(it.key()) || !isScalar(*it)) continue;
-      if (std::find(preferred.begin(), preferred.end(), it.key()) == preferred.end()) others.insert(it.key());
-      cells[r][{2, it.key()}] = cellText(*it);
+    for (auto it = rows[r].values.begin(); it != rows[r].values.end(); ++it) {
+      groups[1].add(it.key());
+      cells[r][{1, it.key()}] = cellText(*it);
     }
-    if (row.contains("metrics")) {
-      if (!row["metrics"].is_object()) malformed(at + "/metrics", "an object");
-      Leaves leaves;
-      metricLeaves(row["metrics"], leaves);
-      for (auto& [path, v] : leaves) {
-        groups[3].add(path);
-        cells[r][{3, path}] = cellText(v);
-      }
+    for (const auto& [path, v] : rows[r].metrics) {
+      groups[4].add(path);
+      cells[r][{4, path}] = cellText(v);
     }
   }
-  // Field columns: the preferred ones (when any row has them), then the others alphabetically.
-  for (auto& p : preferred)
-    for (auto& c : cells)
-      if (c.count({2, p})) {
-        groups[2].add(p);
-        break;
-      }
-  for (auto& o : others) groups[2].add(o);
+  for (const auto& o : others) groups[3].add(o);
 
   // Names: fields first (unique as JSON keys), then grid values, then metrics.
   std::set<std::string> taken;
@@ -144,14 +83,14 @@ Table buildTable(const json& report, const std::string& member, const std::vecto
     taken.insert(n);
     name[{g, key}] = n;
   };
-  for (int g : {0, 2})
+  for (int g : {0, 2, 3})
     for (auto& k : groups[g].keys) claim(g, k, "");
   for (auto& k : groups[1].keys) claim(1, k, "values.");
-  for (auto& k : groups[3].keys) claim(3, k, "metrics.");
+  for (auto& k : groups[4].keys) claim(4, k, "metrics.");
 
   Table t;
   std::vector<std::pair<int, std::string>> order;
-  for (int g : {0, 1, 2, 3})
+  for (int g : {0, 1, 2, 3, 4})
     for (auto& k : groups[g].keys) {
       order.emplace_back(g, k);
       t.header.push_back(name[{g, k}]);
@@ -206,152 +145,197 @@ std::string csvRecord(const std::vector<std::string>& fields) {
   return s;
 }
 
-Table realizationsTable(const json& report) {
-  return buildTable(report, "realizations", {"id", "point_id", "seed_index", "seed"},
-                    {"velocity", "order_parameter", "unstable", "developed", "developed_reason", "outcome", "t_end"},
-                    [](const json& metrics, Leaves& out) { flatten(metrics, "", true, out); });
+json TableRow::toJson() const {
+  json j = json::object();
+  for (const auto& f : fields) j[f.name] = f.value;
+  j["values"] = values;
+  j["metrics"] = metrics_json;
+  return j;
 }
 
-Table pointsTable(const json& report) {
-  return buildTable(report, "points", {"point_id"}, {"velocity", "n", "planned", "unstable_fraction"},
-                    [](const json& metrics, std::vector<std::pair<std::string, json>>& out) {
-                      // Each summary's fields in a fixed order: n, mean, sd, se, t_ci, bootstrap_ci,
-                      // then any other (document order).
-                      static const char* const first[] = {"n", "mean", "sd", "se", "t_ci", "bootstrap_ci"};
-                      for (auto it = metrics.begin(); it != metrics.end(); ++it) {
-                        if (!it->is_object()) {
-                          flatten(*it, it.key(), true, out);
-                          continue;
-                        }
-                        json head = json::object(), rest = json::object();
-                        for (auto f = it->begin(); f != it->end(); ++f)
-                          (std::find_if(std::begin(first), std::end(first),
-                                        [&](const char* k) { return f.key() == k; }) != std::end(first)
-                               ? head
-                               : rest)[f.key()] = *f;
-                        for (const char* k : first)
-                          if (head.contains(k)) flatten(json{{k, head[k]}}, it.key(), true, out);
-                        flatten(rest, it.key(), true, out);
-                      }
-                    });
+void flattenMetrics(const json& v, const std::string& path, std::vector<std::pair<std::string, json>>& out) {
+  auto join = [&](const std::string& k) { return path.empty() ? k : path + "." + k; };
+  if (v.is_object()) {
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      const std::string& k = it.key();
+      if (k.size() > 3 && k.compare(k.size() - 3, 3, "_ci") == 0 &&
+          (it->is_null() || (it->is_array() && it->size() == 2))) {
+        out.emplace_back(join(k) + ".lo", it->is_null() ? json(nullptr) : (*it)[0]);
+        out.emplace_back(join(k) + ".hi", it->is_null() ? json(nullptr) : (*it)[1]);
+        continue;
+      }
+      flattenMetrics(*it, join(k), out);
+    }
+  } else if (v.is_array()) {
+    for (std::size_t i = 0; i < v.size(); ++i) flattenMetrics(v[i], join(std::to_string(i)), out);
+  } else if (!v.is_string()) {
+    out.emplace_back(path, v);
+  }
+}
+
+Table rowsTable(const std::vector<TableRow>& rows, const std::vector<std::string>& grid_keys) {
+  return buildTable(rows, grid_keys, rows.empty() ? TableRow{} : rows.front());
+}
+
+Table realizationsTable(const StudyResult& r) {
+  std::vector<TableRow> rows;
+  for (const auto& i : r.included) rows.push_back(includedRow(i, r.settings));
+  // The identity columns even without a row: those of the walk of an empty realization.
+  return buildTable(rows, r.grid_keys, includedRow(IncludedRealization{}, r.settings));
+}
+
+Table pointsTable(const StudyResult& r) {
+  std::vector<TableRow> rows;
+  for (const auto& p : r.points) rows.push_back(pointRow(p, r.included));
+  return buildTable(rows, r.grid_keys, pointRow(PointResult{}, r.included));
 }
 
 namespace {
-
-json ciEnd(const json& e, std::size_t k) {
-  return e.is_object() && e.contains("ci") && e["ci"].is_array() && e["ci"].size() == 2 ? e["ci"][k] : json(nullptr);
-}
 
 //! The group's values as cells under the keys `keys` (every group's keys, sorted).
 void groupCells(const json& fixed, const std::vector<std::string>& keys, std::vector<std::string>& row) {
   for (const auto& k : keys) row.push_back(fixed.is_object() && fixed.contains(k) ? cellText(fixed[k]) : "");
 }
 
-std::vector<std::string> groupKeys(const json& entries) {
+template <class Entries>
+std::vector<std::string> groupKeys(const Entries& entries) {
   std::set<std::string> keys;
   for (const auto& e : entries)
-    if (e.contains("fixed") && e["fixed"].is_object())
-      for (auto it = e["fixed"].begin(); it != e["fixed"].end(); ++it) keys.insert(it.key());
+    if (e.fixed.is_object())
+      for (auto it = e.fixed.begin(); it != e.fixed.end(); ++it) keys.insert(it.key());
   return {keys.begin(), keys.end()};
+}
+
+std::string numberCell(double v) { return std::isfinite(v) ? json(v).dump() : ""; }
+
+//! An estimate's value and interval ends, as report.json has them (InputSensitivity.cpp).
+void estimateCells(const Estimate* e, std::vector<std::string>& row) {
+  row.push_back(e ? json(e->value).dump() : "");
+  row.push_back(e && e->ci ? json(e->ci->lo).dump() : "");
+  row.push_back(e && e->ci ? json(e->ci->hi).dump() : "");
 }
 
 }  // namespace
 
-Table sensitivityTable(const json& report) {
+Table profilesTable(const StudyResult& r) {
   Table t;
-  if (!report.contains("input_sensitivity")) return t;
-  const json& all = report["input_sensitivity"];
-  if (!all.is_array()) malformed("/input_sensitivity", "an array");
+  t.header = {"point_id"};
+  t.header.insert(t.header.end(), r.grid_keys.begin(), r.grid_keys.end());
+  for (const char* c : {"velocity", "profile", "z_lo", "z_hi", "coordinate", "n", "mean", "t_ci.lo", "t_ci.hi"})
+    t.header.push_back(c);
+  for (const auto& p : r.points) {
+    if (!p.profiles) continue;
+    const PointProfiles& q = *p.profiles;
+    auto row = [&](const char* profile, const std::string& zlo, const std::string& zhi, const std::string& coord,
+                   const Summary& s) {
+      std::vector<std::string> c = {p.point_id};
+      for (const auto& k : r.grid_keys) c.push_back(p.values.contains(k) ? cellText(p.values[k]) : "");
+      c.push_back(numberCell(p.velocity));
+      c.push_back(profile);
+      c.push_back(zlo);
+      c.push_back(zhi);
+      c.push_back(coord);
+      c.push_back(std::to_string(s.n));
+      c.push_back(s.n ? numberCell(s.mean) : "");
+      c.push_back(s.t_ci ? numberCell(s.t_ci->lo) : "");
+      c.push_back(s.t_ci ? numberCell(s.t_ci->hi) : "");
+      t.rows.push_back(std::move(c));
+    };
+    for (int iz = 0; iz < q.nz; ++iz) row("axial_solid_fraction", "", "", numberCell(q.z(iz)), q.c_z.values[iz]);
+    for (int iz = 0; iz < q.nz; ++iz) row("axial_pressure_gradient", "", "", numberCell(q.z(iz)), q.dpdz_z.values[iz]);
+    for (std::size_t b = 0; b < q.band_rows.size(); ++b) {
+      const std::string lo = numberCell(q.band_rows[b].first * q.height / q.nz),
+                        hi = numberCell(q.band_rows[b].second * q.height / q.nz);
+      for (int iy = 0; iy < q.ny; ++iy) row("lateral_solid_fraction", lo, hi, numberCell(q.yOverW(iy)), q.c_y[b].values[iy]);
+      for (int iy = 0; iy < q.ny; ++iy)
+        row("lateral_particle_velocity_z", lo, hi, numberCell(q.yOverW(iy)), q.vz_y[b].values[iy]);
+      for (int iy = 0; iy < q.ny; ++iy) row("lateral_solids_flux", lo, hi, numberCell(q.yOverW(iy)), q.flux_y[b].values[iy]);
+    }
+    row("slip_velocity", "", "", "", q.slip);
+    row("region_pressure_gradient", "", "", "", q.dpdz_region);
+    row("region_suspended_weight", "", "", "", q.weight_region);
+  }
+  return t;
+}
+
+Table sensitivityTable(const std::vector<InputSensitivity>& all) {
+  Table t;
+  if (all.empty()) return t;
   const auto keys = groupKeys(all);
   t.header = keys;
   for (const char* c : {"output", "factor", "rows_used", "rows_planned", "first", "first.lo", "first.hi", "total",
                         "total.lo", "total.hi", "why_not"})
     t.header.push_back(c);
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    const json& e = all[i];
-    auto row = [&](const std::string& factor, const json& first, const json& total) {
+  for (const auto& e : all) {
+    auto row = [&](const std::string& factor, const Estimate* first, const Estimate* total) {
       std::vector<std::string> r;
-      groupCells(e.value("fixed", json::object()), keys, r);
-      r.push_back(e.value("output", ""));
+      groupCells(e.fixed, keys, r);
+      r.push_back(e.output);
       r.push_back(factor);
-      r.push_back(cellText(e.value("rows_used", json(nullptr))));
-      r.push_back(cellText(e.value("rows_planned", json(nullptr))));
-      for (const json* x : {&first, &total}) {
-        r.push_back(x->is_object() ? cellText(x->value("value", json(nullptr))) : "");
-        r.push_back(cellText(ciEnd(*x, 0)));
-        r.push_back(cellText(ciEnd(*x, 1)));
-      }
-      r.push_back(e.value("why_not", ""));
+      r.push_back(std::to_string(e.rows_used));
+      r.push_back(std::to_string(e.rows_planned));
+      estimateCells(first, r);
+      estimateCells(total, r);
+      r.push_back(e.why_not);
       t.rows.push_back(r);
     };
-    if (!e.contains("indices")) {
-      row("", json(nullptr), json(nullptr));
+    if (!e.indices) {
+      row("", nullptr, nullptr);
       continue;
     }
-    const json& ix = e["indices"];
-    if (!ix.contains("first") || !ix["first"].is_object())
-      malformed("/input_sensitivity/" + std::to_string(i) + "/indices/first", "an object");
-    for (auto it = ix["first"].begin(); it != ix["first"].end(); ++it)
-      row(it.key(), *it, ix.contains("total") ? ix["total"].value(it.key(), json(nullptr)) : json(nullptr));
-    row("seed", ix.value("seed_share", json(nullptr)), json(nullptr));
+    // The inputs by key, each with its place in the design.
+    std::map<std::string, std::size_t> byKey;
+    for (std::size_t i = 0; i < e.inputs.size() && i < e.indices->first.size(); ++i) byKey.emplace(e.inputs[i], i);
+    for (const auto& [key, i] : byKey) row(key, &e.indices->first[i], i < e.indices->total.size() ? &e.indices->total[i] : nullptr);
+    row("seed", &e.indices->seed_share, nullptr);
   }
   return t;
 }
 
-Table ulSamplesTable(const json& report) {
+Table ulSamplesTable(const std::vector<UlUnderInputs>& all) {
   Table t;
-  if (!report.contains("ul_under_inputs")) return t;
-  const json& all = report["ul_under_inputs"];
-  if (!all.is_array()) malformed("/ul_under_inputs", "an array");
+  if (all.empty()) return t;
   const auto keys = groupKeys(all);
   std::set<std::string> inputSet;
-  for (const auto& e : all)
-    for (const auto& k : e.value("inputs", json::array())) inputSet.insert(k.get<std::string>());
+  for (const auto& e : all) inputSet.insert(e.inputs.begin(), e.inputs.end());
   const std::vector<std::string> inputs(inputSet.begin(), inputSet.end());
   t.header = keys;
   t.header.push_back("run");
   t.header.insert(t.header.end(), inputs.begin(), inputs.end());
   for (const char* c : {"velocities", "velocities_planned", "realizations", "set.lo", "set.hi", "interpolated"})
     t.header.push_back(c);
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    const json& e = all[i];
-    if (!e.contains("samples") || !e["samples"].is_array())
-      malformed("/ul_under_inputs/" + std::to_string(i) + "/samples", "an array");
-    for (const auto& s : e["samples"]) {
+  for (const auto& e : all)
+    for (const auto& s : e.samples) {
       std::vector<std::string> r;
-      groupCells(e.value("fixed", json::object()), keys, r);
-      r.push_back(cellText(s.value("run", json(nullptr))));
-      const json x = s.value("inputs", json::object());
-      for (const auto& k : inputs) r.push_back(x.contains(k) ? cellText(x[k]) : "");
-      r.push_back(cellText(s.value("velocities", json(nullptr))));
-      r.push_back(cellText(s.value("velocities_planned", json(nullptr))));
-      r.push_back(cellText(s.value("realizations", json(nullptr))));
-      const json set = s.value("set", json::array({nullptr, nullptr}));
-      r.push_back(set.is_array() && set.size() == 2 ? cellText(set[0]) : "");
-      r.push_back(set.is_array() && set.size() == 2 ? cellText(set[1]) : "");
-      r.push_back(cellText(s.value("interpolated", json(nullptr))));
+      groupCells(e.fixed, keys, r);
+      r.push_back(std::to_string(s.run));
+      for (const auto& k : inputs) {
+        auto it = std::find(e.inputs.begin(), e.inputs.end(), k);
+        const std::size_t i = static_cast<std::size_t>(it - e.inputs.begin());
+        r.push_back(it != e.inputs.end() && i < s.x.size() ? numberCell(s.x[i]) : "");
+      }
+      r.push_back(std::to_string(s.velocities));
+      r.push_back(std::to_string(s.velocities_planned));
+      r.push_back(std::to_string(s.realizations));
+      r.push_back(numberCell(s.lo));
+      r.push_back(numberCell(s.hi));
+      r.push_back(s.interpolated ? json(*s.interpolated).dump() : "");
       t.rows.push_back(r);
     }
-  }
   return t;
 }
 
-void writeTables(const json& report, const fs::path& dir) {
-  // Every table is built (and checked) before anything is written.
-  std::vector<std::pair<std::string, std::string>> files = {{"realizations.csv", tableText(realizationsTable(report))},
-                                                            {"points.csv", tableText(pointsTable(report))}};
-  // The uncertain-input tables: a JSON type error inside them is the report's malformation too.
-  auto guarded = [&](const char* key, Table (*build)(const json&)) {
-    try {
-      return tableText(build(report));
-    } catch (const json::exception& e) {
-      malformed(std::string("/") + key, std::string("the report's shape (") + e.what() + ")");
-    }
-  };
+void writeTables(const StudyResult& r, const fs::path& dir) {
+  // Every table is built before anything is written.
+  std::vector<std::pair<std::string, std::string>> files = {{"realizations.csv", tableText(realizationsTable(r))},
+                                                            {"points.csv", tableText(pointsTable(r))}};
   std::vector<std::string> stale;  // a table an earlier report wrote that this one has no data for
-  if (report.contains("input_sensitivity")) files.push_back({"input_sensitivity.csv", guarded("input_sensitivity", sensitivityTable)});
+  if (std::any_of(r.points.begin(), r.points.end(), [](const PointResult& p) { return p.profiles.has_value(); }))
+    files.push_back({"profiles.csv", tableText(profilesTable(r))});
+  else stale.push_back("profiles.csv");
+  if (!r.input_sensitivity.empty()) files.push_back({"input_sensitivity.csv", tableText(sensitivityTable(r.input_sensitivity))});
   else stale.push_back("input_sensitivity.csv");
-  if (report.contains("ul_under_inputs")) files.push_back({"ul_samples.csv", guarded("ul_under_inputs", ulSamplesTable)});
+  if (!r.ul_under_inputs.empty()) files.push_back({"ul_samples.csv", tableText(ulSamplesTable(r.ul_under_inputs))});
   else stale.push_back("ul_samples.csv");
   for (const auto& f : stale) {
     std::error_code ec;

@@ -230,7 +230,11 @@ void writeThresholdReport(const std::vector<TableGroup>& groups, const AnalysisS
     std::string magSet = "-";
     if (lv.crossing) {
       auto sideText = [](double v, const char* open) { return std::isfinite(v) ? num(v) : std::string(open); };
-      magSet = "[" + sideText(lv.crossing->mag_lo, "below range") + ", " + sideText(lv.crossing->mag_hi, "above range") + "]";
+      magSet = "[";  // appended: GCC 12's -Wrestrict misfires on "[" + std::string&&
+      magSet += sideText(lv.crossing->mag_lo, "below range");
+      magSet += ", ";
+      magSet += sideText(lv.crossing->mag_hi, "above range");
+      magSet += "]";
     }
     m << "| " << label(g.fixed) << " | " << g.developed << " (" << g.dense << ", " << g.unresolved << ", "
       << g.undeveloped - g.dense - g.unresolved << ") | " << rangeText(lv) << " | "

@@ -22,9 +22,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::optional<std::size_t> runOf(const IndexPoint& p) {
-  if (!p.sample.is_object() || !p.sample.contains("run") || !p.sample["run"].is_number_unsigned()) return std::nullopt;
-  return p.sample["run"].get<std::size_t>();
+std::optional<std::size_t> runOf(const layout::IndexPoint& p) {
+  if (!p.sample) return std::nullopt;
+  return p.sample->run;
 }
 
 json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
@@ -50,31 +50,11 @@ VarianceModel pooledVariance(const Runs& runs, double floor) {
 
 }  // namespace
 
-std::vector<std::string> uncertainInputKeys(const StudyIndex& index, const std::string& velocityKey) {
-  std::map<std::string, std::map<std::size_t, json>> byRun;  // key -> run -> value
-  std::set<std::string> varies;                              // within a run
-  for (const auto& p : index.points) {
-    auto run = runOf(p);
-    if (!run || !p.values.is_object()) continue;
-    for (auto v = p.values.begin(); v != p.values.end(); ++v) {
-      if (v.key() == velocityKey) continue;
-      auto [it, fresh] = byRun[v.key()].emplace(*run, v.value());
-      if (!fresh && it->second != v.value()) varies.insert(v.key());
-    }
-  }
-  std::vector<std::string> keys;
-  for (const auto& [key, runs] : byRun) {
-    if (varies.count(key)) continue;
-    std::set<std::string> distinct;
-    for (const auto& [run, v] : runs) distinct.insert(v.dump());
-    if (distinct.size() > 1) keys.push_back(key);
-  }
-  return keys;
-}
-
-std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyResult& r) {
+std::vector<UlUnderInputs> ulUnderInputs(const layout::StudyIndex& index, const StudyResult& r) {
   const std::string& vkey = r.settings.velocity_key;
-  const std::vector<std::string> inputs = uncertainInputKeys(index, vkey);
+  // The inputs in sorted key order (the report's columns), not the design's.
+  std::vector<std::string> inputs = index.uncertain_inputs;
+  std::sort(inputs.begin(), inputs.end());
   if (inputs.empty() || !r.velocity_in_grid) return {};
   // A nested design: the samples' points span two or more velocities (a Saltelli study at one
   // velocity is not one).

@@ -36,7 +36,7 @@
 
 #include "analysis/Regression.hpp"
 #include "analysis/Stats.hpp"
-#include "analysis/StudyIndex.hpp"
+#include "layout/StudyIndex.hpp"
 
 namespace riser::analysis {
 
@@ -74,12 +74,9 @@ struct UlUnderInputs {
   nlohmann::json toJson() const;
 };
 
-//! The uncertain inputs of a study: the grid keys other than the velocity that are constant within
-//! each input sample and take more than one value across them. Empty for a study without samples.
-std::vector<std::string> uncertainInputKeys(const StudyIndex& index, const std::string& velocityKey);
 
 //! One entry per group of the other grid keys; empty when the study has no input samples or no
 //! velocity grid.
-std::vector<UlUnderInputs> ulUnderInputs(const StudyIndex& index, const StudyResult& r);
+std::vector<UlUnderInputs> ulUnderInputs(const layout::StudyIndex& index, const StudyResult& r);
 
 }  // namespace riser::analysis

@@ -42,10 +42,9 @@ int analyzeCommand(const std::string& specPath, const std::string& resultsDir, b
     fs::path indexPath = studyDir / "index.json";
     if (!fs::exists(indexPath))
       throw SceneError(indexPath.string() + ": no study index (run `riser study plan/run " + specPath + "` first)");
-    json index = analysis::readJsonFile(indexPath, "study index");
-    if (!index.is_object()) throw SceneError(indexPath.string() + ": expected a JSON object");
+    const layout::StudyIndex index = layout::readStudyIndex(indexPath.string());
     analysis::AnalysisSettings a = analysis::studySettings(index, indexPath.string(), spec, specPath);
-    analysis::StudyResult result = analysis::analyzeStudy(studyDir.string(), analysis::parseStudyIndex(index, indexPath.string()), a, log);
+    analysis::StudyResult result = analysis::analyzeStudy(studyDir.string(), index, a, log);
     // An adaptive design's history, from its state file (docs/ADAPTIVE.md), as a section of the report.
     std::vector<analysis::ReportExtra> extras;
     const fs::path designPath = studyDir / "design.json";

@@ -24,16 +24,6 @@ namespace riser::ensemble {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-const char* statusName(Status s) {
-  switch (s) {
-    case Status::Missing: return "missing";
-    case Status::Running: return "running";
-    case Status::Done: return "done";
-    case Status::Failed: return "failed";
-  }
-  return "missing";
-}
-
 StudyDir::StudyDir(const std::string& results, const std::string& name)
     : root((results.empty() ? std::string("results") : results) + "/" + name) {
   // Collapse repeated slashes (a results root given with a trailing '/').
@@ -228,54 +218,63 @@ void prepareDir(const Plan& plan, const StudyDir& dir) {
   if (readJsonOrNull(dir.root + "/spec.json") != spec) writeJsonAtomic(dir.root + "/spec.json", spec);
 }
 
-json indexJson(const Plan& plan, const std::vector<RealizationState>& states) {
-  json idx;
-  idx["name"] = plan.spec.name;
-  idx["program_version"] = RISER_VERSION;
-  idx["developed"] = {{"t_discard", plan.developed.t_discard},
-                      {"z_min", plan.developed.z_min},
-                      {"z_max", plan.developed.z_max}};
-  idx["analysis"] = plan.spec.analysis;
-  if (!plan.spec.warnings.empty()) idx["warnings"] = plan.spec.warnings;
-  idx["grid_keys"] = plan.grid_keys;
-  idx["seeds"] = {{"count", plan.spec.seed_count}, {"root", plan.spec.seed_root}};
-  idx["updated"] = isoNow();
-  json points = json::array();
-  for (auto& p : plan.points) {
-    json j = {{"point_id", p.point_id}, {"values", p.values}, {"scene_hash", p.scene_hash}};
-    if (!p.derived.empty()) j["derived"] = p.derived;
-    if (!p.sample.is_null()) j["sample"] = p.sample;
-    points.push_back(j);
+layout::StudyIndex studyIndex(const Plan& plan, const std::vector<RealizationState>& states) {
+  layout::StudyIndex idx;
+  idx.name = plan.spec.name;
+  idx.program_version = RISER_VERSION;
+  idx.developed = {{"t_discard", plan.developed.t_discard},
+                   {"z_min", plan.developed.z_min},
+                   {"z_max", plan.developed.z_max}};
+  idx.analysis = plan.spec.analysis;
+  idx.warnings = plan.spec.warnings;
+  idx.grid_keys = plan.grid_keys;
+  if (plan.spec.uncertain.enabled)
+    for (const auto& in : plan.spec.uncertain.inputs) idx.uncertain_inputs.push_back(in.key);
+  idx.seed_count = plan.spec.seed_count;
+  idx.seed_root = plan.spec.seed_root;
+  idx.updated = isoNow();
+  for (const auto& p : plan.points) {
+    layout::IndexPoint ip;
+    ip.point_id = p.point_id;
+    ip.values = p.values;
+    ip.scene_hash = p.scene_hash;
+    if (!p.derived.is_null()) ip.derived = p.derived;
+    ip.sample = p.sample;
+    idx.points.push_back(std::move(ip));
   }
-  idx["points"] = points;
-  json reals = json::array();
-  json counts = {{"done", 0}, {"running", 0}, {"failed", 0}, {"missing", 0}};
   for (std::size_t i = 0; i < plan.realizations.size(); ++i) {
-    auto& r = plan.realizations[i];
-    auto& p = plan.points[r.point];
-    const char* s = statusName(states[i].status);
-    counts[s] = counts[s].get<int>() + 1;
-    json j = {{"id", r.id},       {"point_id", p.point_id},     {"seed_index", r.seed_index},
-              {"seed", r.seed},   {"values", p.values},         {"scene_hash", p.scene_hash},
-              {"path", r.path()}, {"status", s}};
-    if (states[i].status == Status::Failed) j["error"] = states[i].error;
-    if (!states[i].rejected.empty()) j["rejected"] = states[i].rejected;
-    if (states[i].wall_time >= 0) j["wall_time"] = states[i].wall_time;
-    if (states[i].status == Status::Done && states[i].t_end > 0) {
+    const auto& r = plan.realizations[i];
+    const auto& p = plan.points[r.point];
+    const RealizationState& st = states[i];
+    layout::IndexRealization e;
+    e.id = r.id;
+    e.point_id = p.point_id;
+    e.seed_index = r.seed_index;
+    e.seed = r.seed;
+    e.values = p.values;
+    e.scene_hash = p.scene_hash;
+    e.path = r.path();
+    e.status = st.status;
+    if (st.status == Status::Failed) e.error = st.error;
+    e.rejected = st.rejected;
+    if (st.wall_time >= 0) e.wall_time = st.wall_time;
+    if (st.status == Status::Done && st.t_end > 0) {
       // A continued result: its end, the window the analysis checks (the study's length, ending
       // there) and the hash its file carries (docs/STUDY_LAYOUT.md).
       const Extension ext = plan.extension(p);
-      j["t_end"] = states[i].t_end;
-      if (states[i].t_end != ext.t_end) {
-        j["t_discard"] = ext.windowStart(states[i].t_end);
-        j["result_hash"] = sceneHash(sceneRunTo(p.scene, states[i].t_end));
+      e.t_end = st.t_end;
+      if (st.t_end != ext.t_end) {
+        e.t_discard = ext.windowStart(st.t_end);
+        e.result_hash = sceneHash(sceneRunTo(p.scene, st.t_end));
       }
     }
-    reals.push_back(j);
+    idx.realizations.push_back(std::move(e));
   }
-  idx["counts"] = counts;
-  idx["realizations"] = reals;
   return idx;
+}
+
+json indexJson(const Plan& plan, const std::vector<RealizationState>& states) {
+  return layout::toJson(studyIndex(plan, states));
 }
 
 namespace {

@@ -8,11 +8,13 @@
 #include <nlohmann/json.hpp>
 
 #include "ensemble/Spec.hpp"
+#include "layout/StudyIndex.hpp"
 
 namespace riser::ensemble {
 
-enum class Status { Missing, Running, Done, Failed };
-const char* statusName(Status s);
+//! The status index.json records (layout/StudyIndex.hpp owns its names).
+using Status = layout::RunStatus;
+using layout::statusName;
 
 //! What the files say about one realization.
 struct RealizationState {
@@ -71,6 +73,10 @@ void writeIndex(const Plan& plan, const StudyDir& dir, const std::vector<Realiza
 //! Rescans and rewrites index.json while holding an exclusive lock on the study directory, so
 //! concurrent writers (make -j) serialise and the last one sees every record.
 void rescanAndWriteIndex(const Plan& plan, const StudyDir& dir);
+//! The index of the plan and the files' states (layout/StudyIndex.hpp): what index.json holds, and
+//! what the adaptive driver hands the analysis in memory.
+layout::StudyIndex studyIndex(const Plan& plan, const std::vector<RealizationState>& states);
+//! layout::toJson(studyIndex(plan, states)).
 nlohmann::json indexJson(const Plan& plan, const std::vector<RealizationState>& states);
 
 //! JSON helpers: atomic write (tmp + rename), read (null when absent or unreadable).

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/util/SampleDesign.hpp"
+#include "layout/StudyIndex.hpp"
 
 namespace riser::ensemble {
 
@@ -144,8 +145,8 @@ struct StudySpec {
   nlohmann::json analysis = nlohmann::json::object();
   AdaptiveDesign design;  //!< `design.adaptive`; disabled for grid studies
   UncertainInputs uncertain;  //!< `uncertain`; its samples are `points`, described by `point_samples`
-  //! Per explicit point drawn by `uncertain`: {"run", and for Saltelli "row", "block", "input"}; empty otherwise.
-  std::vector<nlohmann::json> point_samples;
+  //! Per explicit point drawn by `uncertain`: its run, and for Saltelli its row and block; empty otherwise.
+  std::vector<layout::DesignSample> point_samples;
   //! What the spec leaves to a default the reader should know of (a distribution truncated to its
   //! key's valid range without a `range`): printed by every `riser study` command, in index.json
   //! and in the report.
@@ -158,7 +159,7 @@ struct Point {
   nlohmann::json derived;  //!< keys set by derived rules, e.g. {"inlet.particles_per_step": 50}
   nlohmann::json scene;    //!< the resolved scene
   std::string scene_hash;  //!< riser::sceneHash(scene)
-  nlohmann::json sample;   //!< an uncertain-input point's place in its design (index.json); null otherwise
+  std::optional<layout::DesignSample> sample;  //!< an uncertain-input point's place in its design; none otherwise
 };
 
 struct Realization {

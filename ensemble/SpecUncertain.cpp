@@ -231,13 +231,9 @@ void parseUncertain(const Ctx& c, const ordered_json& block, StudySpec& s) {
   for (std::size_t run = 0; run < x.count; ++run) {
     std::vector<Assignment> point;
     for (std::size_t k = 0; k < d; ++k) point.emplace_back(u.inputs[k].key, canonical(leaves[k], json(x(run, k))));
-    json meta = {{"run", run}};
-    if (u.design == UncertainInputs::Design::Saltelli) {
-      const auto role = sampling::saltelliRole(d, run);
-      meta["row"] = role.row;
-      meta["block"] = role.isA() ? "A" : role.isB() ? "B" : "AB";
-      if (!role.isA() && !role.isB()) meta["input"] = u.inputs[role.input()].key;
-    }
+    layout::DesignSample meta;
+    meta.run = run;
+    if (u.design == UncertainInputs::Design::Saltelli) meta.saltelli = sampling::saltelliRole(d, run);
     s.points.push_back(std::move(point));
     s.point_samples.push_back(std::move(meta));
   }

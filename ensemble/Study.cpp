@@ -44,11 +44,8 @@ int cmdPlan(const Options& o) {
   Plan plan = loadPlan(o.spec);
   StudyDir dir(o.results, plan.spec.name);
   if (o.as_json) {
-    json j = indexJson(plan, std::vector<RealizationState>(plan.realizations.size()));
-    j.erase("counts");
-    j.erase("updated");
-    for (auto& r : j["realizations"]) r.erase("status");
-    std::cout << j.dump(1) << "\n";
+    std::cout << layout::planJson(studyIndex(plan, std::vector<RealizationState>(plan.realizations.size()))).dump(1)
+              << "\n";
     return 0;
   }
   std::printf("study %s: %zu point%s x %d seed%s = %zu realizations -> %s\n", plan.spec.name.c_str(), plan.points.size(),

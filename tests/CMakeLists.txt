@@ -5,7 +5,7 @@
 set(RISER_UNIT_TESTS
   core/test_collision core/test_forces core/test_integrators core/test_rng core/test_weighting
   core/test_scene_validation core/test_gas_simple core/test_single_particle core/test_pruning
-  core/test_thread_pool core/test_layering core/test_architecture_doc ensemble/plan)
+  core/test_thread_pool core/test_layering core/test_architecture_doc ensemble/plan layout/test_study_index)
 file(GLOB_RECURSE _test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
 foreach(_src ${_test_sources})
   get_filename_component(_name ${_src} NAME_WE)
@@ -19,6 +19,8 @@ foreach(_src ${_test_sources})
   add_executable(${_target} ${_src} ${_support})
   if(_layer STREQUAL "core")
     target_link_libraries(${_target} PRIVATE riser_core GTest::gtest_main)
+  elseif(_layer STREQUAL "layout")
+    target_link_libraries(${_target} PRIVATE riser_layout GTest::gtest_main)
   elseif(_layer STREQUAL "ensemble")
     target_link_libraries(${_target} PRIVATE riser_ensemble GTest::gtest_main)
   elseif(_layer STREQUAL "analysis")

@@ -20,7 +20,7 @@ const bool kGslQuiet = (gsl_set_error_handler_off(), true);
 
 void writeRealization(const std::string& path, const Run& r) {
   auto f = riser::h5::File::create(path);
-  f.writeAttribute("/", "scene", std::string("{\"synthetic\":true}"));
+  f.writeAttribute("/", "scene", r.scene);
   f.writeAttribute("/", "scene_hash", r.scene_hash);
   f.writeAttribute("/", "seed", static_cast<std::int64_t>(r.seed));
   f.writeAttribute("/", "version", std::string("test"));
@@ -66,6 +66,18 @@ void writeRealization(const std::string& path, const Run& r) {
           fr[iz * r.ny + iy] = r.count ? r.count(static_cast<int>(t), iz, iy)
                                        : std::round(r.field(static_cast<int>(t), iz, iy) / r.kappa);
       f.appendFrame("/fields/particle_count", fr);
+    }
+  }
+  const std::pair<const char*, const std::function<double(int, int, int)>*> extra[] = {
+      {"/fields/pressure", &r.pressure}, {"/fields/gas_velocity_z", &r.gas_vz}, {"/fields/particle_velocity_z", &r.particle_vz}};
+  for (const auto& [name, fn] : extra) {
+    if (!*fn) continue;
+    f.createFrames(name, r.nz, r.ny);
+    for (std::size_t t = 0; t < r.times.size(); ++t) {
+      std::vector<double> fr(static_cast<std::size_t>(r.nz) * r.ny);
+      for (int iz = 0; iz < r.nz; ++iz)
+        for (int iy = 0; iy < r.ny; ++iy) fr[iz * r.ny + iy] = (*fn)(static_cast<int>(t), iz, iy);
+      f.appendFrame(name, fr);
     }
   }
   f.write("/fields/time", r.times);

@@ -19,6 +19,10 @@ struct Run {
   //! (t, iz, iy) -> simulated particles in the cell; unset: round(field / kappa).
   std::function<double(int, int, int)> count;
   double kappa = 1e-4;  // solid fraction per simulated particle when `count` is unset
+  //! (t, iz, iy) -> pressure [Pa], gas and particle axial velocity [m/s]: written (as
+  //! /fields/pressure, gas_velocity_z, particle_velocity_z) only when set.
+  std::function<double(int, int, int)> pressure, gas_vz, particle_vz;
+  std::string scene = "{\"synthetic\":true}";  // the root `scene` attribute (a resolved scene for profiles)
   std::string scene_hash = "00000000deadbeef";
   long long seed = 1;
   std::string status = "complete";

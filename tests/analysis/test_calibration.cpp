@@ -323,7 +323,7 @@ TEST(Calibration, WholePipelineFromRealizationFiles) {
     std::map<std::string, double> drawn;
     json index = writeStudy(dir, truth, rep, drawn);
     std::ostringstream log;
-    StudyResult res = analyzeStudy(dir.string(), parseStudyIndex(index, (dir / "index.json").string()), settings, log,
+    StudyResult res = analyzeStudy(dir.string(), riser::layout::parseStudyIndex(index, (dir / "index.json").string()), settings, log,
                                    /*withSensitivity=*/false);
     ASSERT_EQ(res.groups.size(), 1u);
     ASSERT_EQ(res.excluded.size(), 0u) << res.excluded.front().reason;

@@ -13,6 +13,8 @@
 #include "core/util/SampleDesign.hpp"
 
 using namespace riser::analysis;
+using riser::layout::IndexPoint;
+using riser::layout::StudyIndex;
 using nlohmann::json;
 
 namespace {
@@ -34,6 +36,7 @@ Made madeUp() {
   ds.seed = 11;
   const std::size_t d = 2;
   const s::PointSet x = s::saltelliPoints(ds, d, kRows);
+  m.index.uncertain_inputs = {"particles.restitution", "particles.friction"};
   std::uint64_t counter = 0;
   auto next = [&] { return riser::splitmix64(0x5eedULL + ++counter); };
   for (double u : {5.5, 6.5}) {
@@ -47,8 +50,7 @@ Made madeUp() {
       key += std::to_string(run);
       ip.point_id = riser::hex16(riser::fnv1a64(key));
       ip.values = {{"gas.superficial_velocity", u}, {"particles.restitution", x(run, 0)}, {"particles.friction", x(run, 1)}};
-      ip.sample = {{"run", run}, {"row", role.row}, {"block", role.isA() ? "A" : role.isB() ? "B" : "AB"}};
-      if (!role.isA() && !role.isB()) ip.sample["input"] = role.input() == 0 ? "particles.restitution" : "particles.friction";
+      ip.sample = riser::layout::DesignSample{.run = run, .saltelli = role};
       m.index.points.push_back(ip);
       PointResult p;
       p.point_id = ip.point_id;
@@ -122,7 +124,7 @@ TEST(InputSensitivity, SaltelliRowsAreReassembledPerVelocityAndTheIndicesRecover
 
 TEST(InputSensitivity, AStudyWithoutSaltelliPointsHasNone) {
   Made m = madeUp();
-  for (auto& p : m.index.points) p.sample = nullptr;
+  for (auto& p : m.index.points) p.sample.reset();
   EXPECT_TRUE(inputSensitivity(m.index, m.result, SobolSettings{}).empty());
 }
 

@@ -311,7 +311,7 @@ fs::path results(const std::string& study) { return fs::path(RISER_SOURCE_DIR) /
 
 AnalysisSettings settingsOf(const std::string& study) {
   const std::string spec = (fs::path(RISER_SOURCE_DIR) / "studies" / (study + ".json")).string();
-  return studySettings(nlohmann::json::object(), spec, nlohmann::json::parse(riser::readTextFile(spec, "spec")), spec);
+  return studySettings(riser::layout::StudyIndex{}, spec, nlohmann::json::parse(riser::readTextFile(spec, "spec")), spec);
 }
 
 // The headline set (open sides infinite; a set never located is the whole line).

@@ -1,10 +1,13 @@
-// realizations.csv and points.csv (analysis/Tables.*): a report built by hand, written, parsed back
-// with an independent RFC 4180 reader, and every cell compared with the JSON it came from.
+// realizations.csv and points.csv (analysis/Tables.*): a study result built by hand, written as
+// tables, parsed back with an independent RFC 4180 reader, and every cell compared with the value
+// report.json holds for it (StudyResult::toJson): the two follow one walk of each result.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -13,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/Study.hpp"
 #include "analysis/Tables.hpp"
 #include "core/util/Errors.hpp"
 
@@ -118,88 +122,85 @@ std::map<std::string, std::size_t> columns(const std::vector<std::string>& heade
   return m;
 }
 
-json metricsOf(double rms, bool ok, json hist, json extra = json::object()) {
-  json m = {{"scene_hash", "0123456789abcdef"},
-            {"seed", 42},
-            {"grid", {{"ny", 4}, {"nz", 20}, {"width", 0.08}, {"height", 2.0}}},
-            {"rows", {0, 20}},
-            {"t_first", 0.005},
-            {"rms_abs", rms},
-            {"rms_rel", rms / 3.0},
-            {"mass_balance", {{"ok", ok}, {"max_discrepancy", 0}}},
-            {"clusters", {{"mean_area", 1.25e-4}, {"size_hist", hist}, {"mean_v_index", nullptr}}}};
-  m.update(extra);
-  return m;
+using riser::analysis::IncludedRealization;
+using riser::analysis::PointResult;
+using riser::analysis::StudyResult;
+
+IncludedRealization realization(const std::string& id, const std::string& point, int seedIndex, std::uint64_t seed,
+                                double u, double rms, bool fromCache) {
+  IncludedRealization i;
+  i.entry.id = id;
+  i.entry.point_id = point;
+  i.entry.seed_index = seedIndex;
+  i.entry.seed = seed;
+  i.entry.values = {{"gas.superficial_velocity", u}, {"geometry.cells", {4, 20}}};
+  i.entry.scene_hash = "0123456789abcdef";
+  i.entry.path = "runs/" + id + ".h5";
+  i.entry.status = riser::layout::RunStatus::Done;
+  i.velocity = u;
+  i.metrics.scene_hash = "0123456789abcdef";
+  i.metrics.seed = 42;
+  i.metrics.ny = 4;
+  i.metrics.nz = 20;
+  i.metrics.width = 0.08;
+  i.metrics.height = 2.0;
+  i.metrics.rms_abs = rms;
+  i.metrics.rms_rel = rms / 3.0;
+  i.metrics.rms_excess_rel = rms / 2.0;
+  i.from_cache = fromCache;
+  i.t_end = 10.0;
+  return i;
 }
 
-json summary(int n, double mean, double sd, json tci, json bci) {
-  return {{"n", n}, {"mean", mean}, {"sd", sd}, {"se", sd / std::sqrt(n)}, {"t_ci", tci}, {"bootstrap_ci", bci}};
+riser::analysis::Summary summary(std::size_t n, double mean, double sd, std::optional<riser::analysis::Interval> tci,
+                       std::optional<riser::analysis::Interval> bci) {
+  riser::analysis::Summary s;
+  s.n = n;
+  s.mean = mean;
+  s.sd = sd;
+  s.se = sd / std::sqrt(static_cast<double>(n));
+  s.t_ci = tci;
+  s.boot_ci = bci;
+  return s;
 }
 
-// Two points, three realizations; ids that need quoting (comma, quote, line break, spaces);
-// a grid key with an array value; a metric only one realization has; null and non-ASCII values.
-json handReport() {
-  json r;
-  r["study"] = "hand";
-  r["grid_keys"] = {"gas.superficial_velocity", "geometry.cells"};
-  r["realizations"] = json::array();
-  r["realizations"].push_back({{"id", "r,1"},
-                               {"point_id", "p\"a\""},
-                               {"seed_index", 0},
-                               {"seed", 18446744073709551557ULL},
-                               {"values", {{"gas.superficial_velocity", 5.0}, {"geometry.cells", {4, 20}}}},
-                               {"velocity", 5.0},
-                               {"unstable", true},
-                               {"developed", true},
-                               {"developed_reason", "plateau, after 0.4 s"},
-                               {"path", "runs/r,1.h5"},
-                               {"metrics_from_cache", false},
-                               {"metrics", metricsOf(0.0123456789012345, true, {1, 2, 3})}});
-  r["realizations"].push_back({{"id", "r\n2"},
-                               {"point_id", "p\"a\""},
-                               {"seed_index", 1},
-                               {"seed", 7},
-                               {"values", {{"gas.superficial_velocity", 5.0}, {"geometry.cells", {4, 20}}}},
-                               {"velocity", 5.0},
-                               {"unstable", false},
-                               {"path", "runs/r2.h5"},
-                               {"metrics_from_cache", true},
-                               {"metrics", metricsOf(1e-300, false, {0, 0, 0}, {{"new_metric", -2.5}})}});
-  r["realizations"].push_back({{"id", " r3 "},
-                               {"point_id", "pb"},
-                               {"seed_index", 0},
-                               {"seed", 9},
-                               {"values", {{"gas.superficial_velocity", 8.0}, {"geometry.cells", {4, 20}}}},
-                               {"velocity", nullptr},
-                               {"unstable", false},
-                               {"developed_reason", "caf\xc3\xa9 \"quoted\""},
-                               {"path", "runs/r3.h5"},
-                               {"metrics_from_cache", false},
-                               {"metrics", metricsOf(0.5, true, {5, 6, 7, 8})}});
-  r["points"] = json::array();
-  r["points"].push_back({{"point_id", "p\"a\""},
-                         {"values", {{"gas.superficial_velocity", 5.0}, {"geometry.cells", {4, 20}}}},
-                         {"velocity", 5.0},
-                         {"planned", 3},
-                         {"n", 2},
-                         {"unstable_fraction", 0.5},
-                         {"realizations", {"r,1", "r\n2"}},
-                         {"representative", "r,1"},
-                         {"cluster_size_histogram", {{"total", {1, 2, 3}}}},
-                         {"metrics",
-                          {{"rms_abs", summary(2, 0.1, 0.01, {0.01, 0.19}, {0.09, 0.11})},
-                           {"rms_rel", summary(2, 1.0 / 3.0, 0.02, {0.2, 0.4}, {0.3, 0.36})}}}});
-  r["points"].push_back({{"point_id", "pb"},
-                         {"values", {{"gas.superficial_velocity", 8.0}, {"geometry.cells", {4, 20}}}},
-                         {"velocity", 8.0},
-                         {"planned", 3},
-                         {"n", 1},
-                         {"unstable_fraction", 0.0},
-                         {"realizations", {" r3 "}},
-                         {"representative", nullptr},
-                         {"metrics",
-                          {{"rms_abs", summary(1, 0.5, 0.0, nullptr, nullptr)},
-                           {"rms_rel", summary(1, 0.5 / 3.0, 0.0, nullptr, {nullptr, nullptr})}}}});
+// Two points, three realizations; ids that need quoting (comma, quote, line break, spaces); a grid
+// key with an array value; a velocity that is not a number; a continued run (t_discard, result_hash)
+// and a failed check's reason with non-ASCII text and quotes.
+StudyResult handResult() {
+  StudyResult r;
+  r.name = "hand";
+  r.grid_keys = {"gas.superficial_velocity", "geometry.cells"};
+  r.included.push_back(realization("r,1", "p\"a\"", 0, (std::uint64_t{1} << 62) + 5, 5.0, 0.0123456789012345, false));
+  r.included.back().unstable = true;
+  r.included.push_back(realization("r\n2", "p\"a\"", 1, 7, 5.0, 1e-300, true));
+  r.included.back().entry.t_discard = 14.0;
+  r.included.back().entry.result_hash = "fedcba9876543210";
+  r.included.back().t_end = 20.0;
+  r.included.push_back(realization(" r3 ", "pb", 0, 9, 8.0, 0.5, false));
+  r.included.back().velocity = std::numeric_limits<double>::quiet_NaN();
+  r.included.back().outcome = riser::analysis::Outcome::Unresolved;
+  r.included.back().developed.failures.push_back(
+      {riser::analysis::DevelopedFailure::NotStationary, "caf\xc3\xa9 \"quoted\""});
+  PointResult a;
+  a.point_id = "p\"a\"";
+  a.values = {{"gas.superficial_velocity", 5.0}, {"geometry.cells", {4, 20}}};
+  a.velocity = 5.0;
+  a.planned = 3;
+  a.members = {0, 1};
+  a.unstable_fraction = 0.5;
+  a.representative = 0;
+  a.metrics = {{"rms_rel", summary(2, 1.0 / 3.0, 0.02, riser::analysis::Interval{0.2, 0.4}, riser::analysis::Interval{0.3, 0.36})},
+               {"rms_abs", summary(2, 0.1, 0.01, riser::analysis::Interval{0.01, 0.19}, riser::analysis::Interval{0.09, 0.11})}};
+  PointResult b;
+  b.point_id = "pb";
+  b.values = {{"gas.superficial_velocity", 8.0}, {"geometry.cells", {4, 20}}};
+  b.velocity = 8.0;
+  b.planned = 3;
+  b.undeveloped = {2};
+  b.metrics = {{"rms_abs", summary(1, 0.5, 0.0, std::nullopt, std::nullopt)},
+               {"rms_rel", summary(1, 0.5 / 3.0, 0.0, std::nullopt, std::nullopt)}};
+  r.points = {a, b};
   return r;
 }
 
@@ -207,36 +208,29 @@ json handReport() {
 
 TEST(Tables, RealizationsCsvRoundTripsEveryValueOfTheReport) {
   Scratch s("realizations");
-  json report = handReport();
-  riser::analysis::writeTables(report, s.dir);
+  const StudyResult result = handResult();
+  const json report = result.toJson();
+  riser::analysis::writeTables(result, s.dir);
   Rows rows = parseCsv(readAll(s.dir / "realizations.csv"));
   ASSERT_EQ(rows.size(), 1u + report["realizations"].size());
   auto col = columns(rows[0]);
   for (auto& r : rows) ASSERT_EQ(r.size(), rows[0].size());
 
-  // Order: identity, grid values, the entry's fields, metrics.
-  std::vector<std::string> first = {"id",
-                                    "point_id",
-                                    "seed_index",
-                                    "seed",
-                                    "gas.superficial_velocity",
-                                    "geometry.cells",
-                                    "velocity",
-                                    "unstable",
-                                    "developed",
-                                    "developed_reason",
-                                    "metrics_from_cache",
-                                    "path"};
+  // Order: identity, grid values, the leading fields, the other scalar fields (alphabetical),
+  // metrics.
+  std::vector<std::string> first = {"id",         "point_id",       "seed_index",      "seed",
+                                    "gas.superficial_velocity",      "geometry.cells",  "velocity",
+                                    "order_parameter",               "unstable",        "developed",
+                                    "developed_reason",              "outcome",         "t_end",
+                                    "metrics_from_cache",            "path",            "result_hash",
+                                    "scene_hash",                    "status",          "t_discard"};
   ASSERT_GE(rows[0].size(), first.size());
   for (std::size_t i = 0; i < first.size(); ++i) EXPECT_EQ(rows[0][i], first[i]) << i;
   // Metric leaves with dotted names, arrays by index; the metric that repeats a field is prefixed;
   // strings in metrics are left out.
-  for (const char* c :
-       {"grid.ny", "grid.width", "rows.0", "rows.1", "rms_abs", "mass_balance.ok", "clusters.size_hist.0",
-        "clusters.size_hist.3", "clusters.mean_v_index", "new_metric", "metrics.seed"})
-    EXPECT_TRUE(col.count(c)) << c;
-  EXPECT_FALSE(col.count("scene_hash")) << "string metric leaves are not columns";
-  EXPECT_FALSE(col.count("metrics.scene_hash"));
+  for (const char* c : {"grid.ny", "grid.width", "rows.0", "rows.1", "rms_abs", "mass_balance.ok", "clusters.size_hist.0",
+                        "clusters.mean_v_index", "metrics.seed", "metrics.scene_hash"})
+    EXPECT_EQ(col.count(c), std::size_t{std::string(c) != "metrics.scene_hash"}) << c;
 
   for (std::size_t i = 0; i < report["realizations"].size(); ++i) {
     const json& e = report["realizations"][i];
@@ -262,25 +256,22 @@ TEST(Tables, RealizationsCsvRoundTripsEveryValueOfTheReport) {
       ++compared;
     }
     EXPECT_GT(compared, 10u);
-    // What a realization lacks is an empty cell.
-    if (!e["metrics"].contains("new_metric")) {
-      EXPECT_EQ(row[col["new_metric"]], "") << at;
-    }
-    if (e["metrics"]["clusters"]["size_hist"].size() < 4) {
-      EXPECT_EQ(row[col["clusters.size_hist.3"]], "") << at;
-    }
-    if (!e.contains("developed")) {
-      EXPECT_EQ(row[col["developed"]], "") << at;
+    // What a realization lacks is an empty cell: only the continued one has t_discard.
+    if (!e.contains("t_discard")) {
+      EXPECT_EQ(row[col["t_discard"]], "") << at;
     }
   }
+  EXPECT_EQ(rows[2][col["t_discard"]], "14.0");
+  EXPECT_EQ(rows[3][col["velocity"]], "") << "a velocity that is not a number is an empty cell";
   EXPECT_FALSE(fs::exists(s.dir / "realizations.csv.tmp"));
   EXPECT_FALSE(fs::exists(s.dir / "points.csv.tmp"));
 }
 
 TEST(Tables, PointsCsvRoundTripsEverySummaryOfTheReport) {
   Scratch s("points");
-  json report = handReport();
-  riser::analysis::writeTables(report, s.dir);
+  const StudyResult result = handResult();
+  const json report = result.toJson();
+  riser::analysis::writeTables(result, s.dir);
   Rows rows = parseCsv(readAll(s.dir / "points.csv"));
   ASSERT_EQ(rows.size(), 1u + report["points"].size());
   auto col = columns(rows[0]);
@@ -292,6 +283,7 @@ TEST(Tables, PointsCsvRoundTripsEverySummaryOfTheReport) {
                                        "n",
                                        "planned",
                                        "unstable_fraction",
+                                       "not_developed",
                                        "representative",
                                        "rms_abs.n",
                                        "rms_abs.mean",
@@ -309,12 +301,12 @@ TEST(Tables, PointsCsvRoundTripsEverySummaryOfTheReport) {
                                        "rms_rel.t_ci.hi",
                                        "rms_rel.bootstrap_ci.lo",
                                        "rms_rel.bootstrap_ci.hi"};
-  EXPECT_EQ(rows[0], expected);
+  EXPECT_EQ(rows[0], expected) << "the metrics by name, whatever the result's order";
   for (std::size_t i = 0; i < report["points"].size(); ++i) {
     const json& p = report["points"][i];
     const auto& row = rows[i + 1];
     std::string at = "point " + std::to_string(i) + " ";
-    for (const char* k : {"point_id", "velocity", "n", "planned", "unstable_fraction", "representative"})
+    for (const char* k : {"point_id", "velocity", "n", "planned", "unstable_fraction", "not_developed", "representative"})
       expectCell(row[col[k]], p[k], at + k);
     for (auto it = p["values"].begin(); it != p["values"].end(); ++it)
       expectCell(row[col[it.key()]], *it, at + it.key());
@@ -337,7 +329,7 @@ TEST(Tables, QuotingFollowsRfc4180) {
   EXPECT_EQ(csvRecord({}), "\n");
   // The ids of the hand report as written in the file.
   Scratch s("quoting");
-  riser::analysis::writeTables(handReport(), s.dir);
+  riser::analysis::writeTables(handResult(), s.dir);
   std::string text = readAll(s.dir / "realizations.csv");
   EXPECT_NE(text.find("\n\"r,1\",\"p\"\"a\"\"\","), std::string::npos) << text;
   EXPECT_NE(text.find("\n\"r\n2\",\"p\"\"a\"\"\","), std::string::npos) << text;
@@ -348,35 +340,24 @@ TEST(Tables, QuotingFollowsRfc4180) {
 
 TEST(Tables, EmptyStudyGivesHeadersOnlyAndRewritesAtomically) {
   Scratch s("empty");
-  json report = {
-      {"grid_keys", {"gas.superficial_velocity"}}, {"realizations", json::array()}, {"points", json::array()}};
+  StudyResult r;
+  r.grid_keys = {"gas.superficial_velocity"};
   std::ofstream(s.dir / "points.csv") << "stale\n";
-  riser::analysis::writeTables(report, s.dir);
+  std::ofstream(s.dir / "ul_samples.csv") << "stale\n";
+  riser::analysis::writeTables(r, s.dir);
   EXPECT_EQ(readAll(s.dir / "realizations.csv"), "id,point_id,seed_index,seed,gas.superficial_velocity\n");
   EXPECT_EQ(readAll(s.dir / "points.csv"), "point_id,gas.superficial_velocity\n");
+  EXPECT_FALSE(fs::exists(s.dir / "ul_samples.csv")) << "a table this study has no data for is removed";
 }
 
-TEST(Tables, MalformedReportOrUnwritableDirectoryIsAnErrorNamingWhatAndWritesNothing) {
+TEST(Tables, AnUnwritableDirectoryIsAnErrorNamingItAndWritesNothing) {
   Scratch s("bad");
-  json bad = handReport();
-  bad["realizations"][1]["metrics"] = "not an object";
-  try {
-    riser::analysis::writeTables(bad, s.dir);
-    FAIL() << "no error";
-  } catch (const riser::SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("/realizations/1/metrics"), std::string::npos) << e.what();
-  }
-  EXPECT_TRUE(fs::is_empty(s.dir));
-  json noPoints = handReport();
-  noPoints.erase("points");
-  EXPECT_THROW(riser::analysis::writeTables(noPoints, s.dir), riser::SceneError);
-  EXPECT_TRUE(fs::is_empty(s.dir));
-
   fs::path missing = s.dir / "no" / "such";
   try {
-    riser::analysis::writeTables(handReport(), missing);
+    riser::analysis::writeTables(handResult(), missing);
     FAIL() << "no error";
   } catch (const riser::IoError& e) {
     EXPECT_NE(std::string(e.what()).find(missing.string()), std::string::npos) << e.what();
   }
+  EXPECT_TRUE(fs::is_empty(s.dir));
 }

@@ -17,6 +17,10 @@
 #include "core/util/SampleDesign.hpp"
 
 using namespace riser::analysis;
+using riser::layout::IndexPoint;
+using riser::layout::IndexRealization;
+using riser::layout::RunStatus;
+using riser::layout::StudyIndex;
 using nlohmann::json;
 
 namespace {
@@ -52,12 +56,17 @@ Made madeUp(std::size_t n, std::uint64_t rep, std::size_t seeds = 12, const Shap
   std::uint64_t counter = 0;
   auto next = [&] { return riser::splitmix64(0xfeedULL * (rep + 1) + ++counter); };
   for (std::size_t run = 0; run < n; ++run) m.truth.push_back(trueUl(x(run, 0)));
+  m.index.uncertain_inputs = {"particles.restitution", "particles.friction"};  // the design's order
   for (double u : kGrid)
     for (std::size_t run = 0; run < n; ++run) {
       IndexPoint ip;
-      ip.point_id = riser::hex16(riser::fnv1a64("p" + std::to_string(u) + "/" + std::to_string(run)));
+      std::string key = "p";  // appended: GCC 12's -Wrestrict misfires on "p" + std::string&&
+      key += std::to_string(u);
+      key += "/";
+      key += std::to_string(run);
+      ip.point_id = riser::hex16(riser::fnv1a64(key));
       ip.values = {{"gas.superficial_velocity", u}, {"particles.restitution", x(run, 0)}, {"particles.friction", x(run, 1)}};
-      ip.sample = {{"run", run}};
+      ip.sample = riser::layout::DesignSample{.run = run, .saltelli = std::nullopt};
       m.index.points.push_back(ip);
       PointResult p;
       p.point_id = ip.point_id;
@@ -82,12 +91,18 @@ Made madeUp(std::size_t n, std::uint64_t rep, std::size_t seeds = 12, const Shap
 
 }  // namespace
 
-TEST(UlUnderInputs, TheInputsAreTheKeysConstantWithinASample) {
+TEST(UlUnderInputs, AnIndexWithoutItsInputListGetsTheKeysConstantWithinASample) {
+  // An index.json written before `uncertain_inputs` (layout/StudyIndex.hpp): its reader takes the
+  // keys constant within each sample that vary across them, not the velocity.
   const Made m = madeUp(8, 1);
-  EXPECT_EQ(uncertainInputKeys(m.index, "gas.superficial_velocity"),
+  json old = riser::layout::toJson(m.index);
+  ASSERT_TRUE(old.contains("uncertain_inputs"));
+  old.erase("uncertain_inputs");
+  old["realizations"] = json::array();
+  EXPECT_EQ(riser::layout::parseStudyIndex(old, "index.json").uncertain_inputs,
             (std::vector<std::string>{"particles.friction", "particles.restitution"}));
   Made none = m;
-  for (auto& p : none.index.points) p.sample = nullptr;
+  for (auto& p : none.index.points) p.sample.reset();
   EXPECT_TRUE(ulUnderInputs(none.index, none.result).empty());
 }
 
@@ -236,16 +251,16 @@ TEST(UlUnderInputs, ASampleWithRealizationsStillToRunWaitsAndAFailedOneDoesNot) 
   // missing or running), sample 3 lost its 4.75 m/s seeds to failures.
   Made m = madeUp(10, 5);
   std::map<std::string, std::size_t> runOf;
-  for (const auto& p : m.index.points) runOf[p.point_id] = p.sample["run"].get<std::size_t>();
+  for (const auto& p : m.index.points) runOf[p.point_id] = p.sample->run;
   for (auto& p : m.result.points) {
     const std::size_t run = runOf[p.point_id];
     const bool notRun = run < 3 && p.velocity < 5.5, failed = run == 3 && p.velocity == 4.75;
     if (notRun || failed) p.members.clear();
     for (int k = 0; k < 2; ++k) {  // as analyzeStudy sorts the index's entries
-      IndexEntry e;
+      IndexRealization e;
       e.point_id = p.point_id;
       e.seed_index = k;
-      e.status = notRun ? (k == 0 ? "missing" : "running") : failed ? "failed" : "done";
+      e.status = notRun ? (k == 0 ? RunStatus::Missing : RunStatus::Running) : failed ? RunStatus::Failed : RunStatus::Done;
       if (notRun) m.result.not_done.push_back(e);
       if (failed) m.result.failed.push_back(e);
     }

@@ -62,9 +62,11 @@ TEST(Uncertain, SaltelliRunsAreNRowsTimesDPlusTwoPointsPerGridValue) {
   ASSERT_EQ(p.points.size(), 2 * runs);
   EXPECT_EQ(p.realizations.size(), 2 * runs * 2);
   std::map<std::string, int> blocks;
+  auto blockName = [](const riser::sampling::SaltelliRole& r) { return r.isA() ? "A" : r.isB() ? "B" : "AB"; };
   for (const auto& pt : p.points) {
-    ASSERT_TRUE(pt.sample.is_object());
-    blocks[pt.sample["block"].get<std::string>()]++;
+    ASSERT_TRUE(pt.sample && pt.sample->saltelli);
+    EXPECT_EQ(riser::sampling::saltelliRun(d, *pt.sample->saltelli), pt.sample->run);
+    blocks[blockName(*pt.sample->saltelli)]++;
     const double e = pt.values["particles.restitution"], mu = pt.values["particles.friction"],
                  dp = pt.values["particles.diameter"];
     EXPECT_TRUE(e >= 0.9 && e <= 0.98) << e;
@@ -76,19 +78,26 @@ TEST(Uncertain, SaltelliRunsAreNRowsTimesDPlusTwoPointsPerGridValue) {
   EXPECT_EQ(blocks["B"], 16);
   EXPECT_EQ(blocks["AB"], 48);
   // A_B^(i) differs from A of its row in input i only.
-  std::map<std::pair<double, long long>, json> a;
+  ASSERT_EQ(p.spec.uncertain.inputs.size(), d);
+  std::map<std::pair<double, std::size_t>, json> a;
   for (const auto& pt : p.points)
-    if (pt.sample["block"] == "A") a[{pt.values["gas.superficial_velocity"].get<double>(), pt.sample["row"].get<long long>()}] = pt.values;
+    if (pt.sample->saltelli->isA()) a[{pt.values["gas.superficial_velocity"].get<double>(), pt.sample->saltelli->row}] = pt.values;
   for (const auto& pt : p.points) {
-    if (pt.sample["block"] != "AB") continue;
-    const json& base = a.at({pt.values["gas.superficial_velocity"].get<double>(), pt.sample["row"].get<long long>()});
+    const auto& role = *pt.sample->saltelli;
+    if (role.isA() || role.isB()) continue;
+    const json& base = a.at({pt.values["gas.superficial_velocity"].get<double>(), role.row});
     for (const auto& key : {"particles.restitution", "particles.friction", "particles.diameter"})
-      EXPECT_EQ(pt.values[key] == base[key], pt.sample["input"] != key) << key;
+      EXPECT_EQ(pt.values[key] == base[key], p.spec.uncertain.inputs[role.input()].key != key) << key;
   }
-  // index.json carries each point's place in the design, for the analysis.
+  // index.json carries each point's place in the design and the inputs' order, for the analysis,
+  // and its reader gives back the plan's roles.
   const json index = indexJson(p, std::vector<RealizationState>(p.realizations.size()));
   EXPECT_EQ(index["points"][0]["sample"]["block"], "A");
   EXPECT_EQ(index["points"][0]["sample"]["run"], 0);
+  EXPECT_EQ(index["uncertain_inputs"], json({"particles.diameter", "particles.friction", "particles.restitution"}));
+  const riser::layout::StudyIndex back = riser::layout::parseStudyIndex(index, "index.json");
+  ASSERT_EQ(back.points.size(), p.points.size());
+  for (std::size_t i = 0; i < p.points.size(); ++i) EXPECT_EQ(back.points[i].sample, p.points[i].sample) << i;
 }
 
 TEST(Uncertain, MoreSamplesOfAnExtensibleDesignKeepEveryRealizationPlannedBefore) {
