@@ -134,8 +134,14 @@ void Plotter::closeUp(const CloseUpData& d) {
   b << "set xlabel 'y [mm]'\nset ylabel 'z [mm]'\nset cblabel 'solid fraction c'\n"
     << "set palette defined (0 'white', 0.25 '#a0c4ff', 0.6 '#1f4e9e', 1 'black')\n"
     << "set key outside bottom center horizontal\n";
-  b << "set title \"V-shaped cluster, " << valuesLabel(inc.entry.values) << ", t=" << num(d.time, 4)
-    << " s\\nunscaled; longest gas arrow " << num(umax, 3) << " m/s\" font ',10'\n";
+  // The V-shaped cluster itself ringed (its bounding box about its centroid): the window also
+  // shows the wall strands beside it, which are not what the title names.
+  const double ey = d.cluster.extent_y * 1000, ez = d.cluster.extent_z * 1000;
+  b << "set object 1 rect center " << num(d.cluster.y_centroid * 1000, 6) << "," << num(d.cluster.z_centroid * 1000, 6)
+    << " size " << num(std::max(ey, dy * 1000) * 1.15, 6) << "," << num(std::max(ez, dz * 1000) * 1.15, 6)
+    << " fs empty border lc rgb '#ffb000' lw 2.5 dt 2 front\n";
+  b << "set title \"Around the largest V-shaped cluster (dashed box), " << valuesLabel(inc.entry.values) << ", t="
+    << num(d.time, 4) << " s\\nunscaled; longest gas arrow " << num(umax, 3) << " m/s\" font ',10'\n";
   b << "plot '" << img.string() << "' using 1:2:3 with image notitle, \\\n     '" << gas.string()
     << "' using 1:2:3:4 with vectors head filled size graph 0.012,20 lc rgb '#e76f51' lw 1.3 title 'gas velocity', \\\n     '"
     << part.string() << "' using 1:2:3:4 with vectors " << (d.particle_vy.empty() ? "nohead" : "head size graph 0.008,20")
@@ -143,7 +149,8 @@ void Plotter::closeUp(const CloseUpData& d) {
     << "'";
   run("closeup",
       "Close-up of the largest V-shaped cluster (realization " + inc.entry.id + ", " + valuesLabel(inc.entry.values) +
-          "), as in the paper's Fig. 5 close-up: solid fraction, gas velocity arrows and the particles' mean " +
+          "), as in the paper's Fig. 5 close-up, the cluster in a dashed box (the wall strands beside it are other "
+          "clusters): solid fraction, gas velocity arrows and the particles' mean " +
           (d.particle_vy.empty() ? std::string("axial velocity (this file has no cross-stream particle velocity)")
                       : std::string("velocity per cell")) +
           " (thin, offset right; same scale), vertical scale not compressed.",

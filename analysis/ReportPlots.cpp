@@ -59,9 +59,11 @@ std::string Plotter::ucBands(const GroupResult& g) const {
       b << "set arrow " << obj++ << " from " << num(*c.crossing->interpolated, 8) << ", graph 0 to "
         << num(*c.crossing->interpolated, 8) << ", graph 1 nohead lc rgb '" << line[m] << "' lw 1 dt 4\n";
     if (!rg) continue;
+    // U_L's set filled, U_50's interval or bracket hatched over it, each with a border of its
+    // colour: where they overlap both stay visible (an opaque second band hid the first).
     b << "set object " << obj++ << " rect from " << (std::isfinite(rg->lo) ? num(rg->lo, 8) : "graph 0") << (std::isfinite(rg->lo) ? ", graph 0" : "")
-      << " to " << (std::isfinite(rg->hi) ? num(rg->hi, 8) : "graph 1") << ", graph 1 fc rgb '" << fill[m]
-      << "' fs solid " << (m ? 0.4 : 0.6) << " noborder behind\n";
+      << " to " << (std::isfinite(rg->hi) ? num(rg->hi, 8) : "graph 1") << ", graph 1 fc rgb '" << (m ? line[m] : fill[m])
+      << "' fs " << (m ? "transparent pattern 4" : "solid 0.6") << " border lc rgb '" << line[m] << "' behind\n";
     if (c.estimate)
       b << "set arrow " << obj++ << " from " << num(*c.estimate, 8) << ", graph 0 to " << num(*c.estimate, 8)
         << ", graph 1 nohead lc rgb '" << line[m] << "' lw 2" << (m ? " dt 2" : "") << "\n";
@@ -79,11 +81,15 @@ std::string Plotter::ucLegend(const GroupResult& g) const {
       continue;
     }
     if (!c.supported) continue;
-    b << ", NaN with lines lc rgb '" << (m ? "#c0504d" : "#1f4e9e") << "' lw 2" << (m ? " dt 2" : "") << " title '"
-      << (c.method == UcMethod::Level ? "U_L" : "U_50") << (c.bracket_lo ? " (band: bracket)"
-                                                   : c.method == UcMethod::Level ? " (band: " + conf + " set, line: interpolated)"
-                                                                         : " (band: " + conf + " " + c.ci_method + " interval)")
-      << "'";
+    // The band's own swatch (filled for U_L, hatched for U_50), then its line.
+    if (c.range())
+      b << ", NaN with filledcurves y1=0 fc rgb '" << (m ? "#c0504d" : "#cce0ff") << "' fs "
+        << (m ? "transparent pattern 4" : "solid 0.6") << " border lc rgb '" << (m ? "#c0504d" : "#1f4e9e")
+        << "' title '" << (c.method == UcMethod::Level ? "U_L" : "U_50")
+        << (c.bracket_lo ? " bracket" : c.method == UcMethod::Level ? " " + conf + " set" : " " + conf + " interval") << "'";
+    if (c.estimate)
+      b << ", NaN with lines lc rgb '" << (m ? "#c0504d" : "#1f4e9e") << "' lw 2" << (m ? " dt 2" : "") << " title '"
+        << (c.method == UcMethod::Level ? "U_L interpolated" : "U_50 estimate") << "'";
   }
   return b.str();
 }
@@ -107,6 +113,9 @@ void Plotter::orderVsU(std::size_t gi, bool raw) {
       for (const auto& m : p.metrics)
         if (m.name == pointName && m.s.n > 0) {
           double lo = m.s.t_ci ? m.s.t_ci->lo : m.s.mean, hi = m.s.t_ci ? m.s.t_ci->hi : m.s.mean;
+          // A t-interval reaching 0 has no end on the log axis: its bar stops at a tenth of the mean
+          // (the table gives the interval).
+          lo = std::max(lo, 0.1 * m.s.mean);
           o << p.velocity << " " << m.s.mean << " " << lo << " " << hi << " " << m.s.n << "\n";
         }
       auto emit = [&](std::ostream& f, std::size_t i) {
@@ -118,6 +127,7 @@ void Plotter::orderVsU(std::size_t gi, bool raw) {
           ymin = std::min(ymin, v);
           ymax = std::max(ymax, v);
         }
+        if (raw && fl > 0) ymin = std::min(ymin, fl);  // the floors the caption refers to stay in range
         umin = std::min(umin, inc.velocity);
         umax = std::max(umax, inc.velocity);
       };
@@ -132,7 +142,7 @@ void Plotter::orderVsU(std::size_t gi, bool raw) {
   const double thr = r_.settings.unstable.threshold;
   const std::string conf = num(100 * r_.settings.confidence, 3) + "%";
   std::ostringstream b;
-  b << "size 960,640\n";
+  b << "size 1000,700\n";
   const double pad = 0.04 * std::max(umax - umin, 1.0);
   b << "set xrange [" << umin - pad << ":" << umax + pad << "]\n";
   const double ylo = std::max(ymin, 1e-3) / 1.6, yhi = ymax * 1.6;
@@ -142,15 +152,44 @@ void Plotter::orderVsU(std::size_t gi, bool raw) {
     b << "set label 'L = " << num(thr, 3) << "' at graph 0.01, first " << num(thr * 1.08, 8)
       << " left tc rgb '#c0504d' front\n";
   b << "set xlabel 'superficial gas velocity U [m/s]'\nset ylabel '" << metricLabel(metric)
-    << " (log scale)'\nset grid\nset key outside bottom center horizontal maxrows 3\n";
+    << " (log scale)' offset 0,0\nset xlabel offset 0,-0.3\nset grid\nset key outside bottom center horizontal maxrows 4 spacing 1.1\n";
   b << "set title \"" << (raw ? "Raw relative RMS of c and its sampling floor" : "Order parameter") << ", developed region ("
     << groupLabel(g.fixed) << ")\"\n";
   if (!raw) b << ucBands(g);
   b << "plot '" << dev.string() << "' using 1:2 with points pt 7 ps 0.6 lc rgb '#777777' title 'developed realizations'";
   if (anyUndeveloped)
-    b << ", \\\n     '" << und.string() << "' using 1:2 with points pt 6 ps 0.8 lc rgb '#bbbbbb' title 'not developed (dense: above L; unresolved: aside)'";
-  b << ", \\\n     '" << pts.string() << "' using 1:2:3:4 with yerrorbars pt 5 ps 1.1 lc rgb 'black' title 'mean, " << conf
-    << " t-interval'";
+    b << ", \\\n     '" << und.string() << "' using 1:2 with points pt 6 ps 0.8 lc rgb '#bbbbbb' title 'not developed (dense, unresolved)'";
+  // The decision's own numbers (the t-intervals are in the report's tables): per velocity the median
+  // of the counted runs, marked by the class the headline gave it, and the magnitude test's bounds
+  // where that test was allowed. The raw plot keeps the mean and its t-interval.
+  const auto& level = g.uc[kUcLevel];
+  const bool decision = !raw && metric == r_.settings.unstable.metric && level.crossing && !level.crossing->points.empty();
+  if (decision) {
+    const fs::path cls[3] = {data_ / (tag + "_above.dat"), data_ / (tag + "_below.dat"), data_ / (tag + "_open.dat")};
+    const fs::path mag = data_ / (tag + "_magnitude.dat");
+    {
+      std::ofstream o[3] = {std::ofstream(cls[0]), std::ofstream(cls[1]), std::ofstream(cls[2])};
+      std::ofstream m(mag);
+      for (const auto& lp : level.crossing->points) {
+        if (lp.counted() == 0) continue;
+        const int k = lp.cls == LevelClass::Above ? 0 : lp.cls == LevelClass::Below ? 1 : 2;
+        o[k] << lp.u << " " << std::exp(lp.median_log) << "\n";
+        if (lp.magnitude_allowed) m << lp.u << " " << std::exp(lp.mean) << " " << std::exp(lp.lower) << " " << std::exp(lp.upper) << "\n";
+      }
+    }
+    const char* titles[3] = {"median of counted runs: above L", "median: below L", "median: not classed"};
+    const int ptype[3] = {9, 11, 6};
+    for (int k = 0; k < 3; ++k)
+      if (fs::file_size(cls[k]) > 0)
+        b << ", \\\n     '" << cls[k].string() << "' using 1:2 with points pt " << ptype[k] << " ps 1.4 lc rgb 'black' title '"
+          << titles[k] << "'";
+    if (fs::file_size(mag) > 0)
+      b << ", \\\n     '" << mag.string() << "' using 1:2:3:4 with yerrorbars pt 1 ps 0.8 lc rgb '#1f4e9e' title "
+           "'geometric mean, magnitude bounds'";
+  } else {
+    b << ", \\\n     '" << pts.string() << "' using 1:2:3:4 with yerrorbars pt 5 ps 1.1 lc rgb 'black' title 'mean, " << conf
+      << " t-interval'";
+  }
   if (raw) {
     b << ", \\\n     '" << dev.string() << "' using 1:3 with points pt 1 ps 0.8 lc rgb '#2a9d8f' title 'floor 1/sqrt(N) per realization'";
   } else {
@@ -161,7 +200,7 @@ void Plotter::orderVsU(std::size_t gi, bool raw) {
         << "*((" << num(uc, 10) << "-x)>0 ? (" << num(uc, 10) << "-x) : 0)) with lines lc rgb '#8a8a8a' lw 1 dt 4 title 'broken-stick fit (descriptive)'";
     }
     if (metric == r_.settings.unstable.metric)
-      b << ", \\\n     " << num(thr, 8) << " with lines dt 3 lc rgb '#c0504d' title 'level L = " << num(thr, 3) << " (unstable above)'";
+      b << ", \\\n     " << num(thr, 8) << " with lines lw 1.5 dt 2 lc rgb '#c0504d' title 'level L = " << num(thr, 3) << " (unstable above)'";
     b << ucLegend(g);
   }
   run(tag,
@@ -169,8 +208,10 @@ void Plotter::orderVsU(std::size_t gi, bool raw) {
                 "), with each realization's Poisson floor 1/sqrt(N) of its mean simulated particles per cell: where the "
                 "two meet, the RMS is sampling noise of the simulated particles."
           : metricLabel(metric) + " against U (" + groupLabel(g.fixed) + "): developed realizations (grey), not developed "
-                "ones (open: dense ones count above L, unresolved ones are counted aside), means of the developed with " +
-                conf + " Student-t intervals, the level L, U_L with its sign-test set (a union of grid gaps; where no "
+                "ones (open: dense ones count above L, unresolved ones are counted aside), per velocity the median of the "
+                "counted runs marked by its headline class (up: above L, down: below, open: not classed) and, where the "
+                "magnitude test applies, the geometric mean with its bounds (the Student-t intervals are in the tables), "
+                "the level L, U_L with its sign-test set (a union of grid gaps; where no "
                 "set is located, its interpolated median crossing alone, dashed) and U_50 with its interval or bracket "
                 "where located, and the broken-stick fit of this design (descriptive).",
       b.str());
