@@ -148,7 +148,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
   const double width = rangeWidth(est);
   if (width <= d.interval_width) {
     out.stop = StopReason::IntervalWidth;
-    out.why = std::string(est->method == analysis::UcMethod::Level ? "the U_L set" : "the U_50 range") + " is " + num(width) +
+    out.why = std::string(est->method == layout::Estimator::Level ? "the U_L set" : "the U_50 range") + " is " + num(width) +
               " m/s wide, at most the target " +
               num(d.interval_width) + " m/s";
     return out;
@@ -356,7 +356,7 @@ Decision decide(const AdaptiveDesign& d, int seeds_per_velocity, const std::vect
   return out;
 }
 
-CriticalVelocity estimate(const std::vector<Outcome>& so_far, ensemble::ThresholdEstimand estimator,
+CriticalVelocity estimate(const std::vector<Outcome>& so_far, layout::Estimator estimator,
                           const analysis::UcOptions& opt) {
   std::vector<double> u, y;
   std::vector<int> unstable, stratum;
@@ -384,7 +384,7 @@ CriticalVelocity estimate(const std::vector<Outcome>& so_far, ensemble::Threshol
     unstable.push_back(o.unstable || k == analysis::Outcome::Dense ? 1 : 0);
     stratum.push_back(st);
   }
-  return estimator == ensemble::ThresholdEstimand::Logistic ? analysis::logisticCriticalVelocity(u, unstable, stratum, opt)
+  return estimator == layout::Estimator::Logistic ? analysis::logisticCriticalVelocity(u, unstable, stratum, opt)
                                  : analysis::levelCriticalVelocity(lu, ly, ls, opt, lo);
 }
 

@@ -86,7 +86,7 @@ double rangeWidth(const analysis::CriticalVelocity* est);
 
 //! The estimator on outcomes directly (the synthetic benchmark; the driver uses the analysis of the
 //! files, which calls the same functions): developed outcomes, strata by velocity.
-analysis::CriticalVelocity estimate(const std::vector<Outcome>& so_far, ensemble::ThresholdEstimand estimator,
+analysis::CriticalVelocity estimate(const std::vector<Outcome>& so_far, layout::Estimator estimator,
                                     const analysis::UcOptions& opt);
 
 }  // namespace riser::adaptive

@@ -56,7 +56,7 @@ analysis::ReportExtra designReport(const DesignState& state) {
                 "core-hours spent; labels are batch numbers.";
     c.xlabel = "core-hours spent";
     c.ylabel = "critical velocity range [m/s]";
-    c.title = "adaptive design: the " + std::string(ensemble::toString(d.estimator)) + " range after each batch (open sides drawn at the edge of u_range)";
+    c.title = "adaptive design: the " + std::string(layout::toString(d.estimator)) + " range after each batch (open sides drawn at the edge of u_range)";
     c.series = "range after the batch";
     for (const auto& b : state.batches) {
       if (!b.after || !b.after->uc || !b.after->uc->located) continue;

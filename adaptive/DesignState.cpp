@@ -60,11 +60,9 @@ class Reader {
     if (v.is_null()) return std::nullopt;
     RangeRecord r;
     const std::string method = text(v, where, "method");
-    try {
-      r.method = analysis::ucMethodFromString(method);
-    } catch (const std::invalid_argument&) {
-      fail(where + "/method", "expected level, logistic or onset, got '" + method + "'");
-    }
+    const auto m = layout::estimatorFromName(method);
+    if (!m) fail(where + "/method", "expected level, logistic or onset, got '" + method + "'");
+    r.method = *m;
     const json& s = member(v, where, "supported");
     if (!s.is_boolean()) fail(where + "/supported", "expected true or false");
     r.supported = s.get<bool>();
@@ -90,8 +88,8 @@ class Reader {
     d.enabled = true;
     d.target = text(v, where, "target");
     const std::string estimator = text(v, where, "estimator");
-    const auto e = ensemble::parseThresholdEstimand(estimator);
-    if (!e) fail(where + "/estimator", "expected level or logistic, got '" + estimator + "'");
+    const auto e = layout::estimatorFromName(estimator);
+    if (!e || *e == layout::Estimator::Onset) fail(where + "/estimator", "expected level or logistic, got '" + estimator + "'");
     d.estimator = *e;
     d.velocity_key = text(v, where, "velocity_key");
     d.u_lo = number(v, where, "u_lo");
@@ -194,7 +192,7 @@ RangeRecord RangeRecord::of(const analysis::CriticalVelocity& c) {
 std::string RangeRecord::text() const {
   if (!supported || !located) return "nothing located yet";
   auto side = [](const std::optional<double>& v, const char* open) { return v ? num(*v) : std::string(open); };
-  return std::string(method == analysis::UcMethod::Level ? "U_L " : "U_50 ") + (estimate ? num(*estimate) + " " : "") +
+  return std::string(method == layout::Estimator::Level ? "U_L " : "U_50 ") + (estimate ? num(*estimate) + " " : "") +
          (kind == analysis::RangeKind::Set ? "set " : "") + "[" + side(lo, "below") + ", " + side(hi, "above") + "] m/s" +
          (kind == analysis::RangeKind::Bracket ? " (bracket)" : "");
 }
@@ -209,7 +207,7 @@ json designStateJson(const DesignState& s) {
   json j = {{"format", kDesignFormat}, {"study", s.study}, {"design_hash", s.design_hash}};
   if (s.settings) {
     const auto& d = s.settings->design;
-    j["settings"] = {{"target", d.target},           {"estimator", ensemble::toString(d.estimator)},
+    j["settings"] = {{"target", d.target},           {"estimator", layout::toString(d.estimator)},
                      {"velocity_key", d.velocity_key}, {"u_lo", d.u_lo},
                      {"u_hi", d.u_hi},               {"interval_width", d.interval_width},
                      {"budget_core_hours", d.budget_core_hours}, {"batch", d.batch},

@@ -19,7 +19,7 @@ inline constexpr const char* kDesignFormat = "riser.design.v1";
 
 //! What the history keeps of the estimator's answer (analysis::CriticalVelocity::brief()).
 struct RangeRecord {
-  analysis::UcMethod method = analysis::UcMethod::Level;
+  layout::Estimator method = layout::Estimator::Level;
   bool supported = false;
   std::optional<double> estimate, breakpoint;
   bool located = false;             //!< a range exists; its open sides are nullopt

@@ -108,7 +108,7 @@ Analysed analyse(const StudySpec& spec, const Plan& plan, const StudyDir& dir,
     a.outcomes.push_back(o);
   }
   if (!r.groups.empty() && r.groups[0].uc.size() > analysis::kUcLogistic)
-    a.est = r.groups[0].ucOf(spec.design.estimator == ensemble::ThresholdEstimand::Logistic ? analysis::UcMethod::Logistic : analysis::UcMethod::Level);
+    a.est = r.groups[0].ucOf(spec.design.estimator);  // one enum: no translation
   return a;
 }
 
@@ -258,7 +258,7 @@ int designStatus(const StudySpec& spec, const std::string& results, bool as_json
     if (b.after) spent = b.after->core_hours;
   std::printf("adaptive study %s in %s: %zu batch%s, %.3g of %.3g core-hours, target width %.3g m/s (%s)\n",
               spec.name.c_str(), dir.root.c_str(), batches.size(), batches.size() == 1 ? "" : "es", spent,
-              d.budget_core_hours, d.interval_width, ensemble::toString(d.estimator));
+              d.budget_core_hours, d.interval_width, layout::toString(d.estimator).c_str());
   for (const auto& b : batches) {
     std::printf("  batch %2d %-8s %-40s %s\n", b.index, phaseName(b.phase), addText(b.add).c_str(),
                 b.after ? (num(b.after->core_hours) + " core-h, " + rangeText(b.after->uc)).c_str()

@@ -95,7 +95,7 @@ DesignTrace runAdaptive(const ensemble::AdaptiveDesign& d, int seeds, const Synt
   return t;
 }
 
-DesignTrace runGrid(const std::vector<double>& u, int seeds, ensemble::ThresholdEstimand estimator, const SyntheticRiser& truth,
+DesignTrace runGrid(const std::vector<double>& u, int seeds, layout::Estimator estimator, const SyntheticRiser& truth,
                     const analysis::UcOptions& opt, std::uint64_t replicate) {
   DesignTrace t;
   for (double v : u)
@@ -131,7 +131,7 @@ double median(std::vector<double> v) {
 //! supported makes no claim and covers nothing.
 bool covers(const CriticalVelocity& c, double truth) {
   auto r = c.range();
-  if (!r) return c.method == analysis::UcMethod::Level;
+  if (!r) return c.method == layout::Estimator::Level;
   return r->lo <= truth && truth <= r->hi;
 }
 

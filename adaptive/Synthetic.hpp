@@ -59,7 +59,7 @@ struct DesignTrace {
 DesignTrace runAdaptive(const ensemble::AdaptiveDesign& d, int seeds, const SyntheticRiser& truth,
                         const analysis::UcOptions& opt, std::uint64_t replicate);
 //! A fixed grid: every velocity with `seeds` seeds, one estimate at the end.
-DesignTrace runGrid(const std::vector<double>& u, int seeds, ensemble::ThresholdEstimand estimator,
+DesignTrace runGrid(const std::vector<double>& u, int seeds, layout::Estimator estimator,
                     const SyntheticRiser& truth, const analysis::UcOptions& opt, std::uint64_t replicate);
 
 //! Adaptive against the grid over many replicates (docs/ADAPTIVE.md, "Benchmark").

@@ -39,8 +39,8 @@ std::string ucLine(const GroupResult& g, const CriticalVelocity& c) {
   for (auto it = g.fixed.begin(); it != g.fixed.end(); ++it)
     where += (it == g.fixed.begin() ? "" : ", ") + it.key() + "=" + it->dump();
   where += "): ";
-  const std::string who = (c.method == UcMethod::Level ? "U_L" : c.method == UcMethod::Logistic ? "U_50" : "onset") + where;
-  if (c.method == UcMethod::Onset)
+  const std::string who = (c.method == Estimator::Level ? "U_L" : c.method == Estimator::Logistic ? "U_50" : "onset") + where;
+  if (c.method == Estimator::Onset)
     return who + (c.breakpoint ? "breakpoint " + fmtU(*c.breakpoint) + " m/s on this design (descriptive, no interval)"
                                : "no fit (" + c.decision + ")");
   if (!c.supported) return who + "none (" + c.decision + ")";
@@ -48,7 +48,7 @@ std::string ucLine(const GroupResult& g, const CriticalVelocity& c) {
     return who + "between " + fmtU(*c.bracket_lo) + " and " + fmtU(*c.bracket_hi) + " m/s (bracket of the grid)";
   const std::string lo = c.ci_lo ? fmtU(*c.ci_lo) : std::string("below range"),
                     hi = c.ci_hi ? fmtU(*c.ci_hi) : std::string("above range");
-  if (c.method == UcMethod::Level)
+  if (c.method == Estimator::Level)
     return who + (c.ci_lo && c.ci_hi ? "between " + lo + " and " + hi + " m/s" : "set [" + lo + ", " + hi + "] m/s") +
            (c.estimate ? " (" + fmtU(*c.estimate) + " interpolated)" : std::string());
   return who + (c.estimate ? fmtU(*c.estimate) + " m/s" : std::string("-")) + ", interval [" + lo + ", " + hi + "]";

@@ -32,21 +32,6 @@ std::vector<std::vector<std::size_t>> strataMembers(const std::vector<int>& stra
 
 }  // namespace
 
-std::string toString(UcMethod m) {
-  switch (m) {
-    case UcMethod::Level: return "level";
-    case UcMethod::Logistic: return "logistic";
-    case UcMethod::Onset: return "onset";
-  }
-  return "unknown";
-}
-
-UcMethod ucMethodFromString(const std::string& name) {
-  for (UcMethod m : {UcMethod::Level, UcMethod::Logistic, UcMethod::Onset})
-    if (toString(m) == name) return m;
-  throw std::invalid_argument("unknown critical-velocity method '" + name + "' (valid: level, logistic, onset)");
-}
-
 std::string toString(RangeKind k) {
   switch (k) {
     case RangeKind::Set: return "set";
@@ -64,12 +49,12 @@ std::optional<RangeKind> rangeKindFromString(const std::string& name) {
 }
 
 RangeKind CriticalVelocity::rangeKind() const {
-  if (method == UcMethod::Level && supported) return RangeKind::Set;
+  if (method == Estimator::Level && supported) return RangeKind::Set;
   if (bracket_lo) return RangeKind::Bracket;
   return supported ? RangeKind::Interval : RangeKind::None;
 }
 
-const CriticalVelocity& ucOf(const std::vector<CriticalVelocity>& uc, UcMethod m) {
+const CriticalVelocity& ucOf(const std::vector<CriticalVelocity>& uc, Estimator m) {
   const std::size_t i = ucIndex(m);
   if (i >= uc.size() || uc[i].method != m)
     throw std::out_of_range("no " + toString(m) + " result at position " + std::to_string(i));

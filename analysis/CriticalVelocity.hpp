@@ -22,6 +22,7 @@
 
 #include "analysis/LevelCrossing.hpp"
 #include "analysis/Stats.hpp"
+#include "layout/Estimator.hpp"
 
 namespace riser::analysis {
 
@@ -76,14 +77,11 @@ struct Separation {
 };
 Separation separation(const std::vector<double>& u, const std::vector<int>& unstable);
 
-//! The three methods, in the order criticalVelocities returns them (the headline first).
-enum class UcMethod { Level, Logistic, Onset };
-//! "level", "logistic", "onset": the method's name in report.json, threshold.json and design.json.
-std::string toString(UcMethod m);
-//! The inverse of toString (a spec's `design.estimator`); throws std::invalid_argument on any other name.
-UcMethod ucMethodFromString(const std::string& name);
+//! The three estimators (layout/Estimator.hpp), in the order criticalVelocities returns them.
+using layout::Estimator;
+using layout::toString;
 //! The method's position in a result vector ordered as criticalVelocities returns it.
-constexpr std::size_t ucIndex(UcMethod m) { return static_cast<std::size_t>(m); }
+constexpr std::size_t ucIndex(Estimator m) { return static_cast<std::size_t>(m); }
 
 //! What a method's range is: the U_L confidence set, a U_50 interval, the grid's bracket under
 //! separation, or nothing located.
@@ -95,7 +93,7 @@ std::optional<RangeKind> rangeKindFromString(const std::string& name);
 
 //! One method's answer: the decision, the estimate only when supported, and its interval or bracket.
 struct CriticalVelocity {
-  UcMethod method = UcMethod::Level;
+  Estimator method = Estimator::Level;
   bool supported = false;
   std::string decision;                //!< one sentence: why (not) supported
   std::optional<double> estimate;      //!< null when not supported or separated
@@ -117,7 +115,7 @@ struct CriticalVelocity {
 
 //! The result of method `m` in `uc` (ordered as criticalVelocities returns it); throws
 //! std::out_of_range when `uc` does not hold it, so a reordered vector cannot be misread.
-const CriticalVelocity& ucOf(const std::vector<CriticalVelocity>& uc, UcMethod m);
+const CriticalVelocity& ucOf(const std::vector<CriticalVelocity>& uc, Estimator m);
 
 struct UcOptions {
   double confidence = 0.95;

@@ -55,7 +55,7 @@ std::string Plotter::ucBands(const GroupResult& g) const {
     auto rg = c.range();
     // U_L located nowhere (too few runs a velocity for the sign tests): its interpolated median
     // crossing alone, thin and dashed, so the reader sees the point without a set.
-    if (!rg && c.method == UcMethod::Level && c.crossing && c.crossing->interpolated)
+    if (!rg && c.method == Estimator::Level && c.crossing && c.crossing->interpolated)
       b << "set arrow " << obj++ << " from " << num(*c.crossing->interpolated, 8) << ", graph 0 to "
         << num(*c.crossing->interpolated, 8) << ", graph 1 nohead lc rgb '" << line[m] << "' lw 1 dt 4\n";
     if (!rg) continue;
@@ -76,7 +76,7 @@ std::string Plotter::ucLegend(const GroupResult& g) const {
   const std::string conf = num(100 * r_.settings.confidence, 3) + "%";
   for (std::size_t m = 0; m < g.uc.size() && m < 2; ++m) {
     const auto& c = g.uc[m];
-    if (!c.supported && c.method == UcMethod::Level && c.crossing && c.crossing->interpolated) {
+    if (!c.supported && c.method == Estimator::Level && c.crossing && c.crossing->interpolated) {
       b << ", NaN with lines lc rgb '#1f4e9e' lw 1 dt 4 title 'U_L interpolated (no set located: too few runs a velocity)'";
       continue;
     }
@@ -85,11 +85,11 @@ std::string Plotter::ucLegend(const GroupResult& g) const {
     if (c.range())
       b << ", NaN with filledcurves y1=0 fc rgb '" << (m ? "#c0504d" : "#cce0ff") << "' fs "
         << (m ? "transparent pattern 4" : "solid 0.6") << " border lc rgb '" << (m ? "#c0504d" : "#1f4e9e")
-        << "' title '" << (c.method == UcMethod::Level ? "U_L" : "U_50")
-        << (c.bracket_lo ? " bracket" : c.method == UcMethod::Level ? " " + conf + " set" : " " + conf + " interval") << "'";
+        << "' title '" << (c.method == Estimator::Level ? "U_L" : "U_50")
+        << (c.bracket_lo ? " bracket" : c.method == Estimator::Level ? " " + conf + " set" : " " + conf + " interval") << "'";
     if (c.estimate)
       b << ", NaN with lines lc rgb '" << (m ? "#c0504d" : "#1f4e9e") << "' lw 2" << (m ? " dt 2" : "") << " title '"
-        << (c.method == UcMethod::Level ? "U_L interpolated" : "U_50 estimate") << "'";
+        << (c.method == Estimator::Level ? "U_L interpolated" : "U_50 estimate") << "'";
   }
   return b.str();
 }

@@ -105,7 +105,7 @@ std::vector<Block> sensitivityBlocks(const StudyResult& r) {
     b.heading("Critical velocity: sensitivity to the analysis choices");
     std::vector<std::vector<std::string>> sr;
     auto briefOf = [&](const CriticalVelocity& u) {
-      if (u.method == UcMethod::Onset)
+      if (u.method == Estimator::Onset)
         return u.breakpoint && std::isfinite(*u.breakpoint) ? num(*u.breakpoint) + " (descriptive)" : std::string("none");
       const auto rg = u.range();
       if (!u.supported || !rg) return std::string("not supported");
@@ -160,13 +160,13 @@ std::vector<Block> criticalVelocitySection(const StudyResult& r) {
     std::vector<bool> bad;
     for (const auto& g : r.groups)
       for (const auto& u : g.uc) {
-        const std::string name = u.method == UcMethod::Level ? "U_L (level " + num(r.settings.unstable.threshold) + ")"
-                                 : u.method == UcMethod::Logistic ? "U_50 (logistic)" : "onset breakpoint (descriptive)";
-        std::string est = u.method == UcMethod::Onset ? (u.breakpoint ? num(*u.breakpoint) + " (this design)" : "none")
-                          : u.supported && u.estimate ? num(*u.estimate) + (u.method == UcMethod::Level ? " (interpolated)" : "")
+        const std::string name = u.method == Estimator::Level ? "U_L (level " + num(r.settings.unstable.threshold) + ")"
+                                 : u.method == Estimator::Logistic ? "U_50 (logistic)" : "onset breakpoint (descriptive)";
+        std::string est = u.method == Estimator::Onset ? (u.breakpoint ? num(*u.breakpoint) + " (this design)" : "none")
+                          : u.supported && u.estimate ? num(*u.estimate) + (u.method == Estimator::Level ? " (interpolated)" : "")
                           : (u.supported && u.bracket_lo ? "none (separated)" : "none");
-        rows.push_back({groupLabel(g.fixed), name, est, u.method == UcMethod::Onset ? "none" : ciUc(u), u.decision, u.validity});
-        bad.push_back(u.method != UcMethod::Onset && !u.supported);
+        rows.push_back({groupLabel(g.fixed), name, est, u.method == Estimator::Onset ? "none" : ciUc(u), u.decision, u.validity});
+        bad.push_back(u.method != Estimator::Onset && !u.supported);
       }
     b.table({"group", "estimand", "estimate [m/s]", confPct + " set, interval or bracket", "decision", "validity"}, rows,
           bad);

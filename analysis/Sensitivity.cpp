@@ -139,7 +139,7 @@ std::vector<UcDifference> ucDifferences(const std::vector<GroupResult>& groups) 
       auto ra = a.range(), rb = b.range();
       if (!ra || !rb) {
         d.note = "not both supported";
-      } else if (a.method == UcMethod::Level) {
+      } else if (a.method == Estimator::Level) {
         // Sets of whole grid gaps: every difference the two sets allow, never finer than both
         // designs resolve; it holds whenever both sets do (confidence >= 1 - 2 alpha).
         if (a.estimate && b.estimate) d.difference = *a.estimate - *b.estimate;

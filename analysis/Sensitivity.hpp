@@ -17,7 +17,7 @@ namespace riser::analysis {
 //! One group's U_L or U_50 minus the reference group's.
 struct UcDifference {
   nlohmann::json group, reference;  //!< the two groups' fixed grid values
-  UcMethod method = UcMethod::Level;
+  Estimator method = Estimator::Level;
   std::optional<double> difference;  //!< none when either estimate is missing
   bool interpolated = false;         //!< the level's difference of its interpolated points (difference_kind)
   std::optional<Interval> range;     //!< none when not both are supported; non-finite sides are open

@@ -70,8 +70,8 @@ struct PointResult {
 };
 
 //! Positions of the methods in GroupResult::uc.
-inline constexpr std::size_t kUcLevel = ucIndex(UcMethod::Level), kUcLogistic = ucIndex(UcMethod::Logistic),
-                             kUcOnset = ucIndex(UcMethod::Onset);
+inline constexpr std::size_t kUcLevel = ucIndex(Estimator::Level), kUcLogistic = ucIndex(Estimator::Logistic),
+                             kUcOnset = ucIndex(Estimator::Onset);
 
 struct GroupResult {
   nlohmann::json fixed;               //!< values of the grid keys other than the velocity key
@@ -79,7 +79,7 @@ struct GroupResult {
   std::vector<CriticalVelocity> uc;   //!< level (U_L), logistic (U_50), onset (descriptive): kUcLevel, kUcLogistic, kUcOnset
   std::vector<std::string> notes;     //!< e.g. where the methods' intervals disagree
   //! The result of one method (analysis::ucOf on `uc`).
-  const CriticalVelocity& ucOf(UcMethod m) const { return analysis::ucOf(uc, m); }
+  const CriticalVelocity& ucOf(Estimator m) const { return analysis::ucOf(uc, m); }
 };
 
 struct StudyCounts {

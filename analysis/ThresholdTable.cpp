@@ -73,7 +73,7 @@ std::string label(const json& fixed) {
 }
 
 std::string rangeText(const CriticalVelocity& c) {
-  if (c.method == UcMethod::Onset || !c.supported) return "none";
+  if (c.method == Estimator::Onset || !c.supported) return "none";
   return ciUc(c);
 }
 
@@ -255,8 +255,8 @@ void writeThresholdReport(const std::vector<TableGroup>& groups, const AnalysisS
       << "[m/s] | how |\n|---|---|---|---|---|\n";
     for (const auto& d : diffs) {
       auto side = [](double v) { return std::isfinite(v) ? num(v, 3) : std::string("open"); };
-      m << "| " << label(d.group) << " | " << (d.method == UcMethod::Level ? "U_L" : "U_50") << " | "
-        << (d.difference ? num(*d.difference, 3) + (d.method == UcMethod::Level ? " (interpolated)" : "")
+      m << "| " << label(d.group) << " | " << (d.method == Estimator::Level ? "U_L" : "U_50") << " | "
+        << (d.difference ? num(*d.difference, 3) + (d.method == Estimator::Level ? " (interpolated)" : "")
                          : std::string("-"))
         << " | ";
       if (d.range) m << "[" << side(d.range->lo) << ", " << side(d.range->hi) << "]";

@@ -27,7 +27,7 @@ CriticalVelocity levelCriticalVelocity(const std::vector<double>& u, const std::
                                        const std::vector<int>& stratum, const UcOptions& opt,
                                        const std::vector<Outcome>& outcome) {
   CriticalVelocity r;
-  r.method = UcMethod::Level;
+  r.method = Estimator::Level;
   r.ci_method = "sign tests in two fixed sequences (whole grid gaps)";
   LevelOptions lo;
   lo.level = opt.level, lo.confidence = opt.confidence, lo.floor = opt.floor;

@@ -208,7 +208,7 @@ Separation separation(const std::vector<double>& u, const std::vector<int>& unst
 CriticalVelocity logisticCriticalVelocity(const std::vector<double>& u, const std::vector<int>& unstable,
                                           const std::vector<int>& stratum, const UcOptions& opt) {
   CriticalVelocity r;
-  r.method = UcMethod::Logistic;
+  r.method = Estimator::Logistic;
   r.ci_method = "profile penalised likelihood";
   LogisticFit l = fitLogistic(u, unstable);
   Separation sep = separation(u, unstable);

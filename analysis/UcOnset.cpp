@@ -323,7 +323,7 @@ CriticalVelocity onsetCriticalVelocity(const std::vector<double>& u, const std::
   // velocities the 4-parameter model passes through the means), and its curvature test rejects on
   // smooth convex truths without a kink (docs/results/calibration.md). It claims nothing.
   CriticalVelocity r;
-  r.method = UcMethod::Onset;
+  r.method = Estimator::Onset;
   r.ci_method = "none (descriptive)";
   std::vector<double> z(y.size());
   std::size_t clamped = 0;

@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   for (const Row& r : rows) {
     ensemble::AdaptiveDesign d;
     d.enabled = true;
-    d.estimator = *ensemble::parseThresholdEstimand(r.estimator);
+    d.estimator = *layout::estimatorFromName(r.estimator);
     d.u_lo = 4.5;
     d.u_hi = 9.0;
     d.interval_width = r.width > 0 ? r.width : 0.5;

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/util/SampleDesign.hpp"
+#include "layout/Estimator.hpp"
 #include "layout/StudyIndex.hpp"
 
 namespace riser::ensemble {
@@ -65,20 +66,8 @@ struct Extension {
 //! One key -> value assignment, dotted scene key (`gas.superficial_velocity`).
 using Assignment = std::pair<std::string, nlohmann::json>;
 
-//! Which critical velocity an adaptive design's stopping rule reads (docs/ADAPTIVE.md): the level
-//! crossing U_L or the logistic U_50. The ensemble only carries the choice; the analysis computes
-//! both. The spec, design.json and `study status` spell it as toString does.
-enum class ThresholdEstimand { Level, Logistic };
-//! "level" | "logistic".
-const char* toString(ThresholdEstimand e);
-//! The estimand of that name; nothing for any other name (the spec's message lists the names).
-std::optional<ThresholdEstimand> parseThresholdEstimand(std::string_view name);
-//! A ThresholdEstimand in a JSON document is its name: without this, nlohmann would write the enum's
-//! number, and a design.json written from the struct would silently change.
-template <class Json>
-void to_json(Json& j, ThresholdEstimand e) {
-  j = toString(e);
-}
+//! The estimator a design stops on: level or logistic (layout/Estimator.hpp; the onset is descriptive).
+using layout::Estimator;
 
 //! `design.adaptive`: a sequential threshold design (docs/ADAPTIVE.md). The velocities are chosen
 //! batch by batch from the results so far; the spec then has no `grid` and no `points`, and
@@ -86,7 +75,7 @@ void to_json(Json& j, ThresholdEstimand e) {
 struct AdaptiveDesign {
   bool enabled = false;
   std::string target = "critical_velocity";
-  ThresholdEstimand estimator = ThresholdEstimand::Level;  //!< whose range the stopping rule reads
+  Estimator estimator = Estimator::Level;  //!< whose range the stopping rule reads
   std::string velocity_key = "gas.superficial_velocity";  //!< analysis.velocity_key
   double u_lo = 0, u_hi = 0;        //!< [m/s] the range the design may sample
   double interval_width = 0;        //!< [m/s] stop when the U_c interval is at most this wide

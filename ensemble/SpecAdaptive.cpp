@@ -8,29 +8,6 @@
 
 namespace riser::ensemble {
 
-// The one table of the estimands' names: the spec reads them, design.json and `study status`
-// write them, so a name changes nowhere else.
-namespace {
-struct EstimandName {
-  ThresholdEstimand value;
-  const char* name;
-};
-constexpr EstimandName kEstimandNames[] = {{ThresholdEstimand::Level, "level"},
-                                           {ThresholdEstimand::Logistic, "logistic"}};
-}  // namespace
-
-const char* toString(ThresholdEstimand e) {
-  for (const auto& n : kEstimandNames)
-    if (n.value == e) return n.name;
-  return "?";
-}
-
-std::optional<ThresholdEstimand> parseThresholdEstimand(std::string_view name) {
-  for (const auto& n : kEstimandNames)
-    if (name == n.name) return n.value;
-  return std::nullopt;
-}
-
 }  // namespace riser::ensemble
 
 namespace riser::ensemble::speccheck {
@@ -54,7 +31,8 @@ void parseDesign(const Ctx& c, const ordered_json& d, const std::string& fixed, 
   }
   if (a.contains("estimator")) {
     const auto& e = a["estimator"];
-    const auto estimand = e.is_string() ? parseThresholdEstimand(e.get<std::string>()) : std::nullopt;
+    auto estimand = e.is_string() ? layout::estimatorFromName(e.get<std::string>()) : std::nullopt;
+    if (estimand == Estimator::Onset) estimand.reset();  // descriptive: nothing to stop on
     if (!estimand)
       c.fail(P + "/estimator", std::string("expected \"level\" (U_L) or \"logistic\" (U_50), got ") +
                                    dumpForMessage(toJson(e)) +

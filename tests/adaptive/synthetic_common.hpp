@@ -16,7 +16,7 @@ inline riser::adaptive::Comparison benchmarkCase(int replicates,
                                                  double targetWidth = 0.0) {
   riser::ensemble::AdaptiveDesign d;
   d.enabled = true;
-  d.estimator = riser::ensemble::ThresholdEstimand::Level;
+  d.estimator = riser::layout::Estimator::Level;
   d.u_lo = 4.5;
   d.u_hi = 9.0;
   d.interval_width = targetWidth > 0 ? targetWidth : 0.5;  // replaced by the grid's median width when 0

@@ -26,7 +26,7 @@ AdaptiveDesign design() {
   d.budget_core_hours = 1.0;
   d.batch = 2;
   d.initial_velocities = 4;
-  d.estimator = riser::ensemble::ThresholdEstimand::Logistic;
+  d.estimator = riser::layout::Estimator::Logistic;
   return d;
 }
 
@@ -43,7 +43,7 @@ Outcome developed(double u, int seed, bool unstable, double cost = 60) {
 
 CriticalVelocity bracket(double lo, double hi) {
   CriticalVelocity c;
-  c.method = riser::analysis::UcMethod::Logistic;
+  c.method = riser::layout::Estimator::Logistic;
   c.supported = true;
   c.bracket_lo = lo;
   c.bracket_hi = hi;
@@ -52,7 +52,7 @@ CriticalVelocity bracket(double lo, double hi) {
 
 CriticalVelocity none() {
   CriticalVelocity c;
-  c.method = riser::analysis::UcMethod::Logistic;
+  c.method = riser::layout::Estimator::Logistic;
   c.decision = "no transition";
   return c;
 }
@@ -101,11 +101,11 @@ TEST(AdaptiveDecide, RefineSplitsTheBracketAndReplicatesOnceItIsAsNarrowAsTheLat
   // A logistic interval [5.33, 5.47] with 5.35, 5.4 and 5.45 sampled: quarters of it snap onto them,
   // two onto 5.4, so the batch adds seeds (how much) rather than velocities (where).
   AdaptiveDesign four = design();
-  four.estimator = riser::ensemble::ThresholdEstimand::Logistic;
+  four.estimator = riser::layout::Estimator::Logistic;
   four.interval_width = 0.1;
   four.batch = 4;
   CriticalVelocity ci;
-  ci.method = riser::analysis::UcMethod::Logistic;
+  ci.method = riser::layout::Estimator::Logistic;
   ci.supported = true;
   ci.estimate = 5.4;
   ci.ci_lo = 5.33;
@@ -134,12 +134,12 @@ TEST(AdaptiveDecide, TheLevelSetIsBisectedAroundItsAmbiguousVelocities) {
     o.back().y = 0.45 + 0.01 * k;
   }
   riser::analysis::UcOptions opt;
-  CriticalVelocity est = riser::adaptive::estimate(o, riser::ensemble::ThresholdEstimand::Level, opt);
+  CriticalVelocity est = riser::adaptive::estimate(o, riser::layout::Estimator::Level, opt);
   ASSERT_TRUE(est.supported && est.ci_lo && est.ci_hi) << est.decision;
   ASSERT_EQ(*est.ci_lo, 5.0);
   ASSERT_EQ(*est.ci_hi, 5.5);
   AdaptiveDesign d = design();
-  d.estimator = riser::ensemble::ThresholdEstimand::Level;
+  d.estimator = riser::layout::Estimator::Level;
   d.interval_width = 0.25;
   d.batch = 6;  // three slots of two seeds
   Decision dec = decide(d, 2, o, &est, 2);
@@ -173,10 +173,10 @@ TEST(AdaptiveDecide, AGapSiteThatNeverDevelopsIsSteppedOver) {
     o.push_back(f);
   }
   riser::analysis::UcOptions opt;
-  CriticalVelocity est = riser::adaptive::estimate(o, riser::ensemble::ThresholdEstimand::Level, opt);
+  CriticalVelocity est = riser::adaptive::estimate(o, riser::layout::Estimator::Level, opt);
   ASSERT_TRUE(est.supported && est.ci_lo && est.ci_hi) << est.decision;
   AdaptiveDesign d = design();
-  d.estimator = riser::ensemble::ThresholdEstimand::Level;
+  d.estimator = riser::layout::Estimator::Level;
   d.interval_width = 0.25;
   d.batch = 2;
   Decision dec = decide(d, 2, o, &est, 2);
@@ -230,7 +230,7 @@ TEST(AdaptiveDecide, TwiceFailedVelocitiesGetNoMoreSeeds) {
 
 TEST(AdaptiveDecide, SyntheticDesignsAreBitwiseReproducible) {
   AdaptiveDesign d = design();
-  d.estimator = riser::ensemble::ThresholdEstimand::Level;
+  d.estimator = riser::layout::Estimator::Level;
   d.interval_width = 0.5;
   d.resolution = 0.0;
   d.batch = 4;
@@ -245,7 +245,7 @@ TEST(AdaptiveDecide, SyntheticDesignsAreBitwiseReproducible) {
 
 TEST(AdaptiveDecide, AnOpenSideIsSampledOutwardUntilNothingDevelopsThere) {
   AdaptiveDesign d = design();
-  d.estimator = riser::ensemble::ThresholdEstimand::Logistic;
+  d.estimator = riser::layout::Estimator::Logistic;
   d.interval_width = 0.5;
   d.batch = 2;  // one velocity per batch with two seeds
   Outcome choke;
@@ -255,7 +255,7 @@ TEST(AdaptiveDecide, AnOpenSideIsSampledOutwardUntilNothingDevelopsThere) {
   choke.core_seconds = 60;
   std::vector<Outcome> o = {choke, developed(5.25, 0, true), developed(6.0, 0, false), developed(7.5, 0, false)};
   CriticalVelocity ci;
-  ci.method = riser::analysis::UcMethod::Logistic;
+  ci.method = riser::layout::Estimator::Logistic;
   ci.supported = true;
   ci.estimate = 5.6;
   ci.ci_hi = 6.2;  // open below

@@ -66,7 +66,7 @@ TEST(DesignState, TheReportSectionIsTheOneTheCommittedReportShows) {
 
 TEST(DesignState, ADecidedBatchWithoutResultsAndNoStopRoundTrips) {
   DesignState s{"t", "abc", DesignSettings{}, {}, std::nullopt};
-  s.settings->design.estimator = riser::ensemble::ThresholdEstimand::Logistic;
+  s.settings->design.estimator = riser::layout::Estimator::Logistic;
   s.settings->design.u_lo = 4.5, s.settings->design.u_hi = 9, s.settings->design.interval_width = 0.25;
   Batch b;
   b.index = 0, b.phase = Phase::Straddle, b.why = "between the classes", b.add = {{5.25, 2}, {5.5, 1}};

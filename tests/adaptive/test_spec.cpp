@@ -32,7 +32,7 @@ std::string errorOf(const ordered_json& doc) {
 TEST(AdaptiveSpec, DefaultsAndParsedValues) {
   StudySpec s = parseSpec(base(), "s.json", ".");
   ASSERT_TRUE(s.design.enabled);
-  EXPECT_EQ(s.design.estimator, ThresholdEstimand::Level);
+  EXPECT_EQ(s.design.estimator, Estimator::Level);
   EXPECT_EQ(s.design.batch, 4);
   EXPECT_EQ(s.design.initial_velocities, 4);
   EXPECT_DOUBLE_EQ(s.design.step(), 0.1);

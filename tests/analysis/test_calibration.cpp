@@ -334,8 +334,8 @@ TEST(Calibration, WholePipelineFromRealizationFiles) {
     realizations += static_cast<int>(res.counts.included);
     const auto& uc = res.groups[0].uc;
     ASSERT_EQ(uc.size(), 3u);
-    ASSERT_EQ(uc[kUcLevel].method, UcMethod::Level);
-    ASSERT_EQ(uc[kUcLogistic].method, UcMethod::Logistic);
+    ASSERT_EQ(uc[kUcLevel].method, Estimator::Level);
+    ASSERT_EQ(uc[kUcLogistic].method, Estimator::Logistic);
     level.add(uc[kUcLevel], target);
     logistic.add(uc[kUcLogistic], target);
     // The order parameter the analysis recovers from the files against the y they were drawn with.

@@ -1,7 +1,7 @@
 // The metric registry (analysis/MetricRegistry.hpp) is the one list of per-point metrics: its order
 // fixes the bootstrap's draws (so it is pinned here), its order parameters are what
 // `unstable.metric` accepts under their settings spellings, and each row reads its own field.
-// Also the typed method of a critical-velocity result (UcMethod, ucOf).
+// Also the typed method of a critical-velocity result (Estimator, ucOf).
 #include <gtest/gtest.h>
 
 #include <set>
@@ -85,21 +85,21 @@ TEST(MetricRegistry, SettingsNameTheValidOrderParameters) {
             "rms_absolute");
 }
 
-TEST(UcMethod, NamesAndPositions) {
-  for (UcMethod m : {UcMethod::Level, UcMethod::Logistic, UcMethod::Onset}) EXPECT_EQ(ucMethodFromString(toString(m)), m);
-  EXPECT_EQ(toString(UcMethod::Level), "level");
-  EXPECT_EQ(toString(UcMethod::Logistic), "logistic");
-  EXPECT_EQ(toString(UcMethod::Onset), "onset");
-  EXPECT_THROW(ucMethodFromString("median"), std::invalid_argument);
+TEST(Estimator, NamesAndPositions) {
+  for (Estimator m : {Estimator::Level, Estimator::Logistic, Estimator::Onset}) EXPECT_EQ(riser::layout::estimatorFromName(toString(m)), m);
+  EXPECT_EQ(toString(Estimator::Level), "level");
+  EXPECT_EQ(toString(Estimator::Logistic), "logistic");
+  EXPECT_EQ(toString(Estimator::Onset), "onset");
+  EXPECT_FALSE(riser::layout::estimatorFromName("median"));
   std::vector<CriticalVelocity> uc(3);
-  uc[kUcLevel].method = UcMethod::Level;
-  uc[kUcLogistic].method = UcMethod::Logistic;
-  uc[kUcOnset].method = UcMethod::Onset;
-  EXPECT_EQ(&ucOf(uc, UcMethod::Logistic), &uc[1]);
+  uc[kUcLevel].method = Estimator::Level;
+  uc[kUcLogistic].method = Estimator::Logistic;
+  uc[kUcOnset].method = Estimator::Onset;
+  EXPECT_EQ(&ucOf(uc, Estimator::Logistic), &uc[1]);
   GroupResult g{nlohmann::json::object(), {}, uc, {}};
-  EXPECT_EQ(g.ucOf(UcMethod::Onset).method, UcMethod::Onset);
+  EXPECT_EQ(g.ucOf(Estimator::Onset).method, Estimator::Onset);
   // A vector in another order is not misread.
   std::swap(uc[0], uc[1]);
-  EXPECT_THROW(ucOf(uc, UcMethod::Level), std::out_of_range);
+  EXPECT_THROW(ucOf(uc, Estimator::Level), std::out_of_range);
   EXPECT_EQ(uc[0].toJson()["method"], "logistic");
 }

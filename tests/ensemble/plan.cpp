@@ -247,15 +247,15 @@ TEST(Plan, ErrorsNameThePathAndWhatWasExpected) {
 }
 
 // The estimand's names are the spec's, in the spec and wherever the struct is written as JSON.
-TEST(Plan, ThresholdEstimandNamesRoundTrip) {
-  for (auto e : {ThresholdEstimand::Level, ThresholdEstimand::Logistic}) {
-    EXPECT_EQ(parseThresholdEstimand(toString(e)), e);
+TEST(Plan, EstimatorNamesRoundTrip) {
+  for (auto e : {Estimator::Level, Estimator::Logistic, Estimator::Onset}) {
+    EXPECT_EQ(riser::layout::estimatorFromName(toString(e)), e);
     EXPECT_EQ(json(e).dump(), "\"" + std::string(toString(e)) + "\"");
     EXPECT_EQ(ordered_json(e).dump(), json(e).dump());
   }
-  EXPECT_EQ(std::string(toString(ThresholdEstimand::Level)), "level");
-  EXPECT_EQ(std::string(toString(ThresholdEstimand::Logistic)), "logistic");
-  EXPECT_FALSE(parseThresholdEstimand("onset"));
+  EXPECT_EQ(std::string(toString(Estimator::Level)), "level");
+  EXPECT_EQ(std::string(toString(Estimator::Logistic)), "logistic");
+  EXPECT_FALSE(riser::layout::estimatorFromName("median"));
 }
 
 // The rule is public so that every reader of a spec's name (`riser analyze` too) applies this one.
