@@ -22,15 +22,12 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 json numberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
+// The means only: report.json stays small (a profile is 20-200 numbers a point); their intervals
+// and counts are in profiles.csv.
 json summaryValues(const ProfileSummary& p) {
-  json mean = json::array(), lo = json::array(), hi = json::array(), n = json::array();
-  for (const auto& s : p.values) {
-    mean.push_back(s.n ? numberOrNull(s.mean) : json(nullptr));
-    lo.push_back(s.t_ci ? numberOrNull(s.t_ci->lo) : json(nullptr));
-    hi.push_back(s.t_ci ? numberOrNull(s.t_ci->hi) : json(nullptr));
-    n.push_back(s.n);
-  }
-  return {{"mean", mean}, {"t_ci_lo", lo}, {"t_ci_hi", hi}, {"n", n}};
+  json mean = json::array();
+  for (const auto& s : p.values) mean.push_back(s.n ? numberOrNull(s.mean) : json(nullptr));
+  return {{"mean", mean}};
 }
 
 json summaryJson(const Summary& s) {
