@@ -101,7 +101,7 @@ std::vector<Block> differenceBlocks(const StudyResult& r) {
 // The critical velocity under the alternative analysis choices, beside the reported one.
 std::vector<Block> sensitivityBlocks(const StudyResult& r) {
   Blocks b;
-  if (!r.sensitivity.empty()) {
+  if (!r.choice_variants.empty()) {
     b.heading("Critical velocity: sensitivity to the analysis choices");
     std::vector<std::vector<std::string>> sr;
     auto briefOf = [&](const CriticalVelocity& u) {
@@ -118,7 +118,7 @@ std::vector<Block> sensitivityBlocks(const StudyResult& r) {
       std::vector<std::string> base = {groupLabel(r.groups[gi].fixed), "as reported"};
       for (const auto& u : r.groups[gi].uc) base.push_back(briefOf(u));
       sr.push_back(base);
-      for (const auto& v : r.sensitivity) {
+      for (const auto& v : r.choice_variants) {
         if (v.error) {
           sr.push_back({groupLabel(r.groups[gi].fixed), v.description, "error: " + *v.error, ""});
           continue;

@@ -180,7 +180,7 @@ std::vector<std::string> disagreement(const std::vector<CriticalVelocity>& uc) {
 }  // namespace
 
 StudyResult analyzeStudy(const std::string& studyDir, const layout::StudyIndex& index, const AnalysisSettings& settings,
-                         std::ostream& log, bool withSensitivity) {
+                         std::ostream& log, bool withVariants) {
   StudyResult r;
   r.settings = settings;
   r.name = index.name ? *index.name : fs::path(studyDir).filename().string();
@@ -253,10 +253,7 @@ StudyResult analyzeStudy(const std::string& studyDir, const layout::StudyIndex& 
       // (the sensitivity analyses) moves by the same shift.
       AnalysisSettings own = settings;
       if (e.t_discard) {
-        const double base = index.developed.is_object() && index.developed.contains("t_discard") &&
-                                    index.developed["t_discard"].is_number()
-                                ? index.developed["t_discard"].get<double>()
-                                : settings.developed.t_discard;
+        const double base = index.developedStart().value_or(settings.developed.t_discard);
         own.developed.t_discard = settings.developed.t_discard + (*e.t_discard - base);
         if (*e.t_discard > base) {
           ++r.counts.continued;
@@ -358,11 +355,11 @@ StudyResult analyzeStudy(const std::string& studyDir, const layout::StudyIndex& 
       g.uc = groupCriticalVelocities(r, g, settings, settings.unstable, gi);
       g.notes = disagreement(g.uc);
     }
-    if (withSensitivity) r.sensitivity = sensitivityVariants(r, studyDir, index, settings, log);
+    if (withVariants) r.choice_variants = choiceVariants(r, studyDir, index, settings, log);
     r.differences = ucDifferences(r.groups);
   }
   // The riser profiles re-read the fields of the developed runs: the main analysis only.
-  if (withSensitivity) addProfiles(r, studyDir, settings.confidence);
+  if (withVariants) addProfiles(r, studyDir, settings.confidence);
   SobolSettings sobol;
   sobol.confidence = settings.confidence;
   r.input_sensitivity = inputSensitivity(index, r, sobol);
@@ -482,7 +479,7 @@ json StudyResult::toJson() const {
     gs.push_back(gj);
   }
   j["groups"] = gs;
-  j["sensitivity"] = analysis::toJson(sensitivity);
+  j["sensitivity"] = analysis::toJson(choice_variants);
   j["differences"] = analysis::toJson(differences);
   j["critical_velocity_applicable"] = velocity_in_grid;
   return j;

@@ -15,7 +15,7 @@
 #include "analysis/MetricRegistry.hpp"
 #include "analysis/Profiles.hpp"
 #include "analysis/Metrics.hpp"
-#include "analysis/Sensitivity.hpp"
+#include "analysis/AnalysisChoices.hpp"
 #include "analysis/Settings.hpp"
 #include "analysis/Stats.hpp"
 #include "analysis/Tables.hpp"
@@ -104,7 +104,7 @@ struct StudyResult {
   std::vector<GroupResult> groups;
   std::vector<std::string> warnings;
   //! The critical velocity under alternative analysis choices (threshold, window, region, raw parameter).
-  std::vector<SensitivityVariant> sensitivity;
+  std::vector<ChoiceVariant> choice_variants;  // report.json: `sensitivity`
   //! U_L and U_50 of each group minus the first group's (ucDifferences).
   std::vector<UcDifference> differences;
   //! Sobol' indices of the uncertain inputs, per group of the other grid keys and output (a
@@ -122,9 +122,9 @@ TableRow includedRow(const IncludedRealization& i, const AnalysisSettings& setti
 TableRow pointRow(const PointResult& p, const std::vector<IncludedRealization>& included);
 
 //! The whole study analysis; `studyDir` is results/<name>, `index` its parsed index.json. Progress
-//! lines go to `log`. `withSensitivity` false skips the alternative analyses (they re-read the files).
+//! lines go to `log`. `withVariants` false skips the alternative analyses (they re-read the files).
 StudyResult analyzeStudy(const std::string& studyDir, const layout::StudyIndex& index, const AnalysisSettings& settings,
-                         std::ostream& log, bool withSensitivity = true);
+                         std::ostream& log, bool withVariants = true);
 
 //! The three critical-velocity results (kUcLevel, kUcLogistic, kUcOnset) of one group's developed
 //! realizations: velocities `u`, order parameters `y` under `rule`, `stratum` their grid point;
@@ -146,7 +146,7 @@ std::vector<UcDifference> ucDifferences(const std::vector<GroupResult>& groups);
 
 //! The alternative analyses of `r` (Sensitivity.cpp): other thresholds and the raw parameter refit
 //! the groups; a later window or the upper region re-read the files under their own cache tag.
-std::vector<SensitivityVariant> sensitivityVariants(const StudyResult& r, const std::string& studyDir,
+std::vector<ChoiceVariant> choiceVariants(const StudyResult& r, const std::string& studyDir,
                                                     const layout::StudyIndex& index, const AnalysisSettings& base,
                                                     std::ostream& log);
 

@@ -97,6 +97,7 @@ struct UncertainInputs {
   struct Input {
     std::string key;  //!< dotted scene key
     sampling::InputDistribution distribution;
+    nlohmann::json leaf;  //!< the scene's default value at the key: the JSON type of its samples
   };
   bool enabled = false;
   std::vector<Input> inputs;                        //!< in file order: the design's coordinates

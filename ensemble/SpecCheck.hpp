@@ -52,8 +52,11 @@ void checkKeys(const Ctx& c, const std::string& path, const ordered_json& obj, c
 //! ("" when it has neither), which an adaptive design does not allow (SpecAdaptive.cpp).
 void parseDesign(const Ctx& c, const ordered_json& design, const std::string& fixed, StudySpec& s);
 
-//! `uncertain` into s.uncertain, and its input samples into s.points / s.point_keys /
-//! s.point_samples (SpecUncertain.cpp). After /grid, /set and /seeds, which it is checked against.
+//! `uncertain` into s.uncertain, checked (SpecUncertain.cpp). After /grid, /set and /seeds, which
+//! it is checked against. It draws nothing.
 void parseUncertain(const Ctx& c, const ordered_json& block, StudySpec& s);
+//! The input samples of s.uncertain's design into s.points / s.point_keys / s.point_samples: unit
+//! points of the design through each input's transform (a pure function of the parsed block).
+void drawUncertainSamples(StudySpec& s);
 
 }  // namespace riser::ensemble::speccheck

@@ -262,7 +262,10 @@ StudySpec parseSpec(const ordered_json& doc, const std::string& origin, const st
   if (doc.contains("design"))
     parseDesign(c, doc["design"], doc.contains("grid") ? "/grid" : doc.contains("points") ? "/points" : "", s);
   // After /grid, /set, /seeds and /design, which it is checked against.
-  if (doc.contains("uncertain")) parseUncertain(c, doc["uncertain"], s);
+  if (doc.contains("uncertain")) {
+    parseUncertain(c, doc["uncertain"], s);
+    drawUncertainSamples(s);
+  }
   checkPlanSize(c, s);
   return s;
 }

@@ -157,7 +157,6 @@ void parseUncertain(const Ctx& c, const ordered_json& block, StudySpec& s) {
   u.enabled = true;
   if (!block.contains("inputs") || !block["inputs"].is_object() || block["inputs"].empty())
     c.fail("/uncertain/inputs", "expected an object of scene key -> distribution, with at least one key");
-  std::vector<json> leaves;  // each input's default value: its type, for the samples below
   for (auto it = block["inputs"].begin(); it != block["inputs"].end(); ++it) {
     const std::string path = "/uncertain/inputs/" + esc(it.key());
     const json& leaf = requireSceneKey(c, path, it.key());
@@ -165,8 +164,7 @@ void parseUncertain(const Ctx& c, const ordered_json& block, StudySpec& s) {
       if (k == it.key()) c.fail(path, "'" + it.key() + "' is also a grid key; use one or the other");
     for (auto& [k, v] : s.set)
       if (k == it.key()) c.fail(path, "'" + it.key() + "' is also set in /set; use one or the other");
-    u.inputs.push_back({it.key(), parseInput(c, path, it.key(), it.value(), leaf, s.warnings)});
-    leaves.push_back(leaf);
+    u.inputs.push_back({it.key(), parseInput(c, path, it.key(), it.value(), leaf, s.warnings), leaf});
   }
   const std::size_t d = u.inputs.size();
   const std::string design = block.contains("design") && block["design"].is_string() ? block["design"].get<std::string>() : "";
@@ -206,7 +204,11 @@ void parseUncertain(const Ctx& c, const ordered_json& block, StudySpec& s) {
   if (u.runs() > kMaxPoints)
     c.fail("/uncertain/samples", "expected at most " + std::to_string(kMaxPoints) + " input samples in one study, got " +
                                      std::to_string(u.runs()));
+}
 
+void drawUncertainSamples(StudySpec& s) {
+  const auto& u = s.uncertain;
+  const std::size_t d = u.inputs.size();
   // The samples: unit points of the design, through each input's transform, as explicit points.
   sampling::DesignSettings ds;
   ds.seed = u.seed;
@@ -230,7 +232,7 @@ void parseUncertain(const Ctx& c, const ordered_json& block, StudySpec& s) {
   s.point_keys = keys;
   for (std::size_t run = 0; run < x.count; ++run) {
     std::vector<Assignment> point;
-    for (std::size_t k = 0; k < d; ++k) point.emplace_back(u.inputs[k].key, canonical(leaves[k], json(x(run, k))));
+    for (std::size_t k = 0; k < d; ++k) point.emplace_back(u.inputs[k].key, canonical(u.inputs[k].leaf, json(x(run, k))));
     layout::DesignSample meta;
     meta.run = run;
     if (u.design == UncertainInputs::Design::Saltelli) meta.saltelli = sampling::saltelliRole(d, run);

@@ -211,6 +211,12 @@ json toJson(const StudyIndex& s) {
   return idx;
 }
 
+std::optional<double> StudyIndex::developedStart() const {
+  if (developed.is_object() && developed.contains("t_discard") && developed["t_discard"].is_number())
+    return developed["t_discard"].get<double>();
+  return std::nullopt;
+}
+
 json planJson(const StudyIndex& index) {
   json j = toJson(index);
   j.erase("counts");

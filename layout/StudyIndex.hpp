@@ -68,6 +68,9 @@ struct StudyIndex {
   std::vector<std::string> uncertain_inputs;
   std::vector<IndexPoint> points;              //!< in index order
   std::vector<IndexRealization> realizations;  //!< in index order
+  //! The developed window's start the ensemble resolved (`developed.t_discard`), from which a
+  //! continued realization's own start is shifted; none when the index does not say.
+  std::optional<double> developedStart() const;
 };
 
 //! The index as written to index.json, with `counts` (the realizations by status).

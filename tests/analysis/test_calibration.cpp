@@ -324,7 +324,7 @@ TEST(Calibration, WholePipelineFromRealizationFiles) {
     json index = writeStudy(dir, truth, rep, drawn);
     std::ostringstream log;
     StudyResult res = analyzeStudy(dir.string(), riser::layout::parseStudyIndex(index, (dir / "index.json").string()), settings, log,
-                                   /*withSensitivity=*/false);
+                                   /*withVariants=*/false);
     ASSERT_EQ(res.groups.size(), 1u);
     ASSERT_EQ(res.excluded.size(), 0u) << res.excluded.front().reason;
     undeveloped += static_cast<int>(res.counts.undeveloped);

@@ -250,7 +250,10 @@ TEST(Plan, ErrorsNameThePathAndWhatWasExpected) {
 TEST(Plan, EstimatorNamesRoundTrip) {
   for (auto e : {Estimator::Level, Estimator::Logistic, Estimator::Onset}) {
     EXPECT_EQ(riser::layout::estimatorFromName(toString(e)), e);
-    EXPECT_EQ(json(e).dump(), "\"" + std::string(toString(e)) + "\"");
+    std::string quoted = "\"";  // appended: GCC 12's -Wrestrict misfires on "\"" + std::string&&
+    quoted += toString(e);
+    quoted += "\"";
+    EXPECT_EQ(json(e).dump(), quoted);
     EXPECT_EQ(ordered_json(e).dump(), json(e).dump());
   }
   EXPECT_EQ(std::string(toString(Estimator::Level)), "level");

@@ -1,8 +1,9 @@
 #pragma once
 //! Two products of a study analysis beside the groups' critical velocities (docs/ANALYSIS.md,
 //! "Sensitivity and group differences"): each group's U_L and U_50 minus the first group's, and the
-//! critical velocity under alternative analysis choices. Plain records; `toJson` gives report.json's
-//! (and threshold.json's) `differences` and `sensitivity`.
+//! critical velocity under alternative analysis choices (the "choice variants"; not the Sobol'
+//! sensitivity of InputSensitivity.hpp). Plain records; `toJson` gives report.json's (and
+//! threshold.json's) `differences` and `sensitivity`.
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,19 +28,19 @@ struct UcDifference {
 nlohmann::json toJson(const std::vector<UcDifference>& differences);
 
 //! One group's results under a variant.
-struct SensitivityGroup {
+struct ChoiceGroup {
   nlohmann::json fixed;
   std::vector<CriticalVelocity> uc;  //!< as GroupResult::uc; report.json keeps their briefs
   std::size_t developed_realizations = 0;
 };
 
 //! The critical velocity under one alternative analysis choice (threshold, window, region, raw parameter).
-struct SensitivityVariant {
+struct ChoiceVariant {
   std::string name, description;
   std::optional<std::string> error;      //!< the variant's analysis failed; then no groups
-  std::vector<SensitivityGroup> groups;  //!< in the order of StudyResult::groups
+  std::vector<ChoiceGroup> groups;  //!< in the order of StudyResult::groups
   nlohmann::json toJson() const;
 };
-nlohmann::json toJson(const std::vector<SensitivityVariant>& variants);
+nlohmann::json toJson(const std::vector<ChoiceVariant>& variants);
 
 }  // namespace riser::analysis

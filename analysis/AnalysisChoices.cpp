@@ -1,4 +1,4 @@
-#include "analysis/Sensitivity.hpp"
+#include "analysis/AnalysisChoices.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -31,7 +31,7 @@ json toJson(const std::vector<UcDifference>& differences) {
   return out;
 }
 
-json SensitivityVariant::toJson() const {
+json ChoiceVariant::toJson() const {
   json entry = {{"variant", name}, {"description", description}};
   if (error) {
     entry["error"] = *error;
@@ -47,13 +47,13 @@ json SensitivityVariant::toJson() const {
   return entry;
 }
 
-json toJson(const std::vector<SensitivityVariant>& variants) {
+json toJson(const std::vector<ChoiceVariant>& variants) {
   json out = json::array();
   for (const auto& v : variants) out.push_back(v.toJson());
   return out;
 }
 
-std::vector<SensitivityVariant> sensitivityVariants(const StudyResult& r, const std::string& studyDir,
+std::vector<ChoiceVariant> choiceVariants(const StudyResult& r, const std::string& studyDir,
                                                     const layout::StudyIndex& index, const AnalysisSettings& base,
                                                     std::ostream& log) {
   struct Variant {
@@ -98,9 +98,9 @@ std::vector<SensitivityVariant> sensitivityVariants(const StudyResult& r, const 
                               " m)", s, true);
     }
   }
-  std::vector<SensitivityVariant> out;
+  std::vector<ChoiceVariant> out;
   for (const auto& v : vs) {
-    SensitivityVariant entry{v.name, v.description, std::nullopt, {}};
+    ChoiceVariant entry{v.name, v.description, std::nullopt, {}};
     try {
       std::ostringstream quiet;
       // Another region or window re-reads the files; another threshold or order parameter only
@@ -109,7 +109,7 @@ std::vector<SensitivityVariant> sensitivityVariants(const StudyResult& r, const 
       if (v.reread) reread = analyzeStudy(studyDir, index, v.s, quiet, false);
       const StudyResult& alt = v.reread ? reread : r;
       for (std::size_t gi = 0; gi < alt.groups.size(); ++gi) {
-        SensitivityGroup g;
+        ChoiceGroup g;
         g.fixed = alt.groups[gi].fixed;
         g.uc = v.reread ? alt.groups[gi].uc : groupCriticalVelocities(r, r.groups[gi], v.s, v.s.unstable, gi);
         for (std::size_t pi : alt.groups[gi].points) g.developed_realizations += alt.points[pi].members.size();
@@ -121,7 +121,7 @@ std::vector<SensitivityVariant> sensitivityVariants(const StudyResult& r, const 
     }
     out.push_back(std::move(entry));
   }
-  log << "analyze: " << vs.size() << " sensitivity variants done\n";
+  log << "analyze: " << vs.size() << " analysis-choice variants done\n";
   return out;
 }
 
