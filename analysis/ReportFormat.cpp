@@ -60,6 +60,25 @@ std::string valuesLabel(const json& v) {
 
 std::string groupLabel(const json& v) { return v.empty() ? "all points" : valuesLabel(v); }
 
+std::string keyLabel(const std::string& key) {
+  // The keys studies vary (docs/MODEL.md, the parameter table, gives their meaning and unit).
+  static const std::pair<const char*, const char*> kLabels[] = {
+      {"gas.superficial_velocity", "superficial gas velocity U [m/s]"},
+      {"inlet.solids_mass_flux", "solids mass flux Q_p [kg/(m^2 s)]"},
+      {"inlet.particles_per_step", "simulated particles injected per step N_IN"},
+      {"geometry.width", "channel width W [m]"},
+      {"geometry.height", "channel height [m]"},
+      {"particles.diameter", "particle diameter d_p [m]"},
+      {"particles.restitution", "restitution e_p"},
+      {"particles.friction", "friction coefficient mu_Fp"},
+      {"walls.restitution", "wall restitution e_w"},
+      {"walls.friction", "wall friction coefficient mu_Fw"},
+      {"numerics.dt", "time step dt [s]"}};
+  for (const auto& [k, label] : kLabels)
+    if (key == k) return label;
+  return key;
+}
+
 void writeText(const fs::path& p, const std::string& text) {
   fs::path tmp = p;
   tmp += ".tmp";

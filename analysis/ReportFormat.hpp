@@ -25,6 +25,9 @@ std::string ciUc(const CriticalVelocity& c);
 std::string valuesLabel(const nlohmann::json& v);
 //! valuesLabel, "all points" for the group of a study without other grid keys.
 std::string groupLabel(const nlohmann::json& v);
+//! A scene key as an axis label with its symbol and unit ("solids mass flux Q_p [kg/(m^2 s)]"); the
+//! key itself for a key the table does not know.
+std::string keyLabel(const std::string& key);
 //! Writes `text` through a temporary file and a rename, so no half-written report file is left.
 void writeText(const std::filesystem::path& p, const std::string& text);
 

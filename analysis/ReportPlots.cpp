@@ -246,13 +246,13 @@ void Plotter::ucVsGroupKey() {
   if (rows == 0) return;
   std::ostringstream b;
   const bool logx = xmin > 0 && xmax > 4 * xmin;  // fluxes over a decade: equal ratios, equal steps
-  b << "size 900,560\nset xlabel '" << key << "'\nset ylabel 'critical velocity [m/s]'\nset grid\n"
+  b << "size 900,600\nset xlabel '" << keyLabel(key) << "' offset 0,-0.4\nset ylabel 'critical velocity [m/s]'\nset grid\n"
     << (logx ? "set logscale x\nset xrange [" + num(xmin / 1.4, 4) + ":" + num(xmax * 1.4, 4) + "]\n" +
                    logTics('x', xmin / 1.4, xmax * 1.4)
              : std::string("set offsets graph 0.06, graph 0.06, 0, 0\n"))
-    << "set key outside bottom center horizontal\nset offsets " << (logx ? "0, 0" : "graph 0.06, graph 0.06")
+    << "set key outside bottom center horizontal spacing 1.3\nset offsets " << (logx ? "0, 0" : "graph 0.06, graph 0.06")
     << ", graph 0.06, graph 0.06\n"
-       "set title 'critical velocity against " << key << " (unstable below the curve)'\n";
+       "set title 'critical velocity against " << keyLabel(key) << " (unstable below the curve)'\n";
   b << "plot '" << pts.string() << "' using ($1==0?$2:1/0):3:4:5 with yerrorlines pt 7 lw 2 lc rgb '#1f4e9c' "
        "title 'U_L, " << num(100 * r_.settings.confidence, 3) << " % set (point interpolated)', '' using ($1==1?$2*1.04:1/0):3:4:5 "
        "with yerrorbars pt 6 lc rgb '#c0504d' title 'logistic (interval, or bracket of the grid)'";
