@@ -275,20 +275,26 @@ void Plotter::unstableFraction(std::size_t gi) {
   std::ostringstream b;
   b << "size 900,560\nset xlabel 'superficial gas velocity U [m/s]'\nset ylabel 'fraction of unstable realizations'\n"
        "set yrange [-0.05:1.05]\nset offsets graph 0.04, graph 0.04, 0, 0\nset grid\nset key outside bottom center horizontal\n";
-  b << "set title \"P(unstable | U), unstable: " << r_.settings.unstable.metric << " > " << num(r_.settings.unstable.threshold)
-    << "\"\n";
+  b << "set title \"P(unstable | U), unstable: " << metricLabel(r_.settings.unstable.metric) << " > "
+    << num(r_.settings.unstable.threshold) << "\"\n";
   GroupResult only = g;
   only.uc = {CriticalVelocity{}, l};
   b << ucBands(only);
   b << "plot '" << pts.string() << "' using 1:2 with points pt 7 ps 1.3 lc rgb 'black' title 'observed fraction (developed)'";
-  if (l.supported && !l.bracket_lo && l.fit.value("ok", false)) {
+  const bool fitted = l.supported && !l.bracket_lo && l.fit.value("ok", false);
+  if (fitted) {
     double b1 = l.fit["b1"], u50 = l.fit["u50"];
     b << ", 1/(1+exp(-(" << num(b1, 10) << "*(x-" << num(u50, 10) << ")))) with lines lw 2 lc rgb '#c0504d' title 'Firth logistic fit'";
   }
   b << ucLegend(only);
   b << ", 0.5 with lines dt 3 lc rgb 'gray' notitle";
-  run("unstable_fraction" + tag, "Fraction of unstable realizations per grid point and the logistic fit (" +
-                                     groupLabel(g.fixed) + ").",
+  // The caption says what is drawn: the fit only where it is one (not under separation, not when
+  // no transition is supported).
+  run("unstable_fraction" + tag,
+      "Fraction of unstable realizations per grid point (" + groupLabel(g.fixed) + ")" +
+          (fitted ? std::string(", the Firth logistic fit and its U_50 interval.")
+                  : l.supported && l.bracket_lo ? std::string(", and U_50's bracket of the grid (the classes separate: no fit).")
+                                                : std::string("; no logistic curve: " + (l.decision.empty() ? std::string("U_50 not located") : l.decision) + ".")),
       b.str());
 }
 

@@ -179,7 +179,11 @@ void Plotter::ulSamples(std::size_t qi) {
     << "' using 1:2 with steps lc rgb 'black' title 'empirical CDF of the interpolated U_L'";
   run("ul_samples" + tag,
       "U_L per input sample (" + groupLabel(q.fixed) + "): the interpolated crossing as an empirical CDF, each sample's "
-          "set as a bar, the shaded band the interval that holds every sample's U_L (inputs and estimation).",
+          "set as a bar" +
+          std::string(std::isfinite(q.lo) && std::isfinite(q.hi)
+                          ? ", the shaded band the interval that holds every sample's U_L (inputs and estimation)."
+                          : "; the interval that holds every sample's U_L is open on one side (" + rangeText(q.lo, q.hi) +
+                                " m/s), so no band is drawn."),
       b.str());
 }
 
