@@ -84,6 +84,9 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
   auto lastProgress = t0;
   const bool tty = opt.progress && isatty(STDERR_FILENO);
   std::int64_t particleSteps = 0;
+  // The progress line's cost model (elapsed = a steps + b particle-steps): its normal equations' sums.
+  struct { double ss = 0, sp = 0, pp = 0, st = 0, pt = 0; } eta;
+  const std::int64_t firstStep = sim.stepIndex();
   auto regularOutput = [&]() {
     const std::int64_t k = sim.stepIndex();
     if (k % seriesEvery == 0) series.sample(sim.seriesSample());
@@ -143,9 +146,19 @@ RunResult drive(Simulation& sim, const RunOptions& opt, Series series, FieldWrit
         if (now - lastProgress > std::chrono::seconds(1)) {
           lastProgress = now;
           double el = std::chrono::duration<double>(now - t0).count();
-          double frac = double(sim.stepIndex()) / steps;
+          // A step costs a fixed part (the gas) plus a part per particle, and a filling riser's
+          // particles grow: fit elapsed = a steps + b particle-steps (least squares over the
+          // progress samples, through the origin) and charge the steps left at today's count. The
+          // step fraction alone said "8 s left" while the particles still tripled.
+          const double st = static_cast<double>(sim.stepIndex() - firstStep), ps = static_cast<double>(particleSteps);
+          eta.ss += st * st, eta.sp += st * ps, eta.pp += ps * ps, eta.st += st * el, eta.pt += ps * el;
+          const double det = eta.ss * eta.pp - eta.sp * eta.sp;
+          double a = (eta.st * eta.pp - eta.pt * eta.sp) / det, b = (eta.pt * eta.ss - eta.st * eta.sp) / det;
+          if (!(det > 1e-12 * eta.ss * eta.pp) || !(a >= 0) || !(b >= 0)) a = st > 0 ? el / st : 0, b = 0;
+          const double stepsLeft = static_cast<double>(steps - sim.stepIndex());
+          const double left = stepsLeft * (a + b * static_cast<double>(sim.particles().size()));
           std::fprintf(stderr, "\rt = %.3f / %.3f s  particles %zu  %.0f s left   ", sim.time(), sc.run.t_end,
-                       sim.particles().size(), el / std::max(frac, 1e-9) * (1 - frac));
+                       sim.particles().size(), left);
         }
       }
     }
