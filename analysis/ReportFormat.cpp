@@ -58,6 +58,8 @@ std::string valuesLabel(const json& v) {
   return s.empty() ? "(single point)" : s;
 }
 
+std::string pValueText(double p) { return p < 0.001 ? std::string("< 0.001") : num(p); }
+
 std::string groupLabel(const json& v) { return v.empty() ? "all points" : valuesLabel(v); }
 
 std::string keyLabel(const std::string& key) {

@@ -14,6 +14,8 @@ namespace riser::analysis {
 
 //! `sig` significant digits; "n/a" when not finite.
 std::string num(double v, int sig = 4);
+//! A p-value as the report prints it: "< 0.001" below that, else num(p).
+std::string pValueText(double p);
 //! "[lo, hi]" with `sig` digits, an open side (not finite) named "below range" / "above range": the
 //! one spelling of a U_L set, an interval or an effect's bounds in every report and message.
 std::string rangeText(double lo, double hi, int sig = 4);
