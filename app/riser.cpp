@@ -15,6 +15,8 @@
 #include "core/run/Runner.hpp"
 #include "core/scene/Scene.hpp"
 #include "core/util/Errors.hpp"
+#include "core/util/Isa.hpp"
+#include "core/util/Version.hpp"
 #include "ensemble/Study.hpp"
 
 namespace {
@@ -159,6 +161,7 @@ int main(int argc, char** argv) {
   if (argc < 2) return usage(), 2;
   std::string cmd = argv[1];
   try {
+    riser::activeIsa();  // a bad RISER_ISA is refused before anything runs
     if (cmd == "run") return cmdRun(argc - 1, argv + 1);
     if (cmd == "validate") return cmdValidate(argc - 1, argv + 1);
     if (cmd == "scene") return cmdScene(argc - 1, argv + 1);
@@ -171,7 +174,11 @@ int main(int argc, char** argv) {
     if (cmd == "analyze") return riser::app::analyzeMain(argc - 1, argv + 1);
     if (cmd == "threshold") return riser::app::thresholdMain(argc - 1, argv + 1);
     if (cmd == "bench") return riser::app::benchMain(argc - 1, argv + 1);
-    if (cmd == "version" || cmd == "--version") return std::puts(riser::programVersion()), 0;
+    if (cmd == "version" || cmd == "--version") {
+      // The kernels' instruction-set path (every path gives the same bits: docs/DETERMINISM.md).
+      std::printf("%s (kernels: %s)\n", riser::programVersion(), riser::isaName(riser::activeIsa()));
+      return 0;
+    }
     if (cmd == "help" || cmd == "--help" || cmd == "-h") return usage();
     std::fprintf(stderr, "riser: unknown command '%s'\n", cmd.c_str());
     usage();

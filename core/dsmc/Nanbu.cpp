@@ -6,13 +6,14 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <numbers>
 #include <sstream>
 
 #include "core/physics/Collision.hpp"
-#include "core/util/Clones.hpp"
 #include "core/dsmc/Contact.hpp"
 #include "core/util/Errors.hpp"
+#include "core/util/Isa.hpp"
 #include "core/util/ThreadPool.hpp"
 
 namespace riser::dsmc {
@@ -22,9 +23,9 @@ namespace {
 // k = min(floor(R N), N - 1) from the first two words of i's block; collision if k != i and
 // R > (k+1)/N - P_ik, P_ik = baseSub |v_i - v_k|. Writes k and the decision per particle and
 // returns the number of P_ik > 1/N. No branch and no dependence between particles: the compiler
-// vectorises it (AVX2 clone: the partner's velocity by a gather). The same arithmetic as one
+// vectorises it (on every instruction-set path, core/util/Isa.hpp). The same arithmetic as one
 // particle at a time, so the same decisions.
-RISER_AVX2_CLONES std::int64_t nanbuScreen(
+[[gnu::always_inline]] inline std::int64_t nanbuScreenBody(
     int N, double invN, double baseSub, const std::uint32_t* __restrict w0, const std::uint32_t* __restrict w1,
     const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
     std::int32_t* __restrict partner, std::uint8_t* __restrict hit) {
@@ -41,9 +42,8 @@ RISER_AVX2_CLONES std::int64_t nanbuScreen(
   }
   return violations;
 }
-}  // namespace
 
-RISER_AVX2_CLONES double relativeSpeedBound(const ParticleStore& p, int o, int N) {
+[[gnu::always_inline]] inline double relativeSpeedBoundBody(const ParticleStore& p, int o, int N) {
   // Upper bound of |g_ij| over a cell: twice the largest speed about the cell mean.
   double mean[3] = {0, 0, 0};
   for (int q = 0; q < N; ++q) mean[0] += p.vx[o + q], mean[1] += p.vy[o + q], mean[2] += p.vz[o + q];
@@ -63,6 +63,10 @@ RISER_AVX2_CLONES double relativeSpeedBound(const ParticleStore& p, int o, int N
   }
   return 2.0 * std::sqrt(std::bit_cast<double>(c2bits));
 }
+
+}  // namespace
+
+double relativeSpeedBound(const ParticleStore& p, int o, int N) { return runIsa<&relativeSpeedBoundBody>(p, o, N); }
 
 Tally collideNanbu(const Params& params, const CounterRng& rng, std::int64_t step, ParticleStore& p,
                    const CellIndex& cellIndex, std::vector<Scratch>& scratchPerThread, ThreadPool* pool) {
@@ -121,25 +125,33 @@ Tally collideNanbu(const Params& params, const CounterRng& rng, std::int64_t ste
         // One block per particle, counter b = (k << 20) | i, all of the cell's at once.
         rng.blocks(Stream::Candidate, static_cast<std::uint64_t>(step), static_cast<std::uint32_t>(c),
                     static_cast<std::uint32_t>(k) << 20, nPad, words);
-        tally.violations += nanbuScreen(N, invN, baseSub, words[0], words[1], vx, vy, vz, scratch.partner.data(), scratch.hit.data());
+        tally.violations += runIsa<&nanbuScreenBody>(N, invN, baseSub, words[0], words[1], vx, vy, vz, scratch.partner.data(), scratch.hit.data());
         // The collisions, in the order of i. Partners are read from the velocities before this
         // (sub-)step: the new velocities wait in scratch.pending until the sub-step is done.
         scratch.pending.clear();
-        for (int i = 0; i < N; ++i) {
-          if (!scratch.hit[i]) continue;
-          const int kk = scratch.partner[i];
-          Vec3 vi{vx[i], vy[i], vz[i]}, vk{vx[kk], vy[kk], vz[kk]};
-          Vec3 g = vi - vk;
-          double gmag = norm(g);
-          // Geometry from the other two words of the same block (32-bit resolution is ample for
-          // the impact point; one Philox evaluation per particle per step).
-          Vec3 n = contactNormal(g, gmag, words[2][i] * 0x1.0p-32, words[3][i] * 0x1.0p-32);
-          Vec3 wi{wx[i], wy[i], wz[i]}, wk{wx[kk], wy[kk], wz[kk]};
-          physics::Impulse J = physics::impulse(pair, n, vk - vi, spin ? wi + wk : Vec3{});
-          Vec3 vnew = vi + (1.0 / m) * J.total();
-          Vec3 wnew = spin ? wi + physics::spinChange(pair, n, J) : wi;
-          scratch.pending.push_back({o + i, vnew, wnew});
-          ++tally.collisions;
+        // The particles that collide, in the order of i: eight decisions (bytes 0 or 1) per word,
+        // the next one by its lowest set bit, so the ~95 % that do not collide cost no test each.
+        static_assert(std::endian::native == std::endian::little, "byte i of a word is bits 8i..8i+7");
+        const std::uint8_t* hits = scratch.hit.data();
+        for (int i0 = 0; i0 < N; i0 += 8) {
+          std::uint64_t word = 0;
+          std::memcpy(&word, hits + i0, static_cast<std::size_t>(std::min(8, N - i0)));
+          for (; word != 0; word &= word - 1) {
+            const int i = i0 + (std::countr_zero(word) >> 3);
+            const int kk = scratch.partner[i];
+            Vec3 vi{vx[i], vy[i], vz[i]}, vk{vx[kk], vy[kk], vz[kk]};
+            Vec3 g = vi - vk;
+            double gmag = norm(g);
+            // Geometry from the other two words of the same block (32-bit resolution is ample for
+            // the impact point; one Philox evaluation per particle per step).
+            Vec3 n = contactNormal(g, gmag, words[2][i] * 0x1.0p-32, words[3][i] * 0x1.0p-32);
+            Vec3 wi{wx[i], wy[i], wz[i]}, wk{wx[kk], wy[kk], wz[kk]};
+            physics::Impulse J = physics::impulse(pair, n, vk - vi, spin ? wi + wk : Vec3{});
+            Vec3 vnew = vi + (1.0 / m) * J.total();
+            Vec3 wnew = spin ? wi + physics::spinChange(pair, n, J) : wi;
+            scratch.pending.push_back({o + i, vnew, wnew});
+            ++tally.collisions;
+          }
         }
         for (const PendingVelocity& u : scratch.pending) {
           p.vx[u.index] = u.v.x, p.vy[u.index] = u.v.y, p.vz[u.index] = u.v.z;

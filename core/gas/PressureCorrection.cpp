@@ -5,7 +5,7 @@
 #include <cstddef>
 
 #include "core/gas/SimpleImpl.hpp"
-#include "core/util/Clones.hpp"
+#include "core/util/Isa.hpp"
 #include "core/util/Errors.hpp"
 
 namespace riser::gas {
@@ -62,7 +62,7 @@ void SimpleSolver::Impl::assembleAndFactor() {
   factored = true;
 }
 
-RISER_AVX2_CLONES void SimpleSolver::Impl::solveBand(const std::vector<double>& b, double* w) {
+[[gnu::always_inline]] inline void SimpleSolver::Impl::solveBandBody(const std::vector<double>& b, double* w) {
   // L L^T x = b on the band: w[band + i] holds b_i, then y_i, then x_i; w[0 .. band) stay zero so
   // that every row has exactly `band` terms. Forward: y_i = (b_i - sum_t L_i,t y) / L_ii, the
   // terms before the last as four partial sums (fixed order: deterministic), then the last one,
@@ -98,6 +98,10 @@ RISER_AVX2_CLONES void SimpleSolver::Impl::solveBand(const std::vector<double>& 
     for (int t = 0; t < nb - 1; ++t) yy[t] -= row[t] * xi;
   }
   for (int t = 0; t < nb; ++t) w[t] = 0.0;  // the padding took the updates of rows < band
+}
+
+void SimpleSolver::Impl::solveBand(const std::vector<double>& b, double* w) {
+  return runIsa<&SimpleSolver::Impl::solveBandBody>(*this, b, w);
 }
 
 }  // namespace riser::gas

@@ -9,7 +9,7 @@
 #include <type_traits>
 
 #include "core/gas/SimpleImpl.hpp"
-#include "core/util/Clones.hpp"
+#include "core/util/Isa.hpp"
 
 namespace riser::gas {
 
@@ -45,7 +45,7 @@ using Yes = std::true_type;
 using No = std::false_type;
 }  // namespace
 
-RISER_AVX2_CLONES void SimpleSolver::Impl::buildCoefficients(const GasState& s, double dt,
+[[gnu::always_inline]] inline void SimpleSolver::Impl::buildCoefficientsBody(const GasState& s, double dt,
                                                                                      double alpha_u) {
   const double idt = 1.0 / dt, idy = 1.0 / dy, idz = 1.0 / dz;
   const double dScaleY = alpha_u / (rho * dy);
@@ -192,7 +192,7 @@ RISER_AVX2_CLONES void SimpleSolver::Impl::buildCoefficients(const GasState& s, 
 }
 
 
-RISER_AVX2_CLONES double SimpleSolver::Impl::continuity(const GasState& s) {
+[[gnu::always_inline]] inline double SimpleSolver::Impl::continuityBody(const GasState& s) {
   const double* __restrict uy = s.uy.data();
   const double* __restrict uz = s.uz.data();
   const double* __restrict ey = epsY.data();
@@ -233,7 +233,7 @@ int SimpleSolver::Impl::worstMomentumCell() const {
   return -1;
 }
 
-RISER_AVX2_CLONES double SimpleSolver::Impl::momentumResidualAndRhs(const GasState& s,
+[[gnu::always_inline]] inline double SimpleSolver::Impl::momentumResidualAndRhsBody(const GasState& s,
                                                                                            double alpha_u, bool jacobi) {
   // The momentum residual (Simple.hpp) and, from the same neighbour sums and pressure gradients,
   // in uyIt / uzIt either the right-hand sides of the under-relaxed systems that the Gauss-Seidel
@@ -367,6 +367,18 @@ void SimpleSolver::Impl::sweepMomentum(GasState& s, int sweeps) {
         if (k + 1 <= kmax) updZ(j, k + 1);
       }
   }
+}
+
+void SimpleSolver::Impl::buildCoefficients(const GasState& s, double dt, double alpha_u) {
+  return runIsa<&SimpleSolver::Impl::buildCoefficientsBody>(*this, s, dt, alpha_u);
+}
+
+double SimpleSolver::Impl::continuity(const GasState& s) {
+  return runIsa<&SimpleSolver::Impl::continuityBody>(*this, s);
+}
+
+double SimpleSolver::Impl::momentumResidualAndRhs(const GasState& s, double alpha_u, bool jacobi) {
+  return runIsa<&SimpleSolver::Impl::momentumResidualAndRhsBody>(*this, s, alpha_u, jacobi);
 }
 
 }  // namespace riser::gas

@@ -55,7 +55,10 @@ struct SimpleSolver::Impl {
   int band = 0;
   std::vector<double> lBand, invDiag;
   std::vector<double> work;  // band + nc: the right-hand side, then the solution, after band zeros
+  // The passes below with a Body are compiled for each instruction-set path (core/util/Isa.hpp);
+  // the plain member runs the active one.
   void solveBand(const std::vector<double>& rhs, double* x);
+  void solveBandBody(const std::vector<double>& rhs, double* x);
   std::vector<double> rhs;
 
   int fy(int j, int k) const { return k * (ny + 1) + j; }
@@ -72,8 +75,11 @@ struct SimpleSolver::Impl {
                std::vector<double>& ez) const;
   void prepareStep(const GasState& s, const std::vector<double>& epsNew, double dt);
   void buildCoefficients(const GasState& s, double dt, double alpha_u);
+  void buildCoefficientsBody(const GasState& s, double dt, double alpha_u);
   double continuity(const GasState& s);
+  double continuityBody(const GasState& s);
   double momentumResidualAndRhs(const GasState& s, double alpha_u, bool jacobi);
+  double momentumResidualAndRhsBody(const GasState& s, double alpha_u, bool jacobi);
   int worstContinuityCell() const;
   int worstMomentumCell() const;
   double stale = 0;  // largest relative change of a C_f since the factorization (buildCoefficients)

@@ -10,6 +10,7 @@
 #include "core/io/DatasetNames.hpp"
 #include "core/util/Errors.hpp"
 #include "core/util/JsonText.hpp"
+#include "core/util/Isa.hpp"
 #include "core/util/Version.hpp"
 
 namespace riser {
@@ -166,6 +167,7 @@ void writeRootAttributes(h5::File& f, const Scene& s, std::uint64_t seed, const 
   f.writeAttribute("/", "scene_hash", sceneHash(s.resolved));
   f.writeAttribute("/", "seed", static_cast<std::int64_t>(seed));
   f.writeAttribute("/", "version", std::string(programVersion()));
+  f.writeAttribute("/", "isa", std::string(isaName(activeIsa())));  // the kernels' path (the same bits on every path)
   f.writeAttribute("/", "skipped", jsonArray(skipped));
   f.writeAttribute("/", "status", std::string("running"));
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <sstream>
+#include <tuple>
 #include <utility>
 
 #include "core/util/Errors.hpp"
@@ -27,16 +28,29 @@ std::vector<int> balancedCellRanges(const std::vector<std::int32_t>& start, int 
 namespace particles {
 
 namespace {
-//! The sort's copy of sorted slots [q0, q1) from the double buffer (the order before the sort) into p.
+//! The sort's copy of sorted slots [q0, q1) from the double buffer (the order before the sort) into p:
+//! four arrays per pass, so that each source index is loaded once for four copies and the eight
+//! pointers and the index stay in registers (one array per pass spent about six instructions per
+//! element on the loop and the index; docs/PERFORMANCE.md).
 void gatherSlots(const std::vector<std::int32_t>& sourceIndex, ParticleStore& doubleBuffer, ParticleStore& p, std::size_t q0,
                  std::size_t q1) {
-  const std::int32_t* source = sourceIndex.data();
+  const std::int32_t* __restrict source = sourceIndex.data();
   const auto src = doubleBuffer.data();
   const auto dst = p.data();
-  for (std::size_t a = 0; a < src.size(); ++a) {
-    const double* __restrict s = src[a];
-    double* __restrict d = dst[a];
-    for (std::size_t q = q0; q < q1; ++q) d[q] = s[source[q]];
+  static_assert(std::tuple_size_v<decltype(src)> % 4 == 0);
+  for (std::size_t a = 0; a < src.size(); a += 4) {
+    const double* __restrict s0 = src[a];
+    const double* __restrict s1 = src[a + 1];
+    const double* __restrict s2 = src[a + 2];
+    const double* __restrict s3 = src[a + 3];
+    double* __restrict d0 = dst[a];
+    double* __restrict d1 = dst[a + 1];
+    double* __restrict d2 = dst[a + 2];
+    double* __restrict d3 = dst[a + 3];
+    for (std::size_t q = q0; q < q1; ++q) {
+      const std::int32_t i = source[q];
+      d0[q] = s0[i], d1[q] = s1[i], d2[q] = s2[i], d3[q] = s3[i];
+    }
   }
 }
 }  // namespace

@@ -16,13 +16,18 @@ class ThreadPool;
 // Clamped in double before the conversion (the same cell as clamping the truncated index), so
 // that a non-finite position, which the step reports afterwards, is never converted to int
 // (undefined behaviour): the comparisons send NaN to cell 0.
-inline int cellOf(double y, double z, double invDy, double invDz, int ny, int nz) {
+// jMax, kMax: ny - 1 and nz - 1 in double (the vectorised move converts them once, not per particle).
+[[gnu::always_inline]] inline int cellOfClamped(double y, double z, double invDy, double invDz, double jMax, double kMax,
+                                                int ny) {
   double fj = y * invDy, fk = z * invDz;
   fj = fj >= 0.0 ? fj : 0.0;
   fk = fk >= 0.0 ? fk : 0.0;
-  fj = fj <= ny - 1 ? fj : ny - 1;
-  fk = fk <= nz - 1 ? fk : nz - 1;
+  fj = fj <= jMax ? fj : jMax;
+  fk = fk <= kMax ? fk : kMax;
   return static_cast<int>(fk) * ny + static_cast<int>(fj);
+}
+inline int cellOf(double y, double z, double invDy, double invDz, int ny, int nz) {
+  return cellOfClamped(y, z, invDy, invDz, ny - 1, nz - 1, ny);
 }
 
 //! The sort's classification of a position: `departed` (the slot after the last cell) for a

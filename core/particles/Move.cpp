@@ -1,4 +1,4 @@
-//! The free flight (docs/MODEL.md §8, step 2): the compiled kernels moveKernel<Mask, Integrator>,
+//! The free flight (docs/MODEL.md §8, step 2): the compiled kernels moveKernelBody<Mask, Integrator>,
 //! their table, and particles::move, which runs one of them serially or in cell ranges.
 #include "core/particles/Move.hpp"
 
@@ -11,7 +11,7 @@
 #include "core/physics/CvodeIntegrator.hpp"
 #include "core/physics/Integrators.hpp"
 #include "core/physics/WallBounce.hpp"
-#include "core/util/Clones.hpp"
+#include "core/util/Isa.hpp"
 #include "core/util/ThreadPool.hpp"
 
 namespace riser::particles {
@@ -130,11 +130,11 @@ void cvodeRhs(const double* y, double* ydot, void* ctx) {
 // Free flight over dt (Eq. 5-15 with the integrator Int) of every particle: force and dF/du
 // onto the force accumulators of its cell, new state, and the collision cell of its new
 // position for the sort.
-// Compiled for AVX2 and for the baseline, chosen at load time: the blocked loop below runs four
-// particles per instruction instead of two. Without FMA contraction (CMakeLists.txt) both
-// versions give the same bits.
+// Compiled for each instruction-set path (core/util/Isa.hpp): the blocked loops below run two, four
+// or eight particles per instruction. Without FMA contraction (CMakeLists.txt) every path gives
+// the same bits.
 template <unsigned M, Integrator Int>
-RISER_AVX2_CLONES void moveKernel(MoveTask& cx) {
+[[gnu::always_inline]] inline void moveKernelBody(MoveTask& cx) {
   // Local copies of the constants and the task, and restrict-qualified array views: stores to the
   // particle arrays cannot alias them, so the compiler keeps them (and the run's constant factors
   // of the force laws) in registers instead of reloading and recomputing them per particle.
@@ -147,6 +147,7 @@ RISER_AVX2_CLONES void moveKernel(MoveTask& cx) {
   const physics::Walls walls{ylo, yhi, k.wall};
   const double invDy = 1.0 / k.dy, invDz = 1.0 / k.dz;
   const int ny = k.ny, nz = k.nz;
+  const double jMax = ny - 1, kMax = nz - 1;
   double* __restrict py = p.y.data();
   double* __restrict pz = p.z.data();
   double* __restrict pvx = p.vx.data();
@@ -162,6 +163,7 @@ RISER_AVX2_CLONES void moveKernel(MoveTask& cx) {
   double* __restrict forceK = t.forces.k;
   std::int64_t top = 0, bottom = 0, wallHits = 0;
   double finiteAcc = 0;  // x * 0 is 0 for finite x, NaN otherwise
+  int nonFinite = 0;     // the same test in the blocked loops, as an integer or
 
   // The end of a particle's step: walls (the exact crossing on the constant-acceleration path),
   // or the periodic box; the new state; the sort's classification. v, w: the state at the start
@@ -239,18 +241,22 @@ RISER_AVX2_CLONES void moveKernel(MoveTask& cx) {
   // Particles sorted at the end of the last step, cell by cell: the force cell is known and the
   // force sums stay in registers (the same additions in the same order as one at a time).
   // With nearest weighting and an integrator of plain arithmetic the cell's particles go in
-  // blocks through two loops: the first has no branch and no dependence between particles (the
-  // compiler vectorises it: sqrt, division and the selects of the force laws), the second does
-  // what cannot be vectorised in the original order (force sums, walls, classification). The
-  // arithmetic per particle is the same, so are the bits.
+  // blocks through a sequence of loops: the force laws and the integrator (no branch and no
+  // dependence between particles: the compiler vectorises it, square roots, divisions and the
+  // selects of the force laws); the force sums, in the particle order (their order is their
+  // bits); the wall bounces (a few particles per step); the stores, the finiteness test and the
+  // sort's classification (vectorised again: integer cells, an exact test); the cell histogram.
+  // The arithmetic per particle is the same as one at a time, so are the bits.
   constexpr bool kBlocked = !(M & kCic) && (Int == Integrator::Euler || Int == Integrator::SemiImplicit ||
                                             Int == Integrator::Rk2);
   constexpr int B = 64;
   struct Block {
     double v1x[B], v1y[B], v1z[B], w1x[B], w1y[B], w1z[B], y1[B], z1[B];
     double fy[B], fz[B], fk[B];
+    std::int32_t cell[B];
   };
   Block blk;
+  const std::int32_t cells = k.cells;
   for (int c = t.cellBegin; c < t.cellEnd; ++c) {
     double fy = 0.0, fz = 0.0, fk = 0.0;
     const auto e = static_cast<std::size_t>(t.cellStart[c + 1]);
@@ -278,18 +284,61 @@ RISER_AVX2_CLONES void moveKernel(MoveTask& cx) {
           blk.z1[b] = qz[b] + 0.5 * dt * (v.z + r.v1.z);
           blk.fy[b] = r.F.y, blk.fz[b] = r.F.z, blk.fk[b] = r.dFdu;
         }
-        for (int b = 0; b < nb; ++b) {
-          const std::size_t i = i0 + b;
-          if constexpr (M & kFluid) fy += blk.fy[b], fz += blk.fz[b], fk += blk.fk[b];
-          // At a wall the step is evaluated again for this particle (the same inputs and
-          // operations, so the same values) rather than keeping every particle's accelerations.
-          finish(i, blk.y1[b], blk.z1[b], Vec3{blk.v1x[b], blk.v1y[b], blk.v1z[b]},
-                 Vec3{blk.w1x[b], blk.w1y[b], blk.w1z[b]}, [&] {
-                   const Vec3 v{pvx[i], pvy[i], pvz[i]}, w{pwx[i], pwy[i], pwz[i]};
-                   const physics::StepResult r = stepWith<Int>(forces, v, w, dt);
-                   return WallInputs{v, w, r.a, r.aw};
-                 });
+        if constexpr (M & kFluid)
+          for (int b = 0; b < nb; ++b) fy += blk.fy[b], fz += blk.fz[b], fk += blk.fk[b];
+        if constexpr (M & kWalls) {
+          int crossed = 0;
+          for (int b = 0; b < nb; ++b) crossed |= (blk.y1[b] < ylo) | (blk.y1[b] > yhi);
+          if (crossed) [[unlikely]] {
+            for (int b = 0; b < nb; ++b) {
+              if (!(blk.y1[b] < ylo || blk.y1[b] > yhi)) continue;
+              // The step is evaluated again for this particle (the same inputs and operations, so
+              // the same values) rather than keeping every particle's accelerations.
+              const std::size_t i = i0 + b;
+              const Vec3 v{pvx[i], pvy[i], pvz[i]}, w{pwx[i], pwy[i], pwz[i]};
+              const physics::StepResult r = stepWith<Int>(forces, v, w, dt);
+              const physics::Landing out = physics::wallBounce<(M & kSpin) != 0>(
+                  walls, physics::Flight{py[i], pz[i], v, w, r.a, r.aw}, dt, blk.y1[b]);
+              wallHits += out.hits;
+              blk.y1[b] = out.y, blk.z1[b] = out.z;
+              blk.v1x[b] = out.v.x, blk.v1y[b] = out.v.y, blk.v1z[b] = out.v.z;
+              if constexpr (M & kSpin) blk.w1x[b] = out.w.x, blk.w1y[b] = out.w.y, blk.w1z[b] = out.w.z;
+            }
+          }
+        } else {
+          for (int b = 0; b < nb; ++b) {  // periodic box
+            blk.y1[b] -= k.W * std::floor(blk.y1[b] / k.W);
+            blk.z1[b] -= k.L * std::floor(blk.z1[b] / k.L);
+          }
         }
+        double* __restrict sy = py + i0;
+        double* __restrict sz = pz + i0;
+        double* __restrict svx = pvx + i0;
+        double* __restrict svy = pvy + i0;
+        double* __restrict svz = pvz + i0;
+        double* __restrict swx = pwx + i0;
+        double* __restrict swy = pwy + i0;
+        double* __restrict swz = pwz + i0;
+        std::int32_t* __restrict sCell = newCell + i0;
+        std::int32_t above = 0, below = 0;
+        for (int b = 0; b < nb; ++b) {
+          const double y1 = blk.y1[b], z1 = blk.z1[b];
+          sy[b] = y1, sz[b] = z1;
+          svx[b] = blk.v1x[b], svy[b] = blk.v1y[b], svz[b] = blk.v1z[b];
+          if constexpr (M & kSpin) swx[b] = blk.w1x[b], swy[b] = blk.w1y[b], swz[b] = blk.w1z[b];
+          nonFinite |= (y1 * 0.0 + z1 * 0.0) != 0.0;
+          // The sort's classification, as classifyPosition: out through the top or the bottom,
+          // else the collision cell.
+          const bool up = z1 > L, down = z1 < 0.0;
+          above += up;
+          below += down;
+          const std::int32_t cell = (up || down) ? cells : cellOfClamped(y1, z1, invDy, invDz, jMax, kMax, ny);
+          blk.cell[b] = cell;
+          sCell[b] = cell == cells ? -1 : cell;
+        }
+        top += above;
+        bottom += below;
+        for (int b = 0; b < nb; ++b) ++newCount[blk.cell[b]];
       }
     } else {
       for (auto i = static_cast<std::size_t>(t.cellStart[c]); i < e; ++i) one(i, c, fy, fz, fk);
@@ -309,21 +358,28 @@ RISER_AVX2_CLONES void moveKernel(MoveTask& cx) {
   cx.leftTop = top;
   cx.leftBottom = bottom;
   cx.wallHits = wallHits;
-  cx.finite = finiteAcc == 0.0;
+  cx.finite = finiteAcc == 0.0 && nonFinite == 0;
 }
 
 using MoveFn = void (*)(MoveTask&);
 template <Integrator Int, std::size_t... Is>
-constexpr std::array<MoveFn, sizeof...(Is)> makeMoveTable(std::index_sequence<Is...>) {
-  return {&moveKernel<normaliseMask(static_cast<unsigned>(Is)), Int>...};
+constexpr std::array<MoveFn, sizeof...(Is)> makeMoveTable(Isa isa, std::index_sequence<Is...>) {
+  if (isa == Isa::Avx512) return {&IsaEntry<&moveKernelBody<normaliseMask(static_cast<unsigned>(Is)), Int>>::avx512...};
+  if (isa == Isa::Avx2) return {&IsaEntry<&moveKernelBody<normaliseMask(static_cast<unsigned>(Is)), Int>>::avx2...};
+  return {&IsaEntry<&moveKernelBody<normaliseMask(static_cast<unsigned>(Is)), Int>>::baseline...};
 }
-// One table per integrator; each entry is the kernel for the normalised mask of active terms.
-constexpr std::array<std::array<MoveFn, kMasks>, 5> moveTables = {
-    makeMoveTable<Integrator::Euler>(std::make_index_sequence<kMasks>{}),
-    makeMoveTable<Integrator::SemiImplicit>(std::make_index_sequence<kMasks>{}),
-    makeMoveTable<Integrator::Rk2>(std::make_index_sequence<kMasks>{}),
-    makeMoveTable<Integrator::Exponential>(std::make_index_sequence<kMasks>{}),
-    makeMoveTable<Integrator::Cvode>(std::make_index_sequence<kMasks>{})};
+using MoveTables = std::array<std::array<MoveFn, kMasks>, 5>;
+// Per instruction-set path, one table per integrator; each entry is the kernel for the normalised
+// mask of active terms.
+constexpr MoveTables makeMoveTables(Isa isa) {
+  return {makeMoveTable<Integrator::Euler>(isa, std::make_index_sequence<kMasks>{}),
+          makeMoveTable<Integrator::SemiImplicit>(isa, std::make_index_sequence<kMasks>{}),
+          makeMoveTable<Integrator::Rk2>(isa, std::make_index_sequence<kMasks>{}),
+          makeMoveTable<Integrator::Exponential>(isa, std::make_index_sequence<kMasks>{}),
+          makeMoveTable<Integrator::Cvode>(isa, std::make_index_sequence<kMasks>{})};
+}
+constexpr std::array<MoveTables, 3> moveTables = {makeMoveTables(Isa::Baseline), makeMoveTables(Isa::Avx2),
+                                                  makeMoveTables(Isa::Avx512)};
 
 unsigned maskOf(const ActiveTerms& a) {
   return (a.fluid ? kFluid : 0) | (a.field ? kField : 0) | (a.spin ? kSpin : 0) | (a.magnus ? kMagnus : 0) |
@@ -354,7 +410,7 @@ MoveResult move(const MoveParams& params, const GasView& gas, const ForceSums& f
   cx.newCount = buf.newCount.data();
   cx.cellBegin = 0;
   cx.cellEnd = cells;
-  const MoveFn kernel = moveTables[static_cast<int>(params.integrator)][maskOf(params.terms)];
+  const MoveFn kernel = moveTables[static_cast<int>(activeIsa())][static_cast<int>(params.integrator)][maskOf(params.terms)];
   // Threaded: the sorted cells in ranges of about equal particle counts, one per task, each cell's
   // force sums by one task in the serial order; the per-cell counts of the new positions per task
   // (exact integers, summed after); then the injected tail alone, as in the serial order. Cloud-in-

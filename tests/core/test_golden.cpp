@@ -26,6 +26,7 @@
 #include <string>
 
 #include "core/util/Hash.hpp"
+#include "core/util/Isa.hpp"
 #include "tests/core/support_compare.hpp"
 #include "tests/core/support_run.hpp"
 
@@ -205,6 +206,58 @@ TEST(Golden, EveryThreadCountGivesTheSerialFingerprints) {
   ASSERT_EQ(riser::test::runCli("run --resume " + ckpt + " --set run.t_end=0.1 --quiet --threads 2 --out " + out, &err), 0)
       << err;
   EXPECT_EQ(fingerprint(out), want["paper"]);
+}
+
+// Every instruction-set path gives the recorded bits (docs/DETERMINISM.md, "Instruction-set paths"):
+// each reference case run with RISER_ISA = baseline, avx2 and avx512 (each path this processor can
+// run; the others are named in the output), the paper case also with 3 threads, has the
+// fingerprints recorded for the platform, and each file names the path that ran.
+TEST(Golden, EveryInstructionSetPathGivesTheRecordedFingerprints) {
+  const json store = readStore();
+  const std::string key = platform();
+  RISER_GOLDEN_GUARD(store, key)
+  const json& want = store[key];
+  riser::test::TempDir dir;
+  int compared = 0;
+  for (riser::Isa isa : {riser::Isa::Baseline, riser::Isa::Avx2, riser::Isa::Avx512}) {
+    const std::string name = riser::isaName(isa);
+    if (!riser::isaSupported(isa)) {
+      std::printf("[ note     ] this processor cannot run the %s path: not compared here\n", name.c_str());
+      continue;
+    }
+    ::setenv("RISER_ISA", name.c_str(), 1);
+    for (const Case& c : kCases)
+      for (int threads : {1, 3}) {
+        if (threads == 3 && std::string(c.name) != "paper") continue;
+        SCOPED_TRACE(std::string(c.name) + " on the " + name + " path with " + std::to_string(threads) + " threads");
+        std::string out = dir.file(std::string(c.name) + "_" + name + "_t" + std::to_string(threads) + ".h5"), err;
+        ASSERT_EQ(riser::test::runCli(std::string("run ") + c.scene + " " + c.sets + " --seed 20261215 --quiet --threads " +
+                                          std::to_string(threads) + " --out " + out,
+                                      &err),
+                  0)
+            << err;
+        EXPECT_EQ(fingerprint(out), want[c.name]);
+        // A build with one path (RISER_NO_CLONES) runs the baseline whatever RISER_ISA names.
+        EXPECT_EQ(riser::h5::File::openRead(out).readStringAttribute("/", "isa"), RISER_ONE_ISA ? "baseline" : name);
+        ++compared;
+      }
+    ::unsetenv("RISER_ISA");
+  }
+  EXPECT_GE(compared, 1 + static_cast<int>(std::size(kCases)));  // at least the baseline path, every case
+}
+
+// A path that does not exist is refused before anything runs: exit 2, the variable named with
+// what was expected, no output file.
+TEST(IsaPath, AnUnknownPathIsRefusedNamingRiserIsa) {
+  riser::test::TempDir dir;
+  const std::string out = dir.file("never.h5");
+  ::setenv("RISER_ISA", "avx1024", 1);
+  std::string err;
+  const int rc = riser::test::runCli("run particle --seed 1 --quiet --out " + out, &err);
+  ::unsetenv("RISER_ISA");
+  EXPECT_EQ(rc, 2) << err;
+  EXPECT_NE(err.find("RISER_ISA = 'avx1024': expected baseline, avx2 or avx512"), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 // Without fingerprints for the platform the comparisons skip, unless RISER_GOLDEN_REQUIRED=1 (CI):
