@@ -7,6 +7,7 @@
 
 #include "core/io/DatasetNames.hpp"
 #include "core/io/H5.hpp"
+#include "analysis/Filter.hpp"
 
 namespace riser::analysis {
 
@@ -141,23 +142,40 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
   m.t_first = frameTimes.front();
   m.t_last = frameTimes.back();
   const int ny = g.ny;
-  const std::size_t cellsPerFrame = static_cast<std::size_t>(re - rb) * ny;
+  // The order parameter's fields on the filter boxes (Filter.hpp): solid fraction averaged and
+  // simulated-particle counts summed over each box's solver cells, the developed rows those of the
+  // boxes; on a grid whose cell is the box, the solver's own fields. The RMS, its Poisson floor
+  // (kappa per box), the dispersion index, the halves and the particles per cell below are per box.
+  const BoxCells box = analysisBox(settings.filter, g.ny, g.nz, g.width, g.height, path);
+  const bool boxed = !(box == BoxCells{});
+  std::vector<std::vector<double>> boxFrames, boxCounts;
+  for (std::size_t t = 0; boxed && t < frames.size(); ++t) {
+    boxFrames.push_back(sumOntoBoxes(frames[t], g.ny, g.nz, box, true));
+    boxCounts.push_back(sumOntoBoxes(counts[t], g.ny, g.nz, box, false));
+  }
+  const auto& vf = boxed ? boxFrames : frames;
+  const auto& vc = boxed ? boxCounts : counts;
+  const int bny = g.ny / box.y;
+  const auto [brb, bre] = boxed ? developedRows(g.nz / box.z, g.height, settings.developed) : std::pair<int, int>{rb, re};
+  if (bre <= brb) throw RealizationRejected(path + ": no filter box centre inside the developed height range");
+  const std::size_t cellsPerFrame = static_cast<std::size_t>(bre - brb) * bny;
   const std::size_t nt = frames.size();
 
   long double sum = 0, sumAll = 0, sumN = 0;
   std::vector<double> holdup(nt);  // m_t: mean c of the developed cells per snapshot
   for (std::size_t t = 0; t < nt; ++t) {
-    const auto& fr = frames[t];
+    const auto& fr = vf[t];
     long double st = 0;
-    for (int iz = rb; iz < re; ++iz)
-      for (int iy = 0; iy < ny; ++iy) {
-        st += fr[iz * ny + iy];
-        sumN += counts[t][iz * ny + iy];
+    for (int iz = brb; iz < bre; ++iz)
+      for (int iy = 0; iy < bny; ++iy) {
+        st += fr[iz * bny + iy];
+        sumN += vc[t][iz * bny + iy];
       }
     sum += st;
     holdup[t] = static_cast<double>(st / cellsPerFrame);
-    for (double v : fr) sumAll += v;
-    for (double v : fr)
+    // The whole channel's hold-up and the finiteness test from the solver's cells.
+    for (double v : frames[t]) sumAll += v;
+    for (double v : frames[t])
       if (!std::isfinite(v)) throw RealizationRejected(path + ": non-finite solid fraction");
   }
   m.mean_c = static_cast<double>(sum / (cellsPerFrame * nt));
@@ -173,9 +191,9 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
   for (std::size_t t = 0; t < nt; ++t) {
     long double acc = 0;
     std::size_t k = 0;
-    for (int iz = rb; iz < re; ++iz)
-      for (int iy = 0; iy < ny; ++iy, ++k) {
-        double v = frames[t][iz * ny + iy];
+    for (int iz = brb; iz < bre; ++iz)
+      for (int iy = 0; iy < bny; ++iy, ++k) {
+        double v = vf[t][iz * bny + iy];
         double d = v - m.mean_c;
         acc += d * d;
         cellMean[k] += v / static_cast<double>(nt);
@@ -210,6 +228,16 @@ RealizationMetrics computeMetrics(const std::string& path, const AnalysisSetting
     double profVar = static_cast<double>(prof / cellsPerFrame);
     m.rms_profile_rel = std::sqrt(profVar) / m.mean_c;
     m.rms_fluct_excess_rel = std::sqrt(std::max(ms - profVar - floorVar, 0.0)) / m.mean_c;
+  }
+
+  // The filter spectrum: the same statistics on boxes of 1, 2, 4 and 8 solver cells a side, where
+  // the grid is a whole number of them (the headline above is at the declared filter).
+  for (int k : {1, 2, 4, 8}) {
+    if (g.ny % k || g.nz % k) continue;
+    const BoxStatistics st = boxStatistics(frames, counts, g.ny, g.nz, g.height, settings.developed, BoxCells{k, k});
+    m.spectrum_cells.push_back(k);
+    m.spectrum_excess_rel.push_back(st.excess_relative);
+    m.spectrum_dispersion.push_back(st.dispersion_index);
   }
 
   // Two halves of the window: hold-up and excess variance, each mean's SE from its own effective

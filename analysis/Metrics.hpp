@@ -99,6 +99,10 @@ struct RealizationMetrics {
   MassBalance mass;
   ClusterSummary clusters;
   ClusterDynamics dynamics;  // tracking between snapshots, velocities in and behind clusters
+  //! The filter spectrum (docs/ANALYSIS.md, "Filter"): the relative excess RMS and the dispersion
+  //! index on boxes of k x k solver cells, k = 1, 2, 4, 8 where k divides both ny and nz.
+  std::vector<int> spectrum_cells;
+  std::vector<double> spectrum_excess_rel, spectrum_dispersion;
 
   //! The metrics' JSON form (report.json's realizations[].metrics and the cache): every field at
   //! the JSON pointer visitMetricFields gives it; fromJson throws when one is missing.
@@ -190,6 +194,9 @@ void visitMetricFields(M& m, V& v) {
   v.field("/clusters/size_hist", c.size_hist);
   v.field("/clusters/position_hist", c.position_hist);
   v.dynamics("/dynamics", m.dynamics);
+  v.field("/filter_spectrum/cells", m.spectrum_cells);
+  v.field("/filter_spectrum/rms_excess_relative", m.spectrum_excess_rel);
+  v.field("/filter_spectrum/dispersion_index", m.spectrum_dispersion);
 }
 
 //! Reads and checks the file (status complete, /fields/solid_fraction [t,z,y], /fields/time,

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "analysis/Filter.hpp"
 #include "analysis/Metrics.hpp"
 
 namespace riser::analysis {
@@ -74,8 +75,14 @@ RealizationMetrics cachedMetrics(const std::string& path, const std::string& cac
         json j = json::parse(in);
         if (j.at("key") == key) {
           auto m = RealizationMetrics::fromJson(j.at("metrics"));
-          if (fromCache) *fromCache = true;
-          return m;
+          // The filter box the metrics were taken on (a cache without it: the solver cell); the
+          // settings hash names only a given filter, so the default box is checked here.
+          const BoxCells want = analysisBox(settings.filter, m.ny, m.nz, m.width, m.height, path);
+          const json had = j.value("box", json::array({1, 1}));
+          if (had == json::array({want.y, want.z})) {
+            if (fromCache) *fromCache = true;
+            return m;
+          }
         }
       } catch (const std::exception&) {
         // A damaged cache is recomputed, never trusted.
@@ -83,7 +90,8 @@ RealizationMetrics cachedMetrics(const std::string& path, const std::string& cac
     }
   }
   RealizationMetrics m = computeMetrics(path, settings);
-  json j = {{"key", key}, {"file", path}, {"metrics", m.toJson()}};
+  const BoxCells box = analysisBox(settings.filter, m.ny, m.nz, m.width, m.height, path);
+  json j = {{"key", key}, {"file", path}, {"metrics", m.toJson()}, {"box", json::array({box.y, box.z})}};
   std::string tmp = cachePath + ".tmp";
   {
     std::ofstream out(tmp);

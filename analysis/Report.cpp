@@ -23,6 +23,7 @@ ReportDocument reportDocument(const StudyResult& r, const Gnuplot& gp, const std
   add(developedSection(r));
   add(pointsSection(r));
   add(riserProfilesSection(r));
+  add(filterSpectrumSection(r));
   add(clusterDynamicsSection(r));
   add(inputSensitivitySection(r));
   add(ulUnderInputsSection(r));
@@ -57,6 +58,7 @@ ReportOutcome writeReport(const StudyResult& r, const FigureInputs& in, const st
     if (!perSample) pl.ucVsGroupKey();
     pl.histograms();
     if (!perSample) pl.profiles();
+    if (!perSample) pl.filterSpectrum();
     if (in.snapshots) pl.snapshots(*in.snapshots);
     if (in.sequence) pl.sequence(*in.sequence);
     if (in.closeup) pl.closeUp(*in.closeup);

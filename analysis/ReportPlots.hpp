@@ -40,6 +40,8 @@ class Plotter {
   void histograms();
   //! The riser profiles per group (ReportProfiles.cpp): axial against height, lateral against y/W.
   void profiles();
+  //! The order parameter against the filter box per point (ReportFilter.cpp).
+  void filterSpectrum();
   void snapshots(const SnapshotData& s);
   void sequence(const SequenceData& s);
   void closeUp(const CloseUpData& c);

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <set>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
+#include "analysis/Filter.hpp"
 #include "analysis/ReportFormat.hpp"
 
 namespace riser::analysis {
@@ -137,6 +140,24 @@ std::vector<Block> sensitivityBlocks(const StudyResult& r) {
 
 }  // namespace
 
+namespace {
+// The filter box of the order parameter, and what it is on each grid of the study (Filter.hpp).
+std::string filterText(const StudyResult& r) {
+  const FilterBox& f = r.settings.filter;
+  std::set<std::tuple<int, int, double, double>> grids;
+  for (const auto& inc : r.included) grids.insert({inc.metrics.ny, inc.metrics.nz, inc.metrics.width, inc.metrics.height});
+  std::string per = f.given ? "" : "the default, the paper's cell";
+  for (const auto& [ny, nz, w, h] : grids) {
+    const FilterFit fit = fitFilter(f, ny, nz, w, h);
+    const std::string grid = std::to_string(ny) + " x " + std::to_string(nz) + " grid of " + num(w) + " x " + num(h) + " m";
+    per += (per.empty() ? "" : "; ") +
+           (fit.fits ? std::to_string(fit.cells.y) + " x " + std::to_string(fit.cells.z) + " solver cells per box on the " + grid
+                     : "the solver's own " + boxText(w / ny, h / nz) + " cell on the " + grid + ", which does not refine the box");
+  }
+  return "boxes of " + boxText(f.width, f.height) + (per.empty() ? "" : " (" + per + ")");
+}
+}  // namespace
+
 std::vector<Block> criticalVelocitySection(const StudyResult& r) {
   Blocks b;
   const auto& c = r.counts;
@@ -147,7 +168,7 @@ std::vector<Block> criticalVelocitySection(const StudyResult& r) {
     b.para("Not applicable: the grid does not vary " + r.settings.velocity_key + ".");
   } else {
     b.para("Order parameter: " + metricLabel(r.settings.unstable.metric) + " (`" + r.settings.unstable.metric +
-         "`); a realization is unstable when it exceeds " + num(r.settings.unstable.threshold) +
+         "`) on " + filterText(r) + "; a realization is unstable when it exceeds " + num(r.settings.unstable.threshold) +
          ". Every run is an outcome (" + std::to_string(c.included - c.undeveloped) + " of " +
          std::to_string(c.included) + " developed" +
          (c.continued ? "; " + std::to_string(c.continued) + " not developed at run.t_end were continued, " +
@@ -280,8 +301,11 @@ std::string methodsText(const StudyResult& r) {
        "where there is structure); relative excess RMS = sqrt(max(var(c) - kappa mean c, 0)) / mean c (does not "
        "move with N_IN). Raw RMS = sqrt(var(c)) over all developed cells and snapshots. Standard errors from the "
        "effective sample size of the per-snapshot series (Geyer initial positive sequence), delta method.\n";
+  m << "- Filter: solid fraction and simulated-particle counts are summed over " << filterText(r)
+    << " before the RMS, its Poisson floor and D are taken, so that grids of different resolution measure the "
+       "variance at one scale (docs/ANALYSIS.md, \"Filter\"); the clusters are found on the solver's cells.\n";
   m << "- Developed-state check: at least " << num(s.check.min_particles_per_cell)
-    << " simulated particles per developed cell; hold-up and relative excess RMS stationary (halves of the window "
+    << " simulated particles per developed filter box; hold-up and relative excess RMS stationary (halves of the window "
        "differ by more than " << num(100 * s.check.max_relative_drift) << " % with |z| > " << num(s.check.stationarity_z)
     << ", each half's SE from its own effective sample size); over the window the domain keeps at most "
     << num(100 * s.check.max_accumulation) << " % of the injected solids and at most "

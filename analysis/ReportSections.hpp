@@ -21,6 +21,8 @@ std::vector<Block> clusterDynamicsSection(const StudyResult& r);
 //! Riser profiles (ReportProfiles.cpp): hold-up, -dp/dz against the suspended weight, slip, core and
 //! annulus per point; nothing when no point has profiles.
 std::vector<Block> riserProfilesSection(const StudyResult& r);
+//! The order parameter against the filter box per point (ReportFilter.cpp); nothing for a nested design.
+std::vector<Block> filterSpectrumSection(const StudyResult& r);
 //! The Sobol' indices of the uncertain inputs and the seed's share; nothing for other studies.
 std::vector<Block> inputSensitivitySection(const StudyResult& r);
 //! U_L under the uncertain inputs (a nested design), per group: form, interval, effects.

@@ -70,7 +70,7 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
   const std::string a = "/analysis";
   checkKeys(analysis,
             {"velocity_key", "confidence", "significance", "cluster", "unstable", "bootstrap", "sequence_frames", "sequence_interval",
-             "exclude_mass_imbalance", "developed_check", "onset", "sensitivity_outputs"},
+             "exclude_mass_imbalance", "developed_check", "onset", "sensitivity_outputs", "filter"},
             origin, a);
   if (analysis.contains("velocity_key")) {
     if (!analysis["velocity_key"].is_string()) bad(origin, a + "/velocity_key", "expected a string");
@@ -151,6 +151,17 @@ AnalysisSettings parseSettings(const json& analysis, const json& developed, cons
     dc.max_accumulation = getNumber(d, "max_accumulation", dc.max_accumulation, 0.0, 1.0, origin, p);
     dc.max_bottom_outflow = getNumber(d, "max_bottom_outflow", dc.max_bottom_outflow, 0.0, 1.0, origin, p);
   }
+  if (analysis.contains("filter")) {
+    const json& fb = analysis["filter"];
+    const std::string p = a + "/filter";
+    if (!fb.is_object()) bad(origin, p, "expected an object {\"width\": metres, \"height\": metres}, got " + fb.dump());
+    checkKeys(fb, {"width", "height"}, origin, p);
+    if (!fb.contains("width") || !fb.contains("height"))
+      bad(origin, p, "expected both \"width\" and \"height\" (the box in metres, e.g. {\"width\": 0.004, \"height\": 0.02})");
+    s.filter.width = getNumber(fb, "width", s.filter.width, 1e-9, inf, origin, p);
+    s.filter.height = getNumber(fb, "height", s.filter.height, 1e-9, inf, origin, p);
+    s.filter.given = true;
+  }
   if (analysis.contains("onset")) {
     const json& o = analysis["onset"];
     const std::string p = a + "/onset";
@@ -193,6 +204,9 @@ nlohmann::json AnalysisSettings::toJson() const {
                           {"max_accumulation", check.max_accumulation},
                           {"max_bottom_outflow", check.max_bottom_outflow}};
   j["onset"] = {{"floor", onset.floor}, {"prior_df", onset.prior_df}};
+  // Only when given: the default box is the solver cell on the paper's grid, where nothing changes;
+  // the metrics cache records the box each file was analysed on (MetricsCache.cpp).
+  if (filter.given) j["filter"] = {{"width", filter.width}, {"height", filter.height}};
   j["velocity_key"] = velocity_key;
   j["confidence"] = confidence;
   j["significance"] = significance;

@@ -14,7 +14,7 @@
 namespace riser::analysis {
 
 //! Bumped whenever a per-realization metric changes meaning, so stale caches are recomputed.
-inline constexpr int kMetricsVersion = 5;  // 5: cluster dynamics and velocities
+inline constexpr int kMetricsVersion = 6;  // 5: cluster dynamics and velocities; 6: the filter box and its spectrum
 
 struct DevelopedRegion {
   double t_discard = 0.0;                                  // [s] snapshots with t >= t_discard
@@ -64,8 +64,22 @@ struct OnsetSettings {
   double prior_df = 2.0;    // [-] onset weights: prior degrees of freedom of the moderated per-point variances
 };
 
+//! The box over which solid fraction and simulated-particle counts are summed before the order
+//! parameter's RMS and its Poisson floor are taken (docs/ANALYSIS.md, "Filter"): part of the
+//! estimand, so that grids of different resolution measure the same quantity. The default is the
+//! paper's cell, 4 mm x 20 mm. A solver grid that refines it (whole cells per box, whole boxes per
+//! channel) is summed onto it; when it was given and a grid does not refine it, the study is
+//! refused; when it was not given and a grid does not refine it, that grid's own cell is the box
+//! (the report says so).
+struct FilterBox {
+  double width = 0.004;   // [m] lateral (y)
+  double height = 0.020;  // [m] axial (z)
+  bool given = false;     //!< `analysis.filter` in the spec
+};
+
 struct AnalysisSettings {
   DevelopedRegion developed;
+  FilterBox filter;
   ClusterSettings cluster;
   UnstableRule unstable;
   DevelopedCheck check;

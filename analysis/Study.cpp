@@ -1,4 +1,5 @@
 #include "analysis/Study.hpp"
+#include "core/util/Errors.hpp"
 
 #include <unistd.h>
 
@@ -279,6 +280,8 @@ StudyResult analyzeStudy(const std::string& studyDir, const layout::StudyIndex& 
       (inc.developed ? pt.members : pt.undeveloped).push_back(r.included.size());
       if (!inc.developed) ++r.counts.undeveloped;
       r.included.push_back(std::move(inc));
+    } catch (const SceneError&) {
+      throw;  // the settings do not apply to this study (a filter its grid does not refine): exit 2
     } catch (const std::exception& ex) {
       // Corrupt, foreign or rejected files are listed with the reason and never averaged in.
       r.excluded.push_back({e, ex.what()});
@@ -303,6 +306,32 @@ StudyResult analyzeStudy(const std::string& studyDir, const layout::StudyIndex& 
         if (sm.boot_ci) sm.boot_ci->lo = std::max(sm.boot_ci->lo, 0.0);
       }
       p.metrics.push_back({std::string(def.name), sm});
+    }
+    // The filter spectrum: the box sizes of the first member that every member has (one grid per point).
+    if (!p.members.empty()) {
+      const RealizationMetrics& first = r.included[p.members.front()].metrics;
+      for (std::size_t q = 0; q < first.spectrum_cells.size(); ++q) {
+        SpectrumSummary ss;
+        ss.cells = first.spectrum_cells[q];
+        ss.width = ss.cells * first.width / first.ny;
+        ss.height = ss.cells * first.height / first.nz;
+        std::vector<double> ex, di;
+        for (std::size_t i : p.members) {
+          const RealizationMetrics& mi = r.included[i].metrics;
+          if (q < mi.spectrum_cells.size() && mi.spectrum_cells[q] == ss.cells)
+            ex.push_back(mi.spectrum_excess_rel[q]), di.push_back(mi.spectrum_dispersion[q]);
+        }
+        if (ex.size() != p.members.size()) continue;
+        for (auto [x, out] : {std::pair{&ex, &ss.excess_relative}, std::pair{&di, &ss.dispersion_index}}) {
+          out->n = x->size();
+          out->mean = mean(*x);
+          out->sd = sampleSd(*x);
+          out->se = out->n > 0 ? out->sd / std::sqrt(static_cast<double>(out->n)) : 0.0;
+          out->t_ci = studentInterval(*x, settings.confidence);
+          if (out->t_ci) out->t_ci->lo = std::max(out->t_ci->lo, 0.0);
+        }
+        p.filter_spectrum.push_back(ss);
+      }
     }
     std::size_t nu = 0;
     for (std::size_t i : p.members) nu += r.included[i].unstable ? 1 : 0;
@@ -409,6 +438,20 @@ TableRow pointRow(const PointResult& p, const std::vector<IncludedRealization>& 
                                          {"total", p.position_total}});
   row.add("representative", p.representative ? json(included[*p.representative].entry.id) : json(nullptr));
   if (p.profiles) row.add("profiles", p.profiles->toJson());
+  if (!p.filter_spectrum.empty()) {
+    json spectrum = json::array();
+    for (const SpectrumSummary& ss : p.filter_spectrum) {
+      json e = {{"cells", ss.cells}, {"width", ss.width}, {"height", ss.height}};
+      for (auto [name, sm] : {std::pair{"rms_excess_relative", &ss.excess_relative}, std::pair{"dispersion_index", &ss.dispersion_index}}) {
+        json f = json::object();
+        for (auto& [k, v] : summaryFields(*sm))
+          if (k != "bootstrap_ci") f[k] = v;
+        e[name] = f;
+      }
+      spectrum.push_back(e);
+    }
+    row.add("filter_spectrum", spectrum);
+  }
   // The metrics by name (report.json's object order), each summary's fields in their column order.
   std::map<std::string, const Summary*> byName;
   for (const auto& m : p.metrics) byName.emplace(m.name, &m.s);

@@ -52,6 +52,15 @@ struct MetricSummary {
   Summary s;
 };
 
+//! One box size of a point's filter spectrum (docs/ANALYSIS.md, "Filter"): over its developed
+//! realizations, the relative excess RMS and the dispersion index on boxes of `cells` x `cells`
+//! solver cells (mean and Student-t interval; no bootstrap).
+struct SpectrumSummary {
+  int cells = 1;
+  double width = 0, height = 0;  // [m] the box
+  Summary excess_relative, dispersion_index;
+};
+
 struct PointResult {
   std::string point_id, scene_hash;
   nlohmann::json values;
@@ -67,6 +76,7 @@ struct PointResult {
   std::vector<long long> size_total, position_total;
   std::optional<std::size_t> representative;  //!< lowest seed_index among members
   std::optional<PointProfiles> profiles;       //!< riser profiles of the developed members (main analysis)
+  std::vector<SpectrumSummary> filter_spectrum;  //!< by box size, the sizes every member has
 };
 
 //! Positions of the methods in GroupResult::uc.

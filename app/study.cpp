@@ -4,9 +4,37 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "analysis/Filter.hpp"
 #include "analysis/Settings.hpp"
+#include "core/util/Errors.hpp"
+#include "ensemble/Spec.hpp"
 
 namespace riser::app {
+
+namespace {
+
+// The order parameter's filter box against every point's grid (analysis/Filter.hpp), before the
+// runs: a given box that a grid does not refine is refused naming /analysis/filter. For the default
+// box such a grid's own cell is the box, which the report states (no warning here: the small test
+// grids would print it on every command). Adaptive designs choose their points as they run; their
+// base scene at the lowest velocity is checked.
+void checkFilter(const ensemble::StudySpec& spec, const analysis::FilterBox& filter) {
+  if (!filter.given) return;
+  const ensemble::Plan plan =
+      spec.design.enabled ? ensemble::expandAt(spec, {ensemble::DesignPoint{spec.design.u_lo, 1}}) : ensemble::expand(spec);
+  for (const auto& p : plan.points) {
+    const nlohmann::json& g = p.scene.at("geometry");
+    const analysis::FilterFit fit = analysis::fitFilter(filter, g.at("cells").at(0).get<int>(), g.at("cells").at(1).get<int>(),
+                                                        g.at("width").get<double>(), g.at("height").get<double>());
+    if (!fit.fits) throw SceneError(spec.origin, "/analysis/filter", fit.problem);
+  }
+}
+
+}  // namespace
 
 int studyMain(int argc, char** argv, const ensemble::AdaptiveCommands& adaptive) {
   CLI::App app{"Study specs -> realizations -> execution (local pool, make, MPI). See docs/ENSEMBLE.md.", "riser study"};
@@ -59,7 +87,9 @@ int studyMain(int argc, char** argv, const ensemble::AdaptiveCommands& adaptive)
       return ensemble::studyCommand(c->get_name(), o, adaptive, [](const ensemble::StudySpec& spec) {
         // The analysis's own parser, as `riser analyze` and every continuation apply it: a typo
         // in the block is found here, before the runs, not after them.
-        analysis::parseSettings(spec.analysis, nlohmann::json(nullptr), spec.origin);
+        const analysis::AnalysisSettings settings =
+            analysis::parseSettings(spec.analysis, nlohmann::json(nullptr), spec.origin);
+        checkFilter(spec, settings.filter);
       });
   return 2;
 }

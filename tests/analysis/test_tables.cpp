@@ -247,11 +247,13 @@ TEST(Tables, RealizationsCsvRoundTripsEveryValueOfTheReport) {
     std::size_t compared = 0;
     for (auto it = flat.begin(); it != flat.end(); ++it) {
       if (it->is_string()) continue;
+      // An empty array (a realization without a filter spectrum) holds no value: no cell.
+      if (const json& orig = e["metrics"][json::json_pointer(it.key())]; orig.is_array() && orig.empty()) continue;
       std::string name = it.key().substr(1);
       for (char& c : name)
         if (c == '/') c = '.';
       if (name == "seed") name = "metrics.seed";
-      ASSERT_TRUE(col.count(name)) << name;
+      ASSERT_TRUE(col.count(name)) << "no column " << name;
       expectCell(row[col[name]], *it, at + name);
       ++compared;
     }
