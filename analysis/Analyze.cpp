@@ -90,12 +90,8 @@ int thresholdCommand(const std::string& specPath, const std::string& tablePath, 
     }
     std::cout << (dir / "threshold.md").string() << "\n";
     return 0;
-  } catch (const SceneError& e) {
-    std::cerr << "riser threshold: bad input: " << e.what() << "\n";
-    return 2;
   } catch (const std::exception& e) {
-    std::cerr << "riser threshold: error: " << e.what() << "\n";
-    return 1;
+    return reportCommandError("riser threshold", e);
   }
 }
 

@@ -89,7 +89,13 @@ void Plotter::filterSpectrum() {
   for (std::size_t pi : idx)
     for (const auto& ss : r_.points[pi].filter_spectrum) boxes.emplace(ss.width * 1e3, boxText(ss.width, ss.height));
   std::string tics;
-  for (const auto& [w, text] : boxes) tics += (tics.empty() ? "" : ", ") + ("\"" + text.substr(0, text.size() - 3) + "\" " + num(w, 6));
+  for (const auto& [w, text] : boxes) {  // appended piece by piece (GCC 12's -Wrestrict misfires on a + chain)
+    if (!tics.empty()) tics += ", ";
+    tics += '"';
+    tics += text.substr(0, text.size() - 3);  // without " mm"
+    tics += "\" ";
+    tics += num(w, 6);
+  }
   const double declared = r_.settings.filter.width * 1e3;
   std::ostringstream g;
   g << "size 900,560\nset grid\nset logscale x 2\nset xtics (" << tics << ")\nset key outside right top\n"

@@ -61,12 +61,8 @@ int analyzeCommand(const std::string& specPath, const std::string& resultsDir, b
       for (const auto& c : g.uc) std::cout << analysis::ucLine(g, c) << "\n";
     std::cout << (fs::path(out.dir) / "report.html").string() << "\n";
     return 0;
-  } catch (const SceneError& e) {
-    std::cerr << "riser analyze: bad input: " << e.what() << "\n";
-    return 2;
   } catch (const std::exception& e) {
-    std::cerr << "riser analyze: error: " << e.what() << "\n";
-    return 1;
+    return reportCommandError("riser analyze", e);
   }
 }
 

@@ -183,11 +183,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "riser: unknown command '%s'\n", cmd.c_str());
     usage();
     return 2;
-  } catch (const riser::SceneError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
+    std::string command = "riser ";
+    command += cmd;
+    return riser::reportCommandError(command, e);
   }
 }

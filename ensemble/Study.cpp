@@ -303,12 +303,8 @@ int studyCommand(const std::string& cmd, const StudyOptions& o, const AdaptiveCo
     if (cmd == "exec") return cmdExec(o);
     if (cmd == "slurm") return cmdSlurm(o);
     throw SceneError("study: unknown command '" + cmd + "'");
-  } catch (const SceneError& e) {
-    std::fprintf(stderr, "riser study: %s\n", e.what());
-    return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "riser study: %s\n", e.what());
-    return 1;
+    return reportCommandError("riser study", e);
   }
 }
 

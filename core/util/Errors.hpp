@@ -1,6 +1,7 @@
 #pragma once
 //! The exception hierarchy of riser. Library code throws; only the CLI maps to exit codes:
 //! SceneError (bad input) -> 2, everything else -> 1.
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -33,5 +34,16 @@ struct SolverError : Error {
 struct IoError : Error {
   using Error::Error;
 };
+
+//! The one form of a command's error on stderr, for every `riser` command: "riser COMMAND: MESSAGE"
+//! (COMMAND as "riser run"; a message that already starts with it is not prefixed twice). Returns
+//! the exit status: 2 for bad input (SceneError), 1 for everything else.
+inline int reportCommandError(const std::string& command, const std::exception& e) {
+  const std::string what = e.what();
+  std::string prefix = command;  // appended, not `command + ": "` (GCC 12's -Wrestrict misfires on it)
+  prefix += ": ";
+  std::fprintf(stderr, "%s%s\n", what.rfind(prefix, 0) == 0 ? "" : prefix.c_str(), what.c_str());
+  return dynamic_cast<const SceneError*>(&e) ? 2 : 1;
+}
 
 }  // namespace riser
