@@ -43,7 +43,7 @@ std::vector<Block> filterSpectrumSection(const StudyResult& r) {
          "over boxes of k x k solver cells, k = 1, 2, 4, 8 where the grid is a whole number of them; mean over the "
          "developed seeds with the Student-t interval at " + num(100 * r.settings.confidence, 3) +
          " %. The headline order parameter is at the declared filter, " + boxText(r.settings.filter.width, r.settings.filter.height) +
-         ". Plot: filter_spectrum.png.");
+         (r.groups.size() > 1 ? ". Plots: filter_spectrum_g*.png, one per group." : ". Plot: filter_spectrum.png."));
   // Columns: the box sizes any point has, by cells per side.
   std::set<int> ks;
   for (std::size_t pi : idx)
@@ -68,9 +68,27 @@ std::vector<Block> filterSpectrumSection(const StudyResult& r) {
 }
 
 void Plotter::filterSpectrum() {
-  const auto idx = spectrumPoints(r_);
-  if (idx.empty()) return;
-  const fs::path dat = data_ / "filter_spectrum.dat";
+  const auto all = spectrumPoints(r_);
+  if (all.empty()) return;
+  // One plot per group of the study (its points by velocity), as the profiles: the curves of one
+  // plot differ in U only.
+  std::vector<std::pair<std::string, std::vector<std::size_t>>> groups;
+  if (r_.groups.size() <= 1) {
+    groups.push_back({"", all});
+  } else {
+    for (const auto& g : r_.groups) {
+      std::vector<std::size_t> idx;
+      for (std::size_t pi : all)
+        if (std::find(g.points.begin(), g.points.end(), pi) != g.points.end()) idx.push_back(pi);
+      if (!idx.empty()) groups.push_back({groupLabel(g.fixed), idx});
+    }
+  }
+  for (std::size_t gi = 0; gi < groups.size(); ++gi)
+    filterSpectrumPlot(groups.size() > 1 ? "_g" + std::to_string(gi) : "", groups[gi].first, groups[gi].second);
+}
+
+void Plotter::filterSpectrumPlot(const std::string& tag, const std::string& group, const std::vector<std::size_t>& idx) {
+  const fs::path dat = data_ / ("filter_spectrum" + tag + ".dat");
   {
     std::ofstream o(dat);
     for (std::size_t pi : idx) {
@@ -98,7 +116,9 @@ void Plotter::filterSpectrum() {
   }
   const double declared = r_.settings.filter.width * 1e3;
   std::ostringstream g;
-  g << "size 900,560\nset grid\nset logscale x 2\nset xtics (" << tics << ")\nset key outside right top\n"
+  g << "size 900,560\n";
+  if (!group.empty()) g << "set title \"" << group << "\"\n";
+  g << "set grid\nset logscale x 2\nset xtics (" << tics << ")\nset key outside right top\n"
     << "set xrange [" << num(std::min(boxes.begin()->first, declared) / 1.4, 6) << ":"
     << num(std::max(boxes.rbegin()->first, declared) * 1.4, 6) << "]\n"
     << "set xlabel 'filter box, width x height [mm] (k x k solver cells)'\n"
@@ -108,8 +128,8 @@ void Plotter::filterSpectrum() {
   for (std::size_t k = 0; k < idx.size(); ++k)
     g << (k ? ", \\\n     " : "plot ") << "'" << dat.string() << "' index " << k
       << " using 1:2:3:4 with yerrorlines lw 1.2 pt 7 ps 0.6 title \"" << valuesLabel(r_.points[idx[k]].values) << "\"";
-  run("filter_spectrum",
-      "Filter spectrum: the relative excess RMS of the solid fraction against the width of the box it is taken on "
+  run("filter_spectrum" + tag,
+      "Filter spectrum" + (group.empty() ? std::string() : " (" + group + ")") + ": the relative excess RMS of the solid fraction against the width of the box it is taken on "
       "(k x k solver cells, k = 1, 2, 4, 8 where the grid allows), one curve per point, mean over the developed "
       "seeds, bars the t-interval; the dashed line marks the declared filter's width.",
       g.str());

@@ -55,6 +55,8 @@ class Plotter {
   void ulSamples(std::size_t qi);
 
  private:
+  //! One group's filter spectrum plot, filter_spectrum<tag>.png (ReportFilter.cpp).
+  void filterSpectrumPlot(const std::string& tag, const std::string& group, const std::vector<std::size_t>& idx);
   //! Writes the script (first line of `body`: the terminal size) and runs gnuplot.
   void run(const std::string& name, const std::string& caption, const std::string& body);
   std::string ucBands(const GroupResult& g) const;
