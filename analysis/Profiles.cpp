@@ -5,10 +5,12 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <numbers>
 
 #include "analysis/Study.hpp"
 #include "core/io/DatasetNames.hpp"
 #include "core/io/H5.hpp"
+#include "core/physics/Drag.hpp"
 #include "core/scene/Scene.hpp"
 
 namespace riser::analysis {
@@ -70,6 +72,10 @@ std::optional<RealizationProfiles> readProfiles(const std::string& path, const R
   p.height = m.height;
   p.rho_p = scene.particles.density;
   p.g = std::abs(scene.physics.gravity[1]);
+  const double d = scene.particles.diameter;
+  p.d_p = d;
+  p.v_t = physics::terminalVelocity({scene.gas.density, scene.gas.kinematic_viscosity, d, std::numbers::pi * d * d / 4},
+                                    p.rho_p * std::numbers::pi * d * d * d / 6, p.g);
   const bool particles = f.exists(names::kParticleVelocityZ) && f.exists(names::kParticleCount);
   const auto times = f.readDoubles(names::kFieldTime);
   const int ny = p.ny, nz = p.nz;
@@ -167,6 +173,8 @@ std::optional<PointProfiles> summarizeProfiles(const std::vector<const Realizati
   p.band_rows = first.band_rows;
   p.rho_p = first.rho_p;
   p.g = first.g;
+  p.d_p = first.d_p;
+  p.v_t = first.v_t;
   p.row_begin = row_begin;
   p.row_end = row_end;
   p.realizations = runs.size();

@@ -37,6 +37,9 @@ struct RealizationProfiles {
   std::vector<std::pair<int, int>> band_rows;  //!< each band's rows [begin, end)
   double slip = 0;  //!< [m/s] NaN when the region held no solids
   double rho_p = 0, g = 0;  //!< from the file's scene: particle density [kg/m^3], |g_z| [m/s^2]
+  //! From the file's scene: particle diameter [m] and the single particle's terminal velocity in
+  //! still gas [m/s] (physics::terminalVelocity): the units of the filter box in the report.
+  double d_p = 0, v_t = 0;
 };
 
 //! The profiles of one realization file over its metrics' developed window and rows; none when its
@@ -61,6 +64,7 @@ struct PointProfiles {
   //! ratio, the pressure's share of carrying the solids (1 for fully developed, steady flow).
   Summary dpdz_region, weight_region;
   double rho_p = 0, g = 0;
+  double d_p = 0, v_t = 0;  //!< [m], [m/s] of the first realization (one scene per point)
   int row_begin = 0, row_end = 0;  //!< the developed rows
   //! Axial coordinate of row iz and lateral coordinate y/W of column iy (cell centres).
   double z(int iz) const { return (iz + 0.5) * height / nz; }

@@ -154,6 +154,15 @@ std::string filterText(const StudyResult& r) {
            (fit.fits ? std::to_string(fit.cells.y) + " x " + std::to_string(fit.cells.z) + " solver cells per box on the " + grid
                      : "the solver's own " + boxText(w / ny, h / nz) + " cell on the " + grid + ", which does not refine the box");
   }
+  // In the units of the literature on filtered statistics: particle diameters and Delta g / v_t^2.
+  for (const auto& p : r.points)
+    if (p.profiles && p.profiles->d_p > 0 && p.profiles->v_t > 0) {
+      const PointProfiles& q = *p.profiles;
+      const double scale = q.g / (q.v_t * q.v_t);
+      per = num(f.width / q.d_p, 3) + " x " + num(f.height / q.d_p, 3) + " particle diameters, Delta g / v_t^2 = " +
+            num(f.width * scale, 3) + " x " + num(f.height * scale, 3) + " with v_t = " + num(q.v_t, 3) + " m/s; " + per;
+      break;
+    }
   return "boxes of " + boxText(f.width, f.height) + (per.empty() ? "" : " (" + per + ")");
 }
 }  // namespace

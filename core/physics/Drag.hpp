@@ -63,4 +63,18 @@ struct DragParams {
   return (0.5 * p.rho_f * p.area * (p.nu / p.d)) * MorsiAlexander::dragTimesRe(re);
 }
 
+//! The single particle's terminal velocity in still gas: the speed v where the drag k(v) v of
+//! Eq. 6 carries the weight m g (the model has no buoyancy). k(v) v grows monotonically with v
+//! (C_D Re does), so bisection on [0, 1e3] m/s to a relative 1e-12 finds it. Used to state the
+//! filter box in the units of the filtered-statistics literature, Delta g / v_t^2.
+inline double terminalVelocity(const DragParams& p, double mass, double g) {
+  const double weight = mass * g;
+  double lo = 0.0, hi = 1e3;
+  for (int it = 0; it < 200 && hi - lo > 1e-12 * hi; ++it) {
+    const double v = 0.5 * (lo + hi);
+    (dragFactor(p, v) * v < weight ? lo : hi) = v;
+  }
+  return 0.5 * (lo + hi);
+}
+
 }  // namespace riser::physics

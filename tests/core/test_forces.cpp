@@ -98,3 +98,22 @@ TEST(SceneDerived, PaperMassAndAlpha) {
   EXPECT_NEAR(s.particles.mass(), 1.7148e-7, 1e-10);
   EXPECT_NEAR(s.alpha(), 233.3, 0.05);
 }
+
+// The terminal velocity of Eq. 6's drag against the weight. References: Stokes' law, v = rho_p g
+// d^2 / (18 mu), for a particle whose Re stays below 0.1 (C_D Re = 24 there); and the balance
+// itself for the paper's particle (d = 0.5 mm, rho_p = 2620 kg/m^3 in air), whose drag at v_t must
+// equal its weight.
+TEST(TerminalVelocity, StokesLawForASmallParticleAndTheBalanceForThePapers) {
+  const double rhoF = 1.205, nu = 1.515e-5, rhoP = 2620, g = 9.81;
+  auto params = [&](double d) { return DragParams{rhoF, nu, d, std::numbers::pi * d * d / 4}; };
+  auto mass = [&](double d) { return rhoP * std::numbers::pi * d * d * d / 6; };
+  const double dSmall = 10e-6;
+  const double stokes = rhoP * g * dSmall * dSmall / (18 * rhoF * nu);
+  const double vSmall = terminalVelocity(params(dSmall), mass(dSmall), g);
+  ASSERT_LT(vSmall * dSmall / nu, 0.1);  // in the Stokes range of the law
+  EXPECT_NEAR(vSmall, stokes, 1e-9 * stokes);
+  const double d = 0.5e-3, v = terminalVelocity(params(d), mass(d), g);
+  EXPECT_NEAR(dragFactor(params(d), v) * v, mass(d) * g, 1e-9 * mass(d) * g);
+  EXPECT_GT(v, 3.0);  // Re near 100: far from Stokes (which would give 19 m/s)
+  EXPECT_LT(v, 5.0);
+}
