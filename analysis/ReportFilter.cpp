@@ -29,7 +29,6 @@ std::vector<std::size_t> spectrumPoints(const StudyResult& r) {
   return idx;
 }
 
-std::string meanCi(const Summary& s) { return s.n ? num(s.mean, 3) + " " + ci(s.t_ci) : "-"; }
 
 }  // namespace
 
@@ -58,7 +57,7 @@ std::vector<Block> filterSpectrumSection(const StudyResult& r) {
       std::string cell = "-";
       for (const auto& ss : p.filter_spectrum)
         if (ss.cells == k)
-          cell = boxText(ss.width, ss.height) + ": " + meanCi(ss.excess_relative) + " (D " + num(ss.dispersion_index.mean, 3) + ")";
+          cell = boxText(ss.width, ss.height) + ": " + meanCi(ss.excess_relative, 3) + " (D " + num(ss.dispersion_index.mean, 3) + ")";
       row.push_back(cell);
     }
     rows.push_back(row);

@@ -95,4 +95,6 @@ void writeText(const fs::path& p, const std::string& text) {
   if (ec) throw IoError(p.string() + ": cannot rename: " + ec.message());
 }
 
+std::string meanCi(const Summary& s, int sig) { return s.n ? num(s.mean, sig) + " " + ci(s.t_ci) : "-"; }
+
 }  // namespace riser::analysis

@@ -21,6 +21,8 @@ std::string pValueText(double p);
 std::string rangeText(double lo, double hi, int sig = 4);
 //! "[lo, hi]", or "n/a".
 std::string ci(const std::optional<Interval>& i);
+//! "mean [lo, hi]" of a summary (its Student-t interval), "-" without values; the mean to `sig` digits.
+std::string meanCi(const Summary& s, int sig = 4);
 //! A critical velocity's interval, set or bracket with its open sides named.
 std::string ciUc(const CriticalVelocity& c);
 //! "U=5, e_p=0.9" from grid values; "(single point)" when there are none.

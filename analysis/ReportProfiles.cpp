@@ -50,7 +50,6 @@ double bandMean(const ProfileSummary& s, int ny, bool wall) {
   return n ? sum / n : std::nan("");
 }
 
-std::string meanCi(const Summary& s) { return s.n ? num(s.mean) + " " + ci(s.t_ci) : "-"; }
 
 }  // namespace
 
