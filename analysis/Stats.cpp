@@ -58,13 +58,18 @@ std::optional<Interval> bootstrapMeanInterval(const std::vector<double>& x, doub
   return Interval{quantile(means, a), quantile(means, 1 - a)};
 }
 
-Summary summarize(const std::vector<double>& x, double conf, int resamples, const Rng& rng) {
+Summary studentSummary(const std::vector<double>& x, double conf) {
   Summary s;
   s.n = x.size();
   s.mean = mean(x);
   s.sd = sampleSd(x);
   s.se = s.n > 0 ? s.sd / std::sqrt(static_cast<double>(s.n)) : 0.0;
   s.t_ci = studentInterval(x, conf);
+  return s;
+}
+
+Summary summarize(const std::vector<double>& x, double conf, int resamples, const Rng& rng) {
+  Summary s = studentSummary(x, conf);
   // A percentile bootstrap of fewer than 10 values is too discrete (and too narrow by (n-1)/n)
   // to report: the Student-t interval stands alone there.
   if (s.n >= kMinBootstrapSample) s.boot_ci = bootstrapMeanInterval(x, conf, resamples, rng);

@@ -50,6 +50,8 @@ struct Summary {
   double mean = 0, sd = 0, se = 0;
   std::optional<Interval> t_ci, boot_ci;
 };
+//! The same without the bootstrap: n, mean, sd, se and the Student-t interval (draws nothing).
+Summary studentSummary(const std::vector<double>& x, double conf);
 Summary summarize(const std::vector<double>& x, double conf, int resamples, const Rng& rng);
 
 //! Time correlation of a series: integrated autocorrelation time by Geyer's initial positive

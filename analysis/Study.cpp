@@ -323,11 +323,7 @@ StudyResult analyzeStudy(const std::string& studyDir, const layout::StudyIndex& 
         }
         if (ex.size() != p.members.size()) continue;
         for (auto [x, out] : {std::pair{&ex, &ss.excess_relative}, std::pair{&di, &ss.dispersion_index}}) {
-          out->n = x->size();
-          out->mean = mean(*x);
-          out->sd = sampleSd(*x);
-          out->se = out->n > 0 ? out->sd / std::sqrt(static_cast<double>(out->n)) : 0.0;
-          out->t_ci = studentInterval(*x, settings.confidence);
+          *out = studentSummary(*x, settings.confidence);
           if (out->t_ci) out->t_ci->lo = std::max(out->t_ci->lo, 0.0);
         }
         p.filter_spectrum.push_back(ss);
